@@ -1,0 +1,340 @@
+//! The paper's controller, Steps 1–6 (Eq. (11)–(36)), with the observers of Eq. (7), (9).
+//!
+//! State layout (16): δ1 [0..3], δ2 [3..6], x2c [6..9], x3c [9..12], x4c [12..15], x6c [15].
+
+use super::{
+    BacksteppingGains, BarrierKind, ControlError, Controller, ControllerState, Evaluation,
+    Measurement, Telemetry, TrackingErrors,
+};
+use crate::linearization::{ExtendedInput, Linearization};
+use crate::math::{Mat3, Vec3};
+use crate::model::HelicopterParams;
+use crate::observer::{ForceObserver, MomentObserver};
+use crate::reference::ReferenceSample;
+
+/// Which form of the control law u1, Eq. (28), is used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(rename_all = "kebab-case"))]
+pub enum Eq28Form {
+    /// With the β1 of Eq. (6) restored in the damping and d̂2 terms (derived; default).
+    #[default]
+    Corrected,
+    /// Exactly as printed: R J⁻¹ in place of R β1 J⁻¹ (a typo, kept to show its effect).
+    AsPrinted,
+}
+
+/// The backstepping + dynamic-surface controller with disturbance observers.
+///
+/// With [`BarrierKind::Logarithmic`] it is the paper's proposed controller; with
+/// [`BarrierKind::Quadratic`] the comparison baseline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Backstepping {
+    /// The controller's model of the plant.
+    pub params: HelicopterParams,
+    /// Gains and bounds.
+    pub gains: BacksteppingGains,
+    /// BLF or quadratic Lyapunov terms.
+    pub barrier: BarrierKind,
+    /// Eq. (28) corrected or as printed.
+    pub eq28: Eq28Form,
+}
+
+const DELTA1: usize = 0;
+const DELTA2: usize = 3;
+const X2C: usize = 6;
+const X3C: usize = 9;
+const X4C: usize = 12;
+const X6C: usize = 15;
+
+fn vec_at(s: &ControllerState, i: usize) -> Vec3 {
+    Vec3::new(s[i], s[i + 1], s[i + 2])
+}
+
+fn set_vec(s: &mut ControllerState, i: usize, v: &Vec3) {
+    s[i] = v[0];
+    s[i + 1] = v[1];
+    s[i + 2] = v[2];
+}
+
+/// Everything one pass of Steps 1–6 produces.
+struct Cascade {
+    lin: Linearization,
+    u1: Vec3,
+    u2: f64,
+    errors: TrackingErrors,
+    gamma: [Vec3; 3],
+    gamma6: f64,
+    d1_hat: Vec3,
+    d2_hat: Vec3,
+}
+
+impl Backstepping {
+    /// The paper's proposed controller (BLF, Eq. (28) corrected).
+    pub fn proposed(params: HelicopterParams, gains: BacksteppingGains) -> Self {
+        Self {
+            params,
+            gains,
+            barrier: BarrierKind::Logarithmic,
+            eq28: Eq28Form::Corrected,
+        }
+    }
+
+    /// The baseline: the same law with quadratic terms V_j = ½ Σ e²/kb².
+    pub fn baseline(params: HelicopterParams, gains: BacksteppingGains) -> Self {
+        Self {
+            barrier: BarrierKind::Quadratic,
+            ..Self::proposed(params, gains)
+        }
+    }
+
+    fn force_observer(&self) -> ForceObserver {
+        ForceObserver {
+            gain_per_s: self.gains.l1_per_s,
+        }
+    }
+
+    fn moment_observer(&self) -> MomentObserver {
+        MomentObserver {
+            gain_per_s: self.gains.l2_per_s,
+            inertia_kg_m2: Vec3::from(self.params.inertia_kg_m2),
+        }
+    }
+
+    /// Diagonal weights C_j (and A_j = C_j⁻¹) of one vector error.
+    fn weights(
+        &self,
+        e: &Vec3,
+        kb: &[f64; 3],
+        name: &'static str,
+    ) -> Result<(Vec3, Vec3), ControlError> {
+        let mut c = Vec3::zeros();
+        for i in 0..3 {
+            c[i] = self.barrier.weight(e[i], kb[i], name, i)?;
+        }
+        Ok((c, c.map(|v| 1.0 / v)))
+    }
+
+    /// Steps 1–6. With `init`, each filter state is first set to its virtual control
+    /// (x_c(0) = α(0), Eq. (14), (19), (24), (32)).
+    fn cascade(
+        &self,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &mut ControllerState,
+        init: bool,
+    ) -> Result<Cascade, ControlError> {
+        let g = &self.gains;
+        let kb = &g.bounds;
+        let (k, eps, lam) = (&g.k, &g.epsilon, &g.lambda_s);
+        let plant = &measurement.plant;
+        let lin = Linearization::new(&self.params, plant, &measurement.thrust, reference)?;
+        let x = lin.outputs;
+
+        let d1_hat = self
+            .force_observer()
+            .estimate(&vec_at(state, DELTA1), &x.x2);
+        let d2_hat = self
+            .moment_observer()
+            .estimate(&vec_at(state, DELTA2), &plant.body_rate_rad_s);
+
+        // Step 1, Eq. (13).
+        let e1 = x.x1;
+        let (c1, a1) = self.weights(&e1, &kb.kb1_m, "e1")?;
+        let alpha1 = -a1.component_mul(&e1) * k[0] - c1.component_mul(&e1) * (eps[0] / 2.0);
+        if init {
+            set_vec(state, X2C, &alpha1);
+        }
+        let x2c = vec_at(state, X2C);
+        let gamma2 = x2c - alpha1;
+
+        // Step 2, Eq. (18).
+        let e2 = x.x2 - x2c;
+        let (c2, a2) = self.weights(&e2, &kb.kb2_m_s, "e2")?;
+        let alpha2 = -a2.component_mul(&e2) * k[1]
+            - a2.component_mul(&c1.component_mul(&e1))
+            - c2.component_mul(&e2) * ((eps[1] + eps[2]) / 2.0)
+            - d1_hat
+            - gamma2 / lam[0];
+        if init {
+            set_vec(state, X3C, &alpha2);
+        }
+        let x3c = vec_at(state, X3C);
+        let gamma3 = x3c - alpha2;
+
+        // Step 3, Eq. (23).
+        let e3 = x.x3 - x3c;
+        let (c3, a3) = self.weights(&e3, &kb.kb3_m_s2, "e3")?;
+        let alpha3 = -a3.component_mul(&e3) * k[2]
+            - a3.component_mul(&c2.component_mul(&e2))
+            - c3.component_mul(&e3) * (eps[3] / 2.0)
+            - gamma3 / lam[1];
+        if init {
+            set_vec(state, X4C, &alpha3);
+        }
+        let x4c = vec_at(state, X4C);
+        let gamma4 = x4c - alpha3;
+
+        // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
+        let e4 = x.x4 - x4c;
+        let (c4, a4) = self.weights(&e4, &kb.kb4_m_s3, "e4")?;
+        let gain_d2 = match self.eq28 {
+            Eq28Form::Corrected => lin.torque_to_x4,
+            Eq28Form::AsPrinted => {
+                lin.rotation
+                    * Mat3::from_diagonal(&Vec3::from(self.params.inertia_kg_m2).map(|v| 1.0 / v))
+                    * (measurement.thrust.thrust_n / self.params.mass_kg)
+            }
+        };
+        let u1 = -a4.component_mul(&e4) * k[3]
+            - a4.component_mul(&c3.component_mul(&e3))
+            - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * (eps[4] / 2.0)
+            + gain_d2 * d2_hat
+            - gamma4 / lam[2];
+
+        // Step 5, Eq. (31).
+        let e5 = x.x5;
+        let c5 = self.barrier.weight(e5, kb.kb5_rad, "e5", 0)?;
+        let alpha5 = -k[4] * e5 / c5 - eps[5] * c5 * e5;
+        if init {
+            state[X6C] = alpha5;
+        }
+        let gamma6 = state[X6C] - alpha5;
+
+        // Step 6, Eq. (36), with n = h3 J⁻¹.
+        let e6 = x.x6 - state[X6C];
+        let c6 = self.barrier.weight(e6, kb.kb6_rad_s, "e6", 0)?;
+        let n = lin.torque_to_x6;
+        let u2 = -k[5] * e6 / c6
+            - c5 / c6 * e5
+            - eps[6] / 2.0 * c6 * n.dot(&n) * e6
+            - n.dot(&d2_hat)
+            - gamma6 / lam[3];
+
+        Ok(Cascade {
+            lin,
+            u1,
+            u2,
+            errors: TrackingErrors {
+                e1,
+                e2,
+                e3,
+                e4,
+                e5,
+                e6,
+            },
+            gamma: [gamma2, gamma3, gamma4],
+            gamma6,
+            d1_hat,
+            d2_hat,
+        })
+    }
+
+    fn telemetry(&self, c: &Cascade) -> Telemetry {
+        let b = &self.gains.bounds;
+        let bounds = b.to_array();
+        let errors = c.errors.to_array();
+        let mut usage = [0.0; 14];
+        let mut lyapunov = 0.0;
+        for i in 0..14 {
+            usage[i] = errors[i].abs() / bounds[i];
+            lyapunov += self.barrier.lyapunov(errors[i], bounds[i]);
+        }
+        lyapunov += 0.5
+            * (c.gamma[0].norm_squared()
+                + c.gamma[1].norm_squared()
+                + c.gamma[2].norm_squared()
+                + c.gamma6 * c.gamma6);
+        let v = |j: usize| Vec3::new(usage[3 * j], usage[3 * j + 1], usage[3 * j + 2]);
+        Telemetry {
+            outputs: c.lin.outputs,
+            errors: c.errors,
+            usage: TrackingErrors {
+                e1: v(0),
+                e2: v(1),
+                e3: v(2),
+                e4: v(3),
+                e5: usage[12],
+                e6: usage[13],
+            },
+            filter_errors: c.gamma,
+            filter_error_yaw: c.gamma6,
+            force_estimate_m_s2: c.d1_hat,
+            moment_estimate_n_m: c.d2_hat,
+            lyapunov_without_observers: lyapunov,
+        }
+    }
+}
+
+impl Controller for Backstepping {
+    fn name(&self) -> &str {
+        match self.barrier {
+            BarrierKind::Logarithmic => "blf",
+            BarrierKind::Quadratic | BarrierKind::Unit => "backstepping",
+        }
+    }
+
+    fn initial_state(
+        &self,
+        _t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+    ) -> Result<ControllerState, ControlError> {
+        let mut state = ControllerState::zeros();
+        let lin = Linearization::new(
+            &self.params,
+            &measurement.plant,
+            &measurement.thrust,
+            reference,
+        )?;
+        let delta1 = self.force_observer().initial_state(&lin.outputs.x2);
+        let delta2 = self
+            .moment_observer()
+            .initial_state(&measurement.plant.body_rate_rad_s);
+        set_vec(&mut state, DELTA1, &delta1);
+        set_vec(&mut state, DELTA2, &delta2);
+        self.cascade(measurement, reference, &mut state, true)?;
+        Ok(state)
+    }
+
+    fn evaluate(
+        &self,
+        _t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        applied: Option<&ExtendedInput>,
+    ) -> Result<Evaluation, ControlError> {
+        let mut s = *state;
+        let c = self.cascade(measurement, reference, &mut s, false)?;
+        let command = c.lin.inverse(&c.u1, c.u2)?;
+        let applied = applied.unwrap_or(&command);
+        let lam = &self.gains.lambda_s;
+        let x = &c.lin.outputs;
+        let mut ds = ControllerState::zeros();
+        set_vec(
+            &mut ds,
+            DELTA1,
+            &self.force_observer().derivative(&x.x3, &c.d1_hat),
+        );
+        set_vec(
+            &mut ds,
+            DELTA2,
+            &self.moment_observer().derivative(
+                &measurement.plant.body_rate_rad_s,
+                &applied.torque_n_m,
+                &c.d2_hat,
+            ),
+        );
+        // λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
+        set_vec(&mut ds, X2C, &(-c.gamma[0] / lam[0]));
+        set_vec(&mut ds, X3C, &(-c.gamma[1] / lam[1]));
+        set_vec(&mut ds, X4C, &(-c.gamma[2] / lam[2]));
+        ds[X6C] = -c.gamma6 / lam[3];
+        Ok(Evaluation {
+            command,
+            state_derivative: ds,
+            telemetry: self.telemetry(&c),
+        })
+    }
+}

@@ -1,0 +1,60 @@
+//! The weight C = 1/(kb² − e²) of a Barrier Lyapunov function and its quadratic stand-ins.
+
+use super::ControlError;
+use crate::math::ln;
+
+/// Which Lyapunov term each constrained error gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(rename_all = "kebab-case"))]
+pub enum BarrierKind {
+    /// V = ½ ln(kb²/(kb² − e²)), C = 1/(kb² − e²): the paper's BLF, Eq. (11) etc.
+    #[default]
+    Logarithmic,
+    /// V = ½ e²/kb², C = 1/kb²: plain backstepping that equals the BLF law for small errors.
+    Quadratic,
+    /// V = ½ e², C = A = I: textbook backstepping.
+    Unit,
+}
+
+impl BarrierKind {
+    /// The weight C(e) of the Lyapunov derivative (e.g. C1 of Eq. (12)); for the BLF an error
+    /// at or beyond its bound is [`ControlError::BarrierReached`].
+    #[inline]
+    pub fn weight(
+        self,
+        error: f64,
+        bound: f64,
+        name: &'static str,
+        axis: usize,
+    ) -> Result<f64, ControlError> {
+        match self {
+            BarrierKind::Logarithmic => {
+                let gap = bound * bound - error * error;
+                if gap > 0.0 {
+                    Ok(1.0 / gap)
+                } else {
+                    Err(ControlError::BarrierReached {
+                        error: name,
+                        axis,
+                        value: error,
+                        bound,
+                    })
+                }
+            }
+            BarrierKind::Quadratic => Ok(1.0 / (bound * bound)),
+            BarrierKind::Unit => Ok(1.0),
+        }
+    }
+
+    /// The Lyapunov term V(e) whose derivative is e C(e) ė.
+    pub fn lyapunov(self, error: f64, bound: f64) -> f64 {
+        let (e2, kb2) = (error * error, bound * bound);
+        match self {
+            BarrierKind::Logarithmic if e2 < kb2 => 0.5 * ln(kb2 / (kb2 - e2)),
+            BarrierKind::Logarithmic => f64::INFINITY,
+            BarrierKind::Quadratic => 0.5 * e2 / kb2,
+            BarrierKind::Unit => 0.5 * e2,
+        }
+    }
+}

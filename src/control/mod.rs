@@ -1,0 +1,182 @@
+//! Controllers: the [`Controller`] interface and the paper's backstepping family.
+//!
+//! * [`Backstepping`] with [`BarrierKind::Logarithmic`] is the paper's full-state-constrained
+//!   BLF + dynamic-surface controller, Eq. (11)–(36), with the observers of Eq. (7), (9);
+//! * the same law with [`BarrierKind::Quadratic`] is the comparison baseline, "NDO +
+//!   backstepping without the state-constrained scheme" (C_j = I/kb_j², fixed).
+//!
+//! A controller is a continuous-time system with its own states (observers, filters): it
+//! reads time, the measured plant state and the reference, and returns the extended input
+//! `[T_M2; τ]` and the derivative of its states. Nothing here allocates.
+
+mod backstepping;
+mod barrier;
+mod gains;
+
+pub use backstepping::{Backstepping, Eq28Form};
+pub use barrier::BarrierKind;
+pub use gains::{BacksteppingGains, BarrierBounds};
+
+use crate::linearization::{ExtendedInput, LinearizedOutputs};
+use crate::math::Vec3;
+use crate::model::{ModelError, PlantState, ThrustState};
+use crate::reference::ReferenceSample;
+
+/// Number of controller states the closed loop reserves. A controller uses the first ones it
+/// needs and leaves the rest at zero.
+pub const CONTROLLER_STATES: usize = 16;
+
+/// The internal states of a controller (observers, filters).
+pub type ControllerState = nalgebra::SVector<f64, CONTROLLER_STATES>;
+
+/// What the controller measures: the plant and the thrust extension of Eq. (4).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Rigid-body states.
+    pub plant: PlantState,
+    /// T_M and T_M1.
+    pub thrust: ThrustState,
+}
+
+/// The tracking errors e1..e6 of Steps 1–6 (also used for barrier usage |e|/kb).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrackingErrors {
+    /// e1 = x1, m.
+    pub e1: Vec3,
+    /// e2 = x2 − x2c, m/s.
+    pub e2: Vec3,
+    /// e3 = x3 − x3c, m/s².
+    pub e3: Vec3,
+    /// e4 = x4 − x4c, m/s³.
+    pub e4: Vec3,
+    /// e5 = x5, rad.
+    pub e5: f64,
+    /// e6 = x6 − x6c, rad/s.
+    pub e6: f64,
+}
+
+impl TrackingErrors {
+    /// The 14 components in the order e1x, e1y, e1z, e2x, …, e4z, e5, e6.
+    pub fn to_array(&self) -> [f64; 14] {
+        let mut a = [0.0; 14];
+        for (j, v) in [self.e1, self.e2, self.e3, self.e4].iter().enumerate() {
+            a[3 * j..3 * j + 3].copy_from_slice(v.as_slice());
+        }
+        a[12] = self.e5;
+        a[13] = self.e6;
+        a
+    }
+}
+
+/// Internal signals of one evaluation, for logging and analysis.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Telemetry {
+    /// x1..x6 of Eq. (5).
+    pub outputs: LinearizedOutputs,
+    /// e1..e6.
+    pub errors: TrackingErrors,
+    /// |e_ji| / kb_ji for every constrained error (1.0 is the barrier).
+    pub usage: TrackingErrors,
+    /// Filter errors γ2, γ3, γ4 (m/s, m/s², m/s³) of Eq. (15), (20), (25).
+    pub filter_errors: [Vec3; 3],
+    /// Filter error γ6 of Eq. (33), rad/s.
+    pub filter_error_yaw: f64,
+    /// d̂1, m/s².
+    pub force_estimate_m_s2: Vec3,
+    /// d̂2, N·m.
+    pub moment_estimate_n_m: Vec3,
+    /// V1 + … + V6 + ½Σ|γ|² of Eq. (37) (the observer terms need the true d, see `sim`).
+    pub lyapunov_without_observers: f64,
+}
+
+/// Why a controller could not produce an output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControlError {
+    /// The model maps are singular at this state.
+    Model(ModelError),
+    /// A constrained error reached its barrier |e_ji| ≥ kb_ji (the BLF law is undefined).
+    BarrierReached {
+        /// Which error: "e1" … "e6".
+        error: &'static str,
+        /// Axis 0, 1, 2 (x, y, z) for vectors, 0 for e5, e6.
+        axis: usize,
+        /// The value of e_ji.
+        value: f64,
+        /// The bound kb_ji.
+        bound: f64,
+    },
+}
+
+impl From<ModelError> for ControlError {
+    fn from(e: ModelError) -> Self {
+        ControlError::Model(e)
+    }
+}
+
+impl core::fmt::Display for ControlError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ControlError::Model(e) => e.fmt(f),
+            ControlError::BarrierReached {
+                error,
+                axis,
+                value,
+                bound,
+            } => {
+                let axis_name = if error == &"e5" || error == &"e6" {
+                    ""
+                } else {
+                    ["[x]", "[y]", "[z]"][(*axis).min(2)]
+                };
+                write!(
+                    f,
+                    "barrier reached: |{error}{axis_name}| = {:.6} ≥ kb = {bound} (the BLF law is undefined there)",
+                    value.abs()
+                )
+            }
+        }
+    }
+}
+
+/// One evaluation of a controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// The extended input [T_M2; τ] the controller asks for now.
+    pub command: ExtendedInput,
+    /// Time derivative of the controller states (with the applied input, see
+    /// [`Controller::evaluate`]).
+    pub state_derivative: ControllerState,
+    /// Internal signals.
+    pub telemetry: Telemetry,
+}
+
+/// A feedback controller for the extended plant of Eq. (4).
+///
+/// Implement it to compare your own controller with the paper's on the same plant,
+/// scenario and metrics.
+pub trait Controller {
+    /// Short name used in file names and tables (e.g. `"blf"`).
+    fn name(&self) -> &str;
+
+    /// Controller states at the start of a run.
+    fn initial_state(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+    ) -> Result<ControllerState, ControlError>;
+
+    /// Evaluates the control law and the controller's state derivative.
+    ///
+    /// `applied` is the input the plant actually receives when it differs from the one
+    /// computed now (sampled-data control holds the last sample's command); observers
+    /// integrate with it. `None` means the command computed now is applied.
+    fn evaluate(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        applied: Option<&ExtendedInput>,
+    ) -> Result<Evaluation, ControlError>;
+}

@@ -1,0 +1,191 @@
+//! Input–output feedback linearization of the extended plant, Eq. (5)–(6).
+//!
+//! The outputs P and ψ of Eq. (4) have relative degree 4 and 2 in the inputs
+//! `[T_M2, τ]`. With the coordinates x1..x6 of Eq. (5) (corrected, see
+//! `docs/derivation.md`) the plant becomes the chain of integrators of Eq. (6):
+//!
+//! ```text
+//! ẋ1 = x2, ẋ2 = x3 + d1, ẋ3 = x4, ẋ4 = u1 − (T_M/m) R β1 J⁻¹ d2,
+//! ẋ5 = x6, ẋ6 = u2 + h3 J⁻¹ d2,
+//! ```
+//!
+//! with `[u1; u2] = F + G [T_M2; τ]`. [`Linearization`] evaluates x1..x6, F and G at one
+//! point and inverts the map in closed form.
+
+use crate::math::{skew, Mat3, Vec3};
+use crate::model::{Attitude, HelicopterParams, ModelError, PlantState, ThrustState, SINGULAR_COS};
+use crate::reference::ReferenceSample;
+
+/// β1 of Eq. (6): `ω̇ × e3 = β1 ω̇` (β1 = −e3×).
+pub const BETA1: Mat3 = Mat3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+
+/// Thrust below which the decoupling matrix G of Eq. (6) is treated as singular, N.
+pub const MIN_THRUST_N: f64 = 1e-9;
+
+/// The transformed coordinates x1..x6 of Eq. (5).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LinearizedOutputs {
+    /// x1 = P − P_d, position error, m.
+    pub x1: Vec3,
+    /// x2 = V − Ṗ_d, velocity error, m/s.
+    pub x2: Vec3,
+    /// x3 = g e3 − (T_M/m) R e3 − P̈_d, acceleration error of the controllable force, m/s².
+    pub x3: Vec3,
+    /// x4 = −(T_M1/m) R e3 − (T_M/m) R ω× e3 − P_d⁽³⁾, its rate, m/s³.
+    pub x4: Vec3,
+    /// x5 = ψ − ψ_d, yaw error, rad.
+    pub x5: f64,
+    /// x6 = h3 ω − ψ̇_d, yaw-rate error, rad/s.
+    pub x6: f64,
+}
+
+/// The extended inputs of Eq. (4): T_M2 and the body moment τ.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExtendedInput {
+    /// T_M2 = T̈_M, N/s².
+    pub thrust_accel_n_s2: f64,
+    /// Body moment τ, N·m.
+    pub torque_n_m: Vec3,
+}
+
+/// Eq. (5)–(6) evaluated at one state and reference sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearization {
+    /// Trigonometry of the attitude.
+    pub attitude: Attitude,
+    /// R.
+    pub rotation: Mat3,
+    /// h3 = [0, sφ secθ, cφ secθ], the third row of H (the paper's α₁(t) of Eq. (5)).
+    pub yaw_row: Vec3,
+    /// x1..x6.
+    pub outputs: LinearizedOutputs,
+    /// F1: u1 at T_M2 = 0, τ = 0, m/s⁴.
+    pub drift_u1: Vec3,
+    /// F2: u2 at τ = 0, rad/s².
+    pub drift_u2: f64,
+    /// (T_M/m) R β1 J⁻¹, the gain from τ (and d2) to ẋ4, Eq. (6).
+    pub torque_to_x4: Mat3,
+    /// h3 J⁻¹, the gain from τ (and d2) to ẋ6, Eq. (6).
+    pub torque_to_x6: Vec3,
+    thrust_n: f64,
+    mass_kg: f64,
+    inertia_kg_m2: Vec3,
+}
+
+impl Linearization {
+    /// Evaluates Eq. (5) and the affine map of Eq. (6). Fails where cos θ ≈ 0.
+    pub fn new(
+        params: &HelicopterParams,
+        plant: &PlantState,
+        thrust: &ThrustState,
+        reference: &ReferenceSample,
+    ) -> Result<Self, ModelError> {
+        let attitude = Attitude::checked(&plant.attitude_rad)?;
+        let r = attitude.rotation();
+        let yaw_row = attitude.yaw_row();
+        let m = params.mass_kg;
+        let j = Vec3::from(params.inertia_kg_m2);
+        let w = plant.body_rate_rad_s;
+        let wx = skew(&w);
+        let e3 = Vec3::z();
+        let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
+        let p = &reference.position;
+        let psi = &reference.yaw;
+
+        let r_e3 = r.column(2).into_owned();
+        let wx_e3 = wx * e3; // = ω × e3
+        let outputs = LinearizedOutputs {
+            x1: plant.position_m - p[0],
+            x2: plant.velocity_m_s - p[1],
+            x3: e3 * params.gravity_m_s2 - r_e3 * (tm / m) - p[2],
+            x4: -r_e3 * (tm1 / m) - r * wx_e3 * (tm / m) - p[3],
+            x5: plant.attitude_rad[2] - psi[0],
+            x6: yaw_row.dot(&w) - psi[1],
+        };
+
+        // Gyroscopic acceleration J⁻¹ ω×Jω.
+        let gyro = (wx * j.component_mul(&w)).component_div(&j);
+        let torque_to_x4 = r * BETA1 * Mat3::from_diagonal(&j.map(|v| 1.0 / v)) * (tm / m);
+        let drift_u1 = torque_to_x4 * (j.component_mul(&gyro))
+            - r * wx_e3 * (2.0 * tm1 / m)
+            - r * (wx * wx_e3) * (tm / m)
+            - p[4];
+
+        // ḣ3 ω with (φ̇, θ̇) = first two rows of H ω.
+        let att = &attitude;
+        let euler_rate = attitude.attitude_matrix() * w;
+        let (phi_dot, theta_dot) = (euler_rate[0], euler_rate[1]);
+        let ct2 = att.c_theta * att.c_theta;
+        let dh_q = att.c_phi / att.c_theta * phi_dot + att.s_phi * att.s_theta / ct2 * theta_dot;
+        let dh_r = -att.s_phi / att.c_theta * phi_dot + att.c_phi * att.s_theta / ct2 * theta_dot;
+        let torque_to_x6 = yaw_row.component_div(&j);
+        let drift_u2 = -yaw_row.dot(&gyro) + dh_q * w[1] + dh_r * w[2] - psi[2];
+
+        Ok(Self {
+            attitude,
+            rotation: r,
+            yaw_row,
+            outputs,
+            drift_u1,
+            drift_u2,
+            torque_to_x4,
+            torque_to_x6,
+            thrust_n: tm,
+            mass_kg: m,
+            inertia_kg_m2: j,
+        })
+    }
+
+    /// `[u1; u2] = F + G [T_M2; τ]`, Eq. (6).
+    pub fn forward(&self, input: &ExtendedInput) -> (Vec3, f64) {
+        let r_e3 = self.rotation.column(2).into_owned();
+        let u1 = self.drift_u1
+            - r_e3 * (input.thrust_accel_n_s2 / self.mass_kg)
+            - self.torque_to_x4 * input.torque_n_m;
+        let u2 = self.drift_u2 + self.torque_to_x6.dot(&input.torque_n_m);
+        (u1, u2)
+    }
+
+    /// Closed-form inverse of Eq. (6): the [T_M2; τ] that produce (u1, u2).
+    ///
+    /// With v = m Rᵀ(u1 − F1) = [−T_M w_y, T_M w_x, −T_M2] and w = J⁻¹τ:
+    /// T_M2 = −v_z, w_x = v_y/T_M, w_y = −v_x/T_M, w_z = (cθ (u2 − F2) − sφ w_y)/cφ.
+    /// Singular where T_M ≤ 0 or cos φ ≈ 0 (cos θ ≈ 0 is refused by [`Linearization::new`]).
+    pub fn inverse(&self, u1: &Vec3, u2: f64) -> Result<ExtendedInput, ModelError> {
+        if self.thrust_n.is_nan() || self.thrust_n <= MIN_THRUST_N {
+            return Err(ModelError::NonPositiveThrust {
+                thrust_n: self.thrust_n,
+            });
+        }
+        let att = &self.attitude;
+        if att.c_phi.abs() < SINGULAR_COS {
+            return Err(ModelError::SingularRoll {
+                phi_rad: libm::atan2(att.s_phi, att.c_phi),
+            });
+        }
+        let v = self.rotation.transpose() * (u1 - self.drift_u1) * self.mass_kg;
+        let wx = v[1] / self.thrust_n;
+        let wy = -v[0] / self.thrust_n;
+        let wz = (att.c_theta * (u2 - self.drift_u2) - att.s_phi * wy) / att.c_phi;
+        let torque = Vec3::new(wx, wy, wz).component_mul(&self.inertia_kg_m2);
+        if !(v[2].is_finite() && torque.iter().all(|t| t.is_finite())) {
+            return Err(ModelError::NotFinite {
+                what: "decoupling inverse",
+            });
+        }
+        Ok(ExtendedInput {
+            thrust_accel_n_s2: -v[2],
+            torque_n_m: torque,
+        })
+    }
+}
+
+/// x1..x6 of Eq. (5) alone.
+pub fn outputs(
+    params: &HelicopterParams,
+    plant: &PlantState,
+    thrust: &ThrustState,
+    reference: &ReferenceSample,
+) -> Result<LinearizedOutputs, ModelError> {
+    Linearization::new(params, plant, thrust, reference).map(|l| l.outputs)
+}

@@ -1,0 +1,89 @@
+//! Plant state, dynamic extension and rotor inputs.
+
+use super::HelicopterParams;
+use crate::math::Vec3;
+
+/// The 12 rigid-body states of Eq. (1): P, V, Ω = (φ, θ, ψ), ω = (p, q, r).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantState {
+    /// Position P = (x, y, z), m (z down).
+    pub position_m: Vec3,
+    /// Velocity V = (v_x, v_y, v_z), m/s.
+    pub velocity_m_s: Vec3,
+    /// Euler angles Ω = (φ, θ, ψ), rad.
+    pub attitude_rad: Vec3,
+    /// Body rates ω = (p, q, r), rad/s.
+    pub body_rate_rad_s: Vec3,
+}
+
+impl PlantState {
+    /// Number of scalar states.
+    pub const DIM: usize = 12;
+
+    /// At rest and level at `position_m` with yaw `yaw_rad`.
+    pub fn at_rest(position_m: [f64; 3], yaw_rad: f64) -> Self {
+        Self {
+            position_m: Vec3::from(position_m),
+            attitude_rad: Vec3::new(0.0, 0.0, yaw_rad),
+            ..Self::default()
+        }
+    }
+
+    /// From `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]`.
+    pub fn from_slice(s: &[f64]) -> Self {
+        Self {
+            position_m: Vec3::new(s[0], s[1], s[2]),
+            velocity_m_s: Vec3::new(s[3], s[4], s[5]),
+            attitude_rad: Vec3::new(s[6], s[7], s[8]),
+            body_rate_rad_s: Vec3::new(s[9], s[10], s[11]),
+        }
+    }
+
+    /// Writes `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]` into `out[..12]`.
+    pub fn write_to(&self, out: &mut [f64]) {
+        out[0..3].copy_from_slice(self.position_m.as_slice());
+        out[3..6].copy_from_slice(self.velocity_m_s.as_slice());
+        out[6..9].copy_from_slice(self.attitude_rad.as_slice());
+        out[9..12].copy_from_slice(self.body_rate_rad_s.as_slice());
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.position_m.iter().all(|v| v.is_finite())
+            && self.velocity_m_s.iter().all(|v| v.is_finite())
+            && self.attitude_rad.iter().all(|v| v.is_finite())
+            && self.body_rate_rad_s.iter().all(|v| v.is_finite())
+    }
+}
+
+/// The dynamic extension of Eq. (4): main-rotor thrust and its rate are states, T_M2 the input.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ThrustState {
+    /// Main-rotor thrust T_M, N.
+    pub thrust_n: f64,
+    /// T_M1 = Ṫ_M, N/s.
+    pub thrust_rate_n_s: f64,
+}
+
+impl ThrustState {
+    /// Hover trim: T_M = m g, T_M1 = 0.
+    pub fn hover(params: &HelicopterParams) -> Self {
+        Self {
+            thrust_n: params.hover_thrust_n(),
+            thrust_rate_n_s: 0.0,
+        }
+    }
+}
+
+/// The physical inputs of the paper: [T_M, T_T, a, b].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotorInputs {
+    /// Main-rotor thrust T_M, N.
+    pub main_thrust_n: f64,
+    /// Tail-rotor thrust T_T, N.
+    pub tail_thrust_n: f64,
+    /// Longitudinal flapping angle a, rad.
+    pub flap_a_rad: f64,
+    /// Lateral flapping angle b, rad.
+    pub flap_b_rad: f64,
+}

@@ -1,0 +1,126 @@
+//! Reference trajectories: the desired position P_d with derivatives to 4th order and the
+//! desired yaw ψ_d with derivatives to 2nd order, as the linearization of Eq. (5)–(6) needs.
+//!
+//! Implement [`Reference`] to add a trajectory; [`Helix`] is the paper's (Section 5) and
+//! [`Setpoint`] a hover at a fixed point.
+
+use crate::math::{sin_cos, Vec3};
+
+/// The reference at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferenceSample {
+    /// P_d, Ṗ_d, P̈_d, P_d⁽³⁾, P_d⁽⁴⁾ in m, m/s, m/s², m/s³, m/s⁴.
+    pub position: [Vec3; 5],
+    /// ψ_d, ψ̇_d, ψ̈_d in rad, rad/s, rad/s².
+    pub yaw: [f64; 3],
+}
+
+/// A smooth desired trajectory.
+pub trait Reference {
+    /// The reference and its derivatives at time `t_s`.
+    fn sample(&self, t_s: f64) -> ReferenceSample;
+}
+
+/// The paper's helix: P_d = [c_x + r cos ωt, c_y + r sin ωt, z0 + v_z t],
+/// ψ_d = ψ_0 + A sin(ω_ψ t) (Section 5 uses r = 10, ω = 0.2, z0 = 5, v_z = 0.1, A = 0.1,
+/// ω_ψ = 0.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Helix {
+    /// Centre (c_x, c_y) of the circle and z0, the height offset at t = 0, m.
+    pub center_m: [f64; 3],
+    /// Radius r, m.
+    pub radius_m: f64,
+    /// Angular rate ω of the circle, rad/s.
+    pub angular_rate_rad_s: f64,
+    /// Rate v_z of the z coordinate, m/s (z points down in the paper's frame).
+    pub climb_rate_m_s: f64,
+    /// Constant yaw offset ψ_0, rad.
+    pub yaw_offset_rad: f64,
+    /// Yaw amplitude A, rad.
+    pub yaw_amplitude_rad: f64,
+    /// Yaw angular frequency ω_ψ, rad/s.
+    pub yaw_angular_rate_rad_s: f64,
+}
+
+impl Helix {
+    /// The reference of the paper's Section 5.
+    pub fn paper() -> Self {
+        Self {
+            center_m: [0.0, 0.0, 5.0],
+            radius_m: 10.0,
+            angular_rate_rad_s: 0.2,
+            climb_rate_m_s: 0.1,
+            yaw_offset_rad: 0.0,
+            yaw_amplitude_rad: 0.1,
+            yaw_angular_rate_rad_s: 0.1,
+        }
+    }
+}
+
+impl Reference for Helix {
+    fn sample(&self, t_s: f64) -> ReferenceSample {
+        let (r, w) = (self.radius_m, self.angular_rate_rad_s);
+        let (s, c) = sin_cos(w * t_s);
+        let c0 = self.center_m;
+        let mut position = [Vec3::zeros(); 5];
+        position[0] = Vec3::new(
+            c0[0] + r * c,
+            c0[1] + r * s,
+            c0[2] + self.climb_rate_m_s * t_s,
+        );
+        position[1] = Vec3::new(-r * w * s, r * w * c, self.climb_rate_m_s);
+        let w2 = w * w;
+        position[2] = Vec3::new(-r * w2 * c, -r * w2 * s, 0.0);
+        position[3] = Vec3::new(r * w2 * w * s, -r * w2 * w * c, 0.0);
+        position[4] = Vec3::new(r * w2 * w2 * c, r * w2 * w2 * s, 0.0);
+        let (a, wy) = (self.yaw_amplitude_rad, self.yaw_angular_rate_rad_s);
+        let (sy, cy) = sin_cos(wy * t_s);
+        ReferenceSample {
+            position,
+            yaw: [self.yaw_offset_rad + a * sy, a * wy * cy, -a * wy * wy * sy],
+        }
+    }
+}
+
+/// Hold a fixed position and yaw (hover or setpoint regulation).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Setpoint {
+    /// Desired position, m.
+    pub position_m: [f64; 3],
+    /// Desired yaw, rad.
+    pub yaw_rad: f64,
+}
+
+impl Reference for Setpoint {
+    fn sample(&self, _t_s: f64) -> ReferenceSample {
+        let mut position = [Vec3::zeros(); 5];
+        position[0] = Vec3::from(self.position_m);
+        ReferenceSample {
+            position,
+            yaw: [self.yaw_rad, 0.0, 0.0],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each analytic derivative matches a central difference of the one below it.
+    #[test]
+    fn helix_derivatives_match_finite_differences() {
+        let helix = Helix::paper();
+        let h = 1e-5;
+        for &t in &[0.0, 1.3, 17.0, 42.5] {
+            let (m, p, n) = (helix.sample(t), helix.sample(t + h), helix.sample(t - h));
+            for k in 0..4 {
+                let fd = (p.position[k] - n.position[k]) / (2.0 * h);
+                assert!((fd - m.position[k + 1]).norm() < 1e-6, "order {k} at t={t}");
+            }
+            for k in 0..2 {
+                let fd = (p.yaw[k] - n.yaw[k]) / (2.0 * h);
+                assert!((fd - m.yaw[k + 1]).abs() < 1e-8, "yaw order {k} at t={t}");
+            }
+        }
+    }
+}
