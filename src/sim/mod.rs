@@ -1,1 +1,17 @@
-//! placeholder
+//! Closed-loop simulation: plant + controller as one state, integrated continuously
+//! (adaptive Dop853) or as sampled-data control (fixed-step RK4 with a zero-order hold).
+//!
+//! * [`closed_loop`] — the one closed-loop state and its right-hand side;
+//! * [`rk4`] — the owned fixed-step integrator;
+//! * [`run`] — the simulation loop, stop conditions and the log;
+//! * [`replay`] — the open-loop plant driven by logged inputs.
+
+pub mod closed_loop;
+pub mod replay;
+pub mod rk4;
+pub mod run;
+mod stop;
+
+pub use closed_loop::{ClosedLoop, ClosedLoopState, CLOSED_LOOP_STATES};
+pub use run::{simulate, Integrator, LogSample, RunResult, SimulationSettings};
+pub use stop::{RunStatus, StopCause};

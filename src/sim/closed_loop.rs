@@ -1,0 +1,147 @@
+//! The closed loop as one state: plant (12), thrust extension (2), controller (16).
+//!
+//! Layout of [`ClosedLoopState`]: `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r, T_M, T_M1,
+//! controller states…]`. Inputs: none (the reference and disturbances are functions of
+//! time). Outputs: the [`Evaluation`] of the controller and the applied rotor inputs.
+
+use super::StopCause;
+use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
+use crate::disturbance::SinusoidalDisturbance;
+use crate::linearization::ExtendedInput;
+use crate::math::Vec3;
+use crate::model::dynamics::{plant_derivative, thrust_derivative};
+use crate::model::rotor::rotor_inputs_for_torque;
+use crate::model::{ForceModel, HelicopterParams, PlantState, RotorInputs, ThrustState};
+use crate::reference::{Reference, ReferenceSample};
+
+/// Number of closed-loop states.
+pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
+/// The closed-loop state vector.
+pub type ClosedLoopState = nalgebra::SVector<f64, CLOSED_LOOP_STATES>;
+
+const THRUST: usize = PlantState::DIM;
+const CONTROLLER: usize = PlantState::DIM + 2;
+
+/// Everything the right-hand side computes at one point.
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluated {
+    /// d(state)/dt.
+    pub derivative: ClosedLoopState,
+    /// The controller's evaluation.
+    pub evaluation: Evaluation,
+    /// The extended input the plant receives.
+    pub applied: ExtendedInput,
+    /// The rotor inputs [T_M, T_T, a, b] the plant receives.
+    pub rotor: RotorInputs,
+    /// The reference at this time.
+    pub reference: ReferenceSample,
+    /// True d1, m/s².
+    pub d1_m_s2: Vec3,
+    /// True d2, N·m.
+    pub d2_n_m: Vec3,
+}
+
+/// Plant, controller, reference and disturbances wired together.
+pub struct ClosedLoop<'a> {
+    /// The plant's parameters (the controller has its own model).
+    pub plant: HelicopterParams,
+    /// Force model of the plant.
+    pub force_model: ForceModel,
+    /// The controller.
+    pub controller: &'a dyn Controller,
+    /// The reference trajectory.
+    pub reference: &'a dyn Reference,
+    /// The disturbances.
+    pub disturbance: &'a SinusoidalDisturbance,
+    /// Parameters the controller uses to turn τ into (T_T, a, b).
+    pub actuator_model: HelicopterParams,
+}
+
+/// Splits a closed-loop state.
+pub fn unpack(y: &ClosedLoopState) -> (Measurement, ControllerState) {
+    let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
+    let thrust = ThrustState {
+        thrust_n: y[THRUST],
+        thrust_rate_n_s: y[THRUST + 1],
+    };
+    let controller = ControllerState::from_fn(|i, _| y[CONTROLLER + i]);
+    (Measurement { plant, thrust }, controller)
+}
+
+/// Joins plant, thrust and controller states.
+pub fn pack(m: &Measurement, c: &ControllerState) -> ClosedLoopState {
+    let mut y = ClosedLoopState::zeros();
+    m.plant.write_to(&mut y.as_mut_slice()[..PlantState::DIM]);
+    y[THRUST] = m.thrust.thrust_n;
+    y[THRUST + 1] = m.thrust.thrust_rate_n_s;
+    for i in 0..CONTROLLER_STATES {
+        y[CONTROLLER + i] = c[i];
+    }
+    y
+}
+
+impl ClosedLoop<'_> {
+    /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).
+    pub fn initial_state(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+    ) -> Result<ClosedLoopState, StopCause> {
+        let reference = self.reference.sample(t_s);
+        let c = self
+            .controller
+            .initial_state(t_s, measurement, &reference)
+            .map_err(StopCause::Controller)?;
+        Ok(pack(measurement, &c))
+    }
+
+    /// The right-hand side at (`t_s`, `y`). `hold` is the command held by a sampled-data
+    /// controller; `None` applies the command computed now (continuous-time control).
+    pub fn evaluate(
+        &self,
+        t_s: f64,
+        y: &ClosedLoopState,
+        hold: Option<&ExtendedInput>,
+    ) -> Result<Evaluated, StopCause> {
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(StopCause::NotFinite {
+                what: "closed-loop state",
+            });
+        }
+        let (m, c) = unpack(y);
+        if m.thrust.thrust_n <= 0.0 {
+            return Err(StopCause::NonPositiveThrust {
+                thrust_n: m.thrust.thrust_n,
+            });
+        }
+        let reference = self.reference.sample(t_s);
+        let evaluation = self
+            .controller
+            .evaluate(t_s, &m, &reference, &c, hold)
+            .map_err(StopCause::Controller)?;
+        let applied = *hold.unwrap_or(&evaluation.command);
+        let rotor =
+            rotor_inputs_for_torque(&self.actuator_model, m.thrust.thrust_n, &applied.torque_n_m)
+                .map_err(StopCause::Model)?;
+        let d1 = self.disturbance.force_m_s2(t_s);
+        let d2 = self.disturbance.moment_n_m(t_s);
+        let dp = plant_derivative(&self.plant, self.force_model, &m.plant, &rotor, &d1, &d2);
+        let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);
+        let derivative = pack(
+            &Measurement {
+                plant: dp,
+                thrust: dt,
+            },
+            &evaluation.state_derivative,
+        );
+        Ok(Evaluated {
+            derivative,
+            evaluation,
+            applied,
+            rotor,
+            reference,
+            d1_m_s2: d1,
+            d2_n_m: d2,
+        })
+    }
+}

@@ -1,0 +1,312 @@
+//! The simulation loop: integrate the closed loop, check the stop conditions, keep the log.
+//!
+//! Two integrators:
+//!
+//! * [`Integrator::Dop853`] — continuous-time control (the controller is evaluated at every
+//!   stage) with the adaptive Dormand–Prince 8(5,3) method of `ode_solvers`: the accuracy
+//!   reference. Output at the log interval comes from its dense output.
+//! * [`Integrator::Rk4`] — fixed-step RK4. With `controller_period_steps = Some(n)` it is
+//!   sampled-data control: every n steps the controller is evaluated on the current state
+//!   and its extended input [T_M2; τ] is held (zero-order hold) until the next sample, while
+//!   the controller's own states (observers, filters) keep integrating with the plant using
+//!   that held input. With `None` the controller is evaluated at every RK4 stage.
+//!
+//! A failure of the right-hand side (barrier reached, singular attitude, T_M ≤ 0, NaN)
+//! stops the run: the log keeps everything up to the last good point and the
+//! [`RunStatus`] says when and why.
+
+use super::closed_loop::Evaluated;
+use super::rk4::rk4_step;
+use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
+use crate::control::Measurement;
+use crate::linearization::ExtendedInput;
+use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
+use ode_solvers::Dop853;
+use std::cell::RefCell;
+
+/// Which integrator and, for RK4, which control timing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Fixed-step RK4.
+    Rk4 {
+        /// Step, s.
+        step_s: f64,
+        /// Controller period in steps (sampled-data, zero-order hold), or `None` for
+        /// continuous-time control evaluated at every stage.
+        controller_period_steps: Option<u32>,
+    },
+    /// Adaptive Dop853, continuous-time control.
+    Dop853 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest number of steps before giving up.
+        max_steps: u32,
+    },
+}
+
+/// Horizon, log interval and integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulationSettings {
+    /// Final time, s.
+    pub horizon_s: f64,
+    /// Interval between logged samples, s.
+    pub output_interval_s: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+}
+
+/// One logged instant.
+#[derive(Debug, Clone, Copy)]
+pub struct LogSample {
+    /// Time, s.
+    pub t_s: f64,
+    /// The closed-loop state.
+    pub state: ClosedLoopState,
+    /// Everything the right-hand side computed there.
+    pub evaluated: Evaluated,
+    /// V(t) of Eq. (37), with the observer terms from the true disturbances.
+    pub lyapunov: f64,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The controller's name.
+    pub controller: String,
+    /// The log, up to the end or the stop.
+    pub samples: Vec<LogSample>,
+    /// Completed or stopped.
+    pub status: RunStatus,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: u64,
+    /// Integrator steps taken (accepted).
+    pub steps: u64,
+}
+
+fn log_sample(
+    cl: &ClosedLoop,
+    t_s: f64,
+    y: &ClosedLoopState,
+    hold: Option<&ExtendedInput>,
+) -> Result<LogSample, StopCause> {
+    let evaluated = cl.evaluate(t_s, y, hold)?;
+    let tel = &evaluated.evaluation.telemetry;
+    let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
+    let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
+    let lyapunov =
+        tel.lyapunov_without_observers + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
+    Ok(LogSample {
+        t_s,
+        state: *y,
+        evaluated,
+        lyapunov,
+    })
+}
+
+/// Simulates the closed loop from `initial` over the settings' horizon.
+pub fn simulate(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+) -> RunResult {
+    let mut result = RunResult {
+        controller: cl.controller.name().to_string(),
+        samples: Vec::new(),
+        status: RunStatus::Completed,
+        rhs_evaluations: 0,
+        steps: 0,
+    };
+    let y0 = match cl.initial_state(0.0, initial) {
+        Ok(y) => y,
+        Err(cause) => {
+            result.status = RunStatus::Stopped { t_s: 0.0, cause };
+            return result;
+        }
+    };
+    match settings.integrator {
+        Integrator::Rk4 {
+            step_s,
+            controller_period_steps,
+        } => run_rk4(
+            cl,
+            y0,
+            settings,
+            step_s,
+            controller_period_steps,
+            &mut result,
+        ),
+        Integrator::Dop853 {
+            rtol,
+            atol,
+            max_steps,
+        } => run_dop853(cl, y0, settings, rtol, atol, max_steps, &mut result),
+    }
+    result
+}
+
+fn run_rk4(
+    cl: &ClosedLoop,
+    mut y: ClosedLoopState,
+    settings: &SimulationSettings,
+    h: f64,
+    period: Option<u32>,
+    result: &mut RunResult,
+) {
+    let n_steps = (settings.horizon_s / h).round() as u64;
+    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
+    let mut hold: Option<ExtendedInput> = None;
+    let mut evaluations = 0u64;
+    for k in 0..=n_steps {
+        let t = k as f64 * h;
+        if let Some(p) = period {
+            if k % u64::from(p) == 0 {
+                evaluations += 1;
+                match cl.evaluate(t, &y, None) {
+                    Ok(e) => hold = Some(e.evaluation.command),
+                    Err(cause) => {
+                        result.status = RunStatus::Stopped { t_s: t, cause };
+                        break;
+                    }
+                }
+            }
+        }
+        if k % log_every == 0 {
+            match log_sample(cl, t, &y, hold.as_ref()) {
+                Ok(s) => result.samples.push(s),
+                Err(cause) => {
+                    result.status = RunStatus::Stopped { t_s: t, cause };
+                    break;
+                }
+            }
+        }
+        if k == n_steps {
+            break;
+        }
+        let step = rk4_step(t, &y, h, |t, y| {
+            evaluations += 1;
+            cl.evaluate(t, y, hold.as_ref()).map(|e| e.derivative)
+        });
+        match step {
+            Ok(next) => y = next,
+            Err(cause) => {
+                result.status = RunStatus::Stopped { t_s: t, cause };
+                break;
+            }
+        }
+        result.steps += 1;
+    }
+    result.rhs_evaluations = evaluations;
+}
+
+/// The closed loop plus time as one more state (ṫ = 1), as an `ode_solvers` system.
+///
+/// Time is carried as a state because `ode_solvers` 0.6.2's Dop853 tableau has c12 = 0
+/// (it must be 1): with a time-dependent right-hand side its error estimate is O(h) and the
+/// steps collapse (70,000 steps for ∫cos 10t on [0, 1] at rtol 1e-9, wrong in the 6th digit;
+/// 20 steps and exact to 1e-13 with time as a state). An autonomous system does not use c.
+///
+/// A failing right-hand side is remembered and answered with NaN, which makes Dop853 reject
+/// the step and shrink it; if the failure persists the step size underflows and the
+/// remembered cause is reported.
+struct Dop853System<'a, 'b> {
+    cl: &'a ClosedLoop<'b>,
+    failure: &'a RefCell<Option<StopCause>>,
+}
+
+const AUGMENTED_STATES: usize = 31;
+const _: () = assert!(AUGMENTED_STATES == CLOSED_LOOP_STATES + 1);
+type AugmentedState = nalgebra::SVector<f64, AUGMENTED_STATES>;
+
+fn split(y: &AugmentedState) -> (f64, ClosedLoopState) {
+    (y[CLOSED_LOOP_STATES], ClosedLoopState::from_fn(|i, _| y[i]))
+}
+
+impl System<f64, AugmentedState> for Dop853System<'_, '_> {
+    fn system(&self, _t: f64, y: &AugmentedState, dy: &mut AugmentedState) {
+        let (t, state) = split(y);
+        match self.cl.evaluate(t, &state, None) {
+            Ok(e) => {
+                dy.fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
+                    .copy_from(&e.derivative);
+                dy[CLOSED_LOOP_STATES] = 1.0;
+            }
+            Err(cause) => {
+                *self.failure.borrow_mut() = Some(cause);
+                dy.fill(f64::NAN);
+            }
+        }
+    }
+}
+
+fn run_dop853(
+    cl: &ClosedLoop,
+    y0: ClosedLoopState,
+    settings: &SimulationSettings,
+    rtol: f64,
+    atol: f64,
+    max_steps: u32,
+    result: &mut RunResult,
+) {
+    let failure = RefCell::new(None);
+    let system = Dop853System {
+        cl,
+        failure: &failure,
+    };
+    let mut y0_augmented = AugmentedState::zeros();
+    y0_augmented
+        .fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
+        .copy_from(&y0);
+    let mut solver = Dop853::from_param(
+        system,
+        0.0,
+        settings.horizon_s,
+        settings.output_interval_s,
+        y0_augmented,
+        rtol,
+        atol,
+        0.9,
+        0.0,
+        0.333,
+        6.0,
+        settings.horizon_s,
+        0.0,
+        max_steps,
+        u32::MAX, // stiffness is a cost here, not a failure: no stiffness test
+        OutputType::Dense,
+    );
+    let outcome = solver.integrate();
+    let (ts, ys) = solver.results().get();
+    for (t, y) in ts.iter().zip(ys) {
+        let (_, y) = split(y);
+        match log_sample(cl, *t, &y, None) {
+            Ok(s) => result.samples.push(s),
+            Err(cause) => {
+                result.status = RunStatus::Stopped { t_s: *t, cause };
+                break;
+            }
+        }
+    }
+    match outcome {
+        Ok(stats) => {
+            result.rhs_evaluations = u64::from(stats.num_eval);
+            result.steps = u64::from(stats.accepted_steps);
+        }
+        Err(err) => {
+            let t_fail = match err {
+                IntegrationError::MaxNumStepReached { x, .. }
+                | IntegrationError::StepSizeUnderflow { x }
+                | IntegrationError::StiffnessDetected { x } => x,
+            };
+            // A right-hand-side failure that made the step size underflow is the real cause.
+            let cause = match (&err, failure.borrow_mut().take()) {
+                (IntegrationError::StepSizeUnderflow { .. }, Some(rhs)) => rhs,
+                _ => StopCause::Integrator(err.to_string()),
+            };
+            if result.status == RunStatus::Completed {
+                result.status = RunStatus::Stopped { t_s: t_fail, cause };
+            }
+        }
+    }
+}
