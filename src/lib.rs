@@ -41,6 +41,8 @@ pub mod reference;
 #[cfg(feature = "std")]
 pub mod disturbance;
 #[cfg(feature = "std")]
+pub mod experiment;
+#[cfg(feature = "std")]
 pub mod output;
 #[cfg(feature = "std")]
 pub mod scenario;

@@ -1,1 +1,263 @@
-fn main() {}
+//! `helictl`: the command line. It parses arguments, calls the library, prints.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use helictl::experiment::{run_comparison, summary_table, write_outputs};
+use helictl::model::{HelicopterParams, PlantState};
+use helictl::output::files::write_atomic;
+use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
+use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "helictl",
+    version,
+    about = "Simulate and control a 6-DOF unmanned helicopter under full state constraints \
+             (Li, Huang, Liu & Li, Aerospace 2023)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the proposed BLF controller and the baseline on a scenario (default: the
+    /// paper's Section 5) and write time series, metrics and verdicts.
+    ///
+    /// Exit status: 0 when both runs complete, 3 when a run stopped early (its data up to
+    /// the stop is written), 1 on bad input.
+    Run {
+        /// Scenario file (TOML); omit for the paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Validate a scenario and check that every barrier is feasible at t = 0, without
+    /// simulating.
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+    },
+    /// Scenario utilities.
+    Scenario {
+        #[command(subcommand)]
+        action: ScenarioAction,
+    },
+    /// Drive the open-loop plant (Table 1) with logged inputs [T_M, T_T, a, b] and write
+    /// its states at every input time.
+    Replay {
+        /// Input CSV: t_s,T_M_N,T_T_N,a_rad,b_rad[,d1x_m_s2,…,d2z_N_m]; `#` comments.
+        input: PathBuf,
+        /// Initial state x,y,z,vx,vy,vz,phi,theta,psi,p,q,r (SI units).
+        #[arg(long, allow_hyphen_values = true)]
+        x0: String,
+        /// Output CSV of states.
+        #[arg(long)]
+        out: PathBuf,
+        /// Inputs between rows: zero-order hold or linear interpolation.
+        #[arg(long, value_enum, default_value_t = HoldArg::Zoh)]
+        hold: HoldArg,
+        /// Integrator.
+        #[arg(long, value_enum, default_value_t = IntegratorArg::Dop853)]
+        integrator: IntegratorArg,
+        /// RK4 substeps per input interval.
+        #[arg(long, default_value_t = 10)]
+        substeps: u32,
+        /// Dop853 relative tolerance.
+        #[arg(long, default_value_t = 1e-12)]
+        rtol: f64,
+        /// Dop853 absolute tolerance.
+        #[arg(long, default_value_t = 1e-12)]
+        atol: f64,
+        /// Plant force model.
+        #[arg(long, value_enum, default_value_t = ForceArg::Simplified)]
+        force_model: ForceArg,
+    },
+}
+
+#[derive(Subcommand)]
+enum ScenarioAction {
+    /// Print the paper scenario (TOML, every key documented) to copy and edit.
+    Show,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum HoldArg {
+    Zoh,
+    Linear,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorArg {
+    Dop853,
+    Rk4,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ForceArg {
+    Simplified,
+    Flapping,
+}
+
+fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
+    match path {
+        None => Ok(Scenario::from_toml(PAPER_SCENARIO_TOML)?),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read scenario {}", p.display()))?;
+            Scenario::from_toml(&text).with_context(|| format!("invalid scenario {}", p.display()))
+        }
+    }
+}
+
+fn parse_x0(text: &str) -> Result<PlantState> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--x0 {text:?}: expected 12 comma-separated numbers"))?;
+    if values.len() != 12 {
+        bail!(
+            "--x0 needs 12 values x,y,z,vx,vy,vz,phi,theta,psi,p,q,r, got {}",
+            values.len()
+        );
+    }
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        bail!("--x0 value {} ({}) is not finite", i + 1, values[i]);
+    }
+    Ok(PlantState::from_slice(&values))
+}
+
+fn run(scenario: Option<PathBuf>, out: PathBuf) -> Result<ExitCode> {
+    let scenario = load_scenario(scenario.as_deref())?;
+    let comparison = run_comparison(&scenario).context("scenario refused")?;
+    write_outputs(&out, &comparison)
+        .with_context(|| format!("cannot write outputs to {}", out.display()))?;
+    print!("{}", summary_table(&comparison));
+    println!("\nwrote {}", out.display());
+    let stopped = comparison.proposed.metrics.stop_time_s.is_some()
+        || comparison.baseline.metrics.stop_time_s.is_some();
+    Ok(if stopped {
+        ExitCode::from(3)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn check(path: PathBuf) -> Result<ExitCode> {
+    let scenario = load_scenario(Some(&path))?;
+    let feasibility = check_feasibility(&scenario).context("scenario refused")?;
+    println!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
+    for e in &feasibility.entries {
+        println!(
+            "  {:<6} e(0) = {:>11.5}   kb = {:<8} usage = {:.3}",
+            e.name,
+            e.value,
+            e.bound,
+            e.usage()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_replay(
+    input: PathBuf,
+    x0: String,
+    out: PathBuf,
+    hold: HoldArg,
+    integrator: IntegratorArg,
+    substeps: u32,
+    rtol: f64,
+    atol: f64,
+    force_model: ForceArg,
+) -> Result<ExitCode> {
+    let x0 = parse_x0(&x0)?;
+    if !(rtol > 0.0 && atol > 0.0) {
+        bail!("--rtol and --atol must be > 0");
+    }
+    if substeps == 0 {
+        bail!("--substeps must be ≥ 1");
+    }
+    let text = std::fs::read_to_string(&input)
+        .with_context(|| format!("cannot read {}", input.display()))?;
+    let rows = parse_inputs(&text).with_context(|| format!("{}", input.display()))?;
+    let params = HelicopterParams {
+        force_model: match force_model {
+            ForceArg::Simplified => helictl::model::ForceModel::Simplified,
+            ForceArg::Flapping => helictl::model::ForceModel::Flapping,
+        },
+        ..HelicopterParams::default()
+    };
+    let hold = match hold {
+        HoldArg::Zoh => Hold::Zoh,
+        HoldArg::Linear => Hold::Linear,
+    };
+    let integrator = match integrator {
+        IntegratorArg::Dop853 => ReplayIntegrator::Dop853 { rtol, atol },
+        IntegratorArg::Rk4 => ReplayIntegrator::Rk4 { substeps },
+    };
+    let result = replay(&params, &x0, &rows, hold, integrator);
+    write_atomic(&out, &states_to_csv(&result.states)?)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    match result.stopped {
+        None => {
+            println!("wrote {} states to {}", result.states.len(), out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Some((t, reason)) => {
+            eprintln!(
+                "error: replay stopped at t = {t} s: {reason}; the {} states before it are in {}",
+                result.states.len(),
+                out.display()
+            );
+            Ok(ExitCode::from(3))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scenario, out } => run(scenario, out),
+        Command::Check { scenario } => check(scenario),
+        Command::Scenario {
+            action: ScenarioAction::Show,
+        } => {
+            print!("{PAPER_SCENARIO_TOML}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Replay {
+            input,
+            x0,
+            out,
+            hold,
+            integrator,
+            substeps,
+            rtol,
+            atol,
+            force_model,
+        } => run_replay(
+            input,
+            x0,
+            out,
+            hold,
+            integrator,
+            substeps,
+            rtol,
+            atol,
+            force_model,
+        ),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

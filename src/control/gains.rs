@@ -3,7 +3,7 @@
 /// Barrier bounds kb_j of Steps 1–6 (per axis for the vector errors).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "std", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "std", serde(deny_unknown_fields, default))]
 pub struct BarrierBounds {
     /// kb1: position error bound, m.
     pub kb1_m: [f64; 3],
@@ -17,6 +17,12 @@ pub struct BarrierBounds {
     pub kb5_rad: f64,
     /// kb6: yaw-rate surface error bound, rad/s.
     pub kb6_rad_s: f64,
+}
+
+impl Default for BarrierBounds {
+    fn default() -> Self {
+        BacksteppingGains::paper_scenario().bounds
+    }
 }
 
 impl BarrierBounds {

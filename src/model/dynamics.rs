@@ -1,7 +1,7 @@
 //! Right-hand side of the plant, Eq. (1), and of its dynamic extension, Eq. (4).
 
 use super::rotor::{body_force_n, body_torque_n_m};
-use super::{Attitude, ForceModel, HelicopterParams, PlantState, RotorInputs, ThrustState};
+use super::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustState};
 use crate::math::{skew, Vec3};
 
 /// Time derivative of the rigid-body state under body force `force_n` and moment `torque_n_m`
@@ -32,16 +32,16 @@ pub fn rigid_body_derivative(
     }
 }
 
-/// Eq. (1) with the rotor inputs [T_M, T_T, a, b] through Eq. (2)/(3).
+/// Eq. (1) with the rotor inputs [T_M, T_T, a, b] through Eq. (2)/(3) (force model from
+/// `params.force_model`).
 pub fn plant_derivative(
     params: &HelicopterParams,
-    force_model: ForceModel,
     state: &PlantState,
     input: &RotorInputs,
     d1_m_s2: &Vec3,
     d2_n_m: &Vec3,
 ) -> PlantState {
-    let force = body_force_n(force_model, input);
+    let force = body_force_n(params.force_model, input);
     let torque = body_torque_n_m(params, input);
     rigid_body_derivative(params, state, &force, &torque, d1_m_s2, d2_n_m)
 }

@@ -41,6 +41,8 @@ pub struct HelicopterParams {
     pub z_t_m: f64,
     /// Gravitational acceleration g, m/s².
     pub gravity_m_s2: f64,
+    /// Force model of Eq. (1): `simplified` (the paper's) or `flapping` (Eq. (2)).
+    pub force_model: ForceModel,
 }
 
 impl Default for HelicopterParams {
@@ -57,6 +59,7 @@ impl Default for HelicopterParams {
             x_t_m: 0.915,
             z_t_m: 0.104,
             gravity_m_s2: 9.81,
+            force_model: ForceModel::Simplified,
         }
     }
 }

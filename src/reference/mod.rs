@@ -102,6 +102,24 @@ impl Reference for Setpoint {
     }
 }
 
+/// One of the built-in references (what a scenario file can name).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceKind {
+    /// [`Helix`].
+    Helix(Helix),
+    /// [`Setpoint`].
+    Setpoint(Setpoint),
+}
+
+impl Reference for ReferenceKind {
+    fn sample(&self, t_s: f64) -> ReferenceSample {
+        match self {
+            ReferenceKind::Helix(h) => h.sample(t_s),
+            ReferenceKind::Setpoint(s) => s.sample(t_s),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,1 +1,83 @@
-//! placeholder
+//! Scenario files: TOML → raw serde structs ([`raw`]) → a validated [`Scenario`].
+//!
+//! Parsing refuses unknown keys and wrong types with the dotted path and line; validation
+//! refuses out-of-range values naming the path, the value and the rule. The paper's
+//! scenario is embedded ([`PAPER_SCENARIO_TOML`], `scenarios/paper.toml`); every key a file
+//! leaves out takes its value from it.
+
+mod error;
+mod feasibility;
+pub mod raw;
+mod validate;
+
+pub use error::ScenarioError;
+pub use feasibility::{check_feasibility, error_label, Feasibility, FeasibilityEntry};
+
+use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
+use crate::disturbance::SinusoidalDisturbance;
+use crate::model::HelicopterParams;
+use crate::reference::ReferenceKind;
+use crate::sim::SimulationSettings;
+
+/// The paper's Section 5 scenario, as shipped in `scenarios/paper.toml`.
+pub const PAPER_SCENARIO_TOML: &str = include_str!("../../scenarios/paper.toml");
+
+/// The controllers a scenario configures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerSpec {
+    /// Gains and barrier bounds (shared by the proposed controller and the baseline).
+    pub gains: BacksteppingGains,
+    /// Form of Eq. (28) for the proposed controller.
+    pub eq28: Eq28Form,
+    /// Lyapunov terms of the baseline.
+    pub baseline: BarrierKind,
+}
+
+/// Settings of the run metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsSettings {
+    /// Time after which the run is "after the transient", s.
+    pub settling_time_s: f64,
+    /// Position tolerance of the accuracy claim, m.
+    pub tolerance_m: f64,
+}
+
+/// A validated scenario: everything a run needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name (used in reports).
+    pub name: String,
+    /// The plant.
+    pub plant: HelicopterParams,
+    /// Initial plant and thrust state.
+    pub initial: Measurement,
+    /// Reference trajectory.
+    pub reference: ReferenceKind,
+    /// Disturbances.
+    pub disturbance: SinusoidalDisturbance,
+    /// Controllers.
+    pub controller: ControllerSpec,
+    /// Horizon, output rate, integrator.
+    pub simulation: SimulationSettings,
+    /// Metric settings.
+    pub metrics: MetricsSettings,
+    /// The TOML text the scenario came from.
+    pub source: String,
+}
+
+impl Scenario {
+    /// Parses and validates a scenario file's text.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let raw = raw::parse(text)?;
+        validate::validate(raw, text)
+    }
+
+    /// The paper's scenario.
+    pub fn paper() -> Self {
+        match Self::from_toml(PAPER_SCENARIO_TOML) {
+            Ok(s) => s,
+            // The embedded file is checked by the tests; this cannot fail at run time.
+            Err(e) => panic!("embedded paper scenario is invalid: {e}"),
+        }
+    }
+}

@@ -11,7 +11,7 @@ use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, thrust_derivative};
 use crate::model::rotor::rotor_inputs_for_torque;
-use crate::model::{ForceModel, HelicopterParams, PlantState, RotorInputs, ThrustState};
+use crate::model::{HelicopterParams, PlantState, RotorInputs, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
 
 /// Number of closed-loop states.
@@ -45,8 +45,6 @@ pub struct Evaluated {
 pub struct ClosedLoop<'a> {
     /// The plant's parameters (the controller has its own model).
     pub plant: HelicopterParams,
-    /// Force model of the plant.
-    pub force_model: ForceModel,
     /// The controller.
     pub controller: &'a dyn Controller,
     /// The reference trajectory.
@@ -125,7 +123,7 @@ impl ClosedLoop<'_> {
                 .map_err(StopCause::Model)?;
         let d1 = self.disturbance.force_m_s2(t_s);
         let d2 = self.disturbance.moment_n_m(t_s);
-        let dp = plant_derivative(&self.plant, self.force_model, &m.plant, &rotor, &d1, &d2);
+        let dp = plant_derivative(&self.plant, &m.plant, &rotor, &d1, &d2);
         let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);
         let derivative = pack(
             &Measurement {

@@ -1,1 +1,385 @@
-//! Replay (todo)
+//! The open-loop plant driven by logged inputs: `helictl replay`.
+//!
+//! Input CSV: `#` lines are comments; a header row; columns `t_s, T_M_N, T_T_N, a_rad,
+//! b_rad` and optionally `d1x_m_s2, d1y_m_s2, d1z_m_s2, d2x_N_m, d2y_N_m, d2z_N_m` (missing
+//! ones are zero), in any order; strictly increasing times. Between rows the inputs are held
+//! (`zoh`: row k on [t_k, t_{k+1})) or interpolated linearly. Each interval is integrated
+//! from the state at its start, by Dop853 (restarted at every row) or by N RK4 substeps.
+
+use super::rk4::rk4_step;
+use crate::math::Vec3;
+use crate::model::dynamics::plant_derivative;
+use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, SINGULAR_COS};
+use ode_solvers::dop_shared::{OutputType, System};
+use ode_solvers::Dop853;
+use std::fmt;
+
+/// One row of the input file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InputRow {
+    /// Time, s.
+    pub t_s: f64,
+    /// [T_M, T_T, a, b].
+    pub rotor: RotorInputs,
+    /// d1, m/s².
+    pub d1_m_s2: Vec3,
+    /// d2, N·m.
+    pub d2_n_m: Vec3,
+}
+
+/// A malformed input file: the line and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// 1-based line in the file (0: the file as a whole).
+    pub line: u64,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line > 0 {
+            write!(f, "line {}: {}", self.line, self.message)
+        } else {
+            write!(f, "{}", self.message)
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+const REQUIRED: [&str; 5] = ["t_s", "T_M_N", "T_T_N", "a_rad", "b_rad"];
+const OPTIONAL: [&str; 6] = [
+    "d1x_m_s2", "d1y_m_s2", "d1z_m_s2", "d2x_N_m", "d2y_N_m", "d2z_N_m",
+];
+
+/// Parses an input CSV.
+pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header_line = |r: &csv::Reader<&[u8]>| r.position().line();
+    let headers = reader
+        .headers()
+        .map_err(|e| InputError {
+            line: e.position().map_or(0, |p| p.line()),
+            message: format!("cannot read the header: {e}"),
+        })?
+        .clone();
+    let line = header_line(&reader);
+    let mut columns = [usize::MAX; 11];
+    for (i, name) in headers.iter().enumerate() {
+        let slot = REQUIRED
+            .iter()
+            .chain(OPTIONAL.iter())
+            .position(|c| *c == name)
+            .ok_or_else(|| InputError {
+                line,
+                message: format!(
+                    "unknown column `{name}`; the columns are {} (required) and {} (optional)",
+                    REQUIRED.join(", "),
+                    OPTIONAL.join(", ")
+                ),
+            })?;
+        if columns[slot] != usize::MAX {
+            return Err(InputError {
+                line,
+                message: format!("column `{name}` appears twice"),
+            });
+        }
+        columns[slot] = i;
+    }
+    for (slot, name) in REQUIRED.iter().enumerate() {
+        if columns[slot] == usize::MAX {
+            return Err(InputError {
+                line,
+                message: format!("missing required column `{name}`"),
+            });
+        }
+    }
+    let mut rows: Vec<InputRow> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| InputError {
+            line: e.position().map_or(0, |p| p.line()),
+            message: format!("malformed row: {e}"),
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        let mut values = [0.0; 11];
+        for (slot, &col) in columns.iter().enumerate() {
+            if col == usize::MAX {
+                continue;
+            }
+            let name = if slot < 5 {
+                REQUIRED[slot]
+            } else {
+                OPTIONAL[slot - 5]
+            };
+            let field = record.get(col).ok_or_else(|| InputError {
+                line,
+                message: format!("missing value for `{name}`"),
+            })?;
+            let v: f64 = field.parse().map_err(|_| InputError {
+                line,
+                message: format!("`{name}` = {field:?} is not a number"),
+            })?;
+            if !v.is_finite() {
+                return Err(InputError {
+                    line,
+                    message: format!("`{name}` = {field} is not finite"),
+                });
+            }
+            values[slot] = v;
+        }
+        if let Some(prev) = rows.last() {
+            if values[0] <= prev.t_s {
+                return Err(InputError {
+                    line,
+                    message: format!(
+                        "time t_s = {} does not increase (previous row: {})",
+                        values[0], prev.t_s
+                    ),
+                });
+            }
+        }
+        rows.push(InputRow {
+            t_s: values[0],
+            rotor: RotorInputs {
+                main_thrust_n: values[1],
+                tail_thrust_n: values[2],
+                flap_a_rad: values[3],
+                flap_b_rad: values[4],
+            },
+            d1_m_s2: Vec3::new(values[5], values[6], values[7]),
+            d2_n_m: Vec3::new(values[8], values[9], values[10]),
+        });
+    }
+    if rows.is_empty() {
+        return Err(InputError {
+            line: 0,
+            message: "the file has no data rows".into(),
+        });
+    }
+    Ok(rows)
+}
+
+/// How inputs behave between rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hold {
+    /// Row k holds on [t_k, t_{k+1}).
+    Zoh,
+    /// Linear interpolation between rows.
+    Linear,
+}
+
+/// The integrator of a replay.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReplayIntegrator {
+    /// Dop853, restarted at every row.
+    Dop853 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+    /// RK4 with this many substeps per row interval.
+    Rk4 {
+        /// Substeps per interval.
+        substeps: u32,
+    },
+}
+
+/// States at every input time, and where the replay stopped if it did.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    /// (t, state), the first being x0.
+    pub states: Vec<(f64, PlantState)>,
+    /// `Some((t, reason))` if the replay stopped early.
+    pub stopped: Option<(f64, String)>,
+}
+
+fn input_at(a: &InputRow, b: &InputRow, hold: Hold, t: f64) -> (RotorInputs, Vec3, Vec3) {
+    match hold {
+        Hold::Zoh => (a.rotor, a.d1_m_s2, a.d2_n_m),
+        Hold::Linear => {
+            let s = ((t - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0);
+            let lerp = |x: f64, y: f64| x + (y - x) * s;
+            (
+                RotorInputs {
+                    main_thrust_n: lerp(a.rotor.main_thrust_n, b.rotor.main_thrust_n),
+                    tail_thrust_n: lerp(a.rotor.tail_thrust_n, b.rotor.tail_thrust_n),
+                    flap_a_rad: lerp(a.rotor.flap_a_rad, b.rotor.flap_a_rad),
+                    flap_b_rad: lerp(a.rotor.flap_b_rad, b.rotor.flap_b_rad),
+                },
+                a.d1_m_s2 + (b.d1_m_s2 - a.d1_m_s2) * s,
+                a.d2_n_m + (b.d2_n_m - a.d2_n_m) * s,
+            )
+        }
+    }
+}
+
+type Augmented = nalgebra::SVector<f64, 13>;
+
+struct Interval<'a> {
+    params: &'a HelicopterParams,
+    a: &'a InputRow,
+    b: &'a InputRow,
+    hold: Hold,
+}
+
+impl Interval<'_> {
+    fn derivative(&self, t: f64, s: &PlantState) -> PlantState {
+        let (rotor, d1, d2) = input_at(self.a, self.b, self.hold, t);
+        plant_derivative(self.params, s, &rotor, &d1, &d2)
+    }
+}
+
+/// Time is state 12 (ṫ = 1): see `sim::run` on why Dop853 is used autonomously.
+impl System<f64, Augmented> for Interval<'_> {
+    fn system(&self, _t: f64, y: &Augmented, dy: &mut Augmented) {
+        let d = self.derivative(y[12], &PlantState::from_slice(y.as_slice()));
+        d.write_to(dy.as_mut_slice());
+        dy[12] = 1.0;
+    }
+}
+
+fn check(state: &PlantState) -> Result<(), String> {
+    if !state.is_finite() {
+        return Err("the state became NaN or infinite".into());
+    }
+    Attitude::checked(&state.attitude_rad)
+        .map(|_| ())
+        .map_err(|e| e.to_string())?;
+    let phi = state.attitude_rad[0];
+    if phi.cos().abs() < SINGULAR_COS {
+        return Err(format!("singular attitude: |cos φ| ≈ 0 at φ = {phi} rad"));
+    }
+    Ok(())
+}
+
+/// Replays `inputs` on the plant from `x0` at the first input time.
+pub fn replay(
+    params: &HelicopterParams,
+    x0: &PlantState,
+    inputs: &[InputRow],
+    hold: Hold,
+    integrator: ReplayIntegrator,
+) -> Replay {
+    let mut out = Replay {
+        states: Vec::with_capacity(inputs.len()),
+        stopped: None,
+    };
+    let Some(first) = inputs.first() else {
+        return out;
+    };
+    if let Err(reason) = check(x0) {
+        out.stopped = Some((first.t_s, format!("initial state: {reason}")));
+        return out;
+    }
+    out.states.push((first.t_s, *x0));
+    let mut state = *x0;
+    for pair in inputs.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let interval = Interval { params, a, b, hold };
+        let next = match integrator {
+            ReplayIntegrator::Rk4 { substeps } => {
+                let n = substeps.max(1);
+                let h = (b.t_s - a.t_s) / f64::from(n);
+                let mut y = nalgebra::SVector::<f64, 12>::from_column_slice(&{
+                    let mut v = [0.0; 12];
+                    state.write_to(&mut v);
+                    v
+                });
+                for k in 0..n {
+                    let t = a.t_s + f64::from(k) * h;
+                    let step = rk4_step(t, &y, h, |t, y| {
+                        let mut d = nalgebra::SVector::<f64, 12>::zeros();
+                        interval
+                            .derivative(t, &PlantState::from_slice(y.as_slice()))
+                            .write_to(d.as_mut_slice());
+                        Ok::<_, std::convert::Infallible>(d)
+                    });
+                    y = match step {
+                        Ok(v) => v,
+                        Err(never) => match never {},
+                    };
+                }
+                Ok(PlantState::from_slice(y.as_slice()))
+            }
+            ReplayIntegrator::Dop853 { rtol, atol } => {
+                let mut y0 = Augmented::zeros();
+                state.write_to(y0.as_mut_slice());
+                y0[12] = a.t_s;
+                let span = b.t_s - a.t_s;
+                let mut solver = Dop853::from_param(
+                    interval,
+                    0.0,
+                    span,
+                    span,
+                    y0,
+                    rtol,
+                    atol,
+                    0.9,
+                    0.0,
+                    0.333,
+                    6.0,
+                    span,
+                    0.0,
+                    1_000_000,
+                    u32::MAX,
+                    OutputType::Sparse,
+                );
+                match solver.integrate() {
+                    Ok(_) => match solver.y_out().last() {
+                        Some(y) => Ok(PlantState::from_slice(y.as_slice())),
+                        None => Err("the integrator produced no output".to_string()),
+                    },
+                    Err(e) => Err(format!("integrator failure: {e}")),
+                }
+            }
+        };
+        match next.and_then(|s| check(&s).map(|_| s)) {
+            Ok(s) => {
+                state = s;
+                out.states.push((b.t_s, s));
+            }
+            Err(reason) => {
+                out.stopped = Some((
+                    b.t_s,
+                    format!("between t = {} s and {} s: {reason}", a.t_s, b.t_s),
+                ));
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Header of STATES.csv.
+pub const STATE_HEADER: [&str; 13] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "vx_m_s",
+    "vy_m_s",
+    "vz_m_s",
+    "phi_rad",
+    "theta_rad",
+    "psi_rad",
+    "p_rad_s",
+    "q_rad_s",
+    "r_rad_s",
+];
+
+/// STATES.csv text.
+pub fn states_to_csv(states: &[(f64, PlantState)]) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(STATE_HEADER)?;
+    for (t, s) in states {
+        let mut v = [0.0; 12];
+        s.write_to(&mut v);
+        w.write_record(std::iter::once(*t).chain(v).map(|x| x.to_string()))?;
+    }
+    w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
+}

@@ -1,0 +1,284 @@
+//! The paper's experiment: the proposed controller and the baseline on one scenario, with
+//! metrics, verdicts and the files of `helictl run`.
+
+use crate::control::{Backstepping, Controller};
+use crate::output::files::write_atomic;
+use crate::output::metrics::{self, RunMetrics, Verdict};
+use crate::output::timeseries;
+use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
+use crate::sim::{simulate, ClosedLoop, RunResult};
+use serde::Serialize;
+use std::path::Path;
+
+/// One controller's run and its metrics.
+#[derive(Debug, Clone)]
+pub struct ControllerRun {
+    /// The log and status.
+    pub result: RunResult,
+    /// Its metrics.
+    pub metrics: RunMetrics,
+}
+
+/// Proposed vs baseline on one scenario.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Constrained errors at t = 0.
+    pub feasibility: Feasibility,
+    /// The proposed BLF controller.
+    pub proposed: ControllerRun,
+    /// The baseline backstepping controller.
+    pub baseline: ControllerRun,
+    /// Verdicts on the paper's claims.
+    pub verdicts: Vec<Verdict>,
+    /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
+    pub warnings: Vec<String>,
+}
+
+/// The proposed controller of a scenario.
+pub fn proposed_controller(scenario: &Scenario) -> Backstepping {
+    Backstepping {
+        eq28: scenario.controller.eq28,
+        ..Backstepping::proposed(scenario.plant, scenario.controller.gains)
+    }
+}
+
+/// The baseline controller of a scenario.
+pub fn baseline_controller(scenario: &Scenario) -> Backstepping {
+    Backstepping {
+        barrier: scenario.controller.baseline,
+        ..Backstepping::baseline(scenario.plant, scenario.controller.gains)
+    }
+}
+
+/// Simulates `controller` on the scenario's plant, reference and disturbances.
+pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunResult {
+    let cl = ClosedLoop {
+        plant: scenario.plant,
+        controller,
+        reference: &scenario.reference,
+        disturbance: &scenario.disturbance,
+        actuator_model: scenario.plant,
+    };
+    simulate(&cl, &scenario.initial, &scenario.simulation)
+}
+
+/// Runs both controllers (in parallel) after checking feasibility at t = 0.
+pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> {
+    let feasibility = check_feasibility(scenario)?;
+    let proposed = proposed_controller(scenario);
+    let baseline = baseline_controller(scenario);
+    let (p, b) = std::thread::scope(|s| {
+        let handle = s.spawn(|| run_controller(scenario, &baseline));
+        let p = run_controller(scenario, &proposed);
+        (p, handle.join())
+    });
+    let b = b.unwrap_or_else(|_| run_controller(scenario, &baseline));
+    let gains = &scenario.controller.gains;
+    let settings = &scenario.metrics;
+    let proposed = ControllerRun {
+        metrics: metrics::compute(&p, gains, proposed.barrier, settings),
+        result: p,
+    };
+    let baseline = ControllerRun {
+        metrics: metrics::compute(&b, gains, baseline.barrier, settings),
+        result: b,
+    };
+    let verdicts = metrics::verdicts(&proposed.metrics, &baseline.metrics, settings);
+    let warnings = warnings(&proposed, &baseline);
+    Ok(Comparison {
+        scenario: scenario.clone(),
+        feasibility,
+        proposed,
+        baseline,
+        verdicts,
+        warnings,
+    })
+}
+
+fn warnings(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
+    let mut w = Vec::new();
+    for run in [proposed, baseline] {
+        if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
+            w.push(format!(
+                "the {} run STOPPED at t = {t:.4} s: {reason} (data up to the stop is kept)",
+                run.metrics.controller
+            ));
+        }
+    }
+    for b in &proposed.metrics.barriers {
+        if let Some(t) = b.first_crossing_s {
+            w.push(format!(
+                "the proposed controller's {} reached its barrier kb = {} at t = {t:.3} s",
+                b.error, b.bound
+            ));
+        }
+    }
+    let crossed: Vec<String> = baseline
+        .metrics
+        .barriers
+        .iter()
+        .filter(|b| b.max_usage >= 1.0)
+        .map(|b| format!("{} ({:.2}×kb)", b.error, b.max_usage))
+        .collect();
+    if !crossed.is_empty() {
+        w.push(format!(
+            "the baseline ({}) exceeds the bounds of {}",
+            baseline.metrics.controller,
+            crossed.join(", ")
+        ));
+    }
+    if let Some(th) = &proposed.metrics.theorem1 {
+        if !th.constant_conditions_hold {
+            w.push(format!(
+                "Theorem 1's constant conditions fail: sup k̄7..k̄12 = {:?}",
+                th.kbar_7_to_12_sup
+            ));
+        }
+        let failing: Vec<String> = th
+            .state_condition_min_margin
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| **m < 0.0)
+            .map(|(j, _)| format!("k{}", j + 1))
+            .collect();
+        if !failing.is_empty() {
+            w.push(format!(
+                "Theorem 1's state-dependent conditions k_j ≥ 1/(kb_j² − e_j²) fail for {} (the run is not covered by the theorem's proof)",
+                failing.join(", ")
+            ));
+        }
+    }
+    w
+}
+
+#[derive(Serialize)]
+struct MetricsFile<'a> {
+    scenario: &'a str,
+    helictl_version: &'a str,
+    controllers: Vec<&'a RunMetrics>,
+    verdicts: &'a [Verdict],
+    warnings: &'a [String],
+}
+
+/// Writes `DIR/<controller>/timeseries.csv`, `DIR/metrics.json` and `DIR/scenario.toml`.
+pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
+    for run in [&comparison.proposed, &comparison.baseline] {
+        let csv = timeseries::to_csv(&run.result.samples)?;
+        write_atomic(
+            &dir.join(&run.result.controller).join("timeseries.csv"),
+            &csv,
+        )?;
+    }
+    let file = MetricsFile {
+        scenario: &comparison.scenario.name,
+        helictl_version: env!("CARGO_PKG_VERSION"),
+        controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
+        verdicts: &comparison.verdicts,
+        warnings: &comparison.warnings,
+    };
+    let json = serde_json::to_vec_pretty(&file)?;
+    write_atomic(&dir.join("metrics.json"), &json)?;
+    write_atomic(
+        &dir.join("scenario.toml"),
+        comparison.scenario.source.as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// The metrics table and verdicts, as printed by `helictl run`.
+pub fn summary_table(c: &Comparison) -> String {
+    use std::fmt::Write;
+    let (p, b) = (&c.proposed.metrics, &c.baseline.metrics);
+    let mut s = String::new();
+    for w in &c.warnings {
+        let _ = writeln!(s, "WARNING: {w}");
+    }
+    if !c.warnings.is_empty() {
+        s.push('\n');
+    }
+    let _ = writeln!(
+        s,
+        "{:<44} {:>14} {:>14}",
+        "metric", p.controller, b.controller
+    );
+    let row3 = |s: &mut String, name: &str, unit: &str, f: &dyn Fn(&RunMetrics) -> [f64; 3]| {
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            let label = format!("{name} {axis} [{unit}]");
+            let _ = writeln!(s, "{label:<44} {:>14.4e} {:>14.4e}", f(p)[i], f(b)[i]);
+        }
+    };
+    let row = |s: &mut String, name: &str, f: &dyn Fn(&RunMetrics) -> String| {
+        let _ = writeln!(s, "{name:<44} {:>14} {:>14}", f(p), f(b));
+    };
+    row(&mut s, "status", &|m| m.status.clone());
+    row(&mut s, "time to ‖e1‖∞ < tolerance [s]", &|m| {
+        m.time_to_tolerance_s
+            .map_or("never".into(), |t| format!("{t:.2}"))
+    });
+    row3(&mut s, "max |e1| after settling", "m", &|m| {
+        m.max_abs_e1_after_settling_m
+    });
+    row3(&mut s, "RMSE of e1", "m", &|m| m.rmse_e1_m);
+    row3(&mut s, "position overshoot", "m", &|m| m.overshoot_m);
+    row3(&mut s, "peak velocity error |x2|", "m/s", &|m| {
+        m.peak_velocity_error_m_s
+    });
+    row(&mut s, "max usage |e|/kb (all errors)", &|m| {
+        format!("{:.3}", m.max_usage)
+    });
+    row(&mut s, "peak |φ|, |θ| [deg]", &|m| {
+        format!(
+            "{:.1}, {:.1}",
+            m.peak_attitude_rad[0].to_degrees(),
+            m.peak_attitude_rad[1].to_degrees()
+        )
+    });
+    row(&mut s, "T_M range [N]", &|m| {
+        format!("{:.1}..{:.1}", m.thrust_range_n[0], m.thrust_range_n[1])
+    });
+    row(&mut s, "peak |T_T| [N]", &|m| {
+        format!("{:.3}", m.peak_tail_thrust_n)
+    });
+    row(&mut s, "peak |a|, |b| [rad]", &|m| {
+        format!(
+            "{:.4}, {:.4}",
+            m.peak_flapping_rad[0], m.peak_flapping_rad[1]
+        )
+    });
+    row(
+        &mut s,
+        "observer RMS error d1 [m/s²] after settling",
+        &|m| format!("{:.2e}", m.force_observer_rms_error_m_s2),
+    );
+    row(
+        &mut s,
+        "observer RMS error d2 [N·m] after settling",
+        &|m| format!("{:.2e}", m.moment_observer_rms_error_n_m),
+    );
+    s.push_str("\nbarrier usage max |e|/kb per constrained error (proposed / baseline):\n");
+    for (bp, bb) in p.barriers.iter().zip(&b.barriers) {
+        let flag = if bb.max_usage >= 1.0 {
+            "  baseline crosses"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "  {:<6} kb = {:<6} {:>7.3} {:>7.3}{flag}",
+            bp.error, bp.bound, bp.max_usage, bb.max_usage
+        );
+    }
+    s.push_str("\nverdicts on the paper's claims:\n");
+    for v in &c.verdicts {
+        let _ = writeln!(
+            s,
+            "  [{}] {} — {}",
+            if v.holds { "holds" } else { "FAILS" },
+            v.claim,
+            v.evidence
+        );
+    }
+    s
+}

@@ -1,0 +1,410 @@
+//! Metrics of one run and the verdicts on the paper's claims.
+
+use crate::control::{BacksteppingGains, BarrierKind};
+use crate::scenario::MetricsSettings;
+use crate::sim::{RunResult, RunStatus};
+use serde::Serialize;
+
+/// One constrained error component's barrier record.
+#[derive(Debug, Clone, Serialize)]
+pub struct BarrierRecord {
+    /// e.g. `e2[x]`.
+    pub error: String,
+    /// kb.
+    pub bound: f64,
+    /// max |e|/kb over the run.
+    pub max_usage: f64,
+    /// min (kb − |e|) over the run (negative: crossed).
+    pub min_margin: f64,
+    /// First time |e| ≥ kb, s.
+    pub first_crossing_s: Option<f64>,
+}
+
+/// Theorem 1's conditions along the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct TheoremConditions {
+    /// sup over the free ε8..ε13 of k̄7..k̄12: 2/λ1 − 1/ε1, 2/λ2 − 1/ε2, 2/λ3 − 1/ε4,
+    /// 2/λ4 − 2/ε6, 2 l1 − 1/ε3, 2 l2 − 1/ε5 − 1/ε7 (each must be > 0).
+    pub kbar_7_to_12_sup: [f64; 6],
+    /// All six > 0.
+    pub constant_conditions_hold: bool,
+    /// Per step j = 1..6: min over the run of k_j − max_i 1/(kb_ji² − e_ji²) (≥ 0 holds).
+    pub state_condition_min_margin: [f64; 6],
+    /// Per step: fraction of samples where k_j ≥ 1/(kb_ji² − e_ji²) for every i.
+    pub state_condition_fraction: [f64; 6],
+}
+
+/// Everything measured on one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunMetrics {
+    /// Controller name.
+    pub controller: String,
+    /// `completed` or `stopped`.
+    pub status: String,
+    /// Stop time, s.
+    pub stop_time_s: Option<f64>,
+    /// Stop cause kind (`barrier`, `singular_attitude`, …).
+    pub stop_kind: Option<String>,
+    /// Stop cause, in words.
+    pub stop_reason: Option<String>,
+    /// Last logged time, s.
+    pub simulated_until_s: f64,
+    /// Earliest time after which ‖e1‖∞ < tolerance for the rest of the run, s.
+    pub time_to_tolerance_s: Option<f64>,
+    /// max |e1| per axis over the run, m.
+    pub max_abs_e1_m: [f64; 3],
+    /// max |e1| per axis after the settling time, m.
+    pub max_abs_e1_after_settling_m: [f64; 3],
+    /// RMS of e1 per axis over the run, m.
+    pub rmse_e1_m: [f64; 3],
+    /// RMS of e1 per axis after the settling time, m.
+    pub rmse_e1_after_settling_m: [f64; 3],
+    /// Position overshoot per axis: max of −sign(e1(0))·e1(t), m.
+    pub overshoot_m: [f64; 3],
+    /// Velocity overshoot per axis: max of −sign(x2(0))·x2(t) beyond zero, m/s.
+    pub velocity_overshoot_m_s: [f64; 3],
+    /// max |x2| per axis, m/s.
+    pub peak_velocity_error_m_s: [f64; 3],
+    /// max |φ|, |θ|, and max |ψ − ψ_d|, rad.
+    pub peak_attitude_rad: [f64; 3],
+    /// Barrier record of every constrained error (e1x … e4z, e5, e6).
+    pub barriers: Vec<BarrierRecord>,
+    /// Largest |e|/kb of all.
+    pub max_usage: f64,
+    /// min and max T_M, N.
+    pub thrust_range_n: [f64; 2],
+    /// max |T_T|, N.
+    pub peak_tail_thrust_n: f64,
+    /// max |a|, |b|, rad.
+    pub peak_flapping_rad: [f64; 2],
+    /// max |T_M2|, N/s².
+    pub peak_thrust_accel_n_s2: f64,
+    /// max ‖τ‖∞, N·m.
+    pub peak_torque_n_m: f64,
+    /// RMS of ‖d1 − d̂1‖ after the settling time, m/s².
+    pub force_observer_rms_error_m_s2: f64,
+    /// RMS of ‖d2 − d̂2‖ after the settling time, N·m.
+    pub moment_observer_rms_error_n_m: f64,
+    /// V(0) and max V of Eq. (37).
+    pub lyapunov_initial_and_max: [f64; 2],
+    /// Theorem 1 (BLF runs only).
+    pub theorem1: Option<TheoremConditions>,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: u64,
+}
+
+fn max_into(acc: &mut [f64], values: impl IntoIterator<Item = f64>) {
+    for (a, v) in acc.iter_mut().zip(values) {
+        *a = a.max(v);
+    }
+}
+
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Theorem 1's constant conditions as functions of the gains alone.
+pub fn theorem_constants(g: &BacksteppingGains) -> [f64; 6] {
+    let (l, e) = (&g.lambda_s, &g.epsilon);
+    [
+        2.0 / l[0] - 1.0 / e[0],
+        2.0 / l[1] - 1.0 / e[1],
+        2.0 / l[2] - 1.0 / e[3],
+        2.0 / l[3] - 2.0 / e[5],
+        2.0 * g.l1_per_s - 1.0 / e[2],
+        2.0 * g.l2_per_s - 1.0 / e[4] - 1.0 / e[6],
+    ]
+}
+
+/// Computes the metrics of `run`.
+pub fn compute(
+    run: &RunResult,
+    gains: &BacksteppingGains,
+    barrier: BarrierKind,
+    settings: &MetricsSettings,
+) -> RunMetrics {
+    let bounds = gains.bounds.to_array();
+    let samples = &run.samples;
+    let mut m = RunMetrics {
+        controller: run.controller.clone(),
+        status: match run.status {
+            RunStatus::Completed => "completed".into(),
+            RunStatus::Stopped { .. } => "stopped".into(),
+        },
+        stop_time_s: None,
+        stop_kind: None,
+        stop_reason: None,
+        simulated_until_s: samples.last().map_or(0.0, |s| s.t_s),
+        time_to_tolerance_s: None,
+        max_abs_e1_m: [0.0; 3],
+        max_abs_e1_after_settling_m: [0.0; 3],
+        rmse_e1_m: [0.0; 3],
+        rmse_e1_after_settling_m: [0.0; 3],
+        overshoot_m: [0.0; 3],
+        velocity_overshoot_m_s: [0.0; 3],
+        peak_velocity_error_m_s: [0.0; 3],
+        peak_attitude_rad: [0.0; 3],
+        barriers: Vec::new(),
+        max_usage: 0.0,
+        thrust_range_n: [f64::INFINITY, f64::NEG_INFINITY],
+        peak_tail_thrust_n: 0.0,
+        peak_flapping_rad: [0.0; 2],
+        peak_thrust_accel_n_s2: 0.0,
+        peak_torque_n_m: 0.0,
+        force_observer_rms_error_m_s2: 0.0,
+        moment_observer_rms_error_n_m: 0.0,
+        lyapunov_initial_and_max: [samples.first().map_or(0.0, |s| s.lyapunov), 0.0],
+        theorem1: None,
+        rhs_evaluations: run.rhs_evaluations,
+    };
+    if let RunStatus::Stopped { t_s, cause } = &run.status {
+        m.stop_time_s = Some(*t_s);
+        m.stop_kind = Some(cause.kind().to_string());
+        m.stop_reason = Some(cause.to_string());
+    }
+    let Some(first) = samples.first() else {
+        return m;
+    };
+    let tel0 = &first.evaluated.evaluation.telemetry;
+    let e1_sign0 = tel0.errors.e1.map(sign);
+    let x2_sign0 = tel0.outputs.x2.map(sign);
+
+    let mut max_usage = [0.0f64; 14];
+    let mut min_margin = [f64::INFINITY; 14];
+    let mut first_crossing: [Option<f64>; 14] = [None; 14];
+    let mut sum_sq = [0.0f64; 3];
+    let mut sum_sq_after = [0.0f64; 3];
+    let (mut n_after, mut d1_sq, mut d2_sq) = (0usize, 0.0, 0.0);
+    let mut last_outside: Option<f64> = None;
+    let mut theorem_margin = [f64::INFINITY; 6];
+    let mut theorem_count = [0usize; 6];
+
+    for s in samples {
+        let e = &s.evaluated;
+        let tel = &e.evaluation.telemetry;
+        let e1 = tel.errors.e1;
+        let after = s.t_s >= settings.settling_time_s;
+        max_into(&mut m.max_abs_e1_m, e1.iter().map(|v| v.abs()));
+        if e1.amax() >= settings.tolerance_m {
+            last_outside = Some(s.t_s);
+        }
+        for i in 0..3 {
+            sum_sq[i] += e1[i] * e1[i];
+            m.overshoot_m[i] = m.overshoot_m[i].max(-e1_sign0[i] * e1[i]);
+            m.velocity_overshoot_m_s[i] =
+                m.velocity_overshoot_m_s[i].max(-x2_sign0[i] * tel.outputs.x2[i]);
+        }
+        if after {
+            n_after += 1;
+            max_into(
+                &mut m.max_abs_e1_after_settling_m,
+                e1.iter().map(|v| v.abs()),
+            );
+            for i in 0..3 {
+                sum_sq_after[i] += e1[i] * e1[i];
+            }
+            d1_sq += (e.d1_m_s2 - tel.force_estimate_m_s2).norm_squared();
+            d2_sq += (e.d2_n_m - tel.moment_estimate_n_m).norm_squared();
+        }
+        max_into(
+            &mut m.peak_velocity_error_m_s,
+            tel.outputs.x2.iter().map(|v| v.abs()),
+        );
+        max_into(
+            &mut m.peak_attitude_rad,
+            [s.state[6].abs(), s.state[7].abs(), tel.outputs.x5.abs()],
+        );
+        let errors = tel.errors.to_array();
+        let usage = tel.usage.to_array();
+        for i in 0..14 {
+            max_usage[i] = max_usage[i].max(usage[i]);
+            min_margin[i] = min_margin[i].min(bounds[i] - errors[i].abs());
+            if usage[i] >= 1.0 && first_crossing[i].is_none() {
+                first_crossing[i] = Some(s.t_s);
+            }
+        }
+        // Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
+        for j in 0..6 {
+            let idx: &[usize] = match j {
+                0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
+                4 => &[12][..],
+                _ => &[13][..],
+            };
+            let need = idx
+                .iter()
+                .map(|&i| {
+                    let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
+                    if gap > 0.0 {
+                        1.0 / gap
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .fold(0.0, f64::max);
+            let margin = gains.k[j] - need;
+            theorem_margin[j] = theorem_margin[j].min(margin);
+            if margin >= 0.0 {
+                theorem_count[j] += 1;
+            }
+        }
+        let tm = s.state[12];
+        m.thrust_range_n = [m.thrust_range_n[0].min(tm), m.thrust_range_n[1].max(tm)];
+        m.peak_tail_thrust_n = m.peak_tail_thrust_n.max(e.rotor.tail_thrust_n.abs());
+        m.peak_flapping_rad = [
+            m.peak_flapping_rad[0].max(e.rotor.flap_a_rad.abs()),
+            m.peak_flapping_rad[1].max(e.rotor.flap_b_rad.abs()),
+        ];
+        m.peak_thrust_accel_n_s2 = m
+            .peak_thrust_accel_n_s2
+            .max(e.applied.thrust_accel_n_s2.abs());
+        m.peak_torque_n_m = m.peak_torque_n_m.max(e.applied.torque_n_m.amax());
+        m.lyapunov_initial_and_max[1] = m.lyapunov_initial_and_max[1].max(s.lyapunov);
+    }
+    let n = samples.len() as f64;
+    for i in 0..3 {
+        m.rmse_e1_m[i] = (sum_sq[i] / n).sqrt();
+        if n_after > 0 {
+            m.rmse_e1_after_settling_m[i] = (sum_sq_after[i] / n_after as f64).sqrt();
+        }
+    }
+    if n_after > 0 {
+        m.force_observer_rms_error_m_s2 = (d1_sq / n_after as f64).sqrt();
+        m.moment_observer_rms_error_n_m = (d2_sq / n_after as f64).sqrt();
+    }
+    m.time_to_tolerance_s = match last_outside {
+        None => Some(first.t_s),
+        Some(t) => samples.iter().find(|s| s.t_s > t).map(|s| s.t_s),
+    };
+    m.barriers = (0..14)
+        .map(|i| BarrierRecord {
+            error: crate::scenario::error_label(i).0,
+            bound: bounds[i],
+            max_usage: max_usage[i],
+            min_margin: min_margin[i],
+            first_crossing_s: first_crossing[i],
+        })
+        .collect();
+    m.max_usage = max_usage.iter().copied().fold(0.0, f64::max);
+    if barrier == BarrierKind::Logarithmic {
+        let kbar = theorem_constants(gains);
+        m.theorem1 = Some(TheoremConditions {
+            kbar_7_to_12_sup: kbar,
+            constant_conditions_hold: kbar.iter().all(|v| *v > 0.0),
+            state_condition_min_margin: theorem_margin,
+            state_condition_fraction: theorem_count.map(|c| c as f64 / n),
+        });
+    }
+    m
+}
+
+/// A verdict on one of the paper's claims.
+#[derive(Debug, Clone, Serialize)]
+pub struct Verdict {
+    /// The claim, in the paper's words.
+    pub claim: String,
+    /// Whether it holds in this run.
+    pub holds: bool,
+    /// The number behind it.
+    pub evidence: String,
+}
+
+/// Verdicts on the claims of Section 5, from the proposed run and the baseline run.
+pub fn verdicts(
+    proposed: &RunMetrics,
+    baseline: &RunMetrics,
+    settings: &MetricsSettings,
+) -> Vec<Verdict> {
+    let completed = proposed.status == "completed";
+    let e_after = proposed
+        .max_abs_e1_after_settling_m
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let mut v = vec![
+        Verdict {
+            claim: format!(
+                "position error below {} cm after the transient (t ≥ {} s)",
+                settings.tolerance_m * 100.0,
+                settings.settling_time_s
+            ),
+            holds: completed && e_after < settings.tolerance_m,
+            evidence: format!(
+                "max |e1| after {} s = {:.3e} m (x {:.3e}, y {:.3e}, z {:.3e}){}",
+                settings.settling_time_s,
+                e_after,
+                proposed.max_abs_e1_after_settling_m[0],
+                proposed.max_abs_e1_after_settling_m[1],
+                proposed.max_abs_e1_after_settling_m[2],
+                if completed {
+                    ""
+                } else {
+                    "; the run stopped early"
+                }
+            ),
+        },
+        Verdict {
+            claim: "every constrained error stays inside its barrier".into(),
+            holds: completed && proposed.max_usage < 1.0,
+            evidence: {
+                let top = proposed
+                    .barriers
+                    .iter()
+                    .max_by(|a, b| a.max_usage.total_cmp(&b.max_usage));
+                match top {
+                    Some(b) => format!(
+                        "largest usage |e|/kb = {:.3} ({}, kb = {}); baseline reaches {:.3}",
+                        b.max_usage, b.error, b.bound, baseline.max_usage
+                    ),
+                    None => "no samples".into(),
+                }
+            },
+        },
+    ];
+    // Position overshoot: equal within 1 % (or 0.1 mm) counts as no difference.
+    let tie = |a: f64, b: f64| (a - b).abs() <= 1e-4_f64.max(0.01 * a.abs().max(b.abs()));
+    let smaller_position = (0..3).all(|i| proposed.overshoot_m[i] < baseline.overshoot_m[i]);
+    let all_tied = (0..3).all(|i| tie(proposed.overshoot_m[i], baseline.overshoot_m[i]));
+    v.push(Verdict {
+        claim: "smaller position overshoot than the baseline backstepping (Fig. 8)".into(),
+        holds: smaller_position && !all_tied,
+        evidence: format!(
+            "overshoot x/y/z: proposed {:.4}/{:.4}/{:.4} m, baseline {:.4}/{:.4}/{:.4} m{}",
+            proposed.overshoot_m[0],
+            proposed.overshoot_m[1],
+            proposed.overshoot_m[2],
+            baseline.overshoot_m[0],
+            baseline.overshoot_m[1],
+            baseline.overshoot_m[2],
+            if all_tied {
+                " — no measurable difference"
+            } else {
+                ""
+            }
+        ),
+    });
+    let worst3 = |a: [f64; 3]| a.iter().copied().fold(0.0, f64::max);
+    let (pv, bv) = (
+        worst3(proposed.peak_velocity_error_m_s),
+        worst3(baseline.peak_velocity_error_m_s),
+    );
+    let (pa, ba) = (
+        proposed.peak_attitude_rad[0].max(proposed.peak_attitude_rad[1]),
+        baseline.peak_attitude_rad[0].max(baseline.peak_attitude_rad[1]),
+    );
+    v.push(Verdict {
+        claim: "smaller velocity and attitude excursions than the baseline (Figs. 9, 10)".into(),
+        holds: pv < bv && pa < ba,
+        evidence: format!(
+            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°",
+            pa.to_degrees(),
+            ba.to_degrees()
+        ),
+    });
+    v
+}

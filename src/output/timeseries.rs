@@ -1,0 +1,105 @@
+//! The per-controller time series: one CSV row per logged sample.
+
+use crate::sim::LogSample;
+
+const XYZ: [&str; 3] = ["x", "y", "z"];
+
+/// Column names, SI units in every one.
+pub fn header() -> Vec<String> {
+    let mut h: Vec<String> = vec!["t_s".into()];
+    let v3 = |h: &mut Vec<String>, prefix: &str, unit: &str| {
+        for a in XYZ {
+            h.push(format!("{prefix}{a}_{unit}"));
+        }
+    };
+    for name in ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"] {
+        h.push(name.into());
+    }
+    for name in [
+        "phi_rad",
+        "theta_rad",
+        "psi_rad",
+        "p_rad_s",
+        "q_rad_s",
+        "r_rad_s",
+    ] {
+        h.push(name.into());
+    }
+    h.push("T_M_N".into());
+    h.push("T_M1_N_s".into());
+    for name in ["xd_m", "yd_m", "zd_m", "psid_rad"] {
+        h.push(name.into());
+    }
+    let units = ["m", "m_s", "m_s2", "m_s3"];
+    for (j, unit) in units.iter().enumerate() {
+        v3(&mut h, &format!("x{}", j + 1), unit);
+    }
+    h.push("x5_rad".into());
+    h.push("x6_rad_s".into());
+    for (j, unit) in units.iter().enumerate() {
+        v3(&mut h, &format!("e{}", j + 1), unit);
+    }
+    h.push("e5_rad".into());
+    h.push("e6_rad_s".into());
+    for j in 1..=4 {
+        for a in XYZ {
+            h.push(format!("usage_e{j}{a}"));
+        }
+    }
+    h.push("usage_e5".into());
+    h.push("usage_e6".into());
+    v3(&mut h, "d1", "m_s2");
+    v3(&mut h, "d1hat", "m_s2");
+    v3(&mut h, "d2", "N_m");
+    v3(&mut h, "d2hat", "N_m");
+    h.push("T_M2_N_s2".into());
+    v3(&mut h, "tau", "N_m");
+    for name in ["T_T_N", "a_rad", "b_rad", "lyapunov"] {
+        h.push(name.into());
+    }
+    h
+}
+
+/// One row, in the order of [`header`].
+pub fn row(s: &LogSample) -> Vec<f64> {
+    let e = &s.evaluated;
+    let tel = &e.evaluation.telemetry;
+    let x = &tel.outputs;
+    let mut r = Vec::with_capacity(96);
+    r.push(s.t_s);
+    r.extend_from_slice(&s.state.as_slice()[..14]);
+    r.extend_from_slice(e.reference.position[0].as_slice());
+    r.push(e.reference.yaw[0]);
+    for v in [x.x1, x.x2, x.x3, x.x4] {
+        r.extend_from_slice(v.as_slice());
+    }
+    r.push(x.x5);
+    r.push(x.x6);
+    r.extend_from_slice(&tel.errors.to_array());
+    r.extend_from_slice(&tel.usage.to_array());
+    for v in [
+        e.d1_m_s2,
+        tel.force_estimate_m_s2,
+        e.d2_n_m,
+        tel.moment_estimate_n_m,
+    ] {
+        r.extend_from_slice(v.as_slice());
+    }
+    r.push(e.applied.thrust_accel_n_s2);
+    r.extend_from_slice(e.applied.torque_n_m.as_slice());
+    r.push(e.rotor.tail_thrust_n);
+    r.push(e.rotor.flap_a_rad);
+    r.push(e.rotor.flap_b_rad);
+    r.push(s.lyapunov);
+    r
+}
+
+/// The whole series as CSV text (shortest round-trip decimal: the file round-trips bit for bit).
+pub fn to_csv(samples: &[LogSample]) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header())?;
+    for s in samples {
+        w.write_record(row(s).iter().map(|v| v.to_string()))?;
+    }
+    w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
+}

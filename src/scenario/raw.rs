@@ -1,0 +1,298 @@
+//! The scenario file as written: serde structs that mirror the TOML, with defaults from the
+//! paper scenario and no unknown keys. [`parse`] turns text into these; `validate` checks
+//! ranges and builds the typed [`super::Scenario`].
+
+use super::error::ScenarioError;
+use crate::control::{BarrierBounds, BarrierKind, Eq28Form};
+use crate::disturbance::Sinusoid;
+use crate::model::HelicopterParams;
+use serde::{Deserialize, Serialize};
+
+/// The whole file.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawScenario {
+    /// Scenario name.
+    pub name: Option<String>,
+    /// `[plant]`: Table 1 and the force model.
+    pub plant: HelicopterParams,
+    /// `[initial]`.
+    pub initial: RawInitial,
+    /// `[reference]`.
+    pub reference: RawReference,
+    /// `[disturbance]`.
+    pub disturbance: RawDisturbance,
+    /// `[controller]`.
+    pub controller: RawController,
+    /// `[simulation]`.
+    pub simulation: RawSimulation,
+    /// `[metrics]`.
+    pub metrics: RawMetrics,
+}
+
+/// `[initial]`: the plant state at t = 0.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawInitial {
+    /// P(0), m.
+    pub position_m: [f64; 3],
+    /// V(0), m/s.
+    pub velocity_m_s: [f64; 3],
+    /// (φ, θ, ψ)(0), rad.
+    pub attitude_rad: [f64; 3],
+    /// ω(0), rad/s.
+    pub body_rate_rad_s: [f64; 3],
+    /// T_M(0), N; `None` = m g.
+    pub thrust_n: Option<f64>,
+    /// T_M1(0), N/s.
+    pub thrust_rate_n_s: f64,
+}
+
+impl Default for RawInitial {
+    fn default() -> Self {
+        Self {
+            position_m: [2.0, 2.0, 1.5],
+            velocity_m_s: [0.0; 3],
+            attitude_rad: [0.0, 0.0, -0.1],
+            body_rate_rad_s: [0.0; 3],
+            thrust_n: None,
+            thrust_rate_n_s: 0.0,
+        }
+    }
+}
+
+/// `[reference]`, selected by `kind`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawReference {
+    /// The paper's helix.
+    Helix {
+        /// (c_x, c_y, z0), m.
+        #[serde(default = "helix_center")]
+        center_m: [f64; 3],
+        /// r, m.
+        #[serde(default = "helix_radius")]
+        radius_m: f64,
+        /// ω, rad/s.
+        #[serde(default = "helix_rate")]
+        angular_rate_rad_s: f64,
+        /// v_z, m/s.
+        #[serde(default = "helix_climb")]
+        climb_rate_m_s: f64,
+        /// ψ_0, rad.
+        #[serde(default)]
+        yaw_offset_rad: f64,
+        /// A, rad.
+        #[serde(default = "helix_yaw_amplitude")]
+        yaw_amplitude_rad: f64,
+        /// ω_ψ, rad/s.
+        #[serde(default = "helix_yaw_rate")]
+        yaw_angular_rate_rad_s: f64,
+    },
+    /// Hold a point.
+    Setpoint {
+        /// m.
+        position_m: [f64; 3],
+        /// rad.
+        #[serde(default)]
+        yaw_rad: f64,
+    },
+}
+
+fn helix_center() -> [f64; 3] {
+    [0.0, 0.0, 5.0]
+}
+fn helix_radius() -> f64 {
+    10.0
+}
+fn helix_rate() -> f64 {
+    0.2
+}
+fn helix_climb() -> f64 {
+    0.1
+}
+fn helix_yaw_amplitude() -> f64 {
+    0.1
+}
+fn helix_yaw_rate() -> f64 {
+    0.1
+}
+
+impl Default for RawReference {
+    fn default() -> Self {
+        RawReference::Helix {
+            center_m: helix_center(),
+            radius_m: helix_radius(),
+            angular_rate_rad_s: helix_rate(),
+            climb_rate_m_s: helix_climb(),
+            yaw_offset_rad: 0.0,
+            yaw_amplitude_rad: helix_yaw_amplitude(),
+            yaw_angular_rate_rad_s: helix_yaw_rate(),
+        }
+    }
+}
+
+/// Sinusoid lists per axis.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawAxes {
+    /// x-axis terms.
+    pub x: Vec<Sinusoid>,
+    /// y-axis terms.
+    pub y: Vec<Sinusoid>,
+    /// z-axis terms.
+    pub z: Vec<Sinusoid>,
+}
+
+/// `[disturbance]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawDisturbance {
+    /// d1 terms, m/s².
+    pub force_m_s2: RawAxes,
+    /// d2 terms, N·m.
+    pub moment_n_m: RawAxes,
+}
+
+impl Default for RawDisturbance {
+    fn default() -> Self {
+        let p = crate::disturbance::SinusoidalDisturbance::paper();
+        let axes = |a: [Vec<Sinusoid>; 3]| {
+            let [x, y, z] = a;
+            RawAxes { x, y, z }
+        };
+        Self {
+            force_m_s2: axes(p.force_m_s2),
+            moment_n_m: axes(p.moment_n_m),
+        }
+    }
+}
+
+/// `[controller]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawController {
+    /// k1..k6.
+    pub k: Vec<f64>,
+    /// ε1..ε7.
+    pub epsilon: Vec<f64>,
+    /// λ1..λ4, s.
+    pub lambda_s: Vec<f64>,
+    /// l1, 1/s.
+    pub l1_per_s: f64,
+    /// l2, 1/s.
+    pub l2_per_s: f64,
+    /// Eq. (28) form.
+    pub eq28: Eq28Form,
+    /// Baseline Lyapunov terms.
+    pub baseline: BarrierKind,
+    /// `[controller.bounds]`.
+    pub bounds: BarrierBounds,
+}
+
+impl Default for RawController {
+    fn default() -> Self {
+        let g = crate::control::BacksteppingGains::paper_scenario();
+        Self {
+            k: g.k.to_vec(),
+            epsilon: g.epsilon.to_vec(),
+            lambda_s: g.lambda_s.to_vec(),
+            l1_per_s: g.l1_per_s,
+            l2_per_s: g.l2_per_s,
+            eq28: Eq28Form::Corrected,
+            baseline: BarrierKind::Quadratic,
+            bounds: g.bounds,
+        }
+    }
+}
+
+/// Integrator names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawIntegrator {
+    /// Adaptive Dop853, continuous-time control.
+    Dop853,
+    /// Fixed-step RK4.
+    Rk4,
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSimulation {
+    /// Final time, s.
+    pub horizon_s: f64,
+    /// Log rate, Hz.
+    pub output_rate_hz: f64,
+    /// Integrator.
+    pub integrator: RawIntegrator,
+    /// Dop853 relative tolerance.
+    pub rtol: f64,
+    /// Dop853 absolute tolerance.
+    pub atol: f64,
+    /// Dop853 step budget.
+    pub max_steps: u32,
+    /// RK4 step, s.
+    pub step_s: f64,
+    /// RK4 sampled-data controller rate, Hz (absent: continuous).
+    pub controller_rate_hz: Option<f64>,
+}
+
+impl Default for RawSimulation {
+    fn default() -> Self {
+        Self {
+            horizon_s: 60.0,
+            output_rate_hz: 100.0,
+            integrator: RawIntegrator::Dop853,
+            rtol: 1e-9,
+            atol: 1e-12,
+            max_steps: 10_000_000,
+            step_s: 1e-3,
+            controller_rate_hz: None,
+        }
+    }
+}
+
+/// `[metrics]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawMetrics {
+    /// s.
+    pub settling_time_s: f64,
+    /// m.
+    pub tolerance_m: f64,
+}
+
+impl Default for RawMetrics {
+    fn default() -> Self {
+        Self {
+            settling_time_s: 20.0,
+            tolerance_m: 0.01,
+        }
+    }
+}
+
+fn line_of_offset(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Parses TOML text into [`RawScenario`]; errors name the dotted path and line.
+pub fn parse(text: &str) -> Result<RawScenario, ScenarioError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError {
+        path: String::new(),
+        line: e.span().map(|s| line_of_offset(text, s.start)),
+        message: format!("invalid TOML: {}", e.message()),
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        ScenarioError {
+            line: inner
+                .span()
+                .map(|s| line_of_offset(text, s.start))
+                .or_else(|| super::error::locate(text, &path)),
+            path: if path == "." { String::new() } else { path },
+            message: inner.message().to_string(),
+        }
+    })
+}

@@ -1,0 +1,288 @@
+//! Range checks: raw scenario → [`Scenario`]. Every error names the path, value and rule.
+
+use super::error::{locate, ScenarioError};
+use super::raw::{RawIntegrator, RawReference, RawScenario};
+use super::{ControllerSpec, MetricsSettings, Scenario};
+use crate::control::{BacksteppingGains, Measurement};
+use crate::disturbance::{Sinusoid, SinusoidalDisturbance};
+use crate::math::Vec3;
+use crate::model::{PlantState, ThrustState};
+use crate::reference::{Helix, ReferenceKind, Setpoint};
+use crate::sim::{Integrator, SimulationSettings};
+
+struct Checker<'a> {
+    text: &'a str,
+}
+
+impl Checker<'_> {
+    fn fail(&self, path: &str, message: String) -> ScenarioError {
+        ScenarioError {
+            path: path.to_string(),
+            line: locate(self.text, path),
+            message,
+        }
+    }
+
+    fn finite(&self, path: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.fail(path, format!("must be a finite number, got {v}")))
+        }
+    }
+
+    fn positive(&self, path: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail(path, format!("must be > 0, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, path: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail(path, format!("must be ≥ 0, got {v}")))
+        }
+    }
+
+    fn each<const N: usize>(
+        &self,
+        path: &str,
+        v: &[f64; N],
+        rule: fn(&Self, &str, f64) -> Result<f64, ScenarioError>,
+    ) -> Result<[f64; N], ScenarioError> {
+        for (i, x) in v.iter().enumerate() {
+            rule(self, &format!("{path}[{i}]"), *x)?;
+        }
+        Ok(*v)
+    }
+
+    fn list<const N: usize>(
+        &self,
+        path: &str,
+        v: &[f64],
+        what: &str,
+    ) -> Result<[f64; N], ScenarioError> {
+        let arr: [f64; N] = v.try_into().map_err(|_| {
+            self.fail(
+                path,
+                format!("needs exactly {N} values ({what}), got {}", v.len()),
+            )
+        })?;
+        self.each(path, &arr, Self::positive)
+    }
+
+    fn sinusoids(&self, path: &str, terms: &[Sinusoid]) -> Result<Vec<Sinusoid>, ScenarioError> {
+        for (i, s) in terms.iter().enumerate() {
+            let p = format!("{path}[{i}]");
+            self.finite(&format!("{p}.amplitude"), s.amplitude)?;
+            self.finite(&format!("{p}.angular_rate_rad_s"), s.angular_rate_rad_s)?;
+            self.finite(&format!("{p}.phase_rad"), s.phase_rad)?;
+        }
+        Ok(terms.to_vec())
+    }
+}
+
+pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, ScenarioError> {
+    let c = Checker { text };
+
+    let p = raw.plant;
+    c.positive("plant.mass_kg", p.mass_kg)?;
+    c.each("plant.inertia_kg_m2", &p.inertia_kg_m2, Checker::positive)?;
+    c.positive("plant.c_ma_n_m_per_rad", p.c_ma_n_m_per_rad)?;
+    c.positive("plant.c_mb_n_m_per_rad", p.c_mb_n_m_per_rad)?;
+    c.non_negative("plant.c_mq_m_per_sqrt_n", p.c_mq_m_per_sqrt_n)?;
+    c.finite("plant.d_mq_n_m", p.d_mq_n_m)?;
+    c.finite("plant.x_m_m", p.x_m_m)?;
+    c.finite("plant.z_m_m", p.z_m_m)?;
+    c.positive("plant.x_t_m", p.x_t_m)?;
+    c.finite("plant.z_t_m", p.z_t_m)?;
+    c.positive("plant.gravity_m_s2", p.gravity_m_s2)?;
+
+    let i = &raw.initial;
+    c.each("initial.position_m", &i.position_m, Checker::finite)?;
+    c.each("initial.velocity_m_s", &i.velocity_m_s, Checker::finite)?;
+    c.each("initial.attitude_rad", &i.attitude_rad, Checker::finite)?;
+    c.each(
+        "initial.body_rate_rad_s",
+        &i.body_rate_rad_s,
+        Checker::finite,
+    )?;
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    for (axis, name) in [(0, "roll φ"), (1, "pitch θ")] {
+        let a = i.attitude_rad[axis];
+        if a.abs() >= half_pi - 1e-3 {
+            return Err(c.fail(
+                &format!("initial.attitude_rad[{axis}]"),
+                format!("{name} = {a} rad is at or beyond ±90°, where the Euler-angle model is singular"),
+            ));
+        }
+    }
+    let thrust_n = match i.thrust_n {
+        Some(t) => c.positive("initial.thrust_n", t)?,
+        None => p.hover_thrust_n(),
+    };
+    c.finite("initial.thrust_rate_n_s", i.thrust_rate_n_s)?;
+    let initial = Measurement {
+        plant: PlantState {
+            position_m: Vec3::from(i.position_m),
+            velocity_m_s: Vec3::from(i.velocity_m_s),
+            attitude_rad: Vec3::from(i.attitude_rad),
+            body_rate_rad_s: Vec3::from(i.body_rate_rad_s),
+        },
+        thrust: ThrustState {
+            thrust_n,
+            thrust_rate_n_s: i.thrust_rate_n_s,
+        },
+    };
+
+    let reference = match raw.reference {
+        RawReference::Helix {
+            center_m,
+            radius_m,
+            angular_rate_rad_s,
+            climb_rate_m_s,
+            yaw_offset_rad,
+            yaw_amplitude_rad,
+            yaw_angular_rate_rad_s,
+        } => ReferenceKind::Helix(Helix {
+            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+            radius_m: c.non_negative("reference.radius_m", radius_m)?,
+            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+            yaw_offset_rad: c.finite("reference.yaw_offset_rad", yaw_offset_rad)?,
+            yaw_amplitude_rad: c.finite("reference.yaw_amplitude_rad", yaw_amplitude_rad)?,
+            yaw_angular_rate_rad_s: c
+                .finite("reference.yaw_angular_rate_rad_s", yaw_angular_rate_rad_s)?,
+        }),
+        RawReference::Setpoint {
+            position_m,
+            yaw_rad,
+        } => ReferenceKind::Setpoint(Setpoint {
+            position_m: c.each("reference.position_m", &position_m, Checker::finite)?,
+            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
+        }),
+    };
+
+    let d = &raw.disturbance;
+    let disturbance = SinusoidalDisturbance {
+        force_m_s2: [
+            c.sinusoids("disturbance.force_m_s2.x", &d.force_m_s2.x)?,
+            c.sinusoids("disturbance.force_m_s2.y", &d.force_m_s2.y)?,
+            c.sinusoids("disturbance.force_m_s2.z", &d.force_m_s2.z)?,
+        ],
+        moment_n_m: [
+            c.sinusoids("disturbance.moment_n_m.x", &d.moment_n_m.x)?,
+            c.sinusoids("disturbance.moment_n_m.y", &d.moment_n_m.y)?,
+            c.sinusoids("disturbance.moment_n_m.z", &d.moment_n_m.z)?,
+        ],
+    };
+
+    let rc = &raw.controller;
+    let b = &rc.bounds;
+    c.each("controller.bounds.kb1_m", &b.kb1_m, Checker::positive)?;
+    c.each("controller.bounds.kb2_m_s", &b.kb2_m_s, Checker::positive)?;
+    c.each("controller.bounds.kb3_m_s2", &b.kb3_m_s2, Checker::positive)?;
+    c.each("controller.bounds.kb4_m_s3", &b.kb4_m_s3, Checker::positive)?;
+    c.positive("controller.bounds.kb5_rad", b.kb5_rad)?;
+    c.positive("controller.bounds.kb6_rad_s", b.kb6_rad_s)?;
+    let gains = BacksteppingGains {
+        k: c.list("controller.k", &rc.k, "k1..k6")?,
+        epsilon: c.list("controller.epsilon", &rc.epsilon, "ε1..ε7")?,
+        lambda_s: c.list("controller.lambda_s", &rc.lambda_s, "λ1..λ4")?,
+        l1_per_s: c.positive("controller.l1_per_s", rc.l1_per_s)?,
+        l2_per_s: c.positive("controller.l2_per_s", rc.l2_per_s)?,
+        bounds: *b,
+    };
+
+    let s = &raw.simulation;
+    let horizon_s = c.positive("simulation.horizon_s", s.horizon_s)?;
+    let output_rate_hz = c.positive("simulation.output_rate_hz", s.output_rate_hz)?;
+    let integrator = match s.integrator {
+        RawIntegrator::Dop853 => {
+            let rtol = c.positive("simulation.rtol", s.rtol)?;
+            if rtol < 1e-14 {
+                return Err(c.fail(
+                    "simulation.rtol",
+                    format!("{rtol} is below what double precision can deliver (≥ 1e-14)"),
+                ));
+            }
+            Integrator::Dop853 {
+                rtol,
+                atol: c.positive("simulation.atol", s.atol)?,
+                max_steps: s.max_steps,
+            }
+        }
+        RawIntegrator::Rk4 => {
+            let step_s = c.positive("simulation.step_s", s.step_s)?;
+            let per_output = 1.0 / (output_rate_hz * step_s);
+            if (per_output - per_output.round()).abs() > 1e-9 || per_output.round() < 1.0 {
+                return Err(c.fail(
+                    "simulation.output_rate_hz",
+                    format!(
+                        "{output_rate_hz} Hz must divide the RK4 rate 1/step_s = {} Hz",
+                        1.0 / step_s
+                    ),
+                ));
+            }
+            let controller_period_steps = match s.controller_rate_hz {
+                None => None,
+                Some(rate) => {
+                    let rate = c.positive("simulation.controller_rate_hz", rate)?;
+                    let n = 1.0 / (rate * step_s);
+                    if (n - n.round()).abs() > 1e-9 || n.round() < 1.0 {
+                        return Err(c.fail(
+                            "simulation.controller_rate_hz",
+                            format!(
+                                "{rate} Hz must divide the RK4 rate 1/step_s = {} Hz (a whole number of steps per sample)",
+                                1.0 / step_s
+                            ),
+                        ));
+                    }
+                    Some(n.round() as u32)
+                }
+            };
+            Integrator::Rk4 {
+                step_s,
+                controller_period_steps,
+            }
+        }
+    };
+
+    let m = &raw.metrics;
+    let metrics = MetricsSettings {
+        settling_time_s: c.non_negative("metrics.settling_time_s", m.settling_time_s)?,
+        tolerance_m: c.positive("metrics.tolerance_m", m.tolerance_m)?,
+    };
+    if metrics.settling_time_s >= horizon_s {
+        return Err(c.fail(
+            "metrics.settling_time_s",
+            format!(
+                "{} s must be below the horizon simulation.horizon_s = {horizon_s} s",
+                metrics.settling_time_s
+            ),
+        ));
+    }
+
+    Ok(Scenario {
+        name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
+        plant: p,
+        initial,
+        reference,
+        disturbance,
+        controller: ControllerSpec {
+            gains,
+            eq28: rc.eq28,
+            baseline: rc.baseline,
+        },
+        simulation: SimulationSettings {
+            horizon_s,
+            output_interval_s: 1.0 / output_rate_hz,
+            integrator,
+        },
+        metrics,
+        source: text.to_string(),
+    })
+}
