@@ -273,7 +273,13 @@ pub fn compute(
             m.rmse_e1_after_settling_m[i] = (sum_sq_after[i] / n_after as f64).sqrt();
         }
     }
-    if n_after > 0 {
+    if n_after == 0 {
+        // No sample after the settling time: "after settling" metrics are undefined.
+        m.max_abs_e1_after_settling_m = [f64::NAN; 3];
+        m.rmse_e1_after_settling_m = [f64::NAN; 3];
+        m.force_observer_rms_error_m_s2 = f64::NAN;
+        m.moment_observer_rms_error_n_m = f64::NAN;
+    } else {
         m.force_observer_rms_error_m_s2 = (d1_sq / n_after as f64).sqrt();
         m.moment_observer_rms_error_n_m = (d2_sq / n_after as f64).sqrt();
     }
@@ -334,6 +340,7 @@ pub fn verdicts(
                 settings.settling_time_s
             ),
             holds: completed && e_after < settings.tolerance_m,
+            // (NaN when the run ends before the settling time: the claim cannot be judged.)
             evidence: format!(
                 "max |e1| after {} s = {:.3e} m (x {:.3e}, y {:.3e}, z {:.3e}){}",
                 settings.settling_time_s,

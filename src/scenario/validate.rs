@@ -256,16 +256,6 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         settling_time_s: c.non_negative("metrics.settling_time_s", m.settling_time_s)?,
         tolerance_m: c.positive("metrics.tolerance_m", m.tolerance_m)?,
     };
-    if metrics.settling_time_s >= horizon_s {
-        return Err(c.fail(
-            "metrics.settling_time_s",
-            format!(
-                "{} s must be below the horizon simulation.horizon_s = {horizon_s} s",
-                metrics.settling_time_s
-            ),
-        ));
-    }
-
     Ok(Scenario {
         name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
         plant: p,

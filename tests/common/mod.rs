@@ -1,0 +1,82 @@
+//! Shared test models with known answers, reused by every test file.
+#![allow(dead_code)]
+
+use helictl::control::Measurement;
+use helictl::math::Vec3;
+use helictl::model::{HelicopterParams, PlantState, ThrustState};
+use helictl::scenario::Scenario;
+
+/// The paper's initial condition (Section 5).
+pub fn paper_initial(params: &HelicopterParams) -> Measurement {
+    Measurement {
+        plant: PlantState::at_rest([2.0, 2.0, 1.5], -0.1),
+        thrust: ThrustState::hover(params),
+    }
+}
+
+/// The paper scenario with another horizon and integrator text appended to `[simulation]`.
+pub fn paper_with(simulation_overrides: &str) -> Scenario {
+    let text = helictl::scenario::PAPER_SCENARIO_TOML.replace(
+        "[simulation]\n",
+        &format!("[simulation]\n{simulation_overrides}\n"),
+    );
+    let text = dedupe_keys(&text);
+    Scenario::from_toml(&text).expect("valid scenario")
+}
+
+/// Drops later duplicates of keys inside the `[simulation]` table so overrides win.
+fn dedupe_keys(text: &str) -> String {
+    let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut in_sim = false;
+    for line in text.lines() {
+        let trimmed = line.trim();
+        if trimmed.starts_with('[') {
+            in_sim = trimmed == "[simulation]";
+        } else if in_sim {
+            if let Some((k, _)) = trimmed.split_once('=') {
+                if !k.trim().starts_with('#') && !seen.insert(k.trim().to_string()) {
+                    continue;
+                }
+            }
+        }
+        out.push(line);
+    }
+    out.join("\n")
+}
+
+/// Smooth, arbitrary test signals: a few incommensurate sinusoids.
+pub fn wiggle(t: f64, amplitude: f64, seed: f64) -> f64 {
+    amplitude * ((0.7 + seed) * t + seed).sin() * (1.0 + 0.3 * ((1.9 + 0.5 * seed) * t).cos())
+}
+
+/// A vector of [`wiggle`]s.
+pub fn wiggle3(t: f64, amplitude: f64, seed: f64) -> Vec3 {
+    Vec3::new(
+        wiggle(t, amplitude, seed),
+        wiggle(t, amplitude, seed + 1.3),
+        wiggle(t, amplitude, seed + 2.9),
+    )
+}
+
+/// `text` with the body of table `[name]` replaced by `body`.
+pub fn replace_table(text: &str, name: &str, body: &str) -> String {
+    let header = format!("[{name}]");
+    let mut out = String::new();
+    let mut skipping = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            skipping = t.starts_with(&header);
+            if skipping {
+                out.push_str(&format!("{header}\n{body}\n"));
+                continue;
+            }
+        }
+        if !skipping {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
