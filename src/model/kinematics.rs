@@ -39,13 +39,15 @@ impl Attitude {
         }
     }
 
-    /// Like [`Attitude::new`], but refuses |cos θ| < [`SINGULAR_COS`] (H and sec θ undefined).
+    /// Like [`Attitude::new`], but refuses |cos θ| < [`SINGULAR_COS`] (H and sec θ undefined)
+    /// and |θ| ≥ 90° (an integrator step that jumped over the singularity).
     pub fn checked(attitude_rad: &Vec3) -> Result<Self, ModelError> {
         if !attitude_rad.iter().all(|v| v.is_finite()) {
             return Err(ModelError::NotFinite { what: "attitude" });
         }
         let att = Self::new(attitude_rad);
-        if att.c_theta.abs() < SINGULAR_COS {
+        if att.c_theta.abs() < SINGULAR_COS || attitude_rad[1].abs() >= core::f64::consts::FRAC_PI_2
+        {
             return Err(ModelError::SingularPitch {
                 theta_rad: attitude_rad[1],
             });

@@ -9,7 +9,7 @@
 use super::rk4::rk4_step;
 use crate::math::Vec3;
 use crate::model::dynamics::plant_derivative;
-use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, SINGULAR_COS};
+use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs};
 use ode_solvers::dop_shared::{OutputType, System};
 use ode_solvers::Dop853;
 use std::fmt;
@@ -59,7 +59,6 @@ pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
-    let header_line = |r: &csv::Reader<&[u8]>| r.position().line();
     let headers = reader
         .headers()
         .map_err(|e| InputError {
@@ -67,7 +66,10 @@ pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
             message: format!("cannot read the header: {e}"),
         })?
         .clone();
-    let line = header_line(&reader);
+    let line = text
+        .lines()
+        .position(|l| !l.trim_start().starts_with('#'))
+        .map_or(1, |i| i as u64 + 1);
     let mut columns = [usize::MAX; 11];
     for (i, name) in headers.iter().enumerate() {
         let slot = REQUIRED
@@ -247,14 +249,40 @@ fn check(state: &PlantState) -> Result<(), String> {
     if !state.is_finite() {
         return Err("the state became NaN or infinite".into());
     }
+    // Only pitch is singular for the plant (H has sec θ); |φ| > 90° is inverted flight.
     Attitude::checked(&state.attitude_rad)
         .map(|_| ())
-        .map_err(|e| e.to_string())?;
-    let phi = state.attitude_rad[0];
-    if phi.cos().abs() < SINGULAR_COS {
-        return Err(format!("singular attitude: |cos φ| ≈ 0 at φ = {phi} rad"));
+        .map_err(|e| e.to_string())
+}
+
+/// RK4 over one input interval, checking the attitude after every substep.
+fn rk4_interval(
+    interval: &Interval,
+    start: &PlantState,
+    substeps: u32,
+) -> Result<PlantState, String> {
+    type State = nalgebra::SVector<f64, 12>;
+    let n = substeps.max(1);
+    let h = (interval.b.t_s - interval.a.t_s) / f64::from(n);
+    let mut y = State::zeros();
+    start.write_to(y.as_mut_slice());
+    for k in 0..n {
+        let t = interval.a.t_s + f64::from(k) * h;
+        let step = rk4_step(t, &y, h, |t, y| {
+            let mut d = State::zeros();
+            interval
+                .derivative(t, &PlantState::from_slice(y.as_slice()))
+                .write_to(d.as_mut_slice());
+            Ok::<_, std::convert::Infallible>(d)
+        });
+        y = match step {
+            Ok(v) => v,
+            Err(never) => match never {},
+        };
+        check(&PlantState::from_slice(y.as_slice()))
+            .map_err(|reason| format!("at t ≈ {} s: {reason}", t + h))?;
     }
-    Ok(())
+    Ok(PlantState::from_slice(y.as_slice()))
 }
 
 /// Replays `inputs` on the plant from `x0` at the first input time.
@@ -282,30 +310,7 @@ pub fn replay(
         let (a, b) = (&pair[0], &pair[1]);
         let interval = Interval { params, a, b, hold };
         let next = match integrator {
-            ReplayIntegrator::Rk4 { substeps } => {
-                let n = substeps.max(1);
-                let h = (b.t_s - a.t_s) / f64::from(n);
-                let mut y = nalgebra::SVector::<f64, 12>::from_column_slice(&{
-                    let mut v = [0.0; 12];
-                    state.write_to(&mut v);
-                    v
-                });
-                for k in 0..n {
-                    let t = a.t_s + f64::from(k) * h;
-                    let step = rk4_step(t, &y, h, |t, y| {
-                        let mut d = nalgebra::SVector::<f64, 12>::zeros();
-                        interval
-                            .derivative(t, &PlantState::from_slice(y.as_slice()))
-                            .write_to(d.as_mut_slice());
-                        Ok::<_, std::convert::Infallible>(d)
-                    });
-                    y = match step {
-                        Ok(v) => v,
-                        Err(never) => match never {},
-                    };
-                }
-                Ok(PlantState::from_slice(y.as_slice()))
-            }
+            ReplayIntegrator::Rk4 { substeps } => rk4_interval(&interval, &state, substeps),
             ReplayIntegrator::Dop853 { rtol, atol } => {
                 let mut y0 = Augmented::zeros();
                 state.write_to(y0.as_mut_slice());

@@ -1,0 +1,123 @@
+//! Scenario files: the embedded default, unknown keys, ranges, feasibility.
+
+mod common;
+
+use helictl::control::BacksteppingGains;
+use helictl::model::HelicopterParams;
+use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
+
+#[test]
+fn the_embedded_paper_scenario_is_section_5() {
+    let s = Scenario::paper();
+    assert_eq!(s.plant, HelicopterParams::default());
+    assert_eq!(s.controller.gains, BacksteppingGains::paper_scenario());
+    assert_eq!(s.initial, common::paper_initial(&s.plant));
+    assert_eq!(s.simulation.horizon_s, 60.0);
+    assert_eq!(
+        s.disturbance,
+        helictl::disturbance::SinusoidalDisturbance::paper()
+    );
+}
+
+#[test]
+fn an_empty_file_is_the_paper_scenario() {
+    let s = Scenario::from_toml("").unwrap();
+    let p = Scenario::paper();
+    assert_eq!(s.plant, p.plant);
+    assert_eq!(s.controller, p.controller);
+    assert_eq!(s.initial, p.initial);
+    assert_eq!(s.reference, p.reference);
+    assert_eq!(s.simulation, p.simulation);
+}
+
+#[test]
+fn a_partial_file_changes_only_what_it_names() {
+    let s = Scenario::from_toml("[controller]\nk = [0.01, 0.42, 0.22, 0.059, 3.5, 3.3]\n").unwrap();
+    assert_eq!(s.controller.gains.k[0], 0.01);
+    assert_eq!(
+        s.controller.gains.bounds,
+        BacksteppingGains::paper_scenario().bounds
+    );
+}
+
+#[test]
+fn unknown_keys_are_errors_naming_the_key_and_line() {
+    let text = PAPER_SCENARIO_TOML.replace("mass_kg = 8.0", "mass_kg = 8.0\nmas_kg = 8.0");
+    let err = Scenario::from_toml(&text).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("mas_kg"), "{msg}");
+    assert_eq!(err.line, Some(8), "{msg}");
+}
+
+#[test]
+fn wrong_types_name_the_dotted_path() {
+    let text = PAPER_SCENARIO_TOML.replace("kb5_rad = 0.25", "kb5_rad = \"wide\"");
+    let err = Scenario::from_toml(&text).unwrap_err();
+    assert!(err.path.contains("controller.bounds.kb5_rad"), "{err}");
+}
+
+#[test]
+fn out_of_range_values_name_path_value_and_rule() {
+    for (from, to, path) in [
+        ("mass_kg = 8.0", "mass_kg = -1.0", "plant.mass_kg"),
+        (
+            "kb2_m_s = [2.4, 2.4, 2.4]",
+            "kb2_m_s = [2.4, 0.0, 2.4]",
+            "controller.bounds.kb2_m_s[1]",
+        ),
+        (
+            "lambda_s = [0.06, 0.004, 0.025, 0.04]",
+            "lambda_s = [0.06, 0.004]",
+            "controller.lambda_s",
+        ),
+        (
+            "horizon_s = 60.0",
+            "horizon_s = 0.0",
+            "simulation.horizon_s",
+        ),
+        (
+            "attitude_rad = [0.0, 0.0, -0.1]",
+            "attitude_rad = [0.0, 1.5706, -0.1]",
+            "initial.attitude_rad[1]",
+        ),
+    ] {
+        let text = PAPER_SCENARIO_TOML.replace(from, to);
+        assert_ne!(text, PAPER_SCENARIO_TOML, "{from}");
+        let err = Scenario::from_toml(&text).unwrap_err();
+        assert_eq!(err.path, path, "{err}");
+        assert!(err.line.is_some(), "{err}");
+    }
+}
+
+#[test]
+fn controller_rate_must_divide_the_integration_rate() {
+    let s = common::replace_table(
+        PAPER_SCENARIO_TOML,
+        "simulation",
+        "integrator = \"rk4\"\nstep_s = 0.001\ncontroller_rate_hz = 300.0",
+    );
+    let err = Scenario::from_toml(&s).unwrap_err();
+    assert_eq!(err.path, "simulation.controller_rate_hz", "{err}");
+}
+
+#[test]
+fn an_infeasible_barrier_is_refused_naming_error_axis_value_and_bound() {
+    let text =
+        PAPER_SCENARIO_TOML.replace("kb2_m_s = [2.4, 2.4, 2.4]", "kb2_m_s = [2.4, 2.4, 1.5]");
+    let s = Scenario::from_toml(&text).unwrap();
+    let err = check_feasibility(&s).unwrap_err();
+    let msg = err.to_string();
+    assert_eq!(err.path, "controller.bounds.kb2_m_s[2]", "{msg}");
+    assert!(
+        msg.contains("e2[z]") && msg.contains("1.839843") && msg.contains("1.5"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_paper_scenario_is_feasible_with_the_known_initial_errors() {
+    let f = check_feasibility(&Scenario::paper()).unwrap();
+    assert_eq!(f.entries.len(), 14);
+    assert!(f.entries.iter().all(|e| e.usage() < 1.0));
+    assert!((f.entries[3].value - (-1.7239111)).abs() < 1e-6);
+}
