@@ -1,0 +1,165 @@
+//! The `helictl` binary as a user runs it: exit codes, files, one-line errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn helictl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_helictl"))
+        .args(args)
+        .output()
+        .expect("run helictl")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("helictl-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn scenario_show_prints_the_paper_scenario() {
+    let out = helictl(&["scenario", "show"]);
+    assert!(out.status.success());
+    let shown = helictl::scenario::Scenario::from_toml(&text(&out.stdout)).unwrap();
+    assert_eq!(shown, helictl::scenario::Scenario::paper());
+}
+
+#[test]
+fn run_writes_time_series_metrics_and_verdicts() {
+    let dir = scratch("run");
+    let scenario = dir.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"short\"\n[simulation]\nhorizon_s = 4.0\n[metrics]\nsettling_time_s = 2.0\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = helictl(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("verdicts on the paper's claims"),
+        "{stdout}"
+    );
+    for controller in ["blf", "backstepping"] {
+        let csv = std::fs::read_to_string(out_dir.join(controller).join("timeseries.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header = lines.next().unwrap();
+        assert!(header.starts_with("t_s,x_m,y_m,z_m,vx_m_s"), "{header}");
+        assert!(header.contains("usage_e2x") && header.contains("lyapunov"));
+        assert_eq!(lines.count(), 401, "4 s at 100 Hz");
+    }
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("metrics.json")).unwrap())
+            .unwrap();
+    assert_eq!(metrics["controllers"].as_array().unwrap().len(), 2);
+    assert_eq!(metrics["controllers"][0]["status"], "completed");
+    assert!(metrics["verdicts"].as_array().unwrap().len() >= 3);
+    assert!(out_dir.join("scenario.toml").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_infeasible_scenario_is_refused_in_one_line() {
+    let dir = scratch("infeasible");
+    let scenario = dir.join("bad.toml");
+    std::fs::write(
+        &scenario,
+        "[controller.bounds]\nkb1_m = [7.0, 10.0, 10.0]\n",
+    )
+    .unwrap();
+    let out = helictl(&["check", scenario.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("e1[x]") && err.contains("kb1_m[0]") && err.contains("line 2"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_files_and_arguments_exit_non_zero_without_a_panic() {
+    let dir = scratch("bad");
+    let csv = dir.join("in.csv");
+    std::fs::write(
+        &csv,
+        "t_s,T_M_N,T_T_N,a_rad,b_rad\n0,78,4,0,0\n0.1,78,four,0,0\n",
+    )
+    .unwrap();
+    let states = dir.join("states.csv");
+    let x0 = "0,0,0,0,0,0,0,0,0,0,0,0";
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "replay",
+                csv.to_str().unwrap(),
+                "--x0",
+                x0,
+                "--out",
+                states.to_str().unwrap(),
+            ],
+            "line 3",
+        ),
+        (
+            vec![
+                "replay",
+                csv.to_str().unwrap(),
+                "--x0",
+                "1,2",
+                "--out",
+                states.to_str().unwrap(),
+            ],
+            "12 values",
+        ),
+        (
+            vec!["run", "/nonexistent/scenario.toml"],
+            "cannot read scenario",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = helictl(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!states.exists(), "nothing is written for a bad input");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_readme_replay_example_works() {
+    let dir = scratch("replay");
+    let states = dir.join("states.csv");
+    let out = helictl(&[
+        "replay",
+        "data/hover_doublet_inputs.csv",
+        "--x0",
+        "0,0,-10,0,0,0,0,0,0,0,0,0",
+        "--out",
+        states.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(&states).unwrap();
+    assert!(csv.starts_with(
+        "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,phi_rad,theta_rad,psi_rad,p_rad_s,q_rad_s,r_rad_s\n"
+    ));
+    assert_eq!(csv.lines().count(), 252);
+    assert!(csv.lines().nth(1).unwrap().starts_with("0,0,0,-10,"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
