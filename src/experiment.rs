@@ -157,6 +157,7 @@ fn warnings(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
 struct MetricsFile<'a> {
     scenario: &'a str,
     helictl_version: &'a str,
+    settings: &'a crate::scenario::MetricsSettings,
     controllers: Vec<&'a RunMetrics>,
     verdicts: &'a [Verdict],
     warnings: &'a [String],
@@ -174,6 +175,7 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
     let file = MetricsFile {
         scenario: &comparison.scenario.name,
         helictl_version: env!("CARGO_PKG_VERSION"),
+        settings: &comparison.scenario.metrics,
         controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
         verdicts: &comparison.verdicts,
         warnings: &comparison.warnings,

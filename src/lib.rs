@@ -10,7 +10,8 @@
 //!   pure mathematics on fixed-size `nalgebra` types, free of I/O and heap allocation, and
 //!   `#![no_std]` when built with `--no-default-features`: fit for a flight computer;
 //! * the **std layer** (feature `std`, on by default) — [`disturbance`], [`scenario`],
-//!   [`sim`], [`output`] — scenario files, closed-loop simulation, CSV/JSON output.
+//!   [`sim`], [`output`], [`plot`] — scenario files, closed-loop simulation, CSV/JSON output,
+//!   figures and the HTML report.
 //!
 //! Every function that implements an equation of the paper names it (`Eq. (18)`); the
 //! deviations from the printed paper are derived in `docs/derivation.md`.
@@ -44,6 +45,8 @@ pub mod disturbance;
 pub mod experiment;
 #[cfg(feature = "std")]
 pub mod output;
+#[cfg(feature = "std")]
+pub mod plot;
 #[cfg(feature = "std")]
 pub mod scenario;
 #[cfg(feature = "std")]

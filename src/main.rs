@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use helictl::experiment::{run_comparison, summary_table, write_outputs};
 use helictl::model::{HelicopterParams, PlantState};
 use helictl::output::files::write_atomic;
+use helictl::plot::plot_directory;
 use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
 use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
 use std::path::{Path, PathBuf};
@@ -35,6 +36,14 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Skip the figures and the HTML report.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Redraw the figures (DIR/figures/*.png, *.svg) and DIR/report.html of a saved run.
+    Plot {
+        /// A directory written by `helictl run`.
+        dir: PathBuf,
     },
     /// Validate a scenario and check that every barrier is feasible at t = 0, without
     /// simulating.
@@ -132,12 +141,21 @@ fn parse_x0(text: &str) -> Result<PlantState> {
     Ok(PlantState::from_slice(&values))
 }
 
-fn run(scenario: Option<PathBuf>, out: PathBuf) -> Result<ExitCode> {
+fn run(scenario: Option<PathBuf>, out: PathBuf, no_plots: bool) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref())?;
     let comparison = run_comparison(&scenario).context("scenario refused")?;
     write_outputs(&out, &comparison)
         .with_context(|| format!("cannot write outputs to {}", out.display()))?;
     print!("{}", summary_table(&comparison));
+    if !no_plots {
+        let figures = plot_directory(&out)?;
+        println!(
+            "\nwrote {} figures to {} and {}",
+            figures.len(),
+            out.join("figures").display(),
+            out.join("report.html").display()
+        );
+    }
     println!("\nwrote {}", out.display());
     let stopped = comparison.proposed.metrics.stop_time_s.is_some()
         || comparison.baseline.metrics.stop_time_s.is_some();
@@ -223,7 +241,19 @@ fn run_replay(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, out } => run(scenario, out),
+        Command::Run {
+            scenario,
+            out,
+            no_plots,
+        } => run(scenario, out, no_plots),
+        Command::Plot { dir } => plot_directory(&dir).map(|figures| {
+            println!(
+                "wrote {} figures and {}",
+                figures.len(),
+                dir.join("report.html").display()
+            );
+            ExitCode::SUCCESS
+        }),
         Command::Check { scenario } => check(scenario),
         Command::Scenario {
             action: ScenarioAction::Show,

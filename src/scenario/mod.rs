@@ -34,7 +34,7 @@ pub struct ControllerSpec {
 }
 
 /// Settings of the run metrics.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MetricsSettings {
     /// Time after which the run is "after the transient", s.
     pub settling_time_s: f64,

@@ -80,3 +80,22 @@ pub fn replace_table(text: &str, name: &str, body: &str) -> String {
     }
     out
 }
+
+/// A fresh scratch directory for a test.
+pub fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("helictl-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// Runs the paper comparison with `[simulation]` overrides and writes it, figures
+/// included, into a scratch directory.
+pub fn written_run(name: &str, simulation_overrides: &str) -> std::path::PathBuf {
+    let scenario = paper_with(simulation_overrides);
+    let comparison = helictl::experiment::run_comparison(&scenario).expect("feasible");
+    let dir = scratch_dir(name);
+    helictl::experiment::write_outputs(&dir, &comparison).expect("write outputs");
+    helictl::plot::plot_directory(&dir).expect("plot");
+    dir
+}

@@ -1,0 +1,470 @@
+//! The figures: the paper's Figs. 2–10 and barrier usage and V(t), from a run directory.
+
+use super::panels::{draw_grid, drawing_error, Panel};
+use super::{register_font, RunDirectory, RunTable, BASELINE, DESIRED, ESTIMATE, LIMIT, PROPOSED};
+use crate::output::files::write_atomic;
+use anyhow::{Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Identifiers (file stems) of the figures, in order.
+pub const FIGURES: [&str; 11] = [
+    "fig02_trajectory_3d",
+    "fig03_position_error",
+    "fig04_attitude",
+    "fig05_inputs",
+    "fig06_force_disturbance",
+    "fig07_moment_disturbance",
+    "fig08_positions_compared",
+    "fig09_velocities_compared",
+    "fig10_attitudes_compared",
+    "fig11_barrier_usage",
+    "fig12_lyapunov",
+];
+
+/// Size of every figure, pixels.
+pub const SIZE: (u32, u32) = (1400, 1000);
+
+/// A drawn figure.
+pub struct Figure {
+    /// File stem, e.g. `fig03_position_error`.
+    pub id: &'static str,
+    /// Its title.
+    pub title: String,
+    /// PNG path.
+    pub png: PathBuf,
+    /// SVG path.
+    pub svg: PathBuf,
+    /// SVG text (for the report).
+    pub svg_text: String,
+    /// Number of curves drawn.
+    pub curves: usize,
+}
+
+enum Content {
+    Grid { panels: Vec<Panel>, cols: usize },
+    Trajectory3d,
+}
+
+struct Spec {
+    title: String,
+    content: Content,
+}
+
+fn stop_note(run: &RunDirectory, i: usize) -> String {
+    match run.stop(i) {
+        Some((t, _)) => format!(" — STOPPED at t = {t:.3} s"),
+        None => String::new(),
+    }
+}
+
+fn markers(run: &RunDirectory, which: &[usize]) -> Vec<(f64, String)> {
+    which
+        .iter()
+        .filter_map(|&i| {
+            let name = if i == 0 {
+                &run.proposed.controller
+            } else {
+                &run.baseline.controller
+            };
+            run.stop(i).map(|(t, _)| (t, format!("{name} stopped")))
+        })
+        .collect()
+}
+
+fn col(t: &RunTable, name: &str) -> Result<Vec<f64>> {
+    Ok(t.col(name)?.to_vec())
+}
+
+fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+fn max3(t: &RunTable, names: [&str; 3]) -> Result<Vec<f64>> {
+    let (a, b, c) = (t.col(names[0])?, t.col(names[1])?, t.col(names[2])?);
+    Ok(a.iter()
+        .zip(b)
+        .zip(c)
+        .map(|((x, y), z)| x.max(*y).max(*z))
+        .collect())
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
+    let (p, b) = (&run.proposed, &run.baseline);
+    let (pn, bn) = (p.controller.as_str(), b.controller.as_str());
+    let tp = p.t()?;
+    let tb = b.t()?;
+    let t_last = tp.last().copied().unwrap_or(0.0);
+    // The zoom starts at the settling time, or halfway if the run ended before it.
+    let settling = run.metrics["settings"]["settling_time_s"]
+        .as_f64()
+        .unwrap_or(20.0)
+        .min(0.5 * t_last);
+    let tolerance = run.metrics["settings"]["tolerance_m"]
+        .as_f64()
+        .unwrap_or(0.01);
+    let mp = markers(run, &[0]);
+    let mpb = markers(run, &[0, 1]);
+    let with = |mut panel: Panel, m: &[(f64, String)]| {
+        panel.markers = m.to_vec();
+        panel
+    };
+    let mut out = Vec::new();
+
+    out.push(Spec {
+        title: format!(
+            "Fig. 2 — 3-D position, desired vs {pn}{}",
+            stop_note(run, 0)
+        ),
+        content: Content::Trajectory3d,
+    });
+
+    // Fig. 3: position errors, full run and after the transient with the ±tolerance band.
+    let mut panels = Vec::new();
+    for a in AXES {
+        let e = col(p, &format!("e1{a}_m"))?;
+        panels.push(with(
+            Panel::over_time(format!("position error {a}"), format!("e1{a} [m]")).line(
+                pn,
+                tp,
+                e.clone(),
+                PROPOSED,
+            ),
+            &mp,
+        ));
+        let mut zoom = Panel::over_time(
+            format!(
+                "{a} after t = {settling} s (±{} cm band)",
+                tolerance * 100.0
+            ),
+            format!("e1{a} [m]"),
+        );
+        zoom.x_range = Some((settling, t_last.max(settling + 1e-3)));
+        let zoom = zoom
+            .line(pn, tp, e, PROPOSED)
+            .level(format!("+{tolerance} m"), tolerance, LIMIT)
+            .level(format!("−{tolerance} m"), -tolerance, LIMIT);
+        panels.push(with(zoom, &mp));
+    }
+    out.push(Spec {
+        title: format!(
+            "Fig. 3 — position tracking errors, {pn}{}",
+            stop_note(run, 0)
+        ),
+        content: Content::Grid { panels, cols: 2 },
+    });
+
+    // Fig. 4: attitude.
+    let mut panels = Vec::new();
+    for (name, label) in [("phi_rad", "roll φ [rad]"), ("theta_rad", "pitch θ [rad]")] {
+        panels.push(with(
+            Panel::over_time(label.split(' ').next().unwrap_or(name), label).line(
+                pn,
+                tp,
+                col(p, name)?,
+                PROPOSED,
+            ),
+            &mp,
+        ));
+    }
+    panels.push(with(
+        Panel::over_time("yaw", "yaw ψ [rad]")
+            .dashed("ψ_d", tp, col(p, "psid_rad")?, DESIRED)
+            .line(pn, tp, col(p, "psi_rad")?, PROPOSED),
+        &mp,
+    ));
+    out.push(Spec {
+        title: format!("Fig. 4 — attitude angles, {pn}{}", stop_note(run, 0)),
+        content: Content::Grid { panels, cols: 1 },
+    });
+
+    // Fig. 5: inputs.
+    let mut panels = Vec::new();
+    for (name, label, title) in [
+        ("T_M_N", "T_M [N]", "main-rotor thrust"),
+        ("T_T_N", "T_T [N]", "tail-rotor thrust"),
+        ("a_rad", "a [rad]", "longitudinal flapping"),
+        ("b_rad", "b [rad]", "lateral flapping"),
+    ] {
+        panels.push(with(
+            Panel::over_time(title, label).line(pn, tp, col(p, name)?, PROPOSED),
+            &mp,
+        ));
+    }
+    out.push(Spec {
+        title: format!("Fig. 5 — control inputs, {pn}{}", stop_note(run, 0)),
+        content: Content::Grid { panels, cols: 2 },
+    });
+
+    // Figs. 6, 7: disturbances and their estimates.
+    for (fig, d, unit, what) in [
+        (6, "d1", "m/s²", "forces (per unit mass)"),
+        (7, "d2", "N·m", "moments"),
+    ] {
+        let suffix = if d == "d1" { "m_s2" } else { "N_m" };
+        let mut panels = Vec::new();
+        for a in AXES {
+            panels.push(with(
+                Panel::over_time(format!("{d}{a}"), format!("{d}{a} [{unit}]"))
+                    .dashed(
+                        format!("{d} (true)"),
+                        tp,
+                        col(p, &format!("{d}{a}_{suffix}"))?,
+                        DESIRED,
+                    )
+                    .line(
+                        format!("{d} estimate"),
+                        tp,
+                        col(p, &format!("{d}hat{a}_{suffix}"))?,
+                        ESTIMATE,
+                    ),
+                &mp,
+            ));
+        }
+        out.push(Spec {
+            title: format!(
+                "Fig. {fig} — disturbance {what} and their estimates, {pn}{}",
+                stop_note(run, 0)
+            ),
+            content: Content::Grid { panels, cols: 1 },
+        });
+    }
+
+    // Figs. 8–10: proposed vs baseline.
+    let mut panels = Vec::new();
+    for (name, desired) in [("x_m", "xd_m"), ("y_m", "yd_m"), ("z_m", "zd_m")] {
+        panels.push(with(
+            Panel::over_time(name.trim_end_matches("_m"), format!("{} [m]", &name[..1]))
+                .dashed("desired", tp, col(p, desired)?, DESIRED)
+                .line(pn, tp, col(p, name)?, PROPOSED)
+                .line(bn, tb, col(b, name)?, BASELINE),
+            &mpb,
+        ));
+    }
+    out.push(Spec {
+        title: format!("Fig. 8 — positions, {pn} vs {bn}"),
+        content: Content::Grid { panels, cols: 1 },
+    });
+    let mut panels = Vec::new();
+    for a in AXES {
+        let v = format!("v{a}_m_s");
+        let desired = diff(p.col(&v)?, p.col(&format!("x2{a}_m_s"))?);
+        panels.push(with(
+            Panel::over_time(format!("v{a}"), format!("v{a} [m/s]"))
+                .dashed("desired", tp, desired, DESIRED)
+                .line(pn, tp, col(p, &v)?, PROPOSED)
+                .line(bn, tb, col(b, &v)?, BASELINE),
+            &mpb,
+        ));
+    }
+    out.push(Spec {
+        title: format!("Fig. 9 — velocities, {pn} vs {bn}"),
+        content: Content::Grid { panels, cols: 1 },
+    });
+    let mut panels = Vec::new();
+    for (name, label) in [
+        ("phi_rad", "φ [rad]"),
+        ("theta_rad", "θ [rad]"),
+        ("psi_rad", "ψ [rad]"),
+    ] {
+        let mut panel = Panel::over_time(label, label);
+        if name == "psi_rad" {
+            panel = panel.dashed("ψ_d", tp, col(p, "psid_rad")?, DESIRED);
+        }
+        panels.push(with(
+            panel
+                .line(pn, tp, col(p, name)?, PROPOSED)
+                .line(bn, tb, col(b, name)?, BASELINE),
+            &mpb,
+        ));
+    }
+    out.push(Spec {
+        title: format!("Fig. 10 — attitude angles, {pn} vs {bn}"),
+        content: Content::Grid { panels, cols: 1 },
+    });
+
+    // Barrier usage (max over the axes of each vector error) with the limit 1, over the
+    // part of the run where anything is above half its barrier (at least 5 s).
+    let usage_all: Vec<(&RunTable, Vec<f64>)> = [p, b]
+        .into_iter()
+        .map(|t| {
+            let mut worst = vec![0.0f64; t.len()];
+            for name in t.names().iter().filter(|n| n.starts_with("usage_")) {
+                for (w, v) in worst.iter_mut().zip(t.col(name).unwrap_or(&[])) {
+                    *w = w.max(*v);
+                }
+            }
+            (t, worst)
+        })
+        .collect();
+    let mut t_busy = 0.0f64;
+    for (t, worst) in &usage_all {
+        let times = t.t()?;
+        if let Some(i) = worst.iter().rposition(|u| *u > 0.5) {
+            t_busy = t_busy.max(times[i]);
+        }
+    }
+    let t_end = tp
+        .last()
+        .copied()
+        .unwrap_or(0.0)
+        .max(tb.last().copied().unwrap_or(0.0));
+    let t_zoom = (t_busy + 1.0).max(5.0).min(t_end.max(1e-3));
+    let mut panels = Vec::new();
+    for j in 1..=6 {
+        let names: Vec<String> = if j <= 4 {
+            AXES.iter().map(|a| format!("usage_e{j}{a}")).collect()
+        } else {
+            vec![format!("usage_e{j}"); 3]
+        };
+        let n = [names[0].as_str(), names[1].as_str(), names[2].as_str()];
+        let title = if j <= 4 {
+            format!("e{j} (max over x, y, z)")
+        } else {
+            format!("e{j}")
+        };
+        let mut panel = Panel::over_time(title, format!("|e{j}|/kb{j}"))
+            .line(pn, tp, max3(p, n)?, PROPOSED)
+            .line(bn, tb, max3(b, n)?, BASELINE);
+        panel.x_range = Some((0.0, t_zoom));
+        panels.push(with(panel.level("barrier", 1.0, LIMIT), &mpb));
+    }
+    let rest = if t_zoom < t_end {
+        format!(" (t ≤ {t_zoom:.1} s; afterwards every usage < 0.5)")
+    } else {
+        String::new()
+    };
+    out.push(Spec {
+        title: format!("Barrier usage |e|/kb, {pn} vs {bn}{rest}"),
+        content: Content::Grid { panels, cols: 2 },
+    });
+
+    let log = |v: &[f64]| v.iter().map(|x| x.max(1e-300).log10()).collect::<Vec<_>>();
+    out.push(Spec {
+        title: format!("Lyapunov function V(t) of Eq. (37), {pn} vs {bn}"),
+        content: Content::Grid {
+            panels: vec![with(
+                Panel::over_time("V(t)", "log10 V [-]")
+                    .line(pn, tp, log(p.col("lyapunov")?), PROPOSED)
+                    .line(bn, tb, log(b.col("lyapunov")?), BASELINE),
+                &mpb,
+            )],
+            cols: 1,
+        },
+    });
+    Ok(out)
+}
+
+fn draw_3d<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    run: &RunDirectory,
+    title: &str,
+) -> Result<usize> {
+    let p = &run.proposed;
+    let (x, y, z) = (p.col("x_m")?, p.col("y_m")?, p.col("z_m")?);
+    let (xd, yd, zd) = (p.col("xd_m")?, p.col("yd_m")?, p.col("zd_m")?);
+    let range = |a: &[f64], b: &[f64]| {
+        let lo = a.iter().chain(b).copied().fold(f64::INFINITY, f64::min);
+        let hi = a.iter().chain(b).copied().fold(f64::NEG_INFINITY, f64::max);
+        let pad = 0.05 * (hi - lo).max(1e-3);
+        (lo - pad)..(hi + pad)
+    };
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 26))
+        .margin(30)
+        .build_cartesian_3d(range(x, xd), range(z, zd), range(y, yd))
+        .map_err(drawing_error)?;
+    chart.with_projection(|mut pb| {
+        pb.yaw = 0.7;
+        pb.pitch = 0.35;
+        pb.scale = 0.85;
+        pb.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style(("sans-serif", 15))
+        .light_grid_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(drawing_error)?;
+    let stride = (x.len() / 1500).max(1);
+    let pts = |a: &[f64], b: &[f64], c: &[f64]| -> Vec<(f64, f64, f64)> {
+        (0..a.len())
+            .step_by(stride)
+            .map(|i| (a[i], c[i], b[i]))
+            .collect()
+    };
+    chart
+        .draw_series(LineSeries::new(pts(xd, yd, zd), DESIRED.stroke_width(2)))
+        .map_err(drawing_error)?
+        .label("desired P_d (x, y horizontal; z vertical, all in m)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], DESIRED.stroke_width(3)));
+    chart
+        .draw_series(LineSeries::new(pts(x, y, z), PROPOSED.stroke_width(2)))
+        .map_err(drawing_error)?
+        .label(format!("{} P", p.controller))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], PROPOSED.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(drawing_error)?;
+    Ok(2)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    spec: &Spec,
+    run: &RunDirectory,
+) -> Result<usize> {
+    match &spec.content {
+        Content::Trajectory3d => draw_3d(root, run, &spec.title),
+        Content::Grid { panels, cols } => {
+            draw_grid(root, &spec.title, panels, *cols)?;
+            Ok(panels.iter().map(|p| p.lines.len()).sum())
+        }
+    }
+}
+
+/// Draws every figure as PNG and SVG into `dir`.
+pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
+    register_font();
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut figures = Vec::new();
+    for (id, spec) in FIGURES.iter().zip(specs(run)?) {
+        let png = dir.join(format!("{id}.png"));
+        let svg = dir.join(format!("{id}.svg"));
+        let tmp_png = dir.join(format!(".{id}.{}.tmp.png", std::process::id()));
+        let curves = {
+            let root = BitMapBackend::new(&tmp_png, SIZE).into_drawing_area();
+            let n = draw(&root, &spec, run)?;
+            root.present().map_err(drawing_error)?;
+            n
+        };
+        std::fs::rename(&tmp_png, &png)
+            .with_context(|| format!("cannot write {}", png.display()))?;
+        let mut svg_text = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg_text, SIZE).into_drawing_area();
+            draw(&root, &spec, run)?;
+            root.present().map_err(drawing_error)?;
+        }
+        write_atomic(&svg, svg_text.as_bytes())
+            .with_context(|| format!("cannot write {}", svg.display()))?;
+        figures.push(Figure {
+            id,
+            title: spec.title,
+            png,
+            svg,
+            svg_text,
+            curves,
+        });
+    }
+    Ok(figures)
+}

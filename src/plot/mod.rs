@@ -1,0 +1,95 @@
+//! Figures of a run directory (the paper's Figs. 2–10 and more) and the HTML report.
+//!
+//! Everything is drawn from the files `helictl run` writes (`DIR/<controller>/timeseries.csv`,
+//! `DIR/metrics.json`, `DIR/scenario.toml`), so `helictl plot DIR` reproduces the same
+//! figures from a saved run. Text uses the bundled DejaVu Sans (`assets/fonts`), so no
+//! system font library is needed.
+
+mod figures;
+mod panels;
+mod report;
+mod table;
+
+pub use figures::{render_figures, Figure, FIGURES};
+pub use report::write_report;
+pub use table::RunTable;
+
+use std::sync::Once;
+
+/// Colour of the reference (desired) signal.
+pub const DESIRED: plotters::style::RGBColor = plotters::style::RGBColor(40, 40, 40);
+/// Colour of the proposed (BLF) controller.
+pub const PROPOSED: plotters::style::RGBColor = plotters::style::RGBColor(31, 119, 180);
+/// Colour of the baseline controller.
+pub const BASELINE: plotters::style::RGBColor = plotters::style::RGBColor(230, 120, 20);
+/// Colour of estimates (observer outputs) and limits.
+pub const ESTIMATE: plotters::style::RGBColor = plotters::style::RGBColor(44, 160, 44);
+/// Colour of barrier limits and stop markers.
+pub const LIMIT: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 40);
+
+static FONT: Once = Once::new();
+
+/// Registers the bundled DejaVu Sans as "sans-serif" (once per process).
+pub(crate) fn register_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        // The bundled file is a valid TrueType font; a failure would only lose the text.
+        let _ =
+            plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes);
+    });
+}
+
+/// Everything about a run directory the figures and report need.
+pub struct RunDirectory {
+    /// The proposed controller's series.
+    pub proposed: RunTable,
+    /// The baseline's series.
+    pub baseline: RunTable,
+    /// `metrics.json`, parsed.
+    pub metrics: serde_json::Value,
+    /// `scenario.toml`, verbatim.
+    pub scenario_toml: String,
+}
+
+impl RunDirectory {
+    /// Reads `dir` as written by `helictl run`.
+    pub fn load(dir: &std::path::Path) -> anyhow::Result<Self> {
+        use anyhow::Context;
+        let metrics: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("metrics.json"))
+                .with_context(|| format!("cannot read {}", dir.join("metrics.json").display()))?,
+        )
+        .context("metrics.json is not valid JSON")?;
+        let name = |i: usize| {
+            metrics["controllers"][i]["controller"]
+                .as_str()
+                .map(str::to_string)
+                .with_context(|| format!("metrics.json has no controllers[{i}].controller"))
+        };
+        let (p, b) = (name(0)?, name(1)?);
+        Ok(Self {
+            proposed: RunTable::load(&dir.join(&p).join("timeseries.csv"), &p)?,
+            baseline: RunTable::load(&dir.join(&b).join("timeseries.csv"), &b)?,
+            scenario_toml: std::fs::read_to_string(dir.join("scenario.toml"))
+                .with_context(|| format!("cannot read {}", dir.join("scenario.toml").display()))?,
+            metrics,
+        })
+    }
+
+    /// Stop time and reason of controller `i` (0 proposed, 1 baseline), if it stopped.
+    pub fn stop(&self, i: usize) -> Option<(f64, String)> {
+        let c = &self.metrics["controllers"][i];
+        Some((
+            c["stop_time_s"].as_f64()?,
+            c["stop_reason"].as_str().unwrap_or("stopped").to_string(),
+        ))
+    }
+}
+
+/// Draws every figure into `DIR/figures/` and writes `DIR/report.html`.
+pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    let run = RunDirectory::load(dir)?;
+    let figures = render_figures(&run, &dir.join("figures"))?;
+    write_report(&run, &figures, &dir.join("report.html"))?;
+    Ok(figures.iter().map(|f| f.png.clone()).collect())
+}
