@@ -1,0 +1,110 @@
+//! Speed of the controller core and of whole runs (criterion). `cargo bench`.
+//!
+//! Ratios to quote are printed by criterion side by side: the controller step against one
+//! `sin_cos` (the floor of the trigonometry it needs), and whole runs against the number of
+//! right-hand-side evaluations they make.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use helictl::control::Controller;
+use helictl::experiment::{proposed_controller, run_controller};
+use helictl::model::rotor::rotor_inputs_for_torque;
+use helictl::reference::Reference;
+use helictl::scenario::Scenario;
+use helictl::sim::{ClosedLoop, Integrator, SimulationSettings};
+use std::hint::black_box;
+
+fn scenario_with(integrator: Integrator, output_interval_s: f64) -> Scenario {
+    let mut s = Scenario::paper();
+    s.simulation = SimulationSettings {
+        horizon_s: 60.0,
+        output_interval_s,
+        integrator,
+    };
+    s
+}
+
+const RK4_1KHZ: Integrator = Integrator::Rk4 {
+    step_s: 1e-3,
+    controller_period_steps: Some(1),
+};
+
+fn core(c: &mut Criterion) {
+    let scenario = Scenario::paper();
+    let controller = proposed_controller(&scenario);
+    let run = run_controller(&scenario, &controller);
+    let mid = run.samples[1000];
+    let (m, state) = helictl::sim::closed_loop::unpack(&mid.state);
+    let reference = scenario.reference.sample(mid.t_s);
+    let cl = ClosedLoop {
+        plant: scenario.plant,
+        controller: &controller,
+        reference: &scenario.reference,
+        disturbance: &scenario.disturbance,
+        actuator_model: scenario.plant,
+    };
+    let mut g = c.benchmark_group("core");
+    g.bench_function("sin_cos (floor unit)", |b| {
+        b.iter(|| black_box(black_box(0.37f64).sin_cos()))
+    });
+    g.bench_function("controller step (observers + law + inverse + rotor)", |b| {
+        b.iter(|| {
+            let e = controller
+                .evaluate(mid.t_s, black_box(&m), &reference, &state, None)
+                .unwrap();
+            rotor_inputs_for_torque(&controller.params, m.thrust.thrust_n, &e.command.torque_n_m)
+                .unwrap()
+        })
+    });
+    g.bench_function("closed-loop right-hand side", |b| {
+        b.iter(|| {
+            cl.evaluate(black_box(mid.t_s), black_box(&mid.state), None)
+                .unwrap()
+        })
+    });
+    g.finish();
+}
+
+fn runs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("paper scenario, 60 s, one controller");
+    g.sample_size(10);
+    for (name, integrator, out) in [
+        ("RK4 1 kHz, log 100 Hz", RK4_1KHZ, 0.01),
+        ("RK4 1 kHz, log 1 kHz", RK4_1KHZ, 0.001),
+        ("RK4 1 kHz, log 20 Hz", RK4_1KHZ, 0.05),
+        ("RK4 1 kHz, no log (end only)", RK4_1KHZ, 60.0),
+        (
+            "Dop853 rtol 1e-9, log 100 Hz",
+            Integrator::Dop853 {
+                rtol: 1e-9,
+                atol: 1e-12,
+                max_steps: 10_000_000,
+            },
+            0.01,
+        ),
+    ] {
+        let s = scenario_with(integrator, out);
+        let controller = proposed_controller(&s);
+        g.bench_function(name, |b| b.iter(|| run_controller(&s, &controller)));
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("helictl run --no-plots (process, both controllers)");
+    g.sample_size(10);
+    let dir = std::env::temp_dir().join(format!("helictl-bench-{}", std::process::id()));
+    let exe = env!("CARGO_BIN_EXE_helictl");
+    g.bench_function("paper scenario", |b| {
+        b.iter(|| {
+            let out = std::process::Command::new(exe)
+                .args(["run", "--no-plots", "--out"])
+                .arg(&dir)
+                .output()
+                .unwrap();
+            assert!(out.status.success());
+        })
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, core, runs);
+criterion_main!(benches);
