@@ -32,8 +32,39 @@ pub struct Comparison {
     pub baseline: ControllerRun,
     /// Verdicts on the paper's claims.
     pub verdicts: Vec<Verdict>,
+    /// The proposed controller as sampled data, when the scenario asks for it.
+    pub sampled: Option<SampledComparison>,
     /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
     pub warnings: Vec<String>,
+}
+
+/// The proposed controller run as sampled data next to its continuous run.
+#[derive(Debug, Clone)]
+pub struct SampledComparison {
+    /// Controller rate, Hz.
+    pub controller_rate_hz: f64,
+    /// The sampled run.
+    pub run: ControllerRun,
+    /// max over samples and axes of |P_sampled − P_continuous|, m.
+    pub max_position_difference_m: f64,
+    /// The same after the settling time, m.
+    pub max_position_difference_after_settling_m: f64,
+}
+
+/// The sampled-minus-continuous position difference at common samples.
+fn position_difference(a: &RunResult, b: &RunResult, settling_time_s: f64) -> (f64, f64) {
+    let (mut all, mut after) = (0.0f64, 0.0f64);
+    for (sa, sb) in a.samples.iter().zip(&b.samples) {
+        if (sa.t_s - sb.t_s).abs() > 1e-9 {
+            break;
+        }
+        let d = (sa.state.fixed_rows::<3>(0) - sb.state.fixed_rows::<3>(0)).amax();
+        all = all.max(d);
+        if sa.t_s >= settling_time_s {
+            after = after.max(d);
+        }
+    }
+    (all, after)
 }
 
 /// The proposed controller of a scenario.
@@ -69,14 +100,25 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
     let feasibility = check_feasibility(scenario)?;
     let proposed = proposed_controller(scenario);
     let baseline = baseline_controller(scenario);
-    let (p, b) = std::thread::scope(|s| {
-        let handle = s.spawn(|| run_controller(scenario, &baseline));
+    let sampled_scenario = scenario.sampled_comparison.map(|settings| Scenario {
+        simulation: settings,
+        ..scenario.clone()
+    });
+    let (p, b, sampled) = std::thread::scope(|s| {
+        let baseline_run = s.spawn(|| run_controller(scenario, &baseline));
+        let sampled_run = s.spawn(|| {
+            sampled_scenario
+                .as_ref()
+                .map(|sc| run_controller(sc, &proposed))
+        });
         let p = run_controller(scenario, &proposed);
-        (p, handle.join())
+        (p, baseline_run.join(), sampled_run.join())
     });
     let b = b.unwrap_or_else(|_| run_controller(scenario, &baseline));
+    let sampled = sampled.unwrap_or(None);
     let gains = &scenario.controller.gains;
     let settings = &scenario.metrics;
+    let proposed_barrier = proposed.barrier;
     let proposed = ControllerRun {
         metrics: metrics::compute(&p, gains, proposed.barrier, settings),
         result: p,
@@ -84,6 +126,32 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
     let baseline = ControllerRun {
         metrics: metrics::compute(&b, gains, baseline.barrier, settings),
         result: b,
+    };
+    let sampled = match (sampled, scenario.sampled_comparison) {
+        (
+            Some(run),
+            Some(crate::sim::SimulationSettings {
+                integrator:
+                    crate::sim::Integrator::Rk4 {
+                        step_s,
+                        controller_period_steps: Some(n),
+                    },
+                ..
+            }),
+        ) => {
+            let (all, after) =
+                position_difference(&run, &proposed.result, settings.settling_time_s);
+            Some(SampledComparison {
+                controller_rate_hz: 1.0 / (step_s * f64::from(n)),
+                run: ControllerRun {
+                    metrics: metrics::compute(&run, gains, proposed_barrier, settings),
+                    result: run,
+                },
+                max_position_difference_m: all,
+                max_position_difference_after_settling_m: after,
+            })
+        }
+        _ => None,
     };
     let verdicts = metrics::verdicts(&proposed.metrics, &baseline.metrics, settings);
     let warnings = warnings(&proposed, &baseline);
@@ -93,6 +161,7 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
         proposed,
         baseline,
         verdicts,
+        sampled,
         warnings,
     })
 }
@@ -161,6 +230,22 @@ struct MetricsFile<'a> {
     controllers: Vec<&'a RunMetrics>,
     verdicts: &'a [Verdict],
     warnings: &'a [String],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sampled_comparison: Option<SampledFile<'a>>,
+}
+
+#[derive(Serialize)]
+struct SampledFile<'a> {
+    directory: String,
+    controller_rate_hz: f64,
+    max_position_difference_m: f64,
+    max_position_difference_after_settling_m: f64,
+    metrics: &'a RunMetrics,
+}
+
+/// Directory name of the sampled comparison run.
+pub fn sampled_directory(controller: &str) -> String {
+    format!("{controller}-sampled")
 }
 
 /// Writes `DIR/<controller>/timeseries.csv`, `DIR/metrics.json` and `DIR/scenario.toml`.
@@ -172,6 +257,14 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
             &csv,
         )?;
     }
+    if let Some(s) = &comparison.sampled {
+        let csv = timeseries::to_csv(&s.run.result.samples)?;
+        write_atomic(
+            &dir.join(sampled_directory(&s.run.result.controller))
+                .join("timeseries.csv"),
+            &csv,
+        )?;
+    }
     let file = MetricsFile {
         scenario: &comparison.scenario.name,
         helictl_version: env!("CARGO_PKG_VERSION"),
@@ -179,6 +272,13 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
         controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
         verdicts: &comparison.verdicts,
         warnings: &comparison.warnings,
+        sampled_comparison: comparison.sampled.as_ref().map(|s| SampledFile {
+            directory: sampled_directory(&s.run.result.controller),
+            controller_rate_hz: s.controller_rate_hz,
+            max_position_difference_m: s.max_position_difference_m,
+            max_position_difference_after_settling_m: s.max_position_difference_after_settling_m,
+            metrics: &s.run.metrics,
+        }),
     };
     let json = serde_json::to_vec_pretty(&file)?;
     write_atomic(&dir.join("metrics.json"), &json)?;
@@ -270,6 +370,17 @@ pub fn summary_table(c: &Comparison) -> String {
             s,
             "  {:<6} kb = {:<6} {:>7.3} {:>7.3}{flag}",
             bp.error, bp.bound, bp.max_usage, bb.max_usage
+        );
+    }
+    if let Some(sc) = &c.sampled {
+        let _ = writeln!(
+            s,
+            "\nsampled-data {} at {} Hz vs continuous: max position difference {:.3e} m, after settling {:.3e} m ({})",
+            sc.run.metrics.controller,
+            sc.controller_rate_hz,
+            sc.max_position_difference_m,
+            sc.max_position_difference_after_settling_m,
+            sc.run.metrics.status
         );
     }
     s.push_str("\nverdicts on the paper's claims:\n");

@@ -120,3 +120,31 @@ fn a_stopped_run_gets_its_figures_up_to_the_stop_marked_as_such() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_sampled_comparison_adds_its_run_figure_and_numbers() {
+    let dir = common::written_run("sampled", "horizon_s = 25.0\ncompare_sampled_hz = 1000.0");
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    let s = &metrics["sampled_comparison"];
+    assert_eq!(s["controller_rate_hz"], 1000.0);
+    let after = s["max_position_difference_after_settling_m"]
+        .as_f64()
+        .unwrap();
+    assert!(after > 0.0 && after < 1e-4, "{after}");
+    assert!(dir.join("blf-sampled/timeseries.csv").exists());
+    let svg =
+        std::fs::read_to_string(dir.join(format!("figures/{}.svg", helictl::plot::SAMPLED_FIGURE)))
+            .unwrap();
+    assert_eq!(curves(&svg, PROPOSED), 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_a_sampled_comparison_there_is_no_fig13() {
+    let dir = common::written_run("no-sampled", "horizon_s = 3.0");
+    assert!(!dir
+        .join(format!("figures/{}.png", helictl::plot::SAMPLED_FIGURE))
+        .exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -23,6 +23,9 @@ pub const FIGURES: [&str; 11] = [
     "fig12_lyapunov",
 ];
 
+/// The sampled-data vs continuous figure, drawn when the run has a sampled comparison.
+pub const SAMPLED_FIGURE: &str = "fig13_sampled_vs_continuous";
+
 /// Size of every figure, pixels.
 pub const SIZE: (u32, u32) = (1400, 1000);
 
@@ -81,13 +84,15 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
 
-fn max3(t: &RunTable, names: [&str; 3]) -> Result<Vec<f64>> {
-    let (a, b, c) = (t.col(names[0])?, t.col(names[1])?, t.col(names[2])?);
-    Ok(a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), z)| x.max(*y).max(*z))
-        .collect())
+/// Axis `k` of a controller's colour: x darker, y the colour itself, z lighter.
+fn shade(c: RGBColor, k: usize) -> RGBColor {
+    let darker = |v: u8| (f64::from(v) * 0.6) as u8;
+    let lighter = |v: u8| (f64::from(v) + (255.0 - f64::from(v)) * 0.5) as u8;
+    match k {
+        0 => RGBColor(darker(c.0), darker(c.1), darker(c.2)),
+        1 => c,
+        _ => RGBColor(lighter(c.0), lighter(c.1), lighter(c.2)),
+    }
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -315,20 +320,17 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     let t_zoom = (t_busy + 1.0).max(5.0).min(t_end.max(1e-3));
     let mut panels = Vec::new();
     for j in 1..=6 {
-        let names: Vec<String> = if j <= 4 {
-            AXES.iter().map(|a| format!("usage_e{j}{a}")).collect()
-        } else {
-            vec![format!("usage_e{j}"); 3]
-        };
-        let n = [names[0].as_str(), names[1].as_str(), names[2].as_str()];
-        let title = if j <= 4 {
-            format!("e{j} (max over x, y, z)")
-        } else {
-            format!("e{j}")
-        };
-        let mut panel = Panel::over_time(title, format!("|e{j}|/kb{j}"))
-            .line(pn, tp, max3(p, n)?, PROPOSED)
-            .line(bn, tb, max3(b, n)?, BASELINE);
+        let mut panel = Panel::over_time(format!("e{j}"), format!("|e{j}|/kb{j}"));
+        for (table, name, color, times) in [(p, pn, PROPOSED, tp), (b, bn, BASELINE, tb)] {
+            if j <= 4 {
+                for (k, a) in AXES.iter().enumerate() {
+                    let y = col(table, &format!("usage_e{j}{a}"))?;
+                    panel = panel.line(format!("{name} {a}"), times, y, shade(color, k));
+                }
+            } else {
+                panel = panel.line(name, times, col(table, &format!("usage_e{j}"))?, color);
+            }
+        }
         panel.x_range = Some((0.0, t_zoom));
         panels.push(with(panel.level("barrier", 1.0, LIMIT), &mpb));
     }
@@ -355,6 +357,32 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
             cols: 1,
         },
     });
+    if let Some(sampled) = &run.sampled {
+        let ts = sampled.t()?;
+        let n = ts.len().min(tp.len());
+        let mut panels = Vec::new();
+        for a in AXES {
+            let name = format!("{a}_m");
+            let d = diff(&sampled.col(&name)?[..n], &p.col(&name)?[..n]);
+            panels.push(with(
+                Panel::over_time(format!("{a}: sampled − continuous"), format!("Δ{a} [m]")).line(
+                    "sampled − continuous",
+                    &ts[..n],
+                    d,
+                    PROPOSED,
+                ),
+                &mp,
+            ));
+        }
+        let rate = run.metrics["sampled_comparison"]["controller_rate_hz"]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        out.push(Spec {
+            title: format!("Sampled-data ({rate} Hz, zero-order hold) vs continuous-time {pn}: position difference"),
+            content: Content::Grid { panels, cols: 1 },
+        });
+    }
+
     Ok(out)
 }
 
@@ -437,7 +465,8 @@ pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
     register_font();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut figures = Vec::new();
-    for (id, spec) in FIGURES.iter().zip(specs(run)?) {
+    let ids = FIGURES.iter().chain(std::iter::once(&SAMPLED_FIGURE));
+    for (id, spec) in ids.zip(specs(run)?) {
         let png = dir.join(format!("{id}.png"));
         let svg = dir.join(format!("{id}.svg"));
         let tmp_png = dir.join(format!(".{id}.{}.tmp.png", std::process::id()));

@@ -10,7 +10,7 @@ mod panels;
 mod report;
 mod table;
 
-pub use figures::{render_figures, Figure, FIGURES};
+pub use figures::{render_figures, Figure, FIGURES, SAMPLED_FIGURE};
 pub use report::write_report;
 pub use table::RunTable;
 
@@ -49,6 +49,8 @@ pub struct RunDirectory {
     pub metrics: serde_json::Value,
     /// `scenario.toml`, verbatim.
     pub scenario_toml: String,
+    /// The sampled-data run of the proposed controller, when the scenario asked for one.
+    pub sampled: Option<RunTable>,
 }
 
 impl RunDirectory {
@@ -67,7 +69,12 @@ impl RunDirectory {
                 .with_context(|| format!("metrics.json has no controllers[{i}].controller"))
         };
         let (p, b) = (name(0)?, name(1)?);
+        let sampled = match metrics["sampled_comparison"]["directory"].as_str() {
+            Some(d) => Some(RunTable::load(&dir.join(d).join("timeseries.csv"), d)?),
+            None => None,
+        };
         Ok(Self {
+            sampled,
             proposed: RunTable::load(&dir.join(&p).join("timeseries.csv"), &p)?,
             baseline: RunTable::load(&dir.join(&b).join("timeseries.csv"), &b)?,
             scenario_toml: std::fs::read_to_string(dir.join("scenario.toml"))

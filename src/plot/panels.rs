@@ -173,8 +173,19 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Pan
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(drawing_error)?;
+    // Small ranges get scientific tick labels (the default rounds them to "0.0").
+    let span = (y1 - y0).abs().max(y0.abs().max(y1.abs()) * 1e-12);
+    let y_format = |v: &f64| {
+        if span < 1e-2 {
+            format!("{v:.2e}")
+        } else {
+            let decimals = (1.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
+            format!("{v:.decimals$}")
+        }
+    };
     chart
         .configure_mesh()
+        .y_label_formatter(&y_format)
         .x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
         .label_style(("sans-serif", 15))

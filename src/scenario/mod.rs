@@ -61,6 +61,8 @@ pub struct Scenario {
     pub simulation: SimulationSettings,
     /// Metric settings.
     pub metrics: MetricsSettings,
+    /// A sampled-data run of the proposed controller to compare with the continuous one.
+    pub sampled_comparison: Option<SimulationSettings>,
     /// The TOML text the scenario came from.
     pub source: String,
 }

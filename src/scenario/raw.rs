@@ -236,6 +236,9 @@ pub struct RawSimulation {
     pub step_s: f64,
     /// RK4 sampled-data controller rate, Hz (absent: continuous).
     pub controller_rate_hz: Option<f64>,
+    /// Also run the proposed controller as sampled data at this rate (RK4, `step_s`) and
+    /// report its difference from the continuous run (Dop853 only).
+    pub compare_sampled_hz: Option<f64>,
 }
 
 impl Default for RawSimulation {
@@ -249,6 +252,7 @@ impl Default for RawSimulation {
             max_steps: 10_000_000,
             step_s: 1e-3,
             controller_rate_hz: None,
+            compare_sampled_hz: None,
         }
     }
 }

@@ -215,39 +215,34 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
                 max_steps: s.max_steps,
             }
         }
-        RawIntegrator::Rk4 => {
-            let step_s = c.positive("simulation.step_s", s.step_s)?;
-            let per_output = 1.0 / (output_rate_hz * step_s);
-            if (per_output - per_output.round()).abs() > 1e-9 || per_output.round() < 1.0 {
+        RawIntegrator::Rk4 => rk4(
+            &c,
+            s.step_s,
+            output_rate_hz,
+            s.controller_rate_hz,
+            "simulation.controller_rate_hz",
+        )?,
+    };
+    let sampled_comparison = match s.compare_sampled_hz {
+        None => None,
+        Some(rate) => {
+            if s.integrator != RawIntegrator::Dop853 {
                 return Err(c.fail(
-                    "simulation.output_rate_hz",
-                    format!(
-                        "{output_rate_hz} Hz must divide the RK4 rate 1/step_s = {} Hz",
-                        1.0 / step_s
-                    ),
+                    "simulation.compare_sampled_hz",
+                    "compares a sampled-data run with the continuous one: it needs integrator = \"dop853\"".into(),
                 ));
             }
-            let controller_period_steps = match s.controller_rate_hz {
-                None => None,
-                Some(rate) => {
-                    let rate = c.positive("simulation.controller_rate_hz", rate)?;
-                    let n = 1.0 / (rate * step_s);
-                    if (n - n.round()).abs() > 1e-9 || n.round() < 1.0 {
-                        return Err(c.fail(
-                            "simulation.controller_rate_hz",
-                            format!(
-                                "{rate} Hz must divide the RK4 rate 1/step_s = {} Hz (a whole number of steps per sample)",
-                                1.0 / step_s
-                            ),
-                        ));
-                    }
-                    Some(n.round() as u32)
-                }
-            };
-            Integrator::Rk4 {
-                step_s,
-                controller_period_steps,
-            }
+            Some(SimulationSettings {
+                horizon_s,
+                output_interval_s: 1.0 / output_rate_hz,
+                integrator: rk4(
+                    &c,
+                    s.step_s,
+                    output_rate_hz,
+                    Some(rate),
+                    "simulation.compare_sampled_hz",
+                )?,
+            })
         }
     };
 
@@ -273,6 +268,49 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             integrator,
         },
         metrics,
+        sampled_comparison,
         source: text.to_string(),
+    })
+}
+
+/// RK4 settings: the log interval and the controller period must be whole numbers of steps.
+fn rk4(
+    c: &Checker,
+    step_s: f64,
+    output_rate_hz: f64,
+    controller_rate_hz: Option<f64>,
+    rate_path: &str,
+) -> Result<Integrator, ScenarioError> {
+    let step_s = c.positive("simulation.step_s", step_s)?;
+    let whole = |n: f64| (n - n.round()).abs() <= 1e-9 && n.round() >= 1.0;
+    if !whole(1.0 / (output_rate_hz * step_s)) {
+        return Err(c.fail(
+            "simulation.output_rate_hz",
+            format!(
+                "{output_rate_hz} Hz must divide the RK4 rate 1/step_s = {} Hz",
+                1.0 / step_s
+            ),
+        ));
+    }
+    let controller_period_steps = match controller_rate_hz {
+        None => None,
+        Some(rate) => {
+            let rate = c.positive(rate_path, rate)?;
+            let n = 1.0 / (rate * step_s);
+            if !whole(n) {
+                return Err(c.fail(
+                    rate_path,
+                    format!(
+                        "{rate} Hz must divide the RK4 rate 1/step_s = {} Hz (a whole number of steps per sample)",
+                        1.0 / step_s
+                    ),
+                ));
+            }
+            Some(n.round() as u32)
+        }
+    };
+    Ok(Integrator::Rk4 {
+        step_s,
+        controller_period_steps,
     })
 }
