@@ -2,7 +2,7 @@
 //! metrics, verdicts and the files of `helictl run`.
 
 use crate::control::{Backstepping, Controller};
-use crate::output::files::write_atomic;
+use crate::output::files::{prepare_run_directory, record_outputs, write_atomic};
 use crate::output::metrics::{self, RunMetrics, Verdict};
 use crate::output::timeseries;
 use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
@@ -249,21 +249,29 @@ pub fn sampled_directory(controller: &str) -> String {
 }
 
 /// Writes `DIR/<controller>/timeseries.csv`, `DIR/metrics.json` and `DIR/scenario.toml`.
+///
+/// `DIR` must be new, empty, or hold a previous helictl run (whose files are removed
+/// first); the files written are listed in `DIR/.helictl-manifest`.
 pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
-    for run in [&comparison.proposed, &comparison.baseline] {
-        let csv = timeseries::to_csv(&run.result.samples)?;
-        write_atomic(
-            &dir.join(&run.result.controller).join("timeseries.csv"),
-            &csv,
-        )?;
-    }
+    prepare_run_directory(dir)?;
+    let mut written: Vec<std::path::PathBuf> = Vec::new();
+    let mut series: Vec<(String, &RunResult)> = vec![
+        (
+            comparison.proposed.result.controller.clone(),
+            &comparison.proposed.result,
+        ),
+        (
+            comparison.baseline.result.controller.clone(),
+            &comparison.baseline.result,
+        ),
+    ];
     if let Some(s) = &comparison.sampled {
-        let csv = timeseries::to_csv(&s.run.result.samples)?;
-        write_atomic(
-            &dir.join(sampled_directory(&s.run.result.controller))
-                .join("timeseries.csv"),
-            &csv,
-        )?;
+        series.push((sampled_directory(&s.run.result.controller), &s.run.result));
+    }
+    for (name, run) in series {
+        let relative = Path::new(&name).join("timeseries.csv");
+        write_atomic(&dir.join(&relative), &timeseries::to_csv(&run.samples)?)?;
+        written.push(relative);
     }
     let file = MetricsFile {
         scenario: &comparison.scenario.name,
@@ -286,6 +294,9 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
         &dir.join("scenario.toml"),
         comparison.scenario.source.as_bytes(),
     )?;
+    written.push("metrics.json".into());
+    written.push("scenario.toml".into());
+    record_outputs(dir, &written)?;
     Ok(())
 }
 

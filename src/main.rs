@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use helictl::experiment::{run_comparison, summary_table, write_outputs};
 use helictl::model::{HelicopterParams, PlantState};
-use helictl::output::files::write_atomic;
+use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
 use helictl::plot::plot_directory;
 use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
 use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
@@ -19,6 +19,9 @@ use std::process::ExitCode;
              (Li, Huang, Liu & Li, Aerospace 2023)"
 )]
 struct Cli {
+    /// On error, print every cause on its own line.
+    #[arg(long, short, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -143,6 +146,7 @@ fn parse_x0(text: &str) -> Result<PlantState> {
 
 fn run(scenario: Option<PathBuf>, out: PathBuf, no_plots: bool) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref())?;
+    check_run_directory(&out)?;
     let comparison = run_comparison(&scenario).context("scenario refused")?;
     write_outputs(&out, &comparison)
         .with_context(|| format!("cannot write outputs to {}", out.display()))?;
@@ -240,6 +244,14 @@ fn run_replay(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C / SIGTERM: finished files are complete (written atomically); remove the ones
+    // still in flight and stop.
+    let _ = ctrlc::set_handler(|| {
+        remove_in_flight();
+        eprintln!("interrupted: files already written are complete; nothing half-written is left");
+        std::process::exit(130);
+    });
+    let verbose = cli.verbose;
     let result = match cli.command {
         Command::Run {
             scenario,
@@ -285,6 +297,13 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        Err(e) if verbose => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -58,7 +58,7 @@ impl core::fmt::Display for ModelError {
         match self {
             ModelError::SingularPitch { theta_rad } => write!(
                 f,
-                "singular attitude: |cos θ| ≈ 0 at θ = {theta_rad:.6} rad ({:.3}°)",
+                "singular attitude: pitch θ = {theta_rad:.6} rad ({:.3}°) is at ±90° (cos θ ≈ 0) or has stepped past it",
                 theta_rad.to_degrees()
             ),
             ModelError::SingularRoll { phi_rad } => write!(

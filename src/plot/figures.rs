@@ -469,7 +469,8 @@ pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
     for (id, spec) in ids.zip(specs(run)?) {
         let png = dir.join(format!("{id}.png"));
         let svg = dir.join(format!("{id}.svg"));
-        let tmp_png = dir.join(format!(".{id}.{}.tmp.png", std::process::id()));
+        let tmp_png = crate::output::files::temporary_sibling(&png);
+        let _in_flight = crate::output::files::InFlight::new(tmp_png.clone());
         let curves = {
             let root = BitMapBackend::new(&tmp_png, SIZE).into_drawing_area();
             let n = draw(&root, &spec, run)?;

@@ -98,5 +98,14 @@ pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::Pa
     let run = RunDirectory::load(dir)?;
     let figures = render_figures(&run, &dir.join("figures"))?;
     write_report(&run, &figures, &dir.join("report.html"))?;
+    let mut written: Vec<std::path::PathBuf> = vec!["report.html".into()];
+    for f in &figures {
+        for p in [&f.png, &f.svg] {
+            if let Ok(relative) = p.strip_prefix(dir) {
+                written.push(relative.to_path_buf());
+            }
+        }
+    }
+    crate::output::files::record_outputs(dir, &written)?;
     Ok(figures.iter().map(|f| f.png.clone()).collect())
 }

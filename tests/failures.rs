@@ -1,0 +1,232 @@
+//! One test per way a run can fail: the cause, the time, the exit code, the data kept.
+
+mod common;
+
+use helictl::experiment::{baseline_controller, proposed_controller, run_controller};
+use helictl::sim::RunStatus;
+use std::process::Command;
+
+fn stop_kind(status: &RunStatus) -> &'static str {
+    match status {
+        RunStatus::Stopped { cause, .. } => cause.kind(),
+        RunStatus::Completed => "completed",
+    }
+}
+
+#[test]
+fn singular_attitude_stops_the_run() {
+    // A 5 Hz baseline tumbles: the attitude reaches ±90° in pitch or roll.
+    let s = common::paper_with("integrator = \"rk4\"\ncontroller_rate_hz = 5.0\nhorizon_s = 2.0");
+    let run = run_controller(&s, &baseline_controller(&s));
+    assert_eq!(
+        stop_kind(&run.status),
+        "singular_attitude",
+        "{}",
+        run.status
+    );
+    assert!(
+        run.status.to_string().contains("singular attitude"),
+        "{}",
+        run.status
+    );
+    assert!(!run.samples.is_empty());
+}
+
+#[test]
+fn an_overflowing_state_is_a_nan_stop_not_a_panic() {
+    let text = helictl::scenario::PAPER_SCENARIO_TOML
+        .replace(
+            "x = [{ amplitude = 1.5, angular_rate_rad_s = 0.5 }]",
+            "x = [{ amplitude = 1e300, angular_rate_rad_s = 0.5, phase_rad = 1.0 }]",
+        )
+        .replace("integrator = \"dop853\"", "integrator = \"rk4\"")
+        .replace("horizon_s = 60.0", "horizon_s = 1.0");
+    let s = helictl::scenario::Scenario::from_toml(&text).unwrap();
+    let run = run_controller(&s, &proposed_controller(&s));
+    let RunStatus::Stopped { t_s, cause } = &run.status else {
+        panic!("expected a stop");
+    };
+    assert!(*t_s < 0.1, "{t_s}");
+    assert!(
+        matches!(
+            cause.kind(),
+            "nan" | "barrier" | "singular_attitude" | "thrust"
+        ),
+        "{cause}"
+    );
+}
+
+#[test]
+fn an_exhausted_step_budget_stops_the_adaptive_integrator() {
+    let s = common::paper_with("max_steps = 50\nhorizon_s = 10.0");
+    let run = run_controller(&s, &proposed_controller(&s));
+    assert_eq!(stop_kind(&run.status), "integrator", "{}", run.status);
+    assert!(
+        run.status.to_string().contains("50 steps"),
+        "{}",
+        run.status
+    );
+    let RunStatus::Stopped { t_s, .. } = run.status else {
+        unreachable!()
+    };
+    let last = run.samples.last().map_or(0.0, |s| s.t_s);
+    assert!(
+        last <= t_s && t_s < 10.0,
+        "kept up to {last}, stopped at {t_s}"
+    );
+}
+
+#[test]
+fn a_stopped_run_exits_3_and_keeps_its_files() {
+    let dir = common::scratch_dir("exit3");
+    let scenario = dir.join("slow.toml");
+    std::fs::write(
+        &scenario,
+        "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 5.0\nhorizon_s = 3.0\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_helictl"))
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("WARNING: the blf run STOPPED at t ="),
+        "{stdout}"
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["controllers"][0]["status"], "stopped");
+    assert_eq!(metrics["controllers"][0]["stop_kind"], "barrier");
+    let csv = std::fs::read_to_string(out.join("blf/timeseries.csv")).unwrap();
+    assert!(csv.lines().count() > 5, "data up to the stop is kept");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn output_directories_are_never_mixed() {
+    let dir = common::scratch_dir("mixed");
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        "[simulation]\nhorizon_s = 2.0\ncompare_sampled_hz = 100.0\n",
+    )
+    .unwrap();
+    let helictl = |scenario: &str, out: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_helictl"))
+            .args([
+                "run",
+                scenario,
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap()
+    };
+    // A directory with someone else's files is refused before anything is written.
+    let o = helictl(short.to_str().unwrap(), &foreign);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("did not write"));
+    assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
+
+    // A previous helictl run is replaced, its stale files removed.
+    let ours = dir.join("ours");
+    assert!(helictl(short.to_str().unwrap(), &ours).status.success());
+    assert!(ours.join("blf-sampled/timeseries.csv").exists());
+    let plain = dir.join("plain.toml");
+    std::fs::write(&plain, "[simulation]\nhorizon_s = 2.0\n").unwrap();
+    assert!(helictl(plain.to_str().unwrap(), &ours).status.success());
+    assert!(
+        !ours.join("blf-sampled").exists(),
+        "the stale sampled run is gone"
+    );
+    assert!(ours.join("blf/timeseries.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_same_scenario_twice_gives_byte_identical_files() {
+    let a = common::written_run("det-a", "horizon_s = 3.0");
+    let b = common::written_run("det-b", "horizon_s = 3.0");
+    for f in [
+        "blf/timeseries.csv",
+        "backstepping/timeseries.csv",
+        "metrics.json",
+        "report.html",
+        "figures/fig03_position_error.png",
+        "figures/fig08_positions_compared.svg",
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn sigterm_stops_cleanly_without_half_written_files() {
+    let dir = common::scratch_dir("sigterm");
+    let long = dir.join("long.toml");
+    std::fs::write(&long, "[simulation]\nhorizon_s = 3000.0\n").unwrap();
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_helictl"))
+        .args([
+            "run",
+            long.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(600));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("interrupted"));
+    let leftovers: Vec<_> = walk(&dir)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(walk(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
