@@ -184,7 +184,7 @@ fn sigterm_stops_cleanly_without_half_written_files() {
     let long = dir.join("long.toml");
     std::fs::write(&long, "[simulation]\nhorizon_s = 3000.0\n").unwrap();
     let out = dir.join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_helictl"))
+    let child = Command::new(env!("CARGO_BIN_EXE_helictl"))
         .args([
             "run",
             long.to_str().unwrap(),
