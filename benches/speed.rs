@@ -6,11 +6,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use helictl::control::Controller;
-use helictl::experiment::{proposed_controller, run_controller};
+use helictl::experiment::{closed_loop, proposed_controller, run_controller};
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::reference::Reference;
 use helictl::scenario::Scenario;
-use helictl::sim::{ClosedLoop, Integrator, SimulationSettings};
+use helictl::sim::{Integrator, SimulationSettings};
 use std::hint::black_box;
 
 fn scenario_with(integrator: Integrator, output_interval_s: f64) -> Scenario {
@@ -35,13 +35,7 @@ fn core(c: &mut Criterion) {
     let mid = run.samples[1000];
     let (m, state) = helictl::sim::closed_loop::unpack(&mid.state);
     let reference = scenario.reference.sample(mid.t_s);
-    let cl = ClosedLoop {
-        plant: scenario.plant,
-        controller: &controller,
-        reference: &scenario.reference,
-        disturbance: &scenario.disturbance,
-        actuator_model: scenario.plant,
-    };
+    let cl = closed_loop(&scenario, &controller);
     let mut g = c.benchmark_group("core");
     g.bench_function("sin_cos (floor unit)", |b| {
         b.iter(|| black_box(black_box(0.37f64).sin_cos()))

@@ -83,16 +83,24 @@ pub fn baseline_controller(scenario: &Scenario) -> Backstepping {
     }
 }
 
-/// Simulates `controller` on the scenario's plant, reference and disturbances.
-pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunResult {
-    let cl = ClosedLoop {
+/// `controller` wired to the scenario's plant, reference and disturbances.
+pub fn closed_loop<'a>(scenario: &'a Scenario, controller: &'a dyn Controller) -> ClosedLoop<'a> {
+    ClosedLoop {
         plant: scenario.plant,
         controller,
         reference: &scenario.reference,
         disturbance: &scenario.disturbance,
         actuator_model: scenario.plant,
-    };
-    simulate(&cl, &scenario.initial, &scenario.simulation)
+    }
+}
+
+/// Simulates `controller` on the scenario's plant, reference and disturbances.
+pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunResult {
+    simulate(
+        &closed_loop(scenario, controller),
+        &scenario.initial,
+        &scenario.simulation,
+    )
 }
 
 /// Runs both controllers (in parallel) after checking feasibility at t = 0.

@@ -61,34 +61,37 @@ enum Command {
     },
     /// Drive the open-loop plant (Table 1) with logged inputs [T_M, T_T, a, b] and write
     /// its states at every input time.
-    Replay {
-        /// Input CSV: t_s,T_M_N,T_T_N,a_rad,b_rad[,d1x_m_s2,…,d2z_N_m]; `#` comments.
-        input: PathBuf,
-        /// Initial state x,y,z,vx,vy,vz,phi,theta,psi,p,q,r (SI units).
-        #[arg(long, allow_hyphen_values = true)]
-        x0: String,
-        /// Output CSV of states.
-        #[arg(long)]
-        out: PathBuf,
-        /// Inputs between rows: zero-order hold or linear interpolation.
-        #[arg(long, value_enum, default_value_t = HoldArg::Zoh)]
-        hold: HoldArg,
-        /// Integrator.
-        #[arg(long, value_enum, default_value_t = IntegratorArg::Dop853)]
-        integrator: IntegratorArg,
-        /// RK4 substeps per input interval.
-        #[arg(long, default_value_t = 10)]
-        substeps: u32,
-        /// Dop853 relative tolerance.
-        #[arg(long, default_value_t = 1e-12)]
-        rtol: f64,
-        /// Dop853 absolute tolerance.
-        #[arg(long, default_value_t = 1e-12)]
-        atol: f64,
-        /// Plant force model.
-        #[arg(long, value_enum, default_value_t = ForceArg::Simplified)]
-        force_model: ForceArg,
-    },
+    Replay(ReplayArgs),
+}
+
+#[derive(clap::Args)]
+struct ReplayArgs {
+    /// Input CSV: t_s,T_M_N,T_T_N,a_rad,b_rad[,d1x_m_s2,…,d2z_N_m]; `#` comments.
+    input: PathBuf,
+    /// Initial state x,y,z,vx,vy,vz,phi,theta,psi,p,q,r (SI units).
+    #[arg(long, allow_hyphen_values = true)]
+    x0: String,
+    /// Output CSV of states.
+    #[arg(long)]
+    out: PathBuf,
+    /// Inputs between rows: zero-order hold or linear interpolation.
+    #[arg(long, value_enum, default_value_t = HoldArg::Zoh)]
+    hold: HoldArg,
+    /// Integrator.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Dop853)]
+    integrator: IntegratorArg,
+    /// RK4 substeps per input interval.
+    #[arg(long, default_value_t = 10)]
+    substeps: u32,
+    /// Dop853 relative tolerance.
+    #[arg(long, default_value_t = 1e-12)]
+    rtol: f64,
+    /// Dop853 absolute tolerance.
+    #[arg(long, default_value_t = 1e-12)]
+    atol: f64,
+    /// Plant force model.
+    #[arg(long, value_enum, default_value_t = ForceArg::Simplified)]
+    force_model: ForceArg,
 }
 
 #[derive(Subcommand)]
@@ -186,18 +189,18 @@ fn check(path: PathBuf) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_replay(
-    input: PathBuf,
-    x0: String,
-    out: PathBuf,
-    hold: HoldArg,
-    integrator: IntegratorArg,
-    substeps: u32,
-    rtol: f64,
-    atol: f64,
-    force_model: ForceArg,
-) -> Result<ExitCode> {
+fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
+    let ReplayArgs {
+        input,
+        x0,
+        out,
+        hold,
+        integrator,
+        substeps,
+        rtol,
+        atol,
+        force_model,
+    } = args;
     let x0 = parse_x0(&x0)?;
     if !(rtol > 0.0 && atol > 0.0) {
         bail!("--rtol and --atol must be > 0");
@@ -273,27 +276,7 @@ fn main() -> ExitCode {
             print!("{PAPER_SCENARIO_TOML}");
             Ok(ExitCode::SUCCESS)
         }
-        Command::Replay {
-            input,
-            x0,
-            out,
-            hold,
-            integrator,
-            substeps,
-            rtol,
-            atol,
-            force_model,
-        } => run_replay(
-            input,
-            x0,
-            out,
-            hold,
-            integrator,
-            substeps,
-            rtol,
-            atol,
-            force_model,
-        ),
+        Command::Replay(args) => run_replay(args),
     };
     match result {
         Ok(code) => code,

@@ -230,3 +230,57 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     out
 }
+
+/// A controller that fails for good after 1 s: Dop853 rejects, shrinks the step until it
+/// underflows, and the run reports the controller's own error at that time.
+#[test]
+fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
+    use helictl::control::{ControlError, Controller, ControllerState, Evaluation, Measurement};
+    use helictl::linearization::ExtendedInput;
+    use helictl::reference::ReferenceSample;
+
+    struct FailsAfterOneSecond(helictl::control::Backstepping);
+    impl Controller for FailsAfterOneSecond {
+        fn name(&self) -> &str {
+            "fails"
+        }
+        fn initial_state(
+            &self,
+            t: f64,
+            m: &Measurement,
+            r: &ReferenceSample,
+        ) -> Result<ControllerState, ControlError> {
+            self.0.initial_state(t, m, r)
+        }
+        fn evaluate(
+            &self,
+            t: f64,
+            m: &Measurement,
+            r: &ReferenceSample,
+            s: &ControllerState,
+            applied: Option<&ExtendedInput>,
+        ) -> Result<Evaluation, ControlError> {
+            if t > 1.0 {
+                return Err(ControlError::BarrierReached {
+                    error: "e3",
+                    axis: 2,
+                    value: 3.9,
+                    bound: 3.8,
+                });
+            }
+            self.0.evaluate(t, m, r, s, applied)
+        }
+    }
+    let s = common::paper_with("horizon_s = 3.0");
+    let run = run_controller(&s, &FailsAfterOneSecond(proposed_controller(&s)));
+    let RunStatus::Stopped { t_s, cause } = &run.status else {
+        panic!("expected a stop, got {}", run.status);
+    };
+    assert_eq!(cause.kind(), "barrier", "{cause}");
+    assert!(cause.to_string().contains("e3[z]"), "{cause}");
+    assert!((t_s - 1.0).abs() < 1e-6, "stopped at {t_s}");
+    assert!(
+        (run.samples.last().unwrap().t_s - 1.0).abs() < 1e-9,
+        "data kept to 1 s"
+    );
+}

@@ -2,12 +2,11 @@
 //! counting global allocator.
 
 use helictl::control::Controller;
-use helictl::experiment::{proposed_controller, run_controller};
+use helictl::experiment::{closed_loop, proposed_controller, run_controller};
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::reference::Reference;
 use helictl::scenario::Scenario;
 use helictl::sim::rk4::rk4_step;
-use helictl::sim::ClosedLoop;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -47,13 +46,7 @@ fn controller_and_integrator_steps_do_not_allocate() {
     let mid = warm.samples[500];
     let (measurement, state) = helictl::sim::closed_loop::unpack(&mid.state);
     let reference = scenario.reference.sample(mid.t_s);
-    let cl = ClosedLoop {
-        plant: scenario.plant,
-        controller: &controller,
-        reference: &scenario.reference,
-        disturbance: &scenario.disturbance,
-        actuator_model: scenario.plant,
-    };
+    let cl = closed_loop(&scenario, &controller);
 
     let n = allocations_during(|| {
         for k in 0..1000 {

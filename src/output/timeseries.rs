@@ -1,5 +1,6 @@
 //! The per-controller time series: one CSV row per logged sample.
 
+use crate::sim::replay::STATE_HEADER;
 use crate::sim::LogSample;
 
 const XYZ: [&str; 3] = ["x", "y", "z"];
@@ -12,19 +13,7 @@ pub fn header() -> Vec<String> {
             h.push(format!("{prefix}{a}_{unit}"));
         }
     };
-    for name in ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"] {
-        h.push(name.into());
-    }
-    for name in [
-        "phi_rad",
-        "theta_rad",
-        "psi_rad",
-        "p_rad_s",
-        "q_rad_s",
-        "r_rad_s",
-    ] {
-        h.push(name.into());
-    }
+    h.extend(STATE_HEADER[1..].iter().map(|n| n.to_string()));
     h.push("T_M_N".into());
     h.push("T_M1_N_s".into());
     for name in ["xd_m", "yd_m", "zd_m", "psid_rad"] {

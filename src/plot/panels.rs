@@ -47,40 +47,32 @@ impl Panel {
         }
     }
 
-    /// Adds a curve.
-    pub fn line(
+    fn curve(
         mut self,
-        label: impl Into<String>,
+        label: String,
         x: &[f64],
         y: Vec<f64>,
         color: RGBColor,
+        dashed: bool,
     ) -> Self {
         self.lines.push(Line {
-            label: label.into(),
+            label,
             x: x.to_vec(),
             y,
             color,
-            dashed: false,
+            dashed,
         });
         self
     }
 
+    /// Adds a curve.
+    pub fn line(self, label: impl Into<String>, x: &[f64], y: Vec<f64>, color: RGBColor) -> Self {
+        self.curve(label.into(), x, y, color, false)
+    }
+
     /// Adds a dashed curve.
-    pub fn dashed(
-        mut self,
-        label: impl Into<String>,
-        x: &[f64],
-        y: Vec<f64>,
-        color: RGBColor,
-    ) -> Self {
-        self.lines.push(Line {
-            label: label.into(),
-            x: x.to_vec(),
-            y,
-            color,
-            dashed: true,
-        });
-        self
+    pub fn dashed(self, label: impl Into<String>, x: &[f64], y: Vec<f64>, color: RGBColor) -> Self {
+        self.curve(label.into(), x, y, color, true)
     }
 
     /// Adds a horizontal dashed level over the abscissa of the first curve.

@@ -11,7 +11,6 @@ use crate::math::Vec3;
 use crate::model::dynamics::plant_derivative;
 use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs};
 use ode_solvers::dop_shared::{OutputType, System};
-use ode_solvers::Dop853;
 use std::fmt;
 
 /// One row of the input file.
@@ -316,22 +315,14 @@ pub fn replay(
                 state.write_to(y0.as_mut_slice());
                 y0[12] = a.t_s;
                 let span = b.t_s - a.t_s;
-                let mut solver = Dop853::from_param(
+                let mut solver = super::dop853(
                     interval,
-                    0.0,
                     span,
                     span,
                     y0,
                     rtol,
                     atol,
-                    0.9,
-                    0.0,
-                    0.333,
-                    6.0,
-                    span,
-                    0.0,
                     1_000_000,
-                    u32::MAX,
                     OutputType::Sparse,
                 );
                 match solver.integrate() {

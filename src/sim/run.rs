@@ -21,7 +21,6 @@ use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATE
 use crate::control::Measurement;
 use crate::linearization::ExtendedInput;
 use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
-use ode_solvers::Dop853;
 use std::cell::RefCell;
 
 /// Which integrator and, for RK4, which control timing.
@@ -258,22 +257,14 @@ fn run_dop853(
     y0_augmented
         .fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
         .copy_from(&y0);
-    let mut solver = Dop853::from_param(
+    let mut solver = super::dop853(
         system,
-        0.0,
         settings.horizon_s,
         settings.output_interval_s,
         y0_augmented,
         rtol,
         atol,
-        0.9,
-        0.0,
-        0.333,
-        6.0,
-        settings.horizon_s,
-        0.0,
         max_steps,
-        u32::MAX, // stiffness is a cost here, not a failure: no stiffness test
         OutputType::Dense,
     );
     let outcome = solver.integrate();
