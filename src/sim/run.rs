@@ -232,7 +232,10 @@ impl System<f64, AugmentedState> for Dop853System<'_, '_> {
                 dy[CLOSED_LOOP_STATES] = 1.0;
             }
             Err(cause) => {
-                *self.failure.borrow_mut() = Some(cause);
+                // A stage fed with the NaN of an earlier failing stage says nothing new.
+                if y.iter().all(|v| v.is_finite()) {
+                    *self.failure.borrow_mut() = Some(cause);
+                }
                 dy.fill(f64::NAN);
             }
         }
