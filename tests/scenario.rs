@@ -13,10 +13,7 @@ fn the_embedded_paper_scenario_is_section_5() {
     assert_eq!(s.controller.gains, BacksteppingGains::paper_scenario());
     assert_eq!(s.initial, common::paper_initial(&s.plant));
     assert_eq!(s.simulation.horizon_s, 60.0);
-    assert_eq!(
-        s.disturbance,
-        helictl::disturbance::SinusoidalDisturbance::paper()
-    );
+    assert_eq!(s.disturbance, helictl::disturbance::Environment::paper());
 }
 
 #[test]

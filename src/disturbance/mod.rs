@@ -1,79 +1,81 @@
-//! External disturbances d1 (force per unit mass, m/s², earth frame) and d2 (moment, N·m,
-//! body frame) of Eq. (1).
+//! The environment: the disturbances d1 (force per unit mass, m/s², earth frame) and d2
+//! (moment, N·m, body frame) of Eq. (1).
 //!
-//! [`SinusoidalDisturbance`] is a sum of sinusoids per axis, the paper's Section 5 model.
+//! An [`Environment`] sums, each optional:
+//!
+//! * direct disturbances: sums of sinusoids per axis ([`SinusoidalDisturbance`], the
+//!   paper's) and constants or steps ([`StepDisturbance`]);
+//! * wind ([`Wind`]): a mean wind with shear, the MIL-F-8785C discrete 1 − cos gust and
+//!   Dryden turbulence (MIL-F-8785C, low altitude), acting through an aerodynamic drag model
+//!   ([`Drag`]) on the velocity relative to the air (force → d1, optionally moment → d2).
+//!
+//! d1 and d2 are what the plant feels; the run logs them so the observers can be judged.
+
+mod drag;
+mod dryden;
+mod gust;
+mod sinusoid;
+mod wind;
+
+pub use drag::Drag;
+pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
+pub use gust::DiscreteGust;
+pub use sinusoid::{Sinusoid, SinusoidalDisturbance};
+pub use wind::{MeanWind, Shear, Wind};
 
 use crate::math::Vec3;
+use crate::model::{Attitude, PlantState};
 
-/// One term `amplitude · sin(ω t + phase)`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Sinusoid {
-    /// Amplitude, in the unit of the signal (m/s² for d1, N·m for d2).
-    pub amplitude: f64,
-    /// Angular frequency ω, rad/s.
-    pub angular_rate_rad_s: f64,
-    /// Phase, rad.
-    #[serde(default)]
-    pub phase_rad: f64,
+/// A constant (from `time_s = 0`) or step disturbance.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StepDisturbance {
+    /// Onset time, s (0 for a constant).
+    pub time_s: f64,
+    /// Force per unit mass added to d1 from the onset, m/s² (earth frame).
+    pub force_m_s2: [f64; 3],
+    /// Moment added to d2 from the onset, N·m (body frame).
+    pub moment_n_m: [f64; 3],
 }
 
-impl Sinusoid {
-    fn value(&self, t_s: f64) -> f64 {
-        self.amplitude * (self.angular_rate_rad_s * t_s + self.phase_rad).sin()
-    }
-    fn rate(&self, t_s: f64) -> f64 {
-        self.amplitude
-            * self.angular_rate_rad_s
-            * (self.angular_rate_rad_s * t_s + self.phase_rad).cos()
-    }
-}
-
-/// A sum of sinusoids on each axis of d1 and d2.
+/// Everything that disturbs the plant.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct SinusoidalDisturbance {
-    /// Terms of d1 per axis (x, y, z), m/s².
-    pub force_m_s2: [Vec<Sinusoid>; 3],
-    /// Terms of d2 per axis (x, y, z), N·m.
-    pub moment_n_m: [Vec<Sinusoid>; 3],
+pub struct Environment {
+    /// Sums of sinusoids.
+    pub sinusoids: SinusoidalDisturbance,
+    /// Constants and steps.
+    pub steps: Vec<StepDisturbance>,
+    /// Wind acting through drag.
+    pub wind: Option<Wind>,
 }
 
-fn sum(terms: &[Vec<Sinusoid>; 3], t_s: f64, f: fn(&Sinusoid, f64) -> f64) -> Vec3 {
-    Vec3::from_fn(|i, _| terms[i].iter().map(|s| f(s, t_s)).sum())
-}
-
-impl SinusoidalDisturbance {
-    /// Section 5: d1 = [1.5 sin 0.5t, 0.8 sin 0.4t, 1.3 sin 0.6t],
-    /// d2 = [0.5 sin 0.45t, 0.6 sin 0.5t, 0.6 sin 0.4t].
+impl Environment {
+    /// The paper's Section 5 disturbances.
     pub fn paper() -> Self {
-        let s = |amplitude, angular_rate_rad_s| {
-            vec![Sinusoid {
-                amplitude,
-                angular_rate_rad_s,
-                phase_rad: 0.0,
-            }]
-        };
         Self {
-            force_m_s2: [s(1.5, 0.5), s(0.8, 0.4), s(1.3, 0.6)],
-            moment_n_m: [s(0.5, 0.45), s(0.6, 0.5), s(0.6, 0.4)],
+            sinusoids: SinusoidalDisturbance::paper(),
+            ..Self::default()
         }
     }
 
-    /// d1(t), m/s².
-    pub fn force_m_s2(&self, t_s: f64) -> Vec3 {
-        sum(&self.force_m_s2, t_s, Sinusoid::value)
-    }
-
-    /// d2(t), N·m.
-    pub fn moment_n_m(&self, t_s: f64) -> Vec3 {
-        sum(&self.moment_n_m, t_s, Sinusoid::value)
-    }
-
-    /// Bounds on ‖ḋ1‖ and ‖ḋ2‖ (Assumption 1's D1, D2) at `t_s`.
-    pub fn rates(&self, t_s: f64) -> (Vec3, Vec3) {
-        (
-            sum(&self.force_m_s2, t_s, Sinusoid::rate),
-            sum(&self.moment_n_m, t_s, Sinusoid::rate),
-        )
+    /// (d1, d2) at `t_s` for the plant in `state` (the wind force depends on its velocity
+    /// and attitude).
+    pub fn evaluate(&self, t_s: f64, state: &PlantState) -> (Vec3, Vec3) {
+        let mut d1 = self.sinusoids.force_m_s2(t_s);
+        let mut d2 = self.sinusoids.moment_n_m(t_s);
+        for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
+            d1 += Vec3::from(s.force_m_s2);
+            d2 += Vec3::from(s.moment_n_m);
+        }
+        if let Some(w) = &self.wind {
+            let air = w.velocity_m_s(t_s, &state.position_m);
+            let att = Attitude::new(&state.attitude_rad);
+            let (f, m) = w
+                .drag
+                .force_and_moment(&(state.velocity_m_s - air), &att.rotation());
+            d1 += f;
+            d2 += m;
+        }
+        (d1, d2)
     }
 }

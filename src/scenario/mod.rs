@@ -14,7 +14,7 @@ pub use error::ScenarioError;
 pub use feasibility::{check_feasibility, error_label, Feasibility, FeasibilityEntry};
 
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
-use crate::disturbance::SinusoidalDisturbance;
+use crate::disturbance::Environment;
 use crate::model::HelicopterParams;
 use crate::reference::ReferenceKind;
 use crate::sim::SimulationSettings;
@@ -53,8 +53,8 @@ pub struct Scenario {
     pub initial: Measurement,
     /// Reference trajectory.
     pub reference: ReferenceKind,
-    /// Disturbances.
-    pub disturbance: SinusoidalDisturbance,
+    /// Disturbances and wind.
+    pub disturbance: Environment,
     /// Controllers.
     pub controller: ControllerSpec,
     /// Horizon, output rate, integrator.

@@ -4,7 +4,7 @@
 
 use super::error::ScenarioError;
 use crate::control::{BarrierBounds, BarrierKind, Eq28Form};
-use crate::disturbance::Sinusoid;
+use crate::disturbance::{DiscreteGust, Drag, Severity, Shear, Sinusoid, StepDisturbance};
 use crate::model::HelicopterParams;
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +22,8 @@ pub struct RawScenario {
     pub reference: RawReference,
     /// `[disturbance]`.
     pub disturbance: RawDisturbance,
+    /// `[wind]` (absent: still air).
+    pub wind: Option<RawWind>,
     /// `[controller]`.
     pub controller: RawController,
     /// `[simulation]`.
@@ -152,6 +154,64 @@ pub struct RawDisturbance {
     pub force_m_s2: RawAxes,
     /// d2 terms, N·m.
     pub moment_n_m: RawAxes,
+    /// Constants and steps.
+    pub steps: Vec<StepDisturbance>,
+}
+
+/// `[wind]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawWind {
+    /// Mean wind speed at 20 ft, m/s.
+    pub speed_20ft_m_s: f64,
+    /// Direction the wind blows toward, rad from +x toward +y.
+    pub direction_rad: f64,
+    /// z of the ground (z down), m.
+    pub ground_z_m: f64,
+    /// Shear profile.
+    pub shear: Shear,
+    /// `[wind.gust]`.
+    pub gust: Option<DiscreteGust>,
+    /// `[wind.turbulence]`.
+    pub turbulence: Option<RawTurbulence>,
+    /// `[wind.drag]`.
+    pub drag: Drag,
+}
+
+impl Default for RawWind {
+    fn default() -> Self {
+        Self {
+            speed_20ft_m_s: 0.0,
+            direction_rad: 0.0,
+            ground_z_m: 20.0,
+            shear: Shear::None,
+            gust: None,
+            turbulence: None,
+            drag: Drag::default(),
+        }
+    }
+}
+
+/// `[wind.turbulence]`: Dryden, MIL-F-8785C.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTurbulence {
+    /// light, moderate or severe.
+    pub severity: Severity,
+    /// Seed of the white noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Altitude the scales are taken at, m (default: above ground at the start).
+    pub altitude_m: Option<f64>,
+    /// Speed the field is swept past at, m/s (default: the mean wind there, at least 1).
+    pub transport_speed_m_s: Option<f64>,
+    /// Interval of the drawn series, s.
+    #[serde(default = "turbulence_interval")]
+    pub sample_interval_s: f64,
+}
+
+fn turbulence_interval() -> f64 {
+    0.01
 }
 
 impl Default for RawDisturbance {
@@ -164,6 +224,7 @@ impl Default for RawDisturbance {
         Self {
             force_m_s2: axes(p.force_m_s2),
             moment_n_m: axes(p.moment_n_m),
+            steps: Vec::new(),
         }
     }
 }

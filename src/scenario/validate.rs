@@ -1,10 +1,12 @@
 //! Range checks: raw scenario → [`Scenario`]. Every error names the path, value and rule.
 
 use super::error::{locate, ScenarioError};
-use super::raw::{RawIntegrator, RawReference, RawScenario};
+use super::raw::{RawIntegrator, RawReference, RawScenario, RawWind};
 use super::{ControllerSpec, MetricsSettings, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
-use crate::disturbance::{Sinusoid, SinusoidalDisturbance};
+use crate::disturbance::{
+    Drag, DrydenTurbulence, Environment, MeanWind, Shear, Sinusoid, SinusoidalDisturbance, Wind,
+};
 use crate::math::Vec3;
 use crate::model::{PlantState, ThrustState};
 use crate::reference::{Helix, ReferenceKind, Setpoint};
@@ -167,7 +169,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
     };
 
     let d = &raw.disturbance;
-    let disturbance = SinusoidalDisturbance {
+    let sinusoids = SinusoidalDisturbance {
         force_m_s2: [
             c.sinusoids("disturbance.force_m_s2.x", &d.force_m_s2.x)?,
             c.sinusoids("disturbance.force_m_s2.y", &d.force_m_s2.y)?,
@@ -179,7 +181,20 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             c.sinusoids("disturbance.moment_n_m.z", &d.moment_n_m.z)?,
         ],
     };
-
+    for (k, step) in d.steps.iter().enumerate() {
+        let path = format!("disturbance.steps[{k}]");
+        c.non_negative(&format!("{path}.time_s"), step.time_s)?;
+        c.each(
+            &format!("{path}.force_m_s2"),
+            &step.force_m_s2,
+            Checker::finite,
+        )?;
+        c.each(
+            &format!("{path}.moment_n_m"),
+            &step.moment_n_m,
+            Checker::finite,
+        )?;
+    }
     let rc = &raw.controller;
     let b = &rc.bounds;
     c.each("controller.bounds.kb1_m", &b.kb1_m, Checker::positive)?;
@@ -246,6 +261,22 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         }
     };
 
+    let wind = match &raw.wind {
+        None => None,
+        Some(w) => Some(wind(
+            &c,
+            w,
+            p.mass_kg,
+            initial.plant.position_m[2],
+            horizon_s,
+        )?),
+    };
+    let disturbance = Environment {
+        sinusoids,
+        steps: d.steps.clone(),
+        wind,
+    };
+
     let m = &raw.metrics;
     let metrics = MetricsSettings {
         settling_time_s: c.non_negative("metrics.settling_time_s", m.settling_time_s)?,
@@ -270,6 +301,78 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         metrics,
         sampled_comparison,
         source: text.to_string(),
+    })
+}
+
+/// `[wind]` → [`Wind`], drawing the turbulence over the horizon.
+fn wind(
+    c: &Checker,
+    w: &RawWind,
+    mass_kg: f64,
+    z0_m: f64,
+    horizon_s: f64,
+) -> Result<Wind, ScenarioError> {
+    c.non_negative("wind.speed_20ft_m_s", w.speed_20ft_m_s)?;
+    c.finite("wind.direction_rad", w.direction_rad)?;
+    c.finite("wind.ground_z_m", w.ground_z_m)?;
+    match w.shear {
+        Shear::None => {}
+        Shear::Linear { gradient_per_s } => {
+            c.finite("wind.shear.gradient_per_s", gradient_per_s)?;
+        }
+        Shear::Logarithmic { roughness_m } => {
+            c.positive("wind.shear.roughness_m", roughness_m)?;
+        }
+    }
+    if let Some(g) = &w.gust {
+        c.non_negative("wind.gust.start_s", g.start_s)?;
+        c.positive("wind.gust.rise_time_s", g.rise_time_s)?;
+        c.each("wind.gust.amplitude_m_s", &g.amplitude_m_s, Checker::finite)?;
+    }
+    let d = &w.drag;
+    c.positive("wind.drag.density_kg_m3", d.density_kg_m3)?;
+    c.non_negative("wind.drag.drag_coefficient", d.drag_coefficient)?;
+    c.each("wind.drag.area_m2", &d.area_m2, Checker::non_negative)?;
+    c.each(
+        "wind.drag.center_of_pressure_m",
+        &d.center_of_pressure_m,
+        Checker::finite,
+    )?;
+    let mean = MeanWind {
+        speed_20ft_m_s: w.speed_20ft_m_s,
+        direction_rad: w.direction_rad,
+        shear: w.shear,
+        ground_z_m: w.ground_z_m,
+    };
+    let turbulence = match &w.turbulence {
+        None => None,
+        Some(t) => {
+            let altitude_m = match t.altitude_m {
+                Some(h) => c.positive("wind.turbulence.altitude_m", h)?,
+                None => (w.ground_z_m - z0_m).max(3.048),
+            };
+            let transport_speed_m_s = match t.transport_speed_m_s {
+                Some(v) => c.positive("wind.turbulence.transport_speed_m_s", v)?,
+                None => mean.speed_at(altitude_m).max(1.0),
+            };
+            let interval = c.positive("wind.turbulence.sample_interval_s", t.sample_interval_s)?;
+            Some(
+                DrydenTurbulence {
+                    severity: t.severity,
+                    altitude_m,
+                    transport_speed_m_s,
+                    seed: t.seed,
+                    sample_interval_s: interval,
+                }
+                .generate(horizon_s),
+            )
+        }
+    };
+    Ok(Wind {
+        mean,
+        gust: w.gust,
+        turbulence,
+        drag: Drag { mass_kg, ..*d },
     })
 }
 

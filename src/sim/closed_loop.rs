@@ -6,7 +6,7 @@
 
 use super::StopCause;
 use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
-use crate::disturbance::SinusoidalDisturbance;
+use crate::disturbance::Environment;
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, thrust_derivative};
@@ -50,7 +50,7 @@ pub struct ClosedLoop<'a> {
     /// The reference trajectory.
     pub reference: &'a dyn Reference,
     /// The disturbances.
-    pub disturbance: &'a SinusoidalDisturbance,
+    pub disturbance: &'a Environment,
     /// Parameters the controller uses to turn τ into (T_T, a, b).
     pub actuator_model: HelicopterParams,
 }
@@ -121,8 +121,7 @@ impl ClosedLoop<'_> {
         let rotor =
             rotor_inputs_for_torque(&self.actuator_model, m.thrust.thrust_n, &applied.torque_n_m)
                 .map_err(StopCause::Model)?;
-        let d1 = self.disturbance.force_m_s2(t_s);
-        let d2 = self.disturbance.moment_n_m(t_s);
+        let (d1, d2) = self.disturbance.evaluate(t_s, &m.plant);
         let dp = plant_derivative(&self.plant, &m.plant, &rotor, &d1, &d2);
         let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);
         let derivative = pack(

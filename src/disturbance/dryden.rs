@@ -1,0 +1,170 @@
+//! Dryden turbulence, MIL-F-8785C low-altitude model (10 ft < h < 1000 ft).
+//!
+//! Intensities and scales from the altitude h (ft) and the wind speed at 20 ft, W20:
+//! σ_w = 0.1 W20, σ_u = σ_v = σ_w / (0.177 + 0.000823 h)^0.4,
+//! L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2; W20 = 15, 30, 45 knots for light,
+//! moderate, severe. Shaping filters, with V the speed at which the frozen turbulence field
+//! is swept past the vehicle:
+//!
+//! ```text
+//! H_u(s) = σ_u √(2L_u/(πV)) / (1 + (L_u/V) s)
+//! H_v(s) = σ_v √(L_v/(πV)) (1 + √3 (L_v/V) s) / (1 + (L_v/V) s)²      (H_w likewise)
+//! ```
+//!
+//! driven by white noise of (two-sided) intensity π, which gives variances σ². u is drawn as
+//! the exact discrete Gauss–Markov process; v and w integrate their filters with RK4 over a
+//! held noise sample. The series is drawn once, from a seed, before the run (deterministic),
+//! and linearly interpolated in time.
+
+use crate::math::Vec3;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+
+const FT: f64 = 0.3048;
+const KNOT: f64 = 0.514_444;
+
+/// Turbulence level: W20 = 15, 30 or 45 knots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Severity {
+    /// W20 = 15 kt.
+    Light,
+    /// W20 = 30 kt.
+    Moderate,
+    /// W20 = 45 kt.
+    Severe,
+}
+
+impl Severity {
+    /// Wind speed at 20 ft that sets the intensities, m/s.
+    pub fn w20_m_s(self) -> f64 {
+        KNOT * match self {
+            Severity::Light => 15.0,
+            Severity::Moderate => 30.0,
+            Severity::Severe => 45.0,
+        }
+    }
+}
+
+/// The turbulence model and its random draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrydenTurbulence {
+    /// Level.
+    pub severity: Severity,
+    /// Altitude above ground the scales are taken at, m (clamped to 10..1000 ft).
+    pub altitude_m: f64,
+    /// Speed V at which the field is swept past the vehicle, m/s.
+    pub transport_speed_m_s: f64,
+    /// Seed of the white noise.
+    pub seed: u64,
+    /// Interval of the drawn series, s.
+    pub sample_interval_s: f64,
+}
+
+/// A drawn series of (u, v, w): along-wind, cross-wind and vertical (up) gust velocities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TurbulenceSeries {
+    /// Sample interval, s.
+    pub interval_s: f64,
+    /// Samples at k·interval.
+    pub samples: Vec<Vec3>,
+}
+
+impl TurbulenceSeries {
+    /// (u, v, w) at `t_s`, linearly interpolated (held after the last sample).
+    pub fn at(&self, t_s: f64) -> Vec3 {
+        let Some(last) = self.samples.last() else {
+            return Vec3::zeros();
+        };
+        let x = (t_s / self.interval_s).max(0.0);
+        let k = x.floor() as usize;
+        if k + 1 >= self.samples.len() {
+            return *last;
+        }
+        let s = x - k as f64;
+        self.samples[k] * (1.0 - s) + self.samples[k + 1] * s
+    }
+}
+
+impl DrydenTurbulence {
+    fn altitude_ft(&self) -> f64 {
+        (self.altitude_m / FT).clamp(10.0, 1000.0)
+    }
+
+    /// (σ_u, σ_v, σ_w), m/s.
+    pub fn intensities_m_s(&self) -> Vec3 {
+        let h = self.altitude_ft();
+        let sigma_w = 0.1 * self.severity.w20_m_s();
+        let sigma_uv = sigma_w / (0.177 + 0.000823 * h).powf(0.4);
+        Vec3::new(sigma_uv, sigma_uv, sigma_w)
+    }
+
+    /// (L_u, L_v, L_w), m.
+    pub fn scales_m(&self) -> Vec3 {
+        let h = self.altitude_ft();
+        let l_uv = h / (0.177 + 0.000823 * h).powf(1.2);
+        Vec3::new(l_uv, l_uv, h) * FT
+    }
+
+    /// Draws the series over `duration_s`.
+    pub fn generate(&self, duration_s: f64) -> TurbulenceSeries {
+        let dt = self.sample_interval_s;
+        let n = (duration_s / dt).ceil() as usize + 2;
+        let v = self.transport_speed_m_s;
+        let sigma = self.intensities_m_s();
+        let scale = self.scales_m();
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut normal = move || -> f64 { rng.sample(StandardNormal) };
+
+        // u: exact first-order Gauss–Markov, correlation time L_u / V.
+        let a = (-dt * v / scale[0]).exp();
+        let mut u = sigma[0] * normal();
+
+        // v, w: x1' = x2, x2' = (n − x1 − 2b x2)/b², y = K (x1 + √3 b x2), K = σ √(b/π),
+        // n held over dt with variance π/dt (white noise of intensity π).
+        let filters: [(f64, f64); 2] = [1, 2].map(|i| {
+            let b = scale[i] / v;
+            (b, sigma[i] * (b / std::f64::consts::PI).sqrt())
+        });
+        // Start each filter in its stationary distribution (approximately: at rest, then
+        // run in for 5 correlation times).
+        let mut states = [[0.0f64; 2]; 2];
+        let noise_sd = (std::f64::consts::PI / dt).sqrt();
+        let step = |x: [f64; 2], b: f64, input: f64| -> [f64; 2] {
+            let f = |x: [f64; 2]| [x[1], (input - x[0] - 2.0 * b * x[1]) / (b * b)];
+            let h = dt;
+            let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + k[0] * s, x[1] + k[1] * s];
+            let k1 = f(x);
+            let k2 = f(add(x, k1, h / 2.0));
+            let k3 = f(add(x, k2, h / 2.0));
+            let k4 = f(add(x, k3, h));
+            [
+                x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ]
+        };
+        let warmup = (5.0 * filters[0].0.max(filters[1].0) / dt).ceil() as usize;
+        for _ in 0..warmup {
+            for (j, (b, _)) in filters.iter().enumerate() {
+                states[j] = step(states[j], *b, noise_sd * normal());
+            }
+        }
+        let mut samples = Vec::with_capacity(n);
+        for _ in 0..n {
+            let out = |j: usize| {
+                let (b, k) = filters[j];
+                k * (states[j][0] + 3f64.sqrt() * b * states[j][1])
+            };
+            samples.push(Vec3::new(u, out(0), out(1)));
+            u = a * u + sigma[0] * (1.0 - a * a).sqrt() * normal();
+            for (j, (b, _)) in filters.iter().enumerate() {
+                states[j] = step(states[j], *b, noise_sd * normal());
+            }
+        }
+        TurbulenceSeries {
+            interval_s: dt,
+            samples,
+        }
+    }
+}

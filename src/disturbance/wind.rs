@@ -1,0 +1,97 @@
+//! Wind: mean wind with shear, a discrete gust and turbulence, acting through drag.
+//!
+//! Altitude above ground is h = ground_z − z (z points down). Shear profiles (MIL-F-8785C):
+//! logarithmic W(h) = W20 ln(h/z0)/ln(20 ft/z0) with roughness z0, or linear
+//! W(h) = W20 + (dW/dh)(h − 20 ft). The mean wind blows horizontally toward `direction_rad`
+//! (0 = +x, π/2 = +y). Turbulence (u, v, w) is along-wind, cross-wind and up.
+
+use super::{DiscreteGust, Drag, TurbulenceSeries};
+use crate::math::Vec3;
+
+const TWENTY_FT_M: f64 = 6.096;
+
+/// Shear profile of the mean wind.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Shear {
+    /// The same at every altitude.
+    None,
+    /// W(h) = W20 + gradient (h − 20 ft).
+    Linear {
+        /// dW/dh, 1/s.
+        gradient_per_s: f64,
+    },
+    /// W(h) = W20 ln(h/z0)/ln(20 ft/z0).
+    Logarithmic {
+        /// Surface roughness z0, m (MIL-F-8785C: 0.15 ft = 0.0457 m for approach).
+        roughness_m: f64,
+    },
+}
+
+/// The mean wind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanWind {
+    /// W20, the mean wind speed at 20 ft, m/s.
+    pub speed_20ft_m_s: f64,
+    /// Direction the wind blows toward, rad from +x toward +y.
+    pub direction_rad: f64,
+    /// Shear.
+    pub shear: Shear,
+    /// z of the ground (z points down), m.
+    pub ground_z_m: f64,
+}
+
+impl MeanWind {
+    /// Mean wind speed at altitude `h_m` above ground, m/s (never negative).
+    pub fn speed_at(&self, h_m: f64) -> f64 {
+        let w = self.speed_20ft_m_s;
+        match self.shear {
+            Shear::None => w,
+            Shear::Linear { gradient_per_s } => w + gradient_per_s * (h_m - TWENTY_FT_M),
+            Shear::Logarithmic { roughness_m } => {
+                if h_m <= roughness_m {
+                    0.0
+                } else {
+                    w * (h_m / roughness_m).ln() / (TWENTY_FT_M / roughness_m).ln()
+                }
+            }
+        }
+        .max(0.0)
+    }
+
+    /// Unit vector of the wind direction (earth frame).
+    pub fn direction(&self) -> Vec3 {
+        Vec3::new(self.direction_rad.cos(), self.direction_rad.sin(), 0.0)
+    }
+}
+
+/// Wind and the drag through which it acts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wind {
+    /// Mean wind.
+    pub mean: MeanWind,
+    /// Discrete gust.
+    pub gust: Option<DiscreteGust>,
+    /// Drawn turbulence.
+    pub turbulence: Option<TurbulenceSeries>,
+    /// Drag model.
+    pub drag: Drag,
+}
+
+impl Wind {
+    /// Air velocity at `t_s` and `position_m` (earth frame), m/s.
+    pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3) -> Vec3 {
+        let h = self.mean.ground_z_m - position_m[2];
+        let along = self.mean.direction();
+        let mut v = along * self.mean.speed_at(h);
+        if let Some(g) = &self.gust {
+            v += g.velocity_m_s(t_s);
+        }
+        if let Some(turb) = &self.turbulence {
+            let uvw = turb.at(t_s);
+            let cross = Vec3::new(-along[1], along[0], 0.0);
+            v += along * uvw[0] + cross * uvw[1] - Vec3::z() * uvw[2];
+        }
+        v
+    }
+}
