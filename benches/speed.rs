@@ -26,6 +26,7 @@ fn scenario_with(integrator: Integrator, output_interval_s: f64) -> Scenario {
 const RK4_1KHZ: Integrator = Integrator::Rk4 {
     step_s: 1e-3,
     controller_period_steps: Some(1),
+    delay_samples: 0,
 };
 
 fn core(c: &mut Criterion) {

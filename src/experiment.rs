@@ -71,7 +71,7 @@ fn position_difference(a: &RunResult, b: &RunResult, settling_time_s: f64) -> (f
 pub fn proposed_controller(scenario: &Scenario) -> Backstepping {
     Backstepping {
         eq28: scenario.controller.eq28,
-        ..Backstepping::proposed(scenario.plant, scenario.controller.gains)
+        ..Backstepping::proposed(scenario.controller.model, scenario.controller.gains)
     }
 }
 
@@ -79,7 +79,7 @@ pub fn proposed_controller(scenario: &Scenario) -> Backstepping {
 pub fn baseline_controller(scenario: &Scenario) -> Backstepping {
     Backstepping {
         barrier: scenario.controller.baseline,
-        ..Backstepping::baseline(scenario.plant, scenario.controller.gains)
+        ..Backstepping::baseline(scenario.controller.model, scenario.controller.gains)
     }
 }
 
@@ -90,7 +90,9 @@ pub fn closed_loop<'a>(scenario: &'a Scenario, controller: &'a dyn Controller) -
         controller,
         reference: &scenario.reference,
         disturbance: &scenario.disturbance,
-        actuator_model: scenario.plant,
+        actuator_model: scenario.controller.model,
+        actuators: scenario.actuators,
+        sensors: scenario.sensors,
     }
 }
 
@@ -143,6 +145,7 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
                     crate::sim::Integrator::Rk4 {
                         step_s,
                         controller_period_steps: Some(n),
+                        ..
                     },
                 ..
             }),

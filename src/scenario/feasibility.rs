@@ -63,7 +63,7 @@ pub fn error_label(index: usize) -> (String, String) {
 /// e_j(0) for j ≥ 2 depends on the bounds of the earlier steps (through α_{j−1}), so the
 /// first error at or beyond its bound is the one reported.
 pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioError> {
-    let controller = Backstepping::proposed(scenario.plant, scenario.controller.gains);
+    let controller = Backstepping::proposed(scenario.controller.model, scenario.controller.gains);
     let reference = scenario.reference.sample(0.0);
     let m = &scenario.initial;
     let model_error = |e: ControlError| ScenarioError {

@@ -17,6 +17,7 @@ use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
 use crate::disturbance::Environment;
 use crate::model::HelicopterParams;
 use crate::reference::ReferenceKind;
+use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::SimulationSettings;
 
 /// The paper's Section 5 scenario, as shipped in `scenarios/paper.toml`.
@@ -31,6 +32,9 @@ pub struct ControllerSpec {
     pub eq28: Eq28Form,
     /// Lyapunov terms of the baseline.
     pub baseline: BarrierKind,
+    /// The controllers' model of the plant (equal to the plant unless `[controller_model]`
+    /// says otherwise).
+    pub model: HelicopterParams,
 }
 
 /// Settings of the run metrics.
@@ -63,6 +67,10 @@ pub struct Scenario {
     pub metrics: MetricsSettings,
     /// A sampled-data run of the proposed controller to compare with the continuous one.
     pub sampled_comparison: Option<SimulationSettings>,
+    /// Actuator limits.
+    pub actuators: Option<ActuatorLimits>,
+    /// Sensor bias and noise.
+    pub sensors: Option<SensorModel>,
     /// The TOML text the scenario came from.
     pub source: String,
 }

@@ -6,6 +6,7 @@ use super::error::ScenarioError;
 use crate::control::{BarrierBounds, BarrierKind, Eq28Form};
 use crate::disturbance::{DiscreteGust, Drag, Severity, Shear, Sinusoid, StepDisturbance};
 use crate::model::HelicopterParams;
+use crate::sim::digital::ActuatorLimits;
 use serde::{Deserialize, Serialize};
 
 /// The whole file.
@@ -24,6 +25,13 @@ pub struct RawScenario {
     pub disturbance: RawDisturbance,
     /// `[wind]` (absent: still air).
     pub wind: Option<RawWind>,
+    /// `[controller_model]`: the controllers' model of the plant, as keys of `[plant]` that
+    /// differ from it (model mismatch).
+    pub controller_model: Option<toml::Table>,
+    /// `[actuators]`: limits on what the plant receives.
+    pub actuators: Option<ActuatorLimits>,
+    /// `[sensors]`: bias and noise of what the controller reads.
+    pub sensors: Option<RawSensors>,
     /// `[controller]`.
     pub controller: RawController,
     /// `[simulation]`.
@@ -156,6 +164,30 @@ pub struct RawDisturbance {
     pub moment_n_m: RawAxes,
     /// Constants and steps.
     pub steps: Vec<StepDisturbance>,
+}
+
+/// `[sensors]`.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSensors {
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Bias on P, m.
+    pub position_bias_m: [f64; 3],
+    /// Bias on V, m/s.
+    pub velocity_bias_m_s: [f64; 3],
+    /// Bias on (φ, θ, ψ), rad.
+    pub attitude_bias_rad: [f64; 3],
+    /// Bias on ω, rad/s.
+    pub body_rate_bias_rad_s: [f64; 3],
+    /// Noise standard deviation on P, m.
+    pub position_noise_m: [f64; 3],
+    /// Noise standard deviation on V, m/s.
+    pub velocity_noise_m_s: [f64; 3],
+    /// Noise standard deviation on (φ, θ, ψ), rad.
+    pub attitude_noise_rad: [f64; 3],
+    /// Noise standard deviation on ω, rad/s.
+    pub body_rate_noise_rad_s: [f64; 3],
 }
 
 /// `[wind]`.
@@ -300,6 +332,8 @@ pub struct RawSimulation {
     /// Also run the proposed controller as sampled data at this rate (RK4, `step_s`) and
     /// report its difference from the continuous run (Dop853 only).
     pub compare_sampled_hz: Option<f64>,
+    /// Computation delay in whole controller samples (RK4 sampled data only).
+    pub delay_samples: u32,
 }
 
 impl Default for RawSimulation {
@@ -314,6 +348,7 @@ impl Default for RawSimulation {
             step_s: 1e-3,
             controller_rate_hz: None,
             compare_sampled_hz: None,
+            delay_samples: 0,
         }
     }
 }

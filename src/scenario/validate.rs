@@ -1,15 +1,18 @@
 //! Range checks: raw scenario → [`Scenario`]. Every error names the path, value and rule.
 
 use super::error::{locate, ScenarioError};
-use super::raw::{RawIntegrator, RawReference, RawScenario, RawWind};
+use super::raw::{RawIntegrator, RawReference, RawScenario, RawSensors, RawWind};
 use super::{ControllerSpec, MetricsSettings, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{
     Drag, DrydenTurbulence, Environment, MeanWind, Shear, Sinusoid, SinusoidalDisturbance, Wind,
 };
 use crate::math::Vec3;
+use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
 use crate::reference::{Helix, ReferenceKind, Setpoint};
+use crate::sim::digital::{ActuatorLimits, SensorModel};
+use crate::sim::run::MAX_DELAY_SAMPLES;
 use crate::sim::{Integrator, SimulationSettings};
 
 struct Checker<'a> {
@@ -238,6 +241,45 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             "simulation.controller_rate_hz",
         )?,
     };
+    let sampled_data = matches!(
+        integrator,
+        Integrator::Rk4 {
+            controller_period_steps: Some(_),
+            ..
+        }
+    );
+    let integrator = match integrator {
+        Integrator::Rk4 {
+            step_s,
+            controller_period_steps,
+            ..
+        } if s.delay_samples > 0 => {
+            if !sampled_data {
+                return Err(c.fail(
+                    "simulation.delay_samples",
+                    "a computation delay needs sampled-data control (integrator = \"rk4\" and controller_rate_hz)".into(),
+                ));
+            }
+            if s.delay_samples > MAX_DELAY_SAMPLES {
+                return Err(c.fail(
+                    "simulation.delay_samples",
+                    format!("{} exceeds the longest delay, {MAX_DELAY_SAMPLES} samples", s.delay_samples),
+                ));
+            }
+            Integrator::Rk4 {
+                step_s,
+                controller_period_steps,
+                delay_samples: s.delay_samples,
+            }
+        }
+        _ if s.delay_samples > 0 => {
+            return Err(c.fail(
+                "simulation.delay_samples",
+                "a computation delay needs sampled-data control (integrator = \"rk4\" and controller_rate_hz)".into(),
+            ))
+        }
+        other => other,
+    };
     let sampled_comparison = match s.compare_sampled_hz {
         None => None,
         Some(rate) => {
@@ -292,6 +334,15 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             gains,
             eq28: rc.eq28,
             baseline: rc.baseline,
+            model: controller_model(&c, &p, raw.controller_model.as_ref())?,
+        },
+        actuators: match &raw.actuators {
+            Some(a) => Some(actuators(&c, a)?),
+            None => None,
+        },
+        sensors: match &raw.sensors {
+            Some(r) => Some(sensors(&c, r, sampled_data)?),
+            None => None,
         },
         simulation: SimulationSettings {
             horizon_s,
@@ -301,6 +352,142 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         metrics,
         sampled_comparison,
         source: text.to_string(),
+    })
+}
+
+/// `[controller_model]`: the plant's parameters with the keys the table overrides.
+fn controller_model(
+    c: &Checker,
+    plant: &HelicopterParams,
+    overrides: Option<&toml::Table>,
+) -> Result<HelicopterParams, ScenarioError> {
+    let Some(overrides) = overrides else {
+        return Ok(*plant);
+    };
+    let mut table =
+        toml::Table::try_from(plant).map_err(|e| c.fail("controller_model", e.to_string()))?;
+    for (k, v) in overrides {
+        if !table.contains_key(k) {
+            return Err(c.fail(
+                &format!("controller_model.{k}"),
+                format!(
+                    "unknown key; the keys are those of [plant]: {}",
+                    table.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+        table.insert(k.clone(), v.clone());
+    }
+    let model: HelicopterParams = table
+        .try_into()
+        .map_err(|e: toml::de::Error| c.fail("controller_model", e.message().to_string()))?;
+    c.positive("controller_model.mass_kg", model.mass_kg)?;
+    c.each(
+        "controller_model.inertia_kg_m2",
+        &model.inertia_kg_m2,
+        Checker::positive,
+    )?;
+    c.positive("controller_model.c_ma_n_m_per_rad", model.c_ma_n_m_per_rad)?;
+    c.positive("controller_model.c_mb_n_m_per_rad", model.c_mb_n_m_per_rad)?;
+    c.positive("controller_model.x_t_m", model.x_t_m)?;
+    c.positive("controller_model.gravity_m_s2", model.gravity_m_s2)?;
+    Ok(model)
+}
+
+fn range(c: &Checker, path: &str, r: Option<[f64; 2]>) -> Result<(), ScenarioError> {
+    if let Some([lo, hi]) = r {
+        c.finite(&format!("{path}[0]"), lo)?;
+        c.finite(&format!("{path}[1]"), hi)?;
+        if lo >= hi {
+            return Err(c.fail(
+                path,
+                format!("[min, max] must be ordered, got [{lo}, {hi}]"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[actuators]`: ordered ranges, positive rates.
+fn actuators(c: &Checker, a: &ActuatorLimits) -> Result<ActuatorLimits, ScenarioError> {
+    range(c, "actuators.thrust_n", a.thrust_n)?;
+    if let Some([lo, _]) = a.thrust_n {
+        c.positive("actuators.thrust_n[0]", lo)?;
+    }
+    if let Some(r) = a.thrust_rate_n_s {
+        c.positive("actuators.thrust_rate_n_s", r)?;
+    }
+    range(c, "actuators.tail_thrust_n", a.tail_thrust_n)?;
+    range(c, "actuators.flap_a_rad", a.flap_a_rad)?;
+    range(c, "actuators.flap_b_rad", a.flap_b_rad)?;
+    Ok(*a)
+}
+
+/// `[sensors]`: finite biases, non-negative noise; noise only under sampled data.
+fn sensors(c: &Checker, r: &RawSensors, sampled_data: bool) -> Result<SensorModel, ScenarioError> {
+    let v = |path: &str, a: &[f64; 3], rule| c.each(path, a, rule).map(Vec3::from);
+    let bias = PlantState {
+        position_m: v(
+            "sensors.position_bias_m",
+            &r.position_bias_m,
+            Checker::finite,
+        )?,
+        velocity_m_s: v(
+            "sensors.velocity_bias_m_s",
+            &r.velocity_bias_m_s,
+            Checker::finite,
+        )?,
+        attitude_rad: v(
+            "sensors.attitude_bias_rad",
+            &r.attitude_bias_rad,
+            Checker::finite,
+        )?,
+        body_rate_rad_s: v(
+            "sensors.body_rate_bias_rad_s",
+            &r.body_rate_bias_rad_s,
+            Checker::finite,
+        )?,
+    };
+    let noise_sd = PlantState {
+        position_m: v(
+            "sensors.position_noise_m",
+            &r.position_noise_m,
+            Checker::non_negative,
+        )?,
+        velocity_m_s: v(
+            "sensors.velocity_noise_m_s",
+            &r.velocity_noise_m_s,
+            Checker::non_negative,
+        )?,
+        attitude_rad: v(
+            "sensors.attitude_noise_rad",
+            &r.attitude_noise_rad,
+            Checker::non_negative,
+        )?,
+        body_rate_rad_s: v(
+            "sensors.body_rate_noise_rad_s",
+            &r.body_rate_noise_rad_s,
+            Checker::non_negative,
+        )?,
+    };
+    let noisy = [
+        noise_sd.position_m,
+        noise_sd.velocity_m_s,
+        noise_sd.attitude_rad,
+        noise_sd.body_rate_rad_s,
+    ]
+    .iter()
+    .any(|x| x.amax() > 0.0);
+    if noisy && !sampled_data {
+        return Err(c.fail(
+            "sensors",
+            "sensor noise is drawn per controller sample: it needs integrator = \"rk4\" with controller_rate_hz".into(),
+        ));
+    }
+    Ok(SensorModel {
+        bias,
+        noise_sd,
+        seed: r.seed,
     })
 }
 
@@ -415,5 +602,6 @@ fn rk4(
     Ok(Integrator::Rk4 {
         step_s,
         controller_period_steps,
+        delay_samples: 0,
     })
 }

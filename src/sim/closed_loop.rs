@@ -4,13 +4,14 @@
 //! controller states…]`. Inputs: none (the reference and disturbances are functions of
 //! time). Outputs: the [`Evaluation`] of the controller and the applied rotor inputs.
 
+use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
 use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
 use crate::disturbance::Environment;
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, thrust_derivative};
-use crate::model::rotor::rotor_inputs_for_torque;
+use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 use crate::model::{HelicopterParams, PlantState, RotorInputs, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
 
@@ -53,6 +54,10 @@ pub struct ClosedLoop<'a> {
     pub disturbance: &'a Environment,
     /// Parameters the controller uses to turn τ into (T_T, a, b).
     pub actuator_model: HelicopterParams,
+    /// Limits on what the plant receives.
+    pub actuators: Option<ActuatorLimits>,
+    /// Bias and noise of what the controller reads (noise only under sampled data).
+    pub sensors: Option<SensorModel>,
 }
 
 /// Splits a closed-loop state.
@@ -94,12 +99,25 @@ impl ClosedLoop<'_> {
     }
 
     /// The right-hand side at (`t_s`, `y`). `hold` is the command held by a sampled-data
-    /// controller; `None` applies the command computed now (continuous-time control).
+    /// controller; `None` applies the command computed now (continuous-time control). The
+    /// controller reads the state plus the sensors' constant bias.
     pub fn evaluate(
         &self,
         t_s: f64,
         y: &ClosedLoopState,
         hold: Option<&ExtendedInput>,
+    ) -> Result<Evaluated, StopCause> {
+        let bias = self.sensors.map(|s| s.bias);
+        self.evaluate_with(t_s, y, hold, bias.as_ref())
+    }
+
+    /// [`ClosedLoop::evaluate`] with the controller reading the state plus `sensor_offset`.
+    pub fn evaluate_with(
+        &self,
+        t_s: f64,
+        y: &ClosedLoopState,
+        hold: Option<&ExtendedInput>,
+        sensor_offset: Option<&PlantState>,
     ) -> Result<Evaluated, StopCause> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopCause::NotFinite {
@@ -113,14 +131,44 @@ impl ClosedLoop<'_> {
             });
         }
         let reference = self.reference.sample(t_s);
-        let evaluation = self
+        let measured = Measurement {
+            plant: match sensor_offset {
+                Some(o) => offset_state(&m.plant, o),
+                None => m.plant,
+            },
+            thrust: m.thrust,
+        };
+        let mut evaluation = self
             .controller
-            .evaluate(t_s, &m, &reference, &c, hold)
+            .evaluate(t_s, &measured, &reference, &c, hold)
             .map_err(StopCause::Controller)?;
-        let applied = *hold.unwrap_or(&evaluation.command);
-        let rotor =
-            rotor_inputs_for_torque(&self.actuator_model, m.thrust.thrust_n, &applied.torque_n_m)
-                .map_err(StopCause::Model)?;
+        let commanded = *hold.unwrap_or(&evaluation.command);
+        let rotor_cmd = rotor_inputs_for_torque(
+            &self.actuator_model,
+            m.thrust.thrust_n,
+            &commanded.torque_n_m,
+        )
+        .map_err(StopCause::Model)?;
+        let (rotor, applied) = match &self.actuators {
+            None => (rotor_cmd, commanded),
+            Some(limits) => {
+                let rotor = limits.limit_rotor(&rotor_cmd);
+                let applied = ExtendedInput {
+                    thrust_accel_n_s2: limits
+                        .limit_thrust_accel(m.thrust.thrust_rate_n_s, commanded.thrust_accel_n_s2),
+                    torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
+                };
+                if limits.told && applied != commanded {
+                    // The observers integrate with the input the plant really receives.
+                    evaluation.state_derivative = self
+                        .controller
+                        .evaluate(t_s, &measured, &reference, &c, Some(&applied))
+                        .map_err(StopCause::Controller)?
+                        .state_derivative;
+                }
+                (rotor, applied)
+            }
+        };
         let (d1, d2) = self.disturbance.evaluate(t_s, &m.plant);
         let dp = plant_derivative(&self.plant, &m.plant, &rotor, &d1, &d2);
         let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);

@@ -7,6 +7,7 @@
 //! * [`replay`] — the open-loop plant driven by logged inputs.
 
 pub mod closed_loop;
+pub mod digital;
 pub mod replay;
 pub mod rk4;
 pub mod run;
@@ -14,7 +15,7 @@ mod stop;
 
 /// A Dop853 solver with helictl's settings: the classic step-size controller (safety 0.9,
 /// factors 1/3..6), the step up to the whole span, and no stiffness test (stiffness costs
-/// steps here; it is not a failure).
+/// steps here; it is not a failure). `initial_step` 0 lets the solver choose.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn dop853<const N: usize, F>(
     system: F,
@@ -25,6 +26,7 @@ pub(crate) fn dop853<const N: usize, F>(
     atol: f64,
     max_steps: u32,
     output: ode_solvers::OutputType,
+    initial_step: f64,
 ) -> ode_solvers::Dop853<f64, nalgebra::SVector<f64, N>, F>
 where
     F: ode_solvers::System<f64, nalgebra::SVector<f64, N>>,
@@ -42,7 +44,7 @@ where
         0.333,
         6.0,
         t_end,
-        0.0,
+        initial_step,
         max_steps,
         u32::MAX,
         output,

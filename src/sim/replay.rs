@@ -324,6 +324,7 @@ pub fn replay(
                     atol,
                     1_000_000,
                     OutputType::Sparse,
+                    0.0,
                 );
                 match solver.integrate() {
                     Ok(_) => match solver.y_out().last() {

@@ -16,6 +16,7 @@
 //! [`RunStatus`] says when and why.
 
 use super::closed_loop::Evaluated;
+use super::digital::SensorNoise;
 use super::rk4::rk4_step;
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::Measurement;
@@ -33,6 +34,9 @@ pub enum Integrator {
         /// Controller period in steps (sampled-data, zero-order hold), or `None` for
         /// continuous-time control evaluated at every stage.
         controller_period_steps: Option<u32>,
+        /// Computation delay in whole samples: the command computed at sample k is applied
+        /// from sample k + delay (sampled-data only; before that the first command is held).
+        delay_samples: u32,
     },
     /// Adaptive Dop853, continuous-time control.
     Dop853 {
@@ -89,8 +93,9 @@ fn log_sample(
     t_s: f64,
     y: &ClosedLoopState,
     hold: Option<&ExtendedInput>,
+    sensor_offset: Option<&crate::model::PlantState>,
 ) -> Result<LogSample, StopCause> {
-    let evaluated = cl.evaluate(t_s, y, hold)?;
+    let evaluated = cl.evaluate_with(t_s, y, hold, sensor_offset)?;
     let tel = &evaluated.evaluation.telemetry;
     let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
     let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
@@ -128,12 +133,14 @@ pub fn simulate(
         Integrator::Rk4 {
             step_s,
             controller_period_steps,
+            delay_samples,
         } => run_rk4(
             cl,
             y0,
             settings,
             step_s,
             controller_period_steps,
+            delay_samples,
             &mut result,
         ),
         Integrator::Dop853 {
@@ -145,25 +152,44 @@ pub fn simulate(
     result
 }
 
+/// Longest computation delay, in samples.
+pub const MAX_DELAY_SAMPLES: u32 = 16;
+
 fn run_rk4(
     cl: &ClosedLoop,
     mut y: ClosedLoopState,
     settings: &SimulationSettings,
     h: f64,
     period: Option<u32>,
+    delay: u32,
     result: &mut RunResult,
 ) {
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
     let mut hold: Option<ExtendedInput> = None;
+    // Commands waiting out the computation delay (ring buffer, no allocation).
+    let delay = delay.min(MAX_DELAY_SAMPLES) as usize;
+    let mut pending = [ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1];
+    let mut samples_taken = 0usize;
+    let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
+    let mut offset = cl.sensors.map(|s| s.bias);
     let mut evaluations = 0u64;
     for k in 0..=n_steps {
         let t = k as f64 * h;
         if let Some(p) = period {
             if k % u64::from(p) == 0 {
+                if let Some(n) = noise.as_mut() {
+                    offset = Some(n.next_offset());
+                }
                 evaluations += 1;
-                match cl.evaluate(t, &y, None) {
-                    Ok(e) => hold = Some(e.evaluation.command),
+                match cl.evaluate_with(t, &y, None, offset.as_ref()) {
+                    Ok(e) => {
+                        let slot = samples_taken % pending.len();
+                        pending[slot] = e.evaluation.command;
+                        let due = samples_taken.saturating_sub(delay) % pending.len();
+                        hold = Some(pending[due]);
+                        samples_taken += 1;
+                    }
                     Err(cause) => {
                         result.status = RunStatus::Stopped { t_s: t, cause };
                         break;
@@ -172,7 +198,7 @@ fn run_rk4(
             }
         }
         if k % log_every == 0 {
-            match log_sample(cl, t, &y, hold.as_ref()) {
+            match log_sample(cl, t, &y, hold.as_ref(), offset.as_ref()) {
                 Ok(s) => result.samples.push(s),
                 Err(cause) => {
                     result.status = RunStatus::Stopped { t_s: t, cause };
@@ -185,7 +211,8 @@ fn run_rk4(
         }
         let step = rk4_step(t, &y, h, |t, y| {
             evaluations += 1;
-            cl.evaluate(t, y, hold.as_ref()).map(|e| e.derivative)
+            cl.evaluate_with(t, y, hold.as_ref(), offset.as_ref())
+                .map(|e| e.derivative)
         });
         match step {
             Ok(next) => y = next,
@@ -251,55 +278,82 @@ fn run_dop853(
     max_steps: u32,
     result: &mut RunResult,
 ) {
-    let failure = RefCell::new(None);
-    let system = Dop853System {
-        cl,
-        failure: &failure,
-    };
-    let mut y0_augmented = AugmentedState::zeros();
-    y0_augmented
-        .fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
-        .copy_from(&y0);
-    let mut solver = super::dop853(
-        system,
-        settings.horizon_s,
-        settings.output_interval_s,
-        y0_augmented,
-        rtol,
-        atol,
-        max_steps,
-        OutputType::Dense,
-    );
-    let outcome = solver.integrate();
-    let (ts, ys) = solver.results().get();
-    for (t, y) in ts.iter().zip(ys) {
-        let (_, y) = split(y);
-        match log_sample(cl, *t, &y, None) {
+    // One solve per output interval, restarted from the exact end state of the last one:
+    // the log is at exact times without dense-output interpolation (ode_solvers' dense
+    // output extrapolates badly when a step ends within roundoff of the horizon).
+    let bias = cl.sensors.map(|s| s.bias);
+    let dt = settings.output_interval_s;
+    let n_out = (settings.horizon_s / dt).round().max(1.0) as u64;
+    let mut y = y0;
+    let mut steps_left = max_steps;
+    let mut h_guess = 0.0f64;
+    for k in 0..=n_out {
+        let t = (k as f64 * dt).min(settings.horizon_s);
+        match log_sample(cl, t, &y, None, bias.as_ref()) {
             Ok(s) => result.samples.push(s),
             Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: *t, cause };
-                break;
+                result.status = RunStatus::Stopped { t_s: t, cause };
+                return;
             }
         }
-    }
-    match outcome {
-        Ok(stats) => {
-            result.rhs_evaluations = u64::from(stats.num_eval);
-            result.steps = u64::from(stats.accepted_steps);
+        if k == n_out {
+            return;
         }
-        Err(err) => {
-            let t_fail = match err {
-                IntegrationError::MaxNumStepReached { x, .. }
-                | IntegrationError::StepSizeUnderflow { x }
-                | IntegrationError::StiffnessDetected { x } => x,
-            };
-            // A right-hand-side failure that made the step size underflow is the real cause.
-            let cause = match (&err, failure.borrow_mut().take()) {
-                (IntegrationError::StepSizeUnderflow { .. }, Some(rhs)) => rhs,
-                _ => StopCause::Integrator(err.to_string()),
-            };
-            if result.status == RunStatus::Completed {
-                result.status = RunStatus::Stopped { t_s: t_fail, cause };
+        let span = ((k + 1) as f64 * dt).min(settings.horizon_s) - t;
+        let failure = RefCell::new(None);
+        let system = Dop853System {
+            cl,
+            failure: &failure,
+        };
+        let mut start = AugmentedState::zeros();
+        start.fixed_rows_mut::<CLOSED_LOOP_STATES>(0).copy_from(&y);
+        start[CLOSED_LOOP_STATES] = t;
+        let mut solver = super::dop853(
+            system,
+            span,
+            span,
+            start,
+            rtol,
+            atol,
+            steps_left,
+            OutputType::Sparse,
+            h_guess.min(span),
+        );
+        match solver.integrate() {
+            Ok(stats) => {
+                result.rhs_evaluations += u64::from(stats.num_eval);
+                result.steps += u64::from(stats.accepted_steps);
+                steps_left = steps_left.saturating_sub(stats.accepted_steps + stats.rejected_steps);
+                h_guess = span / f64::from(stats.accepted_steps.max(1));
+                match solver.y_out().last() {
+                    Some(end) => y = split(end).1,
+                    None => {
+                        result.status = RunStatus::Stopped {
+                            t_s: t,
+                            cause: StopCause::Integrator("no output from Dop853".into()),
+                        };
+                        return;
+                    }
+                }
+            }
+            Err(err) => {
+                let x = match err {
+                    IntegrationError::MaxNumStepReached { x, .. }
+                    | IntegrationError::StepSizeUnderflow { x }
+                    | IntegrationError::StiffnessDetected { x } => x,
+                };
+                // A right-hand-side failure that made the step size underflow is the real
+                // cause; a spent budget is reported as such.
+                let cause = match (&err, failure.borrow_mut().take()) {
+                    (IntegrationError::StepSizeUnderflow { .. }, Some(rhs)) => rhs,
+                    (IntegrationError::MaxNumStepReached { .. }, _) => StopCause::Integrator(format!(
+                        "Stopped at t = {}. Need more than {max_steps} steps (simulation.max_steps).",
+                        t + x
+                    )),
+                    _ => StopCause::Integrator(err.to_string()),
+                };
+                result.status = RunStatus::Stopped { t_s: t + x, cause };
+                return;
             }
         }
     }

@@ -1,0 +1,117 @@
+//! The imperfect loop: actuator limits and sensors (noise and bias).
+//!
+//! * [`ActuatorLimits`] clamp what the plant receives: T_M to a range (the thrust command
+//!   state T_M of the dynamic extension integrates freely; the rotor delivers the clamped
+//!   value), |Ṫ_M| by zeroing T_M2 when it would push T_M1 beyond the limit, and T_T, a, b to
+//!   ranges. With `told`, the controller's observers integrate with the limited input.
+//! * [`SensorModel`] adds a constant bias and, under sampled-data control, seeded Gaussian
+//!   white noise drawn at each sample and held until the next, to what the controller reads.
+
+use crate::math::Vec3;
+use crate::model::{PlantState, RotorInputs};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+
+/// Limits on the inputs the plant receives.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorLimits {
+    /// The controller's observers see the limited input.
+    pub told: bool,
+    /// [min, max] of T_M, N.
+    pub thrust_n: Option<[f64; 2]>,
+    /// max |Ṫ_M|, N/s.
+    pub thrust_rate_n_s: Option<f64>,
+    /// [min, max] of T_T, N.
+    pub tail_thrust_n: Option<[f64; 2]>,
+    /// [min, max] of a, rad.
+    pub flap_a_rad: Option<[f64; 2]>,
+    /// [min, max] of b, rad.
+    pub flap_b_rad: Option<[f64; 2]>,
+}
+
+fn clamp(v: f64, range: Option<[f64; 2]>) -> f64 {
+    match range {
+        Some([lo, hi]) => v.clamp(lo, hi),
+        None => v,
+    }
+}
+
+impl ActuatorLimits {
+    /// The rotor inputs after the magnitude limits.
+    pub fn limit_rotor(&self, r: &RotorInputs) -> RotorInputs {
+        RotorInputs {
+            main_thrust_n: clamp(r.main_thrust_n, self.thrust_n),
+            tail_thrust_n: clamp(r.tail_thrust_n, self.tail_thrust_n),
+            flap_a_rad: clamp(r.flap_a_rad, self.flap_a_rad),
+            flap_b_rad: clamp(r.flap_b_rad, self.flap_b_rad),
+        }
+    }
+
+    /// T_M2 after the rate limit on T_M1.
+    pub fn limit_thrust_accel(&self, thrust_rate_n_s: f64, thrust_accel_n_s2: f64) -> f64 {
+        match self.thrust_rate_n_s {
+            Some(max)
+                if thrust_rate_n_s.abs() >= max && thrust_rate_n_s * thrust_accel_n_s2 > 0.0 =>
+            {
+                0.0
+            }
+            _ => thrust_accel_n_s2,
+        }
+    }
+}
+
+/// Bias and noise of the measurements the controller reads.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorModel {
+    /// Constant bias on (P, V, Ω, ω).
+    pub bias: PlantState,
+    /// Standard deviation of the white noise on (P, V, Ω, ω), per component.
+    pub noise_sd: PlantState,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+/// Draws the sensor noise sample by sample, from the model's seed.
+pub struct SensorNoise {
+    rng: ChaCha8Rng,
+    model: SensorModel,
+}
+
+impl SensorNoise {
+    /// A fresh generator.
+    pub fn new(model: &SensorModel) -> Self {
+        Self {
+            rng: ChaCha8Rng::seed_from_u64(model.seed),
+            model: *model,
+        }
+    }
+
+    /// The next offset (bias + noise) to add to the true state.
+    pub fn next_offset(&mut self) -> PlantState {
+        let mut draw = |sd: &Vec3| -> Vec3 {
+            Vec3::from_fn(|i, _| {
+                let n: f64 = self.rng.sample(StandardNormal);
+                sd[i] * n
+            })
+        };
+        let (b, s) = (self.model.bias, self.model.noise_sd);
+        PlantState {
+            position_m: b.position_m + draw(&s.position_m),
+            velocity_m_s: b.velocity_m_s + draw(&s.velocity_m_s),
+            attitude_rad: b.attitude_rad + draw(&s.attitude_rad),
+            body_rate_rad_s: b.body_rate_rad_s + draw(&s.body_rate_rad_s),
+        }
+    }
+}
+
+/// `state + offset`, component by component.
+pub fn offset_state(state: &PlantState, offset: &PlantState) -> PlantState {
+    PlantState {
+        position_m: state.position_m + offset.position_m,
+        velocity_m_s: state.velocity_m_s + offset.velocity_m_s,
+        attitude_rad: state.attitude_rad + offset.attitude_rad,
+        body_rate_rad_s: state.body_rate_rad_s + offset.body_rate_rad_s,
+    }
+}
