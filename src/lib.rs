@@ -44,6 +44,8 @@ pub mod disturbance;
 #[cfg(feature = "std")]
 pub mod experiment;
 #[cfg(feature = "std")]
+pub mod montecarlo;
+#[cfg(feature = "std")]
 pub mod output;
 #[cfg(feature = "std")]
 pub mod plot;

@@ -4,6 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use helictl::experiment::{run_comparison, summary_table, write_outputs};
 use helictl::model::{HelicopterParams, PlantState};
+use helictl::montecarlo::{MonteCarloSpec, Shard};
 use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
 use helictl::plot::plot_directory;
 use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
@@ -54,6 +55,18 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Many runs of a scenario with the parameters its [montecarlo] table varies, in
+    /// parallel; writes runs.csv, summary.json and distribution figures.
+    Montecarlo(MonteCarloArgs),
+    /// Join the output directories of Monte Carlo shards into one.
+    Merge {
+        /// Shard directories written by `helictl montecarlo --shard K/M`.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Scenario utilities.
     Scenario {
         #[command(subcommand)]
@@ -62,6 +75,99 @@ enum Command {
     /// Drive the open-loop plant (Table 1) with logged inputs [T_M, T_T, a, b] and write
     /// its states at every input time.
     Replay(ReplayArgs),
+}
+
+#[derive(clap::Args)]
+struct MonteCarloArgs {
+    /// Scenario file with a [montecarlo] table.
+    scenario: PathBuf,
+    /// Number of runs (each with both controllers).
+    #[arg(long)]
+    runs: u64,
+    /// Seed; run i draws from (seed, i) alone.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// This job's share, K/M: the K-th of M contiguous blocks of runs.
+    #[arg(long, default_value = "1/1")]
+    shard: String,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Keep full time series, figures and report of the K worst runs.
+    #[arg(long, default_value_t = 0)]
+    keep: usize,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_shard(text: &str) -> Result<Shard> {
+    let (k, m) = text
+        .split_once('/')
+        .with_context(|| format!("--shard {text:?}: expected K/M, e.g. 2/8"))?;
+    let (index, count): (u64, u64) = (
+        k.trim()
+            .parse()
+            .with_context(|| format!("--shard {text:?}: K is not a number"))?,
+        m.trim()
+            .parse()
+            .with_context(|| format!("--shard {text:?}: M is not a number"))?,
+    );
+    if count == 0 || index == 0 || index > count {
+        bail!("--shard {text:?}: need 1 ≤ K ≤ M");
+    }
+    Ok(Shard { index, count })
+}
+
+fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.scenario)
+        .with_context(|| format!("cannot read scenario {}", args.scenario.display()))?;
+    let base = Scenario::from_toml(&text)
+        .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
+    let spec = MonteCarloSpec::from_toml(&text)
+        .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
+    let shard = parse_shard(&args.shard)?;
+    if args.runs == 0 {
+        bail!("--runs must be ≥ 1");
+    }
+    check_run_directory(&args.out)?;
+    let n = shard.range(args.runs).count() as u64;
+    let bar = indicatif::ProgressBar::new(n).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let rows = helictl::montecarlo::run(
+        &base,
+        &spec,
+        args.runs,
+        args.seed,
+        shard,
+        args.threads,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    let summary = helictl::montecarlo::write_outputs(&args.out, &rows)?;
+    let kept =
+        helictl::montecarlo::keep_worst(&args.out, &base, &spec, args.seed, &rows, args.keep)?;
+    for (name, c) in &summary.controllers {
+        println!(
+            "{name:<13} runs {:>6}  completed {:>6}  success (all barriers held) {:>6.1} %  stops {:?}",
+            c.runs,
+            c.completed,
+            100.0 * c.success_rate,
+            c.stops
+        );
+    }
+    if !kept.is_empty() {
+        println!(
+            "kept the worst runs {kept:?} in {}",
+            args.out.join("worst").display()
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(clap::Args)]
@@ -277,6 +383,16 @@ fn main() -> ExitCode {
             Ok(ExitCode::SUCCESS)
         }
         Command::Replay(args) => run_replay(args),
+        Command::Montecarlo(args) => montecarlo(args),
+        Command::Merge { dirs, out } => helictl::montecarlo::merge(&dirs)
+            .and_then(|rows| {
+                check_run_directory(&out)?;
+                helictl::montecarlo::write_outputs(&out, &rows)
+            })
+            .map(|summary| {
+                println!("merged {} runs into {}", summary.runs, out.display());
+                ExitCode::SUCCESS
+            }),
     };
     match result {
         Ok(code) => code,

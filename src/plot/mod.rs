@@ -6,11 +6,13 @@
 //! system font library is needed.
 
 mod figures;
+mod histogram;
 mod panels;
 mod report;
 mod table;
 
 pub use figures::{render_figures, Figure, FIGURES, SAMPLED_FIGURE};
+pub use histogram::montecarlo_figures;
 pub use report::write_report;
 pub use table::RunTable;
 

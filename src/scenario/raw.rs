@@ -32,6 +32,8 @@ pub struct RawScenario {
     pub actuators: Option<ActuatorLimits>,
     /// `[sensors]`: bias and noise of what the controller reads.
     pub sensors: Option<RawSensors>,
+    /// `[montecarlo]`: read by `helictl montecarlo` (`montecarlo::MonteCarloSpec`).
+    pub montecarlo: Option<toml::Value>,
     /// `[controller]`.
     pub controller: RawController,
     /// `[simulation]`.

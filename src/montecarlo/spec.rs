@@ -1,0 +1,335 @@
+//! `[montecarlo]`: what varies and how, and the per-run draw.
+
+use crate::scenario::{Scenario, ScenarioError, PAPER_SCENARIO_TOML};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use serde::Deserialize;
+
+/// A distribution of one varied key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Distribution {
+    /// Uniform on [low, high).
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// Normal with mean and standard deviation.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+    },
+    /// log X uniform on [ln low, ln high).
+    LogUniform {
+        /// Lower bound (> 0).
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// One of the values, equally likely.
+    Choice {
+        /// The values (any TOML value: numbers, strings such as "moderate").
+        values: Vec<toml::Value>,
+    },
+}
+
+/// One varied key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variation {
+    /// Dotted path of the scenario key, e.g. `initial.position_m[0]`.
+    pub key: String,
+    /// The draw multiplies the scenario's value instead of replacing it.
+    pub relative: bool,
+    /// The distribution.
+    pub distribution: Distribution,
+}
+
+/// The `[montecarlo]` table of a scenario.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MonteCarloSpec {
+    /// The varied keys, drawn in this order.
+    pub vary: Vec<Variation>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    #[serde(default)]
+    vary: Vec<RawVariation>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVariation {
+    key: String,
+    distribution: String,
+    #[serde(default)]
+    relative: bool,
+    low: Option<f64>,
+    high: Option<f64>,
+    mean: Option<f64>,
+    sd: Option<f64>,
+    values: Option<Vec<toml::Value>>,
+}
+
+fn fail(path: String, message: String) -> ScenarioError {
+    ScenarioError {
+        path,
+        line: None,
+        message,
+    }
+}
+
+/// The seed of run `index` of a Monte Carlo with seed `seed` (SplitMix64 of both).
+pub fn run_seed(seed: u64, index: u64) -> u64 {
+    let mix = |mut z: u64| {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    mix(seed ^ mix(index))
+}
+
+#[derive(Debug, Clone)]
+enum Segment {
+    Key(String),
+    Index(usize),
+}
+
+fn parse_path(path: &str) -> Option<Vec<Segment>> {
+    let mut out = Vec::new();
+    for part in path.split('.') {
+        let (name, rest) = part.split_once('[').map_or((part, ""), |(n, r)| (n, r));
+        if name.is_empty() {
+            return None;
+        }
+        out.push(Segment::Key(name.to_string()));
+        for idx in rest.split('[').filter(|s| !s.is_empty()) {
+            out.push(Segment::Index(idx.trim_end_matches(']').parse().ok()?));
+        }
+    }
+    Some(out)
+}
+
+fn get<'a>(root: &'a toml::Value, path: &[Segment]) -> Option<&'a toml::Value> {
+    path.iter().try_fold(root, |v, s| match s {
+        Segment::Key(k) => v.get(k.as_str()),
+        Segment::Index(i) => v.get(*i),
+    })
+}
+
+fn set(root: &mut toml::Value, path: &[Segment], value: toml::Value) -> Result<(), String> {
+    let (last, parents) = path.split_last().ok_or("empty key")?;
+    let mut v = root;
+    for s in parents {
+        v = match s {
+            Segment::Key(k) => {
+                let t = v
+                    .as_table_mut()
+                    .ok_or(format!("`{k}` is not inside a table"))?;
+                t.entry(k.clone())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            Segment::Index(i) => v
+                .get_mut(*i)
+                .ok_or(format!("index [{i}] is beyond the array"))?,
+        };
+    }
+    match last {
+        Segment::Key(k) => {
+            v.as_table_mut()
+                .ok_or(format!("`{k}` is not inside a table"))?
+                .insert(k.clone(), value);
+        }
+        Segment::Index(i) => {
+            *v.get_mut(*i)
+                .ok_or(format!("index [{i}] is beyond the array"))? = value;
+        }
+    }
+    Ok(())
+}
+
+/// Copies into `doc` the parts of `path` it lacks from `fallback` (the paper scenario, whose
+/// values are the defaults of every key a file leaves out).
+fn materialize(doc: &mut toml::Value, fallback: &toml::Value, path: &[Segment]) {
+    for i in 1..=path.len() {
+        let prefix = &path[..i];
+        if get(doc, prefix).is_none() {
+            if let Some(v) = get(fallback, prefix) {
+                let _ = set(doc, prefix, v.clone());
+            }
+            return;
+        }
+    }
+}
+
+impl MonteCarloSpec {
+    /// Reads `[montecarlo]` from a scenario's TOML text (absent: nothing varies).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let doc: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| fail(String::new(), e.message().to_string()))?;
+        let Some(table) = doc.get("montecarlo") else {
+            return Ok(Self::default());
+        };
+        let raw: RawSpec = table
+            .clone()
+            .try_into()
+            .map_err(|e: toml::de::Error| fail("montecarlo".into(), e.message().to_string()))?;
+        let mut vary = Vec::new();
+        for (i, v) in raw.vary.into_iter().enumerate() {
+            let at = |k: &str| format!("montecarlo.vary[{i}].{k}");
+            let need = |x: Option<f64>, k: &str| {
+                x.filter(|v| v.is_finite()).ok_or_else(|| {
+                    fail(at(k), format!("`{}` needs a finite `{k}`", v.distribution))
+                })
+            };
+            if parse_path(&v.key).is_none() {
+                return Err(fail(
+                    at("key"),
+                    format!("`{}` is not a dotted key path", v.key),
+                ));
+            }
+            let distribution = match v.distribution.as_str() {
+                "uniform" | "log-uniform" => {
+                    let (low, high) = (need(v.low, "low")?, need(v.high, "high")?);
+                    if low >= high {
+                        return Err(fail(at("low"), format!("low = {low} must be below high = {high}")));
+                    }
+                    if v.distribution == "uniform" {
+                        Distribution::Uniform { low, high }
+                    } else if low <= 0.0 {
+                        return Err(fail(at("low"), format!("log-uniform needs low > 0, got {low}")));
+                    } else {
+                        Distribution::LogUniform { low, high }
+                    }
+                }
+                "normal" => {
+                    let sd = need(v.sd, "sd")?;
+                    if sd <= 0.0 {
+                        return Err(fail(at("sd"), format!("must be > 0, got {sd}")));
+                    }
+                    Distribution::Normal { mean: need(v.mean, "mean")?, sd }
+                }
+                "choice" => match v.values {
+                    Some(values) if !values.is_empty() => Distribution::Choice { values },
+                    _ => return Err(fail(at("values"), "`choice` needs a non-empty `values` list".into())),
+                },
+                other => {
+                    return Err(fail(
+                        at("distribution"),
+                        format!("unknown distribution `{other}`; expected uniform, normal, log-uniform or choice"),
+                    ))
+                }
+            };
+            vary.push(Variation {
+                key: v.key,
+                relative: v.relative,
+                distribution,
+            });
+        }
+        Ok(Self { vary })
+    }
+
+    /// The scenario of run `index`, and the values drawn for it (as written in the file).
+    /// Errors name the key and come with what was drawn so far.
+    #[allow(clippy::type_complexity)]
+    pub fn sample(
+        &self,
+        base: &Scenario,
+        seed: u64,
+        index: u64,
+    ) -> Result<(Scenario, Vec<(String, String)>), (Vec<(String, String)>, ScenarioError)> {
+        let s = run_seed(seed, index);
+        let mut rng = ChaCha8Rng::seed_from_u64(s);
+        let mut doc: toml::Value = match base.source.parse::<toml::Table>() {
+            Ok(t) => toml::Value::Table(t),
+            Err(e) => return Err((Vec::new(), fail(String::new(), e.message().to_string()))),
+        };
+        let fallback: toml::Value = PAPER_SCENARIO_TOML
+            .parse::<toml::Table>()
+            .map(toml::Value::Table)
+            .unwrap_or(toml::Value::Table(toml::Table::new()));
+        let mut drawn = Vec::new();
+        for v in &self.vary {
+            let u: f64 = rng.random();
+            let value = match &v.distribution {
+                Distribution::Uniform { low, high } => toml::Value::Float(low + (high - low) * u),
+                Distribution::LogUniform { low, high } => {
+                    toml::Value::Float((low.ln() + (high.ln() - low.ln()) * u).exp())
+                }
+                Distribution::Normal { mean, sd } => {
+                    let n: f64 = rng.sample(StandardNormal);
+                    toml::Value::Float(mean + sd * n)
+                }
+                Distribution::Choice { values } => {
+                    values[((u * values.len() as f64) as usize).min(values.len() - 1)].clone()
+                }
+            };
+            let path = parse_path(&v.key).unwrap_or_default();
+            materialize(&mut doc, &fallback, &path);
+            let value =
+                if v.relative {
+                    // The scenario's value, else the plant's for a controller_model key, else
+                    // the paper scenario's.
+                    let plant_path = v
+                        .key
+                        .strip_prefix("controller_model.")
+                        .and_then(|k| parse_path(&format!("plant.{k}")));
+                    let base_value = get(&doc, &path)
+                        .or_else(|| plant_path.as_ref().and_then(|p| get(&doc, p)))
+                        .or_else(|| get(&fallback, &path))
+                        .or_else(|| plant_path.as_ref().and_then(|p| get(&fallback, p)))
+                        .and_then(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)));
+                    match (base_value, value.as_float()) {
+                        (Some(b), Some(f)) => toml::Value::Float(b * f),
+                        _ => return Err((
+                            drawn,
+                            fail(
+                                v.key.clone(),
+                                "relative needs a numeric value in the scenario and a numeric draw"
+                                    .into(),
+                            ),
+                        )),
+                    }
+                } else {
+                    value
+                };
+            drawn.push((v.key.clone(), value.to_string()));
+            if let Err(e) = set(&mut doc, &path, value) {
+                return Err((drawn, fail(v.key.clone(), e)));
+            }
+        }
+        // Per-run randomness inside the run, unless the file varies it itself.
+        let varied = |k: &str| self.vary.iter().any(|v| v.key == k);
+        let seed_value = toml::Value::Integer((s >> 1) as i64);
+        for (table, key) in [
+            ("wind.turbulence", "wind.turbulence.seed"),
+            ("sensors", "sensors.seed"),
+        ] {
+            let tpath = parse_path(table).unwrap_or_default();
+            if get(&doc, &tpath).is_some() && !varied(key) {
+                let _ = set(
+                    &mut doc,
+                    &parse_path(key).unwrap_or_default(),
+                    seed_value.clone(),
+                );
+            }
+        }
+        if let Some(t) = doc.as_table_mut() {
+            t.remove("montecarlo");
+        }
+        let text = match &doc {
+            toml::Value::Table(t) => toml::to_string(t).unwrap_or_default(),
+            other => other.to_string(),
+        };
+        Scenario::from_toml(&text)
+            .map(|sc| (sc, drawn.clone()))
+            .map_err(|e| (drawn, e))
+    }
+}

@@ -1,0 +1,186 @@
+//! Distribution figures of a Monte Carlo: histograms per controller.
+
+use super::panels::drawing_error;
+use super::{register_font, BASELINE, LIMIT, PROPOSED};
+use crate::montecarlo::{summary_value, RunRow};
+use crate::output::files::{temporary_sibling, write_atomic, InFlight};
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+const SIZE: (u32, u32) = (1200, 700);
+
+struct Hist<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    limit: Option<f64>,
+    series: Vec<(String, RGBColor, Vec<f64>)>,
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<()> {
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let all: Vec<f64> = h
+        .series
+        .iter()
+        .flat_map(|s| s.2.iter().copied())
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = all
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .min(h.limit.unwrap_or(f64::INFINITY));
+    let hi = all
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max)
+        .max(h.limit.unwrap_or(f64::NEG_INFINITY));
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    };
+    let bins = 30usize;
+    let width = (hi - lo) / bins as f64;
+    let counts: Vec<Vec<usize>> = h
+        .series
+        .iter()
+        .map(|(_, _, v)| {
+            let mut c = vec![0usize; bins];
+            for x in v.iter().filter(|x| x.is_finite()) {
+                c[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+            }
+            c
+        })
+        .collect();
+    let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    let mut chart = ChartBuilder::on(root)
+        .caption(h.title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(lo - width..hi + width, 0.0..top)
+        .map_err(drawing_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(h.x_label)
+        .y_desc("runs")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(drawing_error)?;
+    for ((name, color, v), c) in h.series.iter().zip(&counts) {
+        let color = *color;
+        chart
+            .draw_series(c.iter().enumerate().map(|(i, n)| {
+                let x0 = lo + i as f64 * width;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + width, *n as f64)],
+                    color.mix(0.45).filled(),
+                )
+            }))
+            .map_err(drawing_error)?
+            .label(format!(
+                "{name} ({} runs)",
+                v.iter().filter(|x| x.is_finite()).count()
+            ))
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.mix(0.6).filled())
+            });
+    }
+    if let Some(l) = h.limit {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(l, 0.0), (l, top)],
+                LIMIT.stroke_width(2),
+            ))
+            .map_err(drawing_error)?
+            .label("barrier")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], LIMIT.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(drawing_error)?;
+    Ok(())
+}
+
+/// Histograms of the worst position error after settling and of the largest barrier usage,
+/// per controller, as PNG and SVG in `dir`.
+pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    std::fs::create_dir_all(dir)?;
+    let by = |c: &str, f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> {
+        rows.iter().filter(|r| r.controller == c).map(f).collect()
+    };
+    let figures = [
+        (
+            "mc_error_after_settling",
+            Hist {
+                title: "Monte Carlo — worst-axis max |e1| after the settling time",
+                x_label: "max |e1| after settling [m]",
+                limit: None,
+                series: vec![
+                    (
+                        "blf".into(),
+                        PROPOSED,
+                        by("blf", &crate::montecarlo::worst_error_after_settling),
+                    ),
+                    (
+                        "backstepping".into(),
+                        BASELINE,
+                        by(
+                            "backstepping",
+                            &crate::montecarlo::worst_error_after_settling,
+                        ),
+                    ),
+                ],
+            },
+        ),
+        (
+            "mc_max_usage",
+            Hist {
+                title: "Monte Carlo — largest barrier usage |e|/kb of each run",
+                x_label: "max |e|/kb [-]",
+                limit: Some(1.0),
+                series: vec![
+                    (
+                        "blf".into(),
+                        PROPOSED,
+                        by("blf", &|r| summary_value(r, "max_usage")),
+                    ),
+                    (
+                        "backstepping".into(),
+                        BASELINE,
+                        by("backstepping", &|r| summary_value(r, "max_usage")),
+                    ),
+                ],
+            },
+        ),
+    ];
+    let mut out = Vec::new();
+    for (id, h) in figures {
+        let png = dir.join(format!("{id}.png"));
+        let tmp = temporary_sibling(&png);
+        let _guard = InFlight::new(tmp.clone());
+        {
+            let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
+            draw(&root, &h)?;
+            root.present().map_err(drawing_error)?;
+        }
+        std::fs::rename(&tmp, &png)?;
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+            draw(&root, &h)?;
+            root.present().map_err(drawing_error)?;
+        }
+        write_atomic(&dir.join(format!("{id}.svg")), svg.as_bytes())?;
+        out.push(png);
+    }
+    Ok(out)
+}

@@ -1,0 +1,161 @@
+//! Monte Carlo: determinism across threads and shards, the draw, the outputs.
+
+mod common;
+
+use helictl::montecarlo::{self, Distribution, MonteCarloSpec, Shard};
+use helictl::scenario::Scenario;
+
+fn small() -> (Scenario, MonteCarloSpec, String) {
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replace(
+            "controller_rate_hz = 1000.0",
+            "controller_rate_hz = 1000.0\nhorizon_s = 3.0",
+        )
+        + "\n[metrics]\nsettling_time_s = 2.0\n";
+    (
+        Scenario::from_toml(&text).unwrap(),
+        MonteCarloSpec::from_toml(&text).unwrap(),
+        text,
+    )
+}
+
+#[test]
+fn results_are_identical_with_one_and_two_threads() {
+    let (base, spec, _) = small();
+    let one = montecarlo::run(&base, &spec, 6, 11, Shard::WHOLE, 1, &|| {}).unwrap();
+    let two = montecarlo::run(&base, &spec, 6, 11, Shard::WHOLE, 2, &|| {}).unwrap();
+    assert_eq!(one.len(), 12, "two controllers per run");
+    assert_eq!(
+        montecarlo::to_csv(&one).unwrap(),
+        montecarlo::to_csv(&two).unwrap()
+    );
+}
+
+#[test]
+fn two_shards_merged_equal_one_run() {
+    let (base, spec, _) = small();
+    let whole = montecarlo::run(&base, &spec, 5, 3, Shard::WHOLE, 2, &|| {}).unwrap();
+    let dir = common::scratch_dir("shards");
+    let mut dirs = Vec::new();
+    for k in 1..=2 {
+        let rows =
+            montecarlo::run(&base, &spec, 5, 3, Shard { index: k, count: 2 }, 1, &|| {}).unwrap();
+        let d = dir.join(format!("shard{k}"));
+        montecarlo::write_outputs(&d, &rows).unwrap();
+        dirs.push(d);
+    }
+    let merged = montecarlo::merge(&dirs).unwrap();
+    assert_eq!(
+        montecarlo::to_csv(&merged).unwrap(),
+        montecarlo::to_csv(&whole).unwrap()
+    );
+    assert_eq!(
+        montecarlo::summarize(&merged),
+        montecarlo::summarize(&whole)
+    );
+    // A shard merged twice is refused.
+    assert!(montecarlo::merge(&[dirs[0].clone(), dirs[0].clone()]).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_draw_follows_the_spec() {
+    let (base, spec, _) = small();
+    assert!(matches!(
+        spec.vary[0].distribution,
+        Distribution::Normal { .. }
+    ));
+    let mass: Vec<f64> = (0..2000)
+        .map(|i| spec.sample(&base, 9, i).unwrap().0.plant.mass_kg)
+        .collect();
+    assert!(mass.iter().all(|m| (7.2..8.8).contains(m)), "±10 % of 8 kg");
+    let mean = mass.iter().sum::<f64>() / mass.len() as f64;
+    assert!((mean - 8.0).abs() < 0.05, "{mean}");
+    let (s, drawn) = spec.sample(&base, 9, 0).unwrap();
+    assert_eq!(
+        s.controller.model.mass_kg, 8.0,
+        "the controllers keep the nominal model"
+    );
+    assert_eq!(drawn.len(), spec.vary.len());
+    // The same (seed, run) always draws the same scenario; another run differs.
+    assert_eq!(
+        spec.sample(&base, 9, 4).unwrap().1,
+        spec.sample(&base, 9, 4).unwrap().1
+    );
+    assert_ne!(
+        spec.sample(&base, 9, 4).unwrap().1,
+        spec.sample(&base, 9, 5).unwrap().1
+    );
+}
+
+#[test]
+fn bad_specs_name_the_entry() {
+    for (bad, path) in [
+        (
+            "key = \"plant.mass_kg\"\ndistribution = \"gamma\"\n",
+            "montecarlo.vary[0].distribution",
+        ),
+        (
+            "key = \"plant.mass_kg\"\ndistribution = \"uniform\"\nlow = 2.0\nhigh = 1.0\n",
+            "montecarlo.vary[0].low",
+        ),
+        (
+            "key = \"plant.mass_kg\"\ndistribution = \"normal\"\nmean = 1.0\nsd = -1.0\n",
+            "montecarlo.vary[0].sd",
+        ),
+        (
+            "key = \"plant.mass_kg\"\ndistribution = \"choice\"\nvalues = []\n",
+            "montecarlo.vary[0].values",
+        ),
+    ] {
+        let text = format!("[[montecarlo.vary]]\n{bad}");
+        let err = MonteCarloSpec::from_toml(&text).unwrap_err();
+        assert_eq!(err.path, path, "{err}");
+    }
+}
+
+#[test]
+fn the_cli_writes_runs_summary_figures_and_the_worst_runs() {
+    let (_, _, text) = small();
+    let dir = common::scratch_dir("mc-cli");
+    let scenario = dir.join("mc.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_helictl"))
+        .args([
+            "montecarlo",
+            scenario.to_str().unwrap(),
+            "--runs",
+            "4",
+            "--seed",
+            "5",
+            "--keep",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 8);
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .contains("sampled:plant.mass_kg"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["runs"], 4);
+    assert!(summary["controllers"]["blf"]["success_rate"].is_number());
+    for f in [
+        "figures/mc_max_usage.png",
+        "figures/mc_error_after_settling.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let worst: Vec<_> = std::fs::read_dir(out.join("worst")).unwrap().collect();
+    assert_eq!(worst.len(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
