@@ -71,7 +71,7 @@ fn runs(c: &mut Criterion) {
             "Dop853 rtol 1e-9, log 100 Hz",
             Integrator::Dop853 {
                 rtol: 1e-9,
-                atol: 1e-12,
+                atol: 1e-9,
                 max_steps: 10_000_000,
             },
             0.01,

@@ -93,6 +93,7 @@ pub fn closed_loop<'a>(scenario: &'a Scenario, controller: &'a dyn Controller) -
         actuator_model: scenario.controller.model,
         actuators: scenario.actuators,
         sensors: scenario.sensors,
+        time_cache: Default::default(),
     }
 }
 

@@ -143,3 +143,37 @@ fn gusty_hover_logs_the_true_wind_force_and_the_observer_finds_it() {
         "observer error {worst_gap} vs force {peak}"
     );
 }
+
+#[test]
+fn rate_limits_bound_the_change_of_the_logged_inputs_per_sample() {
+    let text = common::replace_table(
+        helictl::scenario::PAPER_SCENARIO_TOML,
+        "simulation",
+        "integrator = \"rk4\"\nstep_s = 0.001\ncontroller_rate_hz = 100.0\nhorizon_s = 10.0",
+    ) + "[actuators]\ntold = true\nflap_rate_rad_s = 0.5\ntail_thrust_rate_n_s = 50.0\n";
+    let s = Scenario::from_toml(&text).unwrap();
+    // The BLF controller flies through these limits (the baseline loses thrust at 1.3 s).
+    let run = run_controller(&s, &proposed_controller(&s));
+    assert_eq!(run.status, RunStatus::Completed);
+    let mut limited = false;
+    for w in run.samples.windows(2) {
+        let (a, b) = (&w[0].evaluated.rotor, &w[1].evaluated.rotor);
+        let da = (b.flap_a_rad - a.flap_a_rad).abs();
+        let db = (b.flap_b_rad - a.flap_b_rad).abs();
+        let dt = (b.tail_thrust_n - a.tail_thrust_n).abs();
+        assert!(
+            da <= 0.5 * 0.01 + 1e-9 && db <= 0.5 * 0.01 + 1e-9,
+            "{da} {db} at {}",
+            w[1].t_s
+        );
+        assert!(dt <= 50.0 * 0.01 + 1e-9, "{dt} at {}", w[1].t_s);
+        limited |=
+            (db - 0.005).abs() < 1e-9 || (da - 0.005).abs() < 1e-9 || (dt - 0.5).abs() < 1e-9;
+    }
+    assert!(limited, "the rate limit is reached");
+    // Continuous-time control cannot rate-limit per sample.
+    let continuous =
+        helictl::scenario::PAPER_SCENARIO_TOML.to_string() + "[actuators]\nflap_rate_rad_s = 0.2\n";
+    let err = Scenario::from_toml(&continuous).unwrap_err();
+    assert_eq!(err.path, "actuators", "{err}");
+}

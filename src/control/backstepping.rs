@@ -235,16 +235,9 @@ impl Backstepping {
         let bounds = b.to_array();
         let errors = c.errors.to_array();
         let mut usage = [0.0; 14];
-        let mut lyapunov = 0.0;
         for i in 0..14 {
             usage[i] = errors[i].abs() / bounds[i];
-            lyapunov += self.barrier.lyapunov(errors[i], bounds[i]);
         }
-        lyapunov += 0.5
-            * (c.gamma[0].norm_squared()
-                + c.gamma[1].norm_squared()
-                + c.gamma[2].norm_squared()
-                + c.gamma6 * c.gamma6);
         let v = |j: usize| Vec3::new(usage[3 * j], usage[3 * j + 1], usage[3 * j + 2]);
         Telemetry {
             outputs: c.lin.outputs,
@@ -261,12 +254,27 @@ impl Backstepping {
             filter_error_yaw: c.gamma6,
             force_estimate_m_s2: c.d1_hat,
             moment_estimate_n_m: c.d2_hat,
-            lyapunov_without_observers: lyapunov,
         }
     }
 }
 
 impl Controller for Backstepping {
+    /// V1 + … + V6 + ½(|γ2|² + |γ3|² + |γ4|² + γ6²) of Eq. (37).
+    fn lyapunov(&self, telemetry: &Telemetry) -> Option<f64> {
+        let bounds = self.gains.bounds.to_array();
+        let errors = telemetry.errors.to_array();
+        let barrier: f64 = (0..14)
+            .map(|i| self.barrier.lyapunov(errors[i], bounds[i]))
+            .sum();
+        let g = &telemetry.filter_errors;
+        let filters = 0.5
+            * (g[0].norm_squared()
+                + g[1].norm_squared()
+                + g[2].norm_squared()
+                + telemetry.filter_error_yaw * telemetry.filter_error_yaw);
+        Some(barrier + filters)
+    }
+
     fn name(&self) -> &str {
         match self.barrier {
             BarrierKind::Logarithmic => "blf",

@@ -85,8 +85,6 @@ pub struct Telemetry {
     pub force_estimate_m_s2: Vec3,
     /// d̂2, N·m.
     pub moment_estimate_n_m: Vec3,
-    /// V1 + … + V6 + ½Σ|γ|² of Eq. (37) (the observer terms need the true d, see `sim`).
-    pub lyapunov_without_observers: f64,
 }
 
 /// Why a controller could not produce an output.
@@ -179,4 +177,12 @@ pub trait Controller {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError>;
+
+    /// The controller's part of a Lyapunov function for `telemetry` (for Eq. (37): the
+    /// barrier and filter terms; the observer terms need the true disturbances and are added
+    /// by the simulation). Computed only when logging. `None` if it has none.
+    fn lyapunov(&self, telemetry: &Telemetry) -> Option<f64> {
+        let _ = telemetry;
+        None
+    }
 }

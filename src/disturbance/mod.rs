@@ -61,12 +61,28 @@ impl Environment {
     /// (d1, d2) at `t_s` for the plant in `state` (the wind force depends on its velocity
     /// and attitude).
     pub fn evaluate(&self, t_s: f64, state: &PlantState) -> (Vec3, Vec3) {
+        self.add_state_dependent(t_s, state, self.time_dependent(t_s))
+    }
+
+    /// The part of (d1, d2) that depends on time alone (sinusoids, steps).
+    pub fn time_dependent(&self, t_s: f64) -> (Vec3, Vec3) {
         let mut d1 = self.sinusoids.force_m_s2(t_s);
         let mut d2 = self.sinusoids.moment_n_m(t_s);
         for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
             d1 += Vec3::from(s.force_m_s2);
             d2 += Vec3::from(s.moment_n_m);
         }
+        (d1, d2)
+    }
+
+    /// `time_part` plus the state-dependent part (wind through drag).
+    pub fn add_state_dependent(
+        &self,
+        t_s: f64,
+        state: &PlantState,
+        time_part: (Vec3, Vec3),
+    ) -> (Vec3, Vec3) {
+        let (mut d1, mut d2) = time_part;
         if let Some(w) = &self.wind {
             let air = w.velocity_m_s(t_s, &state.position_m);
             let att = Attitude::new(&state.attitude_rad);

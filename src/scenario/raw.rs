@@ -345,7 +345,7 @@ impl Default for RawSimulation {
             output_rate_hz: 100.0,
             integrator: RawIntegrator::Dop853,
             rtol: 1e-9,
-            atol: 1e-12,
+            atol: 1e-9,
             max_steps: 10_000_000,
             step_s: 1e-3,
             controller_rate_hz: None,

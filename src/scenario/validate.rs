@@ -337,6 +337,12 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             model: controller_model(&c, &p, raw.controller_model.as_ref())?,
         },
         actuators: match &raw.actuators {
+            Some(a) if a.has_rotor_rate_limits() && !sampled_data => {
+                return Err(c.fail(
+                    "actuators",
+                    "rate limits on T_T, a, b act per controller sample: they need integrator = \"rk4\" with controller_rate_hz".into(),
+                ))
+            }
             Some(a) => Some(actuators(&c, a)?),
             None => None,
         },
@@ -420,6 +426,12 @@ fn actuators(c: &Checker, a: &ActuatorLimits) -> Result<ActuatorLimits, Scenario
     range(c, "actuators.tail_thrust_n", a.tail_thrust_n)?;
     range(c, "actuators.flap_a_rad", a.flap_a_rad)?;
     range(c, "actuators.flap_b_rad", a.flap_b_rad)?;
+    if let Some(r) = a.tail_thrust_rate_n_s {
+        c.positive("actuators.tail_thrust_rate_n_s", r)?;
+    }
+    if let Some(r) = a.flap_rate_rad_s {
+        c.positive("actuators.flap_rate_rad_s", r)?;
+    }
     Ok(*a)
 }
 

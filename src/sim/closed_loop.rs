@@ -14,6 +14,7 @@ use crate::model::dynamics::{plant_derivative, thrust_derivative};
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 use crate::model::{HelicopterParams, PlantState, RotorInputs, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
+use std::cell::Cell;
 
 /// Number of closed-loop states.
 pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
@@ -58,6 +59,16 @@ pub struct ClosedLoop<'a> {
     pub actuators: Option<ActuatorLimits>,
     /// Bias and noise of what the controller reads (noise only under sampled data).
     pub sensors: Option<SensorModel>,
+    /// The functions of time alone at the last time asked for (RK4 asks each time twice).
+    pub time_cache: Cell<Option<TimeSample>>,
+}
+
+/// The reference and the time-dependent disturbances at one time.
+#[derive(Debug, Clone, Copy)]
+pub struct TimeSample {
+    t_s: f64,
+    reference: ReferenceSample,
+    disturbance: (Vec3, Vec3),
 }
 
 /// Splits a closed-loop state.
@@ -84,6 +95,23 @@ pub fn pack(m: &Measurement, c: &ControllerState) -> ClosedLoopState {
 }
 
 impl ClosedLoop<'_> {
+    /// Reference and time-dependent disturbances at `t_s`, from the cache when the time is
+    /// the last one asked for (bit-for-bit the same value either way).
+    fn at_time(&self, t_s: f64) -> TimeSample {
+        if let Some(c) = self.time_cache.get() {
+            if c.t_s.to_bits() == t_s.to_bits() {
+                return c;
+            }
+        }
+        let c = TimeSample {
+            t_s,
+            reference: self.reference.sample(t_s),
+            disturbance: self.disturbance.time_dependent(t_s),
+        };
+        self.time_cache.set(Some(c));
+        c
+    }
+
     /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).
     pub fn initial_state(
         &self,
@@ -130,7 +158,8 @@ impl ClosedLoop<'_> {
                 thrust_n: m.thrust.thrust_n,
             });
         }
-        let reference = self.reference.sample(t_s);
+        let time = self.at_time(t_s);
+        let reference = time.reference;
         let measured = Measurement {
             plant: match sensor_offset {
                 Some(o) => offset_state(&m.plant, o),
@@ -169,7 +198,9 @@ impl ClosedLoop<'_> {
                 (rotor, applied)
             }
         };
-        let (d1, d2) = self.disturbance.evaluate(t_s, &m.plant);
+        let (d1, d2) = self
+            .disturbance
+            .add_state_dependent(t_s, &m.plant, time.disturbance);
         let dp = plant_derivative(&self.plant, &m.plant, &rotor, &d1, &d2);
         let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);
         let derivative = pack(

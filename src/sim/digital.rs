@@ -4,6 +4,9 @@
 //!   state T_M of the dynamic extension integrates freely; the rotor delivers the clamped
 //!   value), |Ṫ_M| by zeroing T_M2 when it would push T_M1 beyond the limit, and T_T, a, b to
 //!   ranges. With `told`, the controller's observers integrate with the limited input.
+//!   Rate limits on T_T, a, b act per controller sample (sampled data only): each sample's
+//!   (T_T, a, b) moves from the previous sample's by at most rate × period, and the moment
+//!   they give at that sample's T_M is what is held.
 //! * [`SensorModel`] adds a constant bias and, under sampled-data control, seeded Gaussian
 //!   white noise drawn at each sample and held until the next, to what the controller reads.
 
@@ -29,6 +32,10 @@ pub struct ActuatorLimits {
     pub flap_a_rad: Option<[f64; 2]>,
     /// [min, max] of b, rad.
     pub flap_b_rad: Option<[f64; 2]>,
+    /// max |Ṫ_T|, N/s (sampled data: per controller sample).
+    pub tail_thrust_rate_n_s: Option<f64>,
+    /// max |ȧ| and |ḃ|, rad/s (sampled data: per controller sample).
+    pub flap_rate_rad_s: Option<f64>,
 }
 
 fn clamp(v: f64, range: Option<[f64; 2]>) -> f64 {
@@ -46,6 +53,42 @@ impl ActuatorLimits {
             tail_thrust_n: clamp(r.tail_thrust_n, self.tail_thrust_n),
             flap_a_rad: clamp(r.flap_a_rad, self.flap_a_rad),
             flap_b_rad: clamp(r.flap_b_rad, self.flap_b_rad),
+        }
+    }
+
+    /// True when rate limits on T_T, a or b are set.
+    pub fn has_rotor_rate_limits(&self) -> bool {
+        self.tail_thrust_rate_n_s.is_some() || self.flap_rate_rad_s.is_some()
+    }
+
+    /// `command` moved from `previous` by at most rate × `period_s` per input.
+    pub fn slew(
+        &self,
+        previous: &RotorInputs,
+        command: &RotorInputs,
+        period_s: f64,
+    ) -> RotorInputs {
+        let step = |from: f64, to: f64, rate: Option<f64>| match rate {
+            Some(r) => from + (to - from).clamp(-r * period_s, r * period_s),
+            None => to,
+        };
+        RotorInputs {
+            main_thrust_n: command.main_thrust_n,
+            tail_thrust_n: step(
+                previous.tail_thrust_n,
+                command.tail_thrust_n,
+                self.tail_thrust_rate_n_s,
+            ),
+            flap_a_rad: step(
+                previous.flap_a_rad,
+                command.flap_a_rad,
+                self.flap_rate_rad_s,
+            ),
+            flap_b_rad: step(
+                previous.flap_b_rad,
+                command.flap_b_rad,
+                self.flap_rate_rad_s,
+            ),
         }
     }
 

@@ -9,13 +9,31 @@ pub fn rk4_step<const N: usize, E>(
     t_s: f64,
     y: &SVector<f64, N>,
     h_s: f64,
+    f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+) -> Result<SVector<f64, N>, E> {
+    rk4_step_between(t_s, t_s + h_s, y, None, f)
+}
+
+/// One RK4 step from `t0_s` to exactly `t1_s` (the last stage is evaluated at `t1_s` itself,
+/// so a caller stepping on a grid meets the same time values again), optionally with the
+/// first stage `k1 = f(t0, y)` already known.
+pub fn rk4_step_between<const N: usize, E>(
+    t0_s: f64,
+    t1_s: f64,
+    y: &SVector<f64, N>,
+    k1: Option<&SVector<f64, N>>,
     mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
 ) -> Result<SVector<f64, N>, E> {
-    let k1 = f(t_s, y)?;
-    let k2 = f(t_s + 0.5 * h_s, &(y + k1 * (0.5 * h_s)))?;
-    let k3 = f(t_s + 0.5 * h_s, &(y + k2 * (0.5 * h_s)))?;
-    let k4 = f(t_s + h_s, &(y + k3 * h_s))?;
-    Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (h_s / 6.0))
+    let h = t1_s - t0_s;
+    let k1 = match k1 {
+        Some(k) => *k,
+        None => f(t0_s, y)?,
+    };
+    let mid = t0_s + 0.5 * h;
+    let k2 = f(mid, &(y + k1 * (0.5 * h)))?;
+    let k3 = f(mid, &(y + k2 * (0.5 * h)))?;
+    let k4 = f(t1_s, &(y + k3 * h))?;
+    Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0))
 }
 
 #[cfg(test)]

@@ -17,10 +17,11 @@
 
 use super::closed_loop::Evaluated;
 use super::digital::SensorNoise;
-use super::rk4::rk4_step;
+use super::rk4::rk4_step_between;
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::Measurement;
 use crate::linearization::ExtendedInput;
+use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
 use std::cell::RefCell;
 
@@ -99,8 +100,8 @@ fn log_sample(
     let tel = &evaluated.evaluation.telemetry;
     let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
     let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
-    let lyapunov =
-        tel.lyapunov_without_observers + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
+    let lyapunov = cl.controller.lyapunov(tel).unwrap_or(f64::NAN)
+        + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
     Ok(LogSample {
         t_s,
         state: *y,
@@ -172,10 +173,14 @@ fn run_rk4(
     let mut pending = [ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1];
     let mut samples_taken = 0usize;
     let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
+    let mut previous_rotor: Option<crate::model::RotorInputs> = None;
     let mut offset = cl.sensors.map(|s| s.bias);
     let mut evaluations = 0u64;
     for k in 0..=n_steps {
         let t = k as f64 * h;
+        // The derivative at (t, y) when a controller sample computed it (it is the first
+        // RK4 stage: the command it holds is the one just computed).
+        let mut k1: Option<ClosedLoopState> = None;
         if let Some(p) = period {
             if k % u64::from(p) == 0 {
                 if let Some(n) = noise.as_mut() {
@@ -187,8 +192,32 @@ fn run_rk4(
                         let slot = samples_taken % pending.len();
                         pending[slot] = e.evaluation.command;
                         let due = samples_taken.saturating_sub(delay) % pending.len();
-                        hold = Some(pending[due]);
+                        let mut next = pending[due];
+                        let mut slewed = false;
+                        if let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) {
+                            // Rate limits per sample on (T_T, a, b): hold the moment of the
+                            // slewed inputs at this sample's T_M.
+                            let thrust = y[crate::model::PlantState::DIM];
+                            if let Ok(cmd) = rotor_inputs_for_torque(
+                                &cl.actuator_model,
+                                thrust,
+                                &next.torque_n_m,
+                            ) {
+                                let moved = limits.slew(
+                                    &previous_rotor.unwrap_or(cmd),
+                                    &cmd,
+                                    h * f64::from(p),
+                                );
+                                slewed = moved != cmd;
+                                previous_rotor = Some(moved);
+                                next.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
+                            }
+                        }
+                        hold = Some(next);
                         samples_taken += 1;
+                        if delay == 0 && !slewed {
+                            k1 = Some(e.derivative);
+                        }
                     }
                     Err(cause) => {
                         result.status = RunStatus::Stopped { t_s: t, cause };
@@ -209,7 +238,8 @@ fn run_rk4(
         if k == n_steps {
             break;
         }
-        let step = rk4_step(t, &y, h, |t, y| {
+        let t_next = (k + 1) as f64 * h;
+        let step = rk4_step_between(t, t_next, &y, k1.as_ref(), |t, y| {
             evaluations += 1;
             cl.evaluate_with(t, y, hold.as_ref(), offset.as_ref())
                 .map(|e| e.derivative)
