@@ -101,5 +101,22 @@ fn runs(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-criterion_group!(benches, core, runs);
+fn montecarlo(c: &mut Criterion) {
+    use helictl::montecarlo::{MonteCarloSpec, Shard};
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
+    let base = Scenario::from_toml(&text).unwrap();
+    let spec = MonteCarloSpec::from_toml(&text).unwrap();
+    let mut g = c.benchmark_group("montecarlo-paper, 60 s, RK4 1 kHz, both controllers");
+    g.sample_size(10);
+    for threads in [1, 2] {
+        g.bench_function(format!("8 runs, {threads} thread(s)"), |b| {
+            b.iter(|| {
+                helictl::montecarlo::run(&base, &spec, 8, 1, Shard::WHOLE, threads, &|| {}).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, core, runs, montecarlo);
 criterion_main!(benches);
