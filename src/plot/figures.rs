@@ -1,8 +1,9 @@
 //! The figures: the paper's Figs. 2–10 and barrier usage and V(t), from a run directory.
 
 use super::panels::{draw_grid, drawing_error, Panel};
-use super::{register_font, RunDirectory, RunTable, BASELINE, DESIRED, ESTIMATE, LIMIT, PROPOSED};
-use crate::output::files::write_atomic;
+use super::{
+    render_png_svg, Drawable, RunDirectory, RunTable, BASELINE, DESIRED, ESTIMATE, LIMIT, PROPOSED,
+};
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -462,31 +463,13 @@ fn draw<DB: DrawingBackend>(
 
 /// Draws every figure as PNG and SVG into `dir`.
 pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
-    register_font();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut figures = Vec::new();
     let ids = FIGURES.iter().chain(std::iter::once(&SAMPLED_FIGURE));
     for (id, spec) in ids.zip(specs(run)?) {
         let png = dir.join(format!("{id}.png"));
         let svg = dir.join(format!("{id}.svg"));
-        let tmp_png = crate::output::files::temporary_sibling(&png);
-        let _in_flight = crate::output::files::InFlight::new(tmp_png.clone());
-        let curves = {
-            let root = BitMapBackend::new(&tmp_png, SIZE).into_drawing_area();
-            let n = draw(&root, &spec, run)?;
-            root.present().map_err(drawing_error)?;
-            n
-        };
-        std::fs::rename(&tmp_png, &png)
-            .with_context(|| format!("cannot write {}", png.display()))?;
-        let mut svg_text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg_text, SIZE).into_drawing_area();
-            draw(&root, &spec, run)?;
-            root.present().map_err(drawing_error)?;
-        }
-        write_atomic(&svg, svg_text.as_bytes())
-            .with_context(|| format!("cannot write {}", svg.display()))?;
+        let (svg_text, curves) = render_png_svg(&(&spec, run), SIZE, &png, &svg)?;
         figures.push(Figure {
             id,
             title: spec.title,
@@ -497,4 +480,10 @@ pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
         });
     }
     Ok(figures)
+}
+
+impl Drawable for (&Spec, &RunDirectory) {
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+        draw(root, self.0, self.1)
+    }
 }

@@ -1,9 +1,8 @@
 //! Distribution figures of a Monte Carlo: histograms per controller.
 
 use super::panels::drawing_error;
-use super::{register_font, BASELINE, LIMIT, PROPOSED};
+use super::{render_png_svg, Drawable, BASELINE, LIMIT, PROPOSED};
 use crate::montecarlo::{summary_value, RunRow};
-use crate::output::files::{temporary_sibling, write_atomic, InFlight};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -109,10 +108,16 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<(
     Ok(())
 }
 
+impl Drawable for Hist<'_> {
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+        draw(root, self)?;
+        Ok(self.series.len())
+    }
+}
+
 /// Histograms of the worst position error after settling and of the largest barrier usage,
 /// per controller, as PNG and SVG in `dir`.
 pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
-    register_font();
     std::fs::create_dir_all(dir)?;
     let by = |c: &str, f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> {
         rows.iter().filter(|r| r.controller == c).map(f).collect()
@@ -165,21 +170,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for (id, h) in figures {
         let png = dir.join(format!("{id}.png"));
-        let tmp = temporary_sibling(&png);
-        let _guard = InFlight::new(tmp.clone());
-        {
-            let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-            draw(&root, &h)?;
-            root.present().map_err(drawing_error)?;
-        }
-        std::fs::rename(&tmp, &png)?;
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-            draw(&root, &h)?;
-            root.present().map_err(drawing_error)?;
-        }
-        write_atomic(&dir.join(format!("{id}.svg")), svg.as_bytes())?;
+        render_png_svg(&h, SIZE, &png, &dir.join(format!("{id}.svg")))?;
         out.push(png);
     }
     Ok(out)

@@ -31,6 +31,47 @@ pub const LIMIT: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 
 
 static FONT: Once = Once::new();
 
+/// Something drawable on any plotters backend.
+pub(crate) trait Drawable {
+    /// Draws into `root`; returns the number of curves drawn.
+    fn draw_on<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> anyhow::Result<usize>;
+}
+
+/// Draws `figure` as `png` (through a temporary file and a rename) and as SVG text, which
+/// is written to `svg` atomically and returned with the curve count.
+pub(crate) fn render_png_svg(
+    figure: &impl Drawable,
+    size: (u32, u32),
+    png: &std::path::Path,
+    svg: &std::path::Path,
+) -> anyhow::Result<(String, usize)> {
+    use crate::output::files::{temporary_sibling, write_atomic, InFlight};
+    use anyhow::Context;
+    use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
+    register_font();
+    let tmp = temporary_sibling(png);
+    let _in_flight = InFlight::new(tmp.clone());
+    let curves = {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        let n = figure.draw_on(&root)?;
+        root.present().map_err(panels::drawing_error)?;
+        n
+    };
+    std::fs::rename(&tmp, png).with_context(|| format!("cannot write {}", png.display()))?;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        figure.draw_on(&root)?;
+        root.present().map_err(panels::drawing_error)?;
+    }
+    write_atomic(svg, text.as_bytes())
+        .with_context(|| format!("cannot write {}", svg.display()))?;
+    Ok((text, curves))
+}
+
 /// Registers the bundled DejaVu Sans as "sans-serif" (once per process).
 pub(crate) fn register_font() {
     FONT.call_once(|| {
