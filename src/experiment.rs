@@ -85,16 +85,16 @@ pub fn baseline_controller(scenario: &Scenario) -> Backstepping {
 
 /// `controller` wired to the scenario's plant, reference and disturbances.
 pub fn closed_loop<'a>(scenario: &'a Scenario, controller: &'a dyn Controller) -> ClosedLoop<'a> {
-    ClosedLoop {
-        plant: scenario.plant,
+    let mut cl = ClosedLoop::new(
+        scenario.plant,
         controller,
-        reference: &scenario.reference,
-        disturbance: &scenario.disturbance,
-        actuator_model: scenario.controller.model,
-        actuators: scenario.actuators,
-        sensors: scenario.sensors,
-        time_cache: Default::default(),
-    }
+        &scenario.reference,
+        &scenario.disturbance,
+    );
+    cl.actuator_model = scenario.controller.model;
+    cl.actuators = scenario.actuators;
+    cl.sensors = scenario.sensors;
+    cl
 }
 
 /// Simulates `controller` on the scenario's plant, reference and disturbances.

@@ -60,7 +60,7 @@ pub struct ClosedLoop<'a> {
     /// Bias and noise of what the controller reads (noise only under sampled data).
     pub sensors: Option<SensorModel>,
     /// The functions of time alone at the last time asked for (RK4 asks each time twice).
-    pub time_cache: Cell<Option<TimeSample>>,
+    time_cache: Cell<Option<TimeSample>>,
 }
 
 /// The reference and the time-dependent disturbances at one time.
@@ -94,7 +94,27 @@ pub fn pack(m: &Measurement, c: &ControllerState) -> ClosedLoopState {
     y
 }
 
-impl ClosedLoop<'_> {
+impl<'a> ClosedLoop<'a> {
+    /// `controller` on `plant` (ideal actuators and sensors; the controller's actuator
+    /// model is the plant), following `reference` through `disturbance`.
+    pub fn new(
+        plant: HelicopterParams,
+        controller: &'a dyn Controller,
+        reference: &'a dyn Reference,
+        disturbance: &'a Environment,
+    ) -> Self {
+        Self {
+            plant,
+            controller,
+            reference,
+            disturbance,
+            actuator_model: plant,
+            actuators: None,
+            sensors: None,
+            time_cache: Cell::new(None),
+        }
+    }
+
     /// Reference and time-dependent disturbances at `t_s`, from the cache when the time is
     /// the last one asked for (bit-for-bit the same value either way).
     fn at_time(&self, t_s: f64) -> TimeSample {
