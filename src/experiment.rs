@@ -3,10 +3,10 @@
 
 use crate::control::{Backstepping, Controller};
 use crate::output::files::{prepare_run_directory, record_outputs, write_atomic};
-use crate::output::metrics::{self, RunMetrics, Verdict};
-use crate::output::timeseries;
+use crate::output::metrics::{self, MetricsAccumulator, RunMetrics, Verdict};
+use crate::output::timeseries::{self, TimeseriesWriter};
 use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
-use crate::sim::{simulate, ClosedLoop, RunResult};
+use crate::sim::{simulate, simulate_with, ClosedLoop, RunResult};
 use serde::Serialize;
 use std::path::Path;
 
@@ -36,6 +36,9 @@ pub struct Comparison {
     pub sampled: Option<SampledComparison>,
     /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
     pub warnings: Vec<String>,
+    /// The time series went straight to files (`run_comparison_to`); the runs' `samples`
+    /// are empty.
+    pub streamed: bool,
 }
 
 /// The proposed controller run as sampled data next to its continuous run.
@@ -52,15 +55,19 @@ pub struct SampledComparison {
 }
 
 /// The sampled-minus-continuous position difference at common samples.
-fn position_difference(a: &RunResult, b: &RunResult, settling_time_s: f64) -> (f64, f64) {
+fn position_difference(
+    a: &[(f64, [f64; 3])],
+    b: &[(f64, [f64; 3])],
+    settling_time_s: f64,
+) -> (f64, f64) {
     let (mut all, mut after) = (0.0f64, 0.0f64);
-    for (sa, sb) in a.samples.iter().zip(&b.samples) {
-        if (sa.t_s - sb.t_s).abs() > 1e-9 {
+    for ((ta, pa), (tb, pb)) in a.iter().zip(b) {
+        if (ta - tb).abs() > 1e-9 {
             break;
         }
-        let d = (sa.state.fixed_rows::<3>(0) - sb.state.fixed_rows::<3>(0)).amax();
+        let d = (0..3).map(|i| (pa[i] - pb[i]).abs()).fold(0.0, f64::max);
         all = all.max(d);
-        if sa.t_s >= settling_time_s {
+        if *ta >= settling_time_s {
             after = after.max(d);
         }
     }
@@ -106,38 +113,134 @@ pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunRe
     )
 }
 
-/// Runs both controllers (in parallel) after checking feasibility at t = 0.
+/// One run streamed through the metrics, optionally into a CSV file and optionally kept.
+struct Streamed {
+    run: ControllerRun,
+    positions: Vec<(f64, [f64; 3])>,
+}
+
+fn run_streamed(
+    scenario: &Scenario,
+    controller: &Backstepping,
+    csv: Option<&Path>,
+    keep: bool,
+) -> anyhow::Result<Streamed> {
+    let mut acc = MetricsAccumulator::new(
+        &scenario.controller.gains,
+        controller.barrier,
+        &scenario.metrics,
+    );
+    let mut writer = csv.map(TimeseriesWriter::create).transpose()?;
+    let mut write_error: Option<csv::Error> = None;
+    let mut samples = Vec::new();
+    let mut positions = Vec::new();
+    let mut result = simulate_with(
+        &closed_loop(scenario, controller),
+        &scenario.initial,
+        &scenario.simulation,
+        &mut |s| {
+            acc.push(s);
+            if let Some(w) = writer.as_mut() {
+                if let Err(e) = w.push(s) {
+                    write_error.get_or_insert(e);
+                }
+            }
+            if keep {
+                samples.push(*s);
+            }
+            positions.push((s.t_s, [s.state[0], s.state[1], s.state[2]]));
+        },
+    );
+    if let Some(e) = write_error {
+        return Err(e.into());
+    }
+    if let Some(w) = writer {
+        w.finish()?;
+    }
+    result.samples = samples;
+    let metrics = acc.finish(&result.controller, &result.status, result.rhs_evaluations);
+    Ok(Streamed {
+        run: ControllerRun { result, metrics },
+        positions,
+    })
+}
+
+/// The metrics of one run, without keeping its history (Monte Carlo).
+pub fn run_metrics(scenario: &Scenario, controller: &Backstepping) -> RunMetrics {
+    let mut acc = MetricsAccumulator::new(
+        &scenario.controller.gains,
+        controller.barrier,
+        &scenario.metrics,
+    );
+    let result = simulate_with(
+        &closed_loop(scenario, controller),
+        &scenario.initial,
+        &scenario.simulation,
+        &mut |s| acc.push(s),
+    );
+    acc.finish(&result.controller, &result.status, result.rhs_evaluations)
+}
+
+/// Runs both controllers (in parallel) after checking feasibility at t = 0, keeping the
+/// logs in memory.
 pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> {
     let feasibility = check_feasibility(scenario)?;
+    compare(scenario, feasibility, None).map_err(|e| ScenarioError {
+        path: String::new(),
+        line: None,
+        message: e.to_string(),
+    })
+}
+
+/// Like [`run_comparison`], but the time series stream into `DIR/<controller>/timeseries.csv`
+/// as the runs go (memory does not grow with the horizon); then writes the other files of
+/// [`write_outputs`].
+pub fn run_comparison_to(scenario: &Scenario, dir: &Path) -> anyhow::Result<Comparison> {
+    let feasibility = check_feasibility(scenario)?;
+    prepare_run_directory(dir)?;
+    let comparison = compare(scenario, feasibility, Some(dir))?;
+    write_outputs(dir, &comparison)?;
+    Ok(comparison)
+}
+
+fn compare(
+    scenario: &Scenario,
+    feasibility: Feasibility,
+    dir: Option<&Path>,
+) -> anyhow::Result<Comparison> {
     let proposed = proposed_controller(scenario);
     let baseline = baseline_controller(scenario);
     let sampled_scenario = scenario.sampled_comparison.map(|settings| Scenario {
         simulation: settings,
         ..scenario.clone()
     });
+    let csv = |name: String| dir.map(|d| d.join(name).join("timeseries.csv"));
+    let keep = dir.is_none();
+    let (p_csv, b_csv) = (
+        csv(proposed.name().to_string()),
+        csv(baseline.name().to_string()),
+    );
+    let s_csv = csv(sampled_directory(proposed.name()));
     let (p, b, sampled) = std::thread::scope(|s| {
-        let baseline_run = s.spawn(|| run_controller(scenario, &baseline));
+        let baseline_run = s.spawn(|| run_streamed(scenario, &baseline, b_csv.as_deref(), keep));
         let sampled_run = s.spawn(|| {
             sampled_scenario
                 .as_ref()
-                .map(|sc| run_controller(sc, &proposed))
+                .map(|sc| run_streamed(sc, &proposed, s_csv.as_deref(), keep))
         });
-        let p = run_controller(scenario, &proposed);
+        let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep);
         (p, baseline_run.join(), sampled_run.join())
     });
-    let b = b.unwrap_or_else(|_| run_controller(scenario, &baseline));
-    let sampled = sampled.unwrap_or(None);
-    let gains = &scenario.controller.gains;
+    let joined = |r: std::thread::Result<anyhow::Result<Streamed>>| {
+        r.unwrap_or_else(|_| Err(anyhow::anyhow!("a simulation thread panicked")))
+    };
+    let (p, b) = (p?, joined(b)?);
+    let sampled = match sampled {
+        Ok(Some(r)) => Some(r?),
+        Ok(None) => None,
+        Err(_) => anyhow::bail!("a simulation thread panicked"),
+    };
     let settings = &scenario.metrics;
-    let proposed_barrier = proposed.barrier;
-    let proposed = ControllerRun {
-        metrics: metrics::compute(&p, gains, proposed.barrier, settings),
-        result: p,
-    };
-    let baseline = ControllerRun {
-        metrics: metrics::compute(&b, gains, baseline.barrier, settings),
-        result: b,
-    };
     let sampled = match (sampled, scenario.sampled_comparison) {
         (
             Some(run),
@@ -152,19 +255,17 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
             }),
         ) => {
             let (all, after) =
-                position_difference(&run, &proposed.result, settings.settling_time_s);
+                position_difference(&run.positions, &p.positions, settings.settling_time_s);
             Some(SampledComparison {
                 controller_rate_hz: 1.0 / (step_s * f64::from(n)),
-                run: ControllerRun {
-                    metrics: metrics::compute(&run, gains, proposed_barrier, settings),
-                    result: run,
-                },
+                run: run.run,
                 max_position_difference_m: all,
                 max_position_difference_after_settling_m: after,
             })
         }
         _ => None,
     };
+    let (proposed, baseline) = (p.run, b.run);
     let verdicts = metrics::verdicts(&proposed.metrics, &baseline.metrics, settings);
     let warnings = warnings(&proposed, &baseline);
     Ok(Comparison {
@@ -175,6 +276,7 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
         verdicts,
         sampled,
         warnings,
+        streamed: dir.is_some(),
     })
 }
 
@@ -265,7 +367,9 @@ pub fn sampled_directory(controller: &str) -> String {
 /// `DIR` must be new, empty, or hold a previous helictl run (whose files are removed
 /// first); the files written are listed in `DIR/.helictl-manifest`.
 pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
-    prepare_run_directory(dir)?;
+    if !comparison.streamed {
+        prepare_run_directory(dir)?;
+    }
     let mut written: Vec<std::path::PathBuf> = Vec::new();
     let mut series: Vec<(String, &RunResult)> = vec![
         (
@@ -282,7 +386,9 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
     }
     for (name, run) in series {
         let relative = Path::new(&name).join("timeseries.csv");
-        write_atomic(&dir.join(&relative), &timeseries::to_csv(&run.samples)?)?;
+        if !comparison.streamed {
+            write_atomic(&dir.join(&relative), &timeseries::to_csv(&run.samples)?)?;
+        }
         written.push(relative);
     }
     let file = MetricsFile {

@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use helictl::experiment::{run_comparison, summary_table, write_outputs};
+use helictl::experiment::{run_comparison_to, summary_table};
 use helictl::model::{HelicopterParams, PlantState};
 use helictl::montecarlo::{MonteCarloSpec, Shard};
 use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
@@ -256,9 +256,8 @@ fn parse_x0(text: &str) -> Result<PlantState> {
 fn run(scenario: Option<PathBuf>, out: PathBuf, no_plots: bool) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref())?;
     check_run_directory(&out)?;
-    let comparison = run_comparison(&scenario).context("scenario refused")?;
-    write_outputs(&out, &comparison)
-        .with_context(|| format!("cannot write outputs to {}", out.display()))?;
+    let comparison = run_comparison_to(&scenario, &out)
+        .with_context(|| format!("run refused or outputs not written to {}", out.display()))?;
     print!("{}", summary_table(&comparison));
     if !no_plots {
         let figures = plot_directory(&out)?;

@@ -282,3 +282,30 @@ fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
     let last = run.samples.last().unwrap().t_s;
     assert!(last <= 1.0 && last > 0.98, "data kept up to {last}");
 }
+
+#[test]
+fn streamed_and_in_memory_runs_write_the_same_files() {
+    let scenario = common::paper_with("horizon_s = 4.0\ncompare_sampled_hz = 100.0");
+    let a = common::scratch_dir("stream-a");
+    let b = common::scratch_dir("stream-b");
+    let memory = helictl::experiment::run_comparison(&scenario).unwrap();
+    helictl::experiment::write_outputs(&a, &memory).unwrap();
+    let streamed = helictl::experiment::run_comparison_to(&scenario, &b).unwrap();
+    assert!(streamed.streamed && streamed.proposed.result.samples.is_empty());
+    assert_eq!(memory.proposed.result.samples.len(), 401);
+    for f in [
+        "blf/timeseries.csv",
+        "backstepping/timeseries.csv",
+        "blf-sampled/timeseries.csv",
+        "metrics.json",
+        helictl::output::files::MANIFEST,
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}

@@ -15,8 +15,8 @@ mod summary;
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
 pub use summary::{summarize, summary_value, worst_error_after_settling, Summary};
 
-use crate::experiment::{baseline_controller, proposed_controller, run_controller};
-use crate::output::metrics::{self, RunMetrics};
+use crate::experiment::{baseline_controller, proposed_controller, run_metrics};
+use crate::output::metrics::RunMetrics;
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -105,16 +105,13 @@ fn rows_for(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64) -> Vec<
     if let Err(e) = check_feasibility(&scenario) {
         return infeasible(run, s, sampled, &e);
     }
-    let g = &scenario.controller.gains;
-    let set = &scenario.metrics;
     [
         proposed_controller(&scenario),
         baseline_controller(&scenario),
     ]
     .into_iter()
     .map(|c| {
-        let result = run_controller(&scenario, &c);
-        let m = metrics::compute(&result, g, c.barrier, set);
+        let m = run_metrics(&scenario, &c);
         RunRow {
             run,
             seed: s,
@@ -291,9 +288,8 @@ pub fn keep_worst(
         let Ok((scenario, _)) = spec.sample(base, seed, run) else {
             continue;
         };
-        let comparison = crate::experiment::run_comparison(&scenario)?;
         let sub = std::path::Path::new("worst").join(format!("run-{run}"));
-        crate::experiment::write_outputs(&dir.join(&sub), &comparison)?;
+        crate::experiment::run_comparison_to(&scenario, &dir.join(&sub))?;
         crate::plot::plot_directory(&dir.join(&sub))?;
         let manifest =
             std::fs::read_to_string(dir.join(&sub).join(crate::output::files::MANIFEST))?;

@@ -1,8 +1,9 @@
 //! Metrics of one run and the verdicts on the paper's claims.
 
 use crate::control::{BacksteppingGains, BarrierKind};
+use crate::math::Vec3;
 use crate::scenario::MetricsSettings;
-use crate::sim::{RunResult, RunStatus};
+use crate::sim::{LogSample, RunResult, RunStatus};
 use serde::Serialize;
 
 /// One constrained error component's barrier record.
@@ -129,88 +130,136 @@ pub fn compute(
     barrier: BarrierKind,
     settings: &MetricsSettings,
 ) -> RunMetrics {
-    let bounds = gains.bounds.to_array();
-    let samples = &run.samples;
-    let mut m = RunMetrics {
-        controller: run.controller.clone(),
-        status: match run.status {
-            RunStatus::Completed => "completed".into(),
-            RunStatus::Stopped { .. } => "stopped".into(),
-        },
-        stop_time_s: None,
-        stop_kind: None,
-        stop_reason: None,
-        simulated_until_s: samples.last().map_or(0.0, |s| s.t_s),
-        time_to_tolerance_s: None,
-        max_abs_e1_m: [0.0; 3],
-        max_abs_e1_after_settling_m: [0.0; 3],
-        rmse_e1_m: [0.0; 3],
-        rmse_e1_after_settling_m: [0.0; 3],
-        overshoot_m: [0.0; 3],
-        velocity_overshoot_m_s: [0.0; 3],
-        peak_velocity_error_m_s: [0.0; 3],
-        peak_attitude_rad: [0.0; 3],
-        barriers: Vec::new(),
-        max_usage: 0.0,
-        thrust_range_n: [f64::INFINITY, f64::NEG_INFINITY],
-        peak_tail_thrust_n: 0.0,
-        peak_flapping_rad: [0.0; 2],
-        peak_thrust_accel_n_s2: 0.0,
-        peak_torque_n_m: 0.0,
-        force_observer_rms_error_m_s2: 0.0,
-        moment_observer_rms_error_n_m: 0.0,
-        lyapunov_initial_and_max: [samples.first().map_or(0.0, |s| s.lyapunov), 0.0],
-        theorem1: None,
-        rhs_evaluations: run.rhs_evaluations,
-    };
-    if let RunStatus::Stopped { t_s, cause } = &run.status {
-        m.stop_time_s = Some(*t_s);
-        m.stop_kind = Some(cause.kind().to_string());
-        m.stop_reason = Some(cause.to_string());
+    let mut acc = MetricsAccumulator::new(gains, barrier, settings);
+    for s in &run.samples {
+        acc.push(s);
     }
-    let Some(first) = samples.first() else {
-        return m;
-    };
-    let tel0 = &first.evaluated.evaluation.telemetry;
-    let e1_sign0 = tel0.errors.e1.map(sign);
-    let x2_sign0 = tel0.outputs.x2.map(sign);
+    acc.finish(&run.controller, &run.status, run.rhs_evaluations)
+}
 
-    let mut max_usage = [0.0f64; 14];
-    let mut min_margin = [f64::INFINITY; 14];
-    let mut first_crossing: [Option<f64>; 14] = [None; 14];
-    let mut sum_sq = [0.0f64; 3];
-    let mut sum_sq_after = [0.0f64; 3];
-    let (mut n_after, mut d1_sq, mut d2_sq) = (0usize, 0.0, 0.0);
-    let mut last_outside: Option<f64> = None;
-    let mut theorem_margin = [f64::INFINITY; 6];
-    let mut theorem_count = [0usize; 6];
+/// The metrics of a run, one sample at a time: a run need not keep its history.
+pub struct MetricsAccumulator {
+    gains: BacksteppingGains,
+    barrier: BarrierKind,
+    settings: MetricsSettings,
+    bounds: [f64; 14],
+    m: RunMetrics,
+    n: usize,
+    first_t: Option<f64>,
+    e1_sign0: Vec3,
+    x2_sign0: Vec3,
+    max_usage: [f64; 14],
+    min_margin: [f64; 14],
+    first_crossing: [Option<f64>; 14],
+    sum_sq: [f64; 3],
+    sum_sq_after: [f64; 3],
+    n_after: usize,
+    d1_sq: f64,
+    d2_sq: f64,
+    last_outside: Option<f64>,
+    inside_since: Option<f64>,
+    theorem_margin: [f64; 6],
+    theorem_count: [usize; 6],
+}
 
-    for s in samples {
+impl MetricsAccumulator {
+    /// An empty accumulator.
+    pub fn new(
+        gains: &BacksteppingGains,
+        barrier: BarrierKind,
+        settings: &MetricsSettings,
+    ) -> Self {
+        Self {
+            gains: *gains,
+            barrier,
+            settings: *settings,
+            bounds: gains.bounds.to_array(),
+            m: RunMetrics {
+                controller: String::new(),
+                status: String::new(),
+                stop_time_s: None,
+                stop_kind: None,
+                stop_reason: None,
+                simulated_until_s: 0.0,
+                time_to_tolerance_s: None,
+                max_abs_e1_m: [0.0; 3],
+                max_abs_e1_after_settling_m: [0.0; 3],
+                rmse_e1_m: [0.0; 3],
+                rmse_e1_after_settling_m: [0.0; 3],
+                overshoot_m: [0.0; 3],
+                velocity_overshoot_m_s: [0.0; 3],
+                peak_velocity_error_m_s: [0.0; 3],
+                peak_attitude_rad: [0.0; 3],
+                barriers: Vec::new(),
+                max_usage: 0.0,
+                thrust_range_n: [f64::INFINITY, f64::NEG_INFINITY],
+                peak_tail_thrust_n: 0.0,
+                peak_flapping_rad: [0.0; 2],
+                peak_thrust_accel_n_s2: 0.0,
+                peak_torque_n_m: 0.0,
+                force_observer_rms_error_m_s2: 0.0,
+                moment_observer_rms_error_n_m: 0.0,
+                lyapunov_initial_and_max: [0.0, 0.0],
+                theorem1: None,
+                rhs_evaluations: 0,
+            },
+            n: 0,
+            first_t: None,
+            e1_sign0: Vec3::zeros(),
+            x2_sign0: Vec3::zeros(),
+            max_usage: [0.0; 14],
+            min_margin: [f64::INFINITY; 14],
+            first_crossing: [None; 14],
+            sum_sq: [0.0; 3],
+            sum_sq_after: [0.0; 3],
+            n_after: 0,
+            d1_sq: 0.0,
+            d2_sq: 0.0,
+            last_outside: None,
+            inside_since: None,
+            theorem_margin: [f64::INFINITY; 6],
+            theorem_count: [0; 6],
+        }
+    }
+
+    /// Adds one logged sample (in time order).
+    pub fn push(&mut self, s: &LogSample) {
+        let (m, bounds, settings) = (&mut self.m, &self.bounds, &self.settings);
         let e = &s.evaluated;
         let tel = &e.evaluation.telemetry;
         let e1 = tel.errors.e1;
-        let after = s.t_s >= settings.settling_time_s;
+        if self.first_t.is_none() {
+            self.first_t = Some(s.t_s);
+            self.e1_sign0 = e1.map(sign);
+            self.x2_sign0 = tel.outputs.x2.map(sign);
+            m.lyapunov_initial_and_max[0] = s.lyapunov;
+        }
+        self.n += 1;
+        m.simulated_until_s = s.t_s;
         max_into(&mut m.max_abs_e1_m, e1.iter().map(|v| v.abs()));
         if e1.amax() >= settings.tolerance_m {
-            last_outside = Some(s.t_s);
+            self.last_outside = Some(s.t_s);
+            self.inside_since = None;
+        } else if self.inside_since.is_none() {
+            self.inside_since = Some(s.t_s);
         }
         for i in 0..3 {
-            sum_sq[i] += e1[i] * e1[i];
-            m.overshoot_m[i] = m.overshoot_m[i].max(-e1_sign0[i] * e1[i]);
+            self.sum_sq[i] += e1[i] * e1[i];
+            m.overshoot_m[i] = m.overshoot_m[i].max(-self.e1_sign0[i] * e1[i]);
             m.velocity_overshoot_m_s[i] =
-                m.velocity_overshoot_m_s[i].max(-x2_sign0[i] * tel.outputs.x2[i]);
+                m.velocity_overshoot_m_s[i].max(-self.x2_sign0[i] * tel.outputs.x2[i]);
         }
-        if after {
-            n_after += 1;
+        if s.t_s >= settings.settling_time_s {
+            self.n_after += 1;
             max_into(
                 &mut m.max_abs_e1_after_settling_m,
                 e1.iter().map(|v| v.abs()),
             );
             for i in 0..3 {
-                sum_sq_after[i] += e1[i] * e1[i];
+                self.sum_sq_after[i] += e1[i] * e1[i];
             }
-            d1_sq += (e.d1_m_s2 - tel.force_estimate_m_s2).norm_squared();
-            d2_sq += (e.d2_n_m - tel.moment_estimate_n_m).norm_squared();
+            self.d1_sq += (e.d1_m_s2 - tel.force_estimate_m_s2).norm_squared();
+            self.d2_sq += (e.d2_n_m - tel.moment_estimate_n_m).norm_squared();
         }
         max_into(
             &mut m.peak_velocity_error_m_s,
@@ -223,10 +272,10 @@ pub fn compute(
         let errors = tel.errors.to_array();
         let usage = tel.usage.to_array();
         for i in 0..14 {
-            max_usage[i] = max_usage[i].max(usage[i]);
-            min_margin[i] = min_margin[i].min(bounds[i] - errors[i].abs());
-            if usage[i] >= 1.0 && first_crossing[i].is_none() {
-                first_crossing[i] = Some(s.t_s);
+            self.max_usage[i] = self.max_usage[i].max(usage[i]);
+            self.min_margin[i] = self.min_margin[i].min(bounds[i] - errors[i].abs());
+            if usage[i] >= 1.0 && self.first_crossing[i].is_none() {
+                self.first_crossing[i] = Some(s.t_s);
             }
         }
         // Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
@@ -247,10 +296,10 @@ pub fn compute(
                     }
                 })
                 .fold(0.0, f64::max);
-            let margin = gains.k[j] - need;
-            theorem_margin[j] = theorem_margin[j].min(margin);
+            let margin = self.gains.k[j] - need;
+            self.theorem_margin[j] = self.theorem_margin[j].min(margin);
             if margin >= 0.0 {
-                theorem_count[j] += 1;
+                self.theorem_count[j] += 1;
             }
         }
         let tm = s.state[12];
@@ -266,47 +315,67 @@ pub fn compute(
         m.peak_torque_n_m = m.peak_torque_n_m.max(e.applied.torque_n_m.amax());
         m.lyapunov_initial_and_max[1] = m.lyapunov_initial_and_max[1].max(s.lyapunov);
     }
-    let n = samples.len() as f64;
-    for i in 0..3 {
-        m.rmse_e1_m[i] = (sum_sq[i] / n).sqrt();
-        if n_after > 0 {
-            m.rmse_e1_after_settling_m[i] = (sum_sq_after[i] / n_after as f64).sqrt();
+
+    /// The metrics of the samples pushed, for a run that ended with `status`.
+    pub fn finish(self, controller: &str, status: &RunStatus, rhs_evaluations: u64) -> RunMetrics {
+        let mut m = self.m;
+        m.controller = controller.to_string();
+        m.rhs_evaluations = rhs_evaluations;
+        m.status = match status {
+            RunStatus::Completed => "completed".into(),
+            RunStatus::Stopped { .. } => "stopped".into(),
+        };
+        if let RunStatus::Stopped { t_s, cause } = status {
+            m.stop_time_s = Some(*t_s);
+            m.stop_kind = Some(cause.kind().to_string());
+            m.stop_reason = Some(cause.to_string());
         }
+        let Some(first_t) = self.first_t else {
+            return m;
+        };
+        let n = self.n as f64;
+        let n_after = self.n_after;
+        for i in 0..3 {
+            m.rmse_e1_m[i] = (self.sum_sq[i] / n).sqrt();
+            if n_after > 0 {
+                m.rmse_e1_after_settling_m[i] = (self.sum_sq_after[i] / n_after as f64).sqrt();
+            }
+        }
+        if n_after == 0 {
+            // No sample after the settling time: "after settling" metrics are undefined.
+            m.max_abs_e1_after_settling_m = [f64::NAN; 3];
+            m.rmse_e1_after_settling_m = [f64::NAN; 3];
+            m.force_observer_rms_error_m_s2 = f64::NAN;
+            m.moment_observer_rms_error_n_m = f64::NAN;
+        } else {
+            m.force_observer_rms_error_m_s2 = (self.d1_sq / n_after as f64).sqrt();
+            m.moment_observer_rms_error_n_m = (self.d2_sq / n_after as f64).sqrt();
+        }
+        m.time_to_tolerance_s = match self.last_outside {
+            None => Some(first_t),
+            Some(_) => self.inside_since,
+        };
+        m.barriers = (0..14)
+            .map(|i| BarrierRecord {
+                error: crate::scenario::error_label(i).0,
+                bound: self.bounds[i],
+                max_usage: self.max_usage[i],
+                min_margin: self.min_margin[i],
+                first_crossing_s: self.first_crossing[i],
+            })
+            .collect();
+        m.max_usage = self.max_usage.iter().copied().fold(0.0, f64::max);
+        if self.barrier == BarrierKind::Logarithmic {
+            let kbar = theorem_constants(&self.gains);
+            m.theorem1 = Some(TheoremConditions {
+                kbar_7_to_12_sup: kbar,
+                constant_conditions_hold: kbar.iter().all(|v| *v > 0.0),
+                state_condition_min_margin: self.theorem_margin,
+                state_condition_fraction: self.theorem_count.map(|c| c as f64 / n),
+            });
+        }
+        m
     }
-    if n_after == 0 {
-        // No sample after the settling time: "after settling" metrics are undefined.
-        m.max_abs_e1_after_settling_m = [f64::NAN; 3];
-        m.rmse_e1_after_settling_m = [f64::NAN; 3];
-        m.force_observer_rms_error_m_s2 = f64::NAN;
-        m.moment_observer_rms_error_n_m = f64::NAN;
-    } else {
-        m.force_observer_rms_error_m_s2 = (d1_sq / n_after as f64).sqrt();
-        m.moment_observer_rms_error_n_m = (d2_sq / n_after as f64).sqrt();
-    }
-    m.time_to_tolerance_s = match last_outside {
-        None => Some(first.t_s),
-        Some(t) => samples.iter().find(|s| s.t_s > t).map(|s| s.t_s),
-    };
-    m.barriers = (0..14)
-        .map(|i| BarrierRecord {
-            error: crate::scenario::error_label(i).0,
-            bound: bounds[i],
-            max_usage: max_usage[i],
-            min_margin: min_margin[i],
-            first_crossing_s: first_crossing[i],
-        })
-        .collect();
-    m.max_usage = max_usage.iter().copied().fold(0.0, f64::max);
-    if barrier == BarrierKind::Logarithmic {
-        let kbar = theorem_constants(gains);
-        m.theorem1 = Some(TheoremConditions {
-            kbar_7_to_12_sup: kbar,
-            constant_conditions_hold: kbar.iter().all(|v| *v > 0.0),
-            state_condition_min_margin: theorem_margin,
-            state_condition_fraction: theorem_count.map(|c| c as f64 / n),
-        });
-    }
-    m
 }
 
 /// A verdict on one of the paper's claims.

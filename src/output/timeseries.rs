@@ -92,3 +92,51 @@ pub fn to_csv(samples: &[LogSample]) -> Result<Vec<u8>, csv::Error> {
     }
     w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
 }
+
+/// Writes a time series row by row to a temporary file, renamed into place by
+/// [`TimeseriesWriter::finish`]: a long run never holds its history in memory.
+pub struct TimeseriesWriter {
+    writer: csv::Writer<std::io::BufWriter<std::fs::File>>,
+    tmp: std::path::PathBuf,
+    path: std::path::PathBuf,
+    _in_flight: crate::output::files::InFlight,
+}
+
+impl TimeseriesWriter {
+    /// Starts `path` (directories created) with the header.
+    pub fn create(path: &std::path::Path) -> anyhow::Result<Self> {
+        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)?;
+        }
+        let tmp = crate::output::files::temporary_sibling(path);
+        let in_flight = crate::output::files::InFlight::new(tmp.clone());
+        let file = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        let mut writer = csv::Writer::from_writer(file);
+        writer.write_record(header())?;
+        Ok(Self {
+            writer,
+            tmp,
+            path: path.to_path_buf(),
+            _in_flight: in_flight,
+        })
+    }
+
+    /// Appends one sample.
+    pub fn push(&mut self, s: &LogSample) -> csv::Result<()> {
+        self.writer
+            .write_record(row(s).iter().map(|v| v.to_string()))
+    }
+
+    /// Flushes and moves the file into place.
+    pub fn finish(self) -> anyhow::Result<()> {
+        let file = self
+            .writer
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", self.path.display(), e.error()))?;
+        file.into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", self.path.display(), e.error()))?
+            .sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)?;
+        Ok(())
+    }
+}

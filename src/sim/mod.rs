@@ -52,5 +52,5 @@ where
 }
 
 pub use closed_loop::{ClosedLoop, ClosedLoopState, CLOSED_LOOP_STATES};
-pub use run::{simulate, Integrator, LogSample, RunResult, SimulationSettings};
+pub use run::{simulate, simulate_with, Integrator, LogSample, RunResult, SimulationSettings};
 pub use stop::{RunStatus, StopCause};

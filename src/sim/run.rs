@@ -110,11 +110,25 @@ fn log_sample(
     })
 }
 
-/// Simulates the closed loop from `initial` over the settings' horizon.
+/// Simulates the closed loop from `initial` over the settings' horizon, keeping the log.
 pub fn simulate(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,
+) -> RunResult {
+    let mut samples = Vec::new();
+    let mut result = simulate_with(cl, initial, settings, &mut |s| samples.push(*s));
+    result.samples = samples;
+    result
+}
+
+/// Simulates the closed loop, handing each logged sample to `sink` instead of keeping it
+/// (`RunResult::samples` stays empty): memory does not grow with the horizon.
+pub fn simulate_with(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+    sink: &mut dyn FnMut(&LogSample),
 ) -> RunResult {
     let mut result = RunResult {
         controller: cl.controller.name().to_string(),
@@ -143,12 +157,13 @@ pub fn simulate(
             controller_period_steps,
             delay_samples,
             &mut result,
+            sink,
         ),
         Integrator::Dop853 {
             rtol,
             atol,
             max_steps,
-        } => run_dop853(cl, y0, settings, rtol, atol, max_steps, &mut result),
+        } => run_dop853(cl, y0, settings, rtol, atol, max_steps, &mut result, sink),
     }
     result
 }
@@ -156,6 +171,7 @@ pub fn simulate(
 /// Longest computation delay, in samples.
 pub const MAX_DELAY_SAMPLES: u32 = 16;
 
+#[allow(clippy::too_many_arguments)]
 fn run_rk4(
     cl: &ClosedLoop,
     mut y: ClosedLoopState,
@@ -164,6 +180,7 @@ fn run_rk4(
     period: Option<u32>,
     delay: u32,
     result: &mut RunResult,
+    sink: &mut dyn FnMut(&LogSample),
 ) {
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
@@ -228,7 +245,7 @@ fn run_rk4(
         }
         if k % log_every == 0 {
             match log_sample(cl, t, &y, hold.as_ref(), offset.as_ref()) {
-                Ok(s) => result.samples.push(s),
+                Ok(s) => sink(&s),
                 Err(cause) => {
                     result.status = RunStatus::Stopped { t_s: t, cause };
                     break;
@@ -299,6 +316,7 @@ impl System<f64, AugmentedState> for Dop853System<'_, '_> {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_dop853(
     cl: &ClosedLoop,
     y0: ClosedLoopState,
@@ -307,6 +325,7 @@ fn run_dop853(
     atol: f64,
     max_steps: u32,
     result: &mut RunResult,
+    sink: &mut dyn FnMut(&LogSample),
 ) {
     // One solve per output interval, restarted from the exact end state of the last one:
     // the log is at exact times without dense-output interpolation (ode_solvers' dense
@@ -320,7 +339,7 @@ fn run_dop853(
     for k in 0..=n_out {
         let t = (k as f64 * dt).min(settings.horizon_s);
         match log_sample(cl, t, &y, None, bias.as_ref()) {
-            Ok(s) => result.samples.push(s),
+            Ok(s) => sink(&s),
             Err(cause) => {
                 result.status = RunStatus::Stopped { t_s: t, cause };
                 return;
