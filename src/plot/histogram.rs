@@ -173,5 +173,123 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
         render_png_svg(&h, SIZE, &png, &dir.join(format!("{id}.svg")))?;
         out.push(png);
     }
+    let boxes = Boxes {
+        panels: BOX_METRICS
+            .iter()
+            .map(|(key, label)| {
+                let values = |c: &str| -> Vec<f64> {
+                    rows.iter()
+                        .filter(|r| r.controller == c)
+                        .map(|r| box_value(r, key))
+                        .filter(|v| v.is_finite())
+                        .collect()
+                };
+                (*label, [values("blf"), values("backstepping")])
+            })
+            .collect(),
+    };
+    let png = dir.join("mc_key_metrics.png");
+    render_png_svg(&boxes, (1400, 900), &png, &dir.join("mc_key_metrics.svg"))?;
+    out.push(png);
     Ok(out)
+}
+
+/// Key metrics for the box plots: (column, axis label).
+const BOX_METRICS: [(&str, &str); 6] = [
+    ("worst_error_after_settling", "max |e1| after settling [m]"),
+    ("max_usage", "max |e|/kb [-]"),
+    ("peak_thrust_accel_n_s2", "peak |T_M2| [N/s²]"),
+    ("peak_tail_thrust_n", "peak |T_T| [N]"),
+    ("peak_flapping_rad_0", "peak |a| [rad]"),
+    ("peak_flapping_rad_1", "peak |b| [rad]"),
+];
+
+fn box_value(r: &RunRow, key: &str) -> f64 {
+    if key == "worst_error_after_settling" {
+        crate::montecarlo::worst_error_after_settling(r)
+    } else {
+        summary_value(r, key)
+    }
+}
+
+/// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.
+struct Boxes {
+    panels: Vec<(&'static str, [Vec<f64>; 2])>,
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)]
+}
+
+impl Drawable for Boxes {
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+        root.fill(&WHITE).map_err(drawing_error)?;
+        let body = root
+            .titled(
+                "Monte Carlo — key metrics per controller (box 5–95 %, median, min–max)",
+                ("sans-serif", 24),
+            )
+            .map_err(drawing_error)?;
+        let mut drawn = 0;
+        for (area, (label, series)) in body.split_evenly((2, 3)).iter().zip(&self.panels) {
+            let all: Vec<f64> = series.iter().flatten().copied().collect();
+            let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let (lo, hi) = if lo.is_finite() && hi > lo {
+                (lo, hi)
+            } else {
+                (0.0, 1.0)
+            };
+            let pad = 0.08 * (hi - lo);
+            let mut chart = ChartBuilder::on(area)
+                .caption(*label, ("sans-serif", 17))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(70)
+                .build_cartesian_2d(-0.5f64..1.5f64, (lo - pad)..(hi + pad))
+                .map_err(drawing_error)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(2)
+                .x_label_formatter(&|x| {
+                    if *x < 0.5 {
+                        "blf".into()
+                    } else {
+                        "backstepping".into()
+                    }
+                })
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(drawing_error)?;
+            for (k, (values, color)) in series.iter().zip([PROPOSED, BASELINE]).enumerate() {
+                if values.is_empty() {
+                    continue;
+                }
+                let mut v = values.clone();
+                v.sort_by(f64::total_cmp);
+                let x = k as f64;
+                let (p5, p50, p95) = (quantile(&v, 0.05), quantile(&v, 0.5), quantile(&v, 0.95));
+                let (min, max) = (v[0], v[v.len() - 1]);
+                chart
+                    .draw_series([
+                        Rectangle::new([(x - 0.25, p5), (x + 0.25, p95)], color.mix(0.4).filled()),
+                        Rectangle::new([(x - 0.25, p5), (x + 0.25, p95)], color.stroke_width(2)),
+                    ])
+                    .map_err(drawing_error)?;
+                chart
+                    .draw_series([
+                        PathElement::new(
+                            vec![(x - 0.25, p50), (x + 0.25, p50)],
+                            BLACK.stroke_width(2),
+                        ),
+                        PathElement::new(vec![(x, min), (x, p5)], color.stroke_width(1)),
+                        PathElement::new(vec![(x, p95), (x, max)], color.stroke_width(1)),
+                    ])
+                    .map_err(drawing_error)?;
+                drawn += 1;
+            }
+        }
+        Ok(drawn)
+    }
 }
