@@ -160,22 +160,18 @@ fn output_directories_are_never_mixed() {
 fn the_same_scenario_twice_gives_byte_identical_files() {
     let a = common::written_run("det-a", "horizon_s = 3.0");
     let b = common::written_run("det-b", "horizon_s = 3.0");
-    for f in [
-        "blf/timeseries.csv",
-        "backstepping/timeseries.csv",
-        "metrics.json",
-        "report.html",
-        "figures/fig03_position_error.png",
-        "figures/fig08_positions_compared.svg",
-    ] {
-        assert_eq!(
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-            "{f}"
-        );
-    }
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    assert_same_files_then_remove(
+        &a,
+        &b,
+        &[
+            "blf/timeseries.csv",
+            "backstepping/timeseries.csv",
+            "metrics.json",
+            "report.html",
+            "figures/fig03_position_error.png",
+            "figures/fig08_positions_compared.svg",
+        ],
+    );
 }
 
 #[test]
@@ -293,19 +289,28 @@ fn streamed_and_in_memory_runs_write_the_same_files() {
     let streamed = helictl::experiment::run_comparison_to(&scenario, &b).unwrap();
     assert!(streamed.streamed && streamed.proposed.result.samples.is_empty());
     assert_eq!(memory.proposed.result.samples.len(), 401);
-    for f in [
-        "blf/timeseries.csv",
-        "backstepping/timeseries.csv",
-        "blf-sampled/timeseries.csv",
-        "metrics.json",
-        helictl::output::files::MANIFEST,
-    ] {
+    assert_same_files_then_remove(
+        &a,
+        &b,
+        &[
+            "blf/timeseries.csv",
+            "backstepping/timeseries.csv",
+            "blf-sampled/timeseries.csv",
+            "metrics.json",
+            helictl::output::files::MANIFEST,
+        ],
+    );
+}
+
+/// Asserts that `files` are byte-identical under `a` and `b`, then removes both directories.
+fn assert_same_files_then_remove(a: &std::path::Path, b: &std::path::Path, files: &[&str]) {
+    for f in files {
         assert_eq!(
             std::fs::read(a.join(f)).unwrap(),
             std::fs::read(b.join(f)).unwrap(),
             "{f}"
         );
     }
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    let _ = std::fs::remove_dir_all(a);
+    let _ = std::fs::remove_dir_all(b);
 }
