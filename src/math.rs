@@ -1,6 +1,9 @@
-//! Scalar functions for the core: the platform's `f64` methods with `std`, `libm` without.
+//! Scalar functions for the core.
 //!
-//! The core calls these instead of `f64::sin` so that it builds as `#![no_std]`.
+//! The core calls these instead of `f64::sin` so that it builds as `#![no_std]`. The
+//! trigonometry is the `libm` crate (a port of musl) in every build, with or without `std`:
+//! the same bits on every platform and C library (glibc's results differ between versions),
+//! inlinable, and faster than glibc's on this machine (see `benches/speed.rs`).
 
 /// Fixed-size 3-vector of `f64`.
 pub type Vec3 = nalgebra::Vector3<f64>;
@@ -10,14 +13,19 @@ pub type Mat3 = nalgebra::Matrix3<f64>;
 /// Sine and cosine of `x` (radians).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    #[cfg(feature = "std")]
-    {
-        x.sin_cos()
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        (libm::sin(x), libm::cos(x))
-    }
+    libm::sincos(x)
+}
+
+/// Sine of `x` (radians).
+#[inline]
+pub fn sin(x: f64) -> f64 {
+    libm::sin(x)
+}
+
+/// Cosine of `x` (radians).
+#[inline]
+pub fn cos(x: f64) -> f64 {
+    libm::cos(x)
 }
 
 /// Square root.

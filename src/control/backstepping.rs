@@ -4,7 +4,7 @@
 
 use super::{
     BacksteppingGains, BarrierKind, ControlError, Controller, ControllerState, Evaluation,
-    Measurement, Telemetry, TrackingErrors,
+    Measurement, Stage, Telemetry, TrackingErrors,
 };
 use crate::linearization::{ExtendedInput, Linearization};
 use crate::math::{Mat3, Vec3};
@@ -59,7 +59,6 @@ fn set_vec(s: &mut ControllerState, i: usize, v: &Vec3) {
 
 /// Everything one pass of Steps 1–6 produces.
 struct Cascade {
-    lin: Linearization,
     u1: Vec3,
     u2: f64,
     errors: TrackingErrors,
@@ -101,6 +100,21 @@ impl Backstepping {
         }
     }
 
+    /// Eq. (5)–(6) at the measured state with the controller's model.
+    #[inline(always)]
+    fn linearize(
+        &self,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+    ) -> Result<Linearization, ControlError> {
+        Ok(Linearization::new(
+            &self.params,
+            &measurement.plant,
+            &measurement.thrust,
+            reference,
+        )?)
+    }
+
     /// Diagonal weights C_j (and A_j = C_j⁻¹) of one vector error.
     fn weights(
         &self,
@@ -109,27 +123,31 @@ impl Backstepping {
         name: &'static str,
     ) -> Result<(Vec3, Vec3), ControlError> {
         let mut c = Vec3::zeros();
+        let mut a = Vec3::zeros();
         for i in 0..3 {
-            c[i] = self.barrier.weight(e[i], kb[i], name, i)?;
+            (c[i], a[i]) = self.barrier.weight_and_inverse(e[i], kb[i], name, i)?;
         }
-        Ok((c, c.map(|v| 1.0 / v)))
+        Ok((c, a))
     }
 
     /// Steps 1–6. With `init`, each filter state is first set to its virtual control
-    /// (x_c(0) = α(0), Eq. (14), (19), (24), (32)).
+    /// (x_c(0) = α(0), Eq. (14), (19), (24), (32)). Without `with_law` the control law u1,
+    /// u2 is left at zero (a held stage needs only the filters and observers; every barrier
+    /// is still checked).
+    #[inline(always)]
     fn cascade(
         &self,
         measurement: &Measurement,
-        reference: &ReferenceSample,
+        lin: &Linearization,
         state: &mut ControllerState,
         init: bool,
+        with_law: bool,
     ) -> Result<Cascade, ControlError> {
         let g = &self.gains;
         let kb = &g.bounds;
         let (k, eps, lam) = (&g.k, &g.epsilon, &g.lambda_s);
         let plant = &measurement.plant;
-        let lin = Linearization::new(&self.params, plant, &measurement.thrust, reference)?;
-        let x = lin.outputs;
+        let x = &lin.outputs;
 
         let d1_hat = self
             .force_observer()
@@ -178,24 +196,16 @@ impl Backstepping {
         // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
         let e4 = x.x4 - x4c;
         let (c4, a4) = self.weights(&e4, &kb.kb4_m_s3, "e4")?;
-        let gain_d2 = match self.eq28 {
-            Eq28Form::Corrected => lin.torque_to_x4,
-            Eq28Form::AsPrinted => {
-                lin.rotation
-                    * Mat3::from_diagonal(&Vec3::from(self.params.inertia_kg_m2).map(|v| 1.0 / v))
-                    * (measurement.thrust.thrust_n / self.params.mass_kg)
-            }
+        let u1 = if with_law {
+            self.law_u1(lin, measurement, &e3, &c3, &e4, &a4, &c4, &d2_hat, &gamma4)
+        } else {
+            Vec3::zeros()
         };
-        let u1 = -a4.component_mul(&e4) * k[3]
-            - a4.component_mul(&c3.component_mul(&e3))
-            - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * (eps[4] / 2.0)
-            + gain_d2 * d2_hat
-            - gamma4 / lam[2];
 
         // Step 5, Eq. (31).
         let e5 = x.x5;
-        let c5 = self.barrier.weight(e5, kb.kb5_rad, "e5", 0)?;
-        let alpha5 = -k[4] * e5 / c5 - eps[5] * c5 * e5;
+        let (c5, a5) = self.barrier.weight_and_inverse(e5, kb.kb5_rad, "e5", 0)?;
+        let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
         if init {
             state[X6C] = alpha5;
         }
@@ -203,16 +213,19 @@ impl Backstepping {
 
         // Step 6, Eq. (36), with n = h3 J⁻¹.
         let e6 = x.x6 - state[X6C];
-        let c6 = self.barrier.weight(e6, kb.kb6_rad_s, "e6", 0)?;
+        let (c6, a6) = self.barrier.weight_and_inverse(e6, kb.kb6_rad_s, "e6", 0)?;
         let n = lin.torque_to_x6;
-        let u2 = -k[5] * e6 / c6
-            - c5 / c6 * e5
-            - eps[6] / 2.0 * c6 * n.dot(&n) * e6
-            - n.dot(&d2_hat)
-            - gamma6 / lam[3];
+        let u2 = if with_law {
+            -k[5] * e6 * a6
+                - c5 * a6 * e5
+                - eps[6] / 2.0 * c6 * n.dot(&n) * e6
+                - n.dot(&d2_hat)
+                - gamma6 / lam[3]
+        } else {
+            0.0
+        };
 
         Ok(Cascade {
-            lin,
             u1,
             u2,
             errors: TrackingErrors {
@@ -230,7 +243,69 @@ impl Backstepping {
         })
     }
 
-    fn telemetry(&self, c: &Cascade) -> Telemetry {
+    /// u1 of Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
+    #[allow(clippy::too_many_arguments)]
+    fn law_u1(
+        &self,
+        lin: &Linearization,
+        measurement: &Measurement,
+        e3: &Vec3,
+        c3: &Vec3,
+        e4: &Vec3,
+        a4: &Vec3,
+        c4: &Vec3,
+        d2_hat: &Vec3,
+        gamma4: &Vec3,
+    ) -> Vec3 {
+        let (k, eps, lam) = (&self.gains.k, &self.gains.epsilon, &self.gains.lambda_s);
+        let gain_d2 = match self.eq28 {
+            Eq28Form::Corrected => lin.torque_to_x4,
+            Eq28Form::AsPrinted => {
+                lin.rotation
+                    * Mat3::from_diagonal(&Vec3::from(self.params.inertia_kg_m2).map(|v| 1.0 / v))
+                    * (measurement.thrust.thrust_n / self.params.mass_kg)
+            }
+        };
+        -a4.component_mul(e4) * k[3]
+            - a4.component_mul(&c3.component_mul(e3))
+            - gain_d2 * (gain_d2.transpose() * c4.component_mul(e4)) * (eps[4] / 2.0)
+            + gain_d2 * d2_hat
+            - gamma4 / lam[2]
+    }
+
+    /// Observer dynamics Eq. (7), (9) with the `applied` input, and the filters
+    /// λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
+    fn state_derivative(
+        &self,
+        lin: &Linearization,
+        c: &Cascade,
+        measurement: &Measurement,
+        applied: &ExtendedInput,
+    ) -> ControllerState {
+        let lam = &self.gains.lambda_s;
+        let mut ds = ControllerState::zeros();
+        set_vec(
+            &mut ds,
+            DELTA1,
+            &self.force_observer().derivative(&lin.outputs.x3, &c.d1_hat),
+        );
+        set_vec(
+            &mut ds,
+            DELTA2,
+            &self.moment_observer().derivative(
+                &measurement.plant.body_rate_rad_s,
+                &applied.torque_n_m,
+                &c.d2_hat,
+            ),
+        );
+        set_vec(&mut ds, X2C, &(-c.gamma[0] / lam[0]));
+        set_vec(&mut ds, X3C, &(-c.gamma[1] / lam[1]));
+        set_vec(&mut ds, X4C, &(-c.gamma[2] / lam[2]));
+        ds[X6C] = -c.gamma6 / lam[3];
+        ds
+    }
+
+    fn telemetry(&self, lin: &Linearization, c: &Cascade) -> Telemetry {
         let b = &self.gains.bounds;
         let bounds = b.to_array();
         let errors = c.errors.to_array();
@@ -240,7 +315,7 @@ impl Backstepping {
         }
         let v = |j: usize| Vec3::new(usage[3 * j], usage[3 * j + 1], usage[3 * j + 2]);
         Telemetry {
-            outputs: c.lin.outputs,
+            outputs: lin.outputs,
             errors: c.errors,
             usage: TrackingErrors {
                 e1: v(0),
@@ -289,19 +364,14 @@ impl Controller for Backstepping {
         reference: &ReferenceSample,
     ) -> Result<ControllerState, ControlError> {
         let mut state = ControllerState::zeros();
-        let lin = Linearization::new(
-            &self.params,
-            &measurement.plant,
-            &measurement.thrust,
-            reference,
-        )?;
+        let lin = self.linearize(measurement, reference)?;
         let delta1 = self.force_observer().initial_state(&lin.outputs.x2);
         let delta2 = self
             .moment_observer()
             .initial_state(&measurement.plant.body_rate_rad_s);
         set_vec(&mut state, DELTA1, &delta1);
         set_vec(&mut state, DELTA2, &delta2);
-        self.cascade(measurement, reference, &mut state, true)?;
+        self.cascade(measurement, &lin, &mut state, true, false)?;
         Ok(state)
     }
 
@@ -314,35 +384,41 @@ impl Controller for Backstepping {
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError> {
         let mut s = *state;
-        let c = self.cascade(measurement, reference, &mut s, false)?;
-        let command = c.lin.inverse(&c.u1, c.u2)?;
-        let applied = applied.unwrap_or(&command);
-        let lam = &self.gains.lambda_s;
-        let x = &c.lin.outputs;
-        let mut ds = ControllerState::zeros();
-        set_vec(
-            &mut ds,
-            DELTA1,
-            &self.force_observer().derivative(&x.x3, &c.d1_hat),
-        );
-        set_vec(
-            &mut ds,
-            DELTA2,
-            &self.moment_observer().derivative(
-                &measurement.plant.body_rate_rad_s,
-                &applied.torque_n_m,
-                &c.d2_hat,
-            ),
-        );
-        // λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
-        set_vec(&mut ds, X2C, &(-c.gamma[0] / lam[0]));
-        set_vec(&mut ds, X3C, &(-c.gamma[1] / lam[1]));
-        set_vec(&mut ds, X4C, &(-c.gamma[2] / lam[2]));
-        ds[X6C] = -c.gamma6 / lam[3];
+        let lin = self.linearize(measurement, reference)?;
+        let c = self.cascade(measurement, &lin, &mut s, false, true)?;
+        let command = lin.inverse(&c.u1, c.u2)?;
         Ok(Evaluation {
             command,
-            state_derivative: ds,
-            telemetry: self.telemetry(&c),
+            state_derivative: self.state_derivative(
+                &lin,
+                &c,
+                measurement,
+                applied.unwrap_or(&command),
+            ),
+            telemetry: self.telemetry(&lin, &c),
+        })
+    }
+
+    /// Without telemetry; a held stage (`applied` given) skips the law and its inverse.
+    fn stage(
+        &self,
+        _t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        applied: Option<&ExtendedInput>,
+    ) -> Result<Stage, ControlError> {
+        let mut s = *state;
+        let lin = self.linearize(measurement, reference)?;
+        let c = self.cascade(measurement, &lin, &mut s, false, applied.is_none())?;
+        let command = match applied {
+            Some(a) => *a,
+            None => lin.inverse(&c.u1, c.u2)?,
+        };
+        Ok(Stage {
+            command,
+            state_derivative: self.state_derivative(&lin, &c, measurement, &command),
+            attitude: Some(lin.attitude),
         })
     }
 }

@@ -47,6 +47,35 @@ impl BarrierKind {
         }
     }
 
+    /// The weight C(e) and its inverse A(e) = 1/C(e) (kb² − e² for the BLF), each computed
+    /// directly rather than one as the reciprocal of the other.
+    #[inline]
+    pub fn weight_and_inverse(
+        self,
+        error: f64,
+        bound: f64,
+        name: &'static str,
+        axis: usize,
+    ) -> Result<(f64, f64), ControlError> {
+        match self {
+            BarrierKind::Logarithmic => {
+                let gap = bound * bound - error * error;
+                if gap > 0.0 {
+                    Ok((1.0 / gap, gap))
+                } else {
+                    Err(ControlError::BarrierReached {
+                        error: name,
+                        axis,
+                        value: error,
+                        bound,
+                    })
+                }
+            }
+            BarrierKind::Quadratic => Ok((1.0 / (bound * bound), bound * bound)),
+            BarrierKind::Unit => Ok((1.0, 1.0)),
+        }
+    }
+
     /// The Lyapunov term V(e) whose derivative is e C(e) ė.
     pub fn lyapunov(self, error: f64, bound: f64) -> f64 {
         let (e2, kb2) = (error * error, bound * bound);

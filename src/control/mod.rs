@@ -19,7 +19,7 @@ pub use gains::{BacksteppingGains, BarrierBounds};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;
-use crate::model::{ModelError, PlantState, ThrustState};
+use crate::model::{Attitude, ModelError, PlantState, ThrustState};
 use crate::reference::ReferenceSample;
 
 /// Number of controller states the closed loop reserves. A controller uses the first ones it
@@ -148,6 +148,20 @@ pub struct Evaluation {
     pub telemetry: Telemetry,
 }
 
+/// What one integrator stage needs from a controller: no telemetry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stage {
+    /// The command computed now, or a copy of the `applied` input when one was given (a
+    /// held stage of a sampled-data controller computes no new command).
+    pub command: ExtendedInput,
+    /// Time derivative of the controller states.
+    pub state_derivative: ControllerState,
+    /// The trigonometry of the measured attitude, if the controller computed it: a
+    /// simulation whose sensors are ideal reuses it for the plant (same bits, three
+    /// `sin_cos` fewer per stage). `None` is always correct.
+    pub attitude: Option<Attitude>,
+}
+
 /// A feedback controller for the extended plant of Eq. (4).
 ///
 /// Implement it to compare your own controller with the paper's on the same plant,
@@ -177,6 +191,26 @@ pub trait Controller {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError>;
+
+    /// The part of [`Controller::evaluate`] an integrator stage needs: the command (only when
+    /// `applied` is `None`) and the state derivative, which must equal `evaluate`'s bit for
+    /// bit. The default calls `evaluate`; override it to skip the telemetry (and the control
+    /// law when `applied` is given) on the hot path.
+    fn stage(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        applied: Option<&ExtendedInput>,
+    ) -> Result<Stage, ControlError> {
+        let e = self.evaluate(t_s, measurement, reference, state, applied)?;
+        Ok(Stage {
+            command: applied.copied().unwrap_or(e.command),
+            state_derivative: e.state_derivative,
+            attitude: None,
+        })
+    }
 
     /// The controller's part of a Lyapunov function for `telemetry` (for Eq. (37): the
     /// barrier and filter terms; the observer terms need the true disturbances and are added

@@ -17,12 +17,12 @@ pub struct Sinusoid {
 
 impl Sinusoid {
     fn value(&self, t_s: f64) -> f64 {
-        self.amplitude * (self.angular_rate_rad_s * t_s + self.phase_rad).sin()
+        self.amplitude * crate::math::sin(self.angular_rate_rad_s * t_s + self.phase_rad)
     }
     fn rate(&self, t_s: f64) -> f64 {
         self.amplitude
             * self.angular_rate_rad_s
-            * (self.angular_rate_rad_s * t_s + self.phase_rad).cos()
+            * crate::math::cos(self.angular_rate_rad_s * t_s + self.phase_rad)
     }
 }
 

@@ -12,7 +12,7 @@
 //! with `[u1; u2] = F + G [T_M2; τ]`. [`Linearization`] evaluates x1..x6, F and G at one
 //! point and inverts the map in closed form.
 
-use crate::math::{skew, Mat3, Vec3};
+use crate::math::{Mat3, Vec3};
 use crate::model::{Attitude, HelicopterParams, ModelError, PlantState, ThrustState, SINGULAR_COS};
 use crate::reference::ReferenceSample;
 
@@ -74,6 +74,7 @@ pub struct Linearization {
 
 impl Linearization {
     /// Evaluates Eq. (5) and the affine map of Eq. (6). Fails where cos θ ≈ 0.
+    #[inline]
     pub fn new(
         params: &HelicopterParams,
         plant: &PlantState,
@@ -81,34 +82,58 @@ impl Linearization {
         reference: &ReferenceSample,
     ) -> Result<Self, ModelError> {
         let attitude = Attitude::checked(&plant.attitude_rad)?;
+        Ok(Self::with_attitude(
+            params, plant, thrust, reference, attitude,
+        ))
+    }
+
+    /// [`Linearization::new`] with the trigonometry of the attitude already computed (and
+    /// checked: cos θ ≠ 0).
+    pub fn with_attitude(
+        params: &HelicopterParams,
+        plant: &PlantState,
+        thrust: &ThrustState,
+        reference: &ReferenceSample,
+        attitude: Attitude,
+    ) -> Self {
         let r = attitude.rotation();
         let yaw_row = attitude.yaw_row();
         let m = params.mass_kg;
         let j = Vec3::from(params.inertia_kg_m2);
         let w = plant.body_rate_rad_s;
-        let wx = skew(&w);
-        let e3 = Vec3::z();
         let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
         let p = &reference.position;
         let psi = &reference.yaw;
 
-        let r_e3 = r.column(2).into_owned();
-        let wx_e3 = wx * e3; // = ω × e3
+        // Closed forms of the products with e3 and β1 (no general 3×3 products):
+        // ω×e3 = [ω_y, −ω_x, 0], so R (ω×e3) = ω_y R₀ − ω_x R₁ (R_i the columns of R);
+        // ω×(ω×e3) = [ω_x ω_z, ω_y ω_z, −(ω_x² + ω_y²)];
+        // R β1 = [−R₁, R₀, 0], so R β1 v = v_y R₀ − v_x R₁.
+        let (r0, r1, r_e3) = (
+            r.column(0).into_owned(),
+            r.column(1).into_owned(),
+            r.column(2).into_owned(),
+        );
+        let r_wx_e3 = r0 * w[1] - r1 * w[0];
+        let r_wx_wx_e3 = r * Vec3::new(w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1]));
         let outputs = LinearizedOutputs {
             x1: plant.position_m - p[0],
             x2: plant.velocity_m_s - p[1],
-            x3: e3 * params.gravity_m_s2 - r_e3 * (tm / m) - p[2],
-            x4: -r_e3 * (tm1 / m) - r * wx_e3 * (tm / m) - p[3],
+            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * (tm / m) - p[2],
+            x4: -r_e3 * (tm1 / m) - r_wx_e3 * (tm / m) - p[3],
             x5: plant.attitude_rad[2] - psi[0],
             x6: yaw_row.dot(&w) - psi[1],
         };
 
         // Gyroscopic acceleration J⁻¹ ω×Jω.
-        let gyro = (wx * j.component_mul(&w)).component_div(&j);
-        let torque_to_x4 = r * BETA1 * Mat3::from_diagonal(&j.map(|v| 1.0 / v)) * (tm / m);
-        let drift_u1 = torque_to_x4 * (j.component_mul(&gyro))
-            - r * wx_e3 * (2.0 * tm1 / m)
-            - r * (wx * wx_e3) * (tm / m)
+        let gyro = w.cross(&j.component_mul(&w)).component_div(&j);
+        let scale = tm / m;
+        let torque_to_x4 =
+            Mat3::from_columns(&[r1 * (-scale / j[0]), r0 * (scale / j[1]), Vec3::zeros()]);
+        // (T_M/m) R β1 J⁻¹ (J gyro) = (T_M/m) R β1 gyro.
+        let drift_u1 = (r0 * gyro[1] - r1 * gyro[0]) * scale
+            - r_wx_e3 * (2.0 * tm1 / m)
+            - r_wx_wx_e3 * scale
             - p[4];
 
         // ḣ3 ω with (φ̇, θ̇) = first two rows of H ω.
@@ -121,7 +146,7 @@ impl Linearization {
         let torque_to_x6 = yaw_row.component_div(&j);
         let drift_u2 = -yaw_row.dot(&gyro) + dh_q * w[1] + dh_r * w[2] - psi[2];
 
-        Ok(Self {
+        Self {
             attitude,
             rotation: r,
             yaw_row,
@@ -133,7 +158,7 @@ impl Linearization {
             thrust_n: tm,
             mass_kg: m,
             inertia_kg_m2: j,
-        })
+        }
     }
 
     /// `[u1; u2] = F + G [T_M2; τ]`, Eq. (6).

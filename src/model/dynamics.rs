@@ -18,6 +18,20 @@ pub fn rigid_body_derivative(
     d2_n_m: &Vec3,
 ) -> PlantState {
     let att = Attitude::new(&state.attitude_rad);
+    rigid_body_derivative_with(params, state, &att, force_n, torque_n_m, d1_m_s2, d2_n_m)
+}
+
+/// [`rigid_body_derivative`] with the trigonometry of `state.attitude_rad` already computed.
+#[inline]
+pub fn rigid_body_derivative_with(
+    params: &HelicopterParams,
+    state: &PlantState,
+    att: &Attitude,
+    force_n: &Vec3,
+    torque_n_m: &Vec3,
+    d1_m_s2: &Vec3,
+    d2_n_m: &Vec3,
+) -> PlantState {
     let r = att.rotation();
     let w = state.body_rate_rad_s;
     let j = Vec3::from(params.inertia_kg_m2);
@@ -41,9 +55,23 @@ pub fn plant_derivative(
     d1_m_s2: &Vec3,
     d2_n_m: &Vec3,
 ) -> PlantState {
+    let att = Attitude::new(&state.attitude_rad);
+    plant_derivative_with(params, state, &att, input, d1_m_s2, d2_n_m)
+}
+
+/// [`plant_derivative`] with the trigonometry of `state.attitude_rad` already computed.
+#[inline]
+pub fn plant_derivative_with(
+    params: &HelicopterParams,
+    state: &PlantState,
+    att: &Attitude,
+    input: &RotorInputs,
+    d1_m_s2: &Vec3,
+    d2_n_m: &Vec3,
+) -> PlantState {
     let force = body_force_n(params.force_model, input);
     let torque = body_torque_n_m(params, input);
-    rigid_body_derivative(params, state, &force, &torque, d1_m_s2, d2_n_m)
+    rigid_body_derivative_with(params, state, att, &force, &torque, d1_m_s2, d2_n_m)
 }
 
 /// Eq. (4): Ṫ_M = T_M1, Ṫ_M1 = T_M2.

@@ -10,11 +10,11 @@ use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTR
 use crate::disturbance::Environment;
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
-use crate::model::dynamics::{plant_derivative, thrust_derivative};
+use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_derivative};
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
-use crate::model::{HelicopterParams, PlantState, RotorInputs, ThrustState};
+use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
-use std::cell::Cell;
+use std::cell::{Ref, RefCell};
 
 /// Number of closed-loop states.
 pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
@@ -60,7 +60,7 @@ pub struct ClosedLoop<'a> {
     /// Bias and noise of what the controller reads (noise only under sampled data).
     pub sensors: Option<SensorModel>,
     /// The functions of time alone at the last time asked for (RK4 asks each time twice).
-    time_cache: Cell<Option<TimeSample>>,
+    time_cache: RefCell<TimeSample>,
 }
 
 /// The reference and the time-dependent disturbances at one time.
@@ -111,25 +111,28 @@ impl<'a> ClosedLoop<'a> {
             actuator_model: plant,
             actuators: None,
             sensors: None,
-            time_cache: Cell::new(None),
+            time_cache: RefCell::new(TimeSample {
+                t_s: f64::NAN,
+                reference: ReferenceSample::default(),
+                disturbance: (Vec3::zeros(), Vec3::zeros()),
+            }),
         }
     }
 
     /// Reference and time-dependent disturbances at `t_s`, from the cache when the time is
     /// the last one asked for (bit-for-bit the same value either way).
-    fn at_time(&self, t_s: f64) -> TimeSample {
-        if let Some(c) = self.time_cache.get() {
-            if c.t_s.to_bits() == t_s.to_bits() {
-                return c;
-            }
+    #[inline(always)]
+    fn at_time(&self, t_s: f64) -> Ref<'_, TimeSample> {
+        // The empty cache holds t = NaN, which no time matches.
+        let fresh = !t_s.is_nan() && self.time_cache.borrow().t_s.to_bits() == t_s.to_bits();
+        if !fresh {
+            *self.time_cache.borrow_mut() = TimeSample {
+                t_s,
+                reference: self.reference.sample(t_s),
+                disturbance: self.disturbance.time_dependent(t_s),
+            };
         }
-        let c = TimeSample {
-            t_s,
-            reference: self.reference.sample(t_s),
-            disturbance: self.disturbance.time_dependent(t_s),
-        };
-        self.time_cache.set(Some(c));
-        c
+        self.time_cache.borrow()
     }
 
     /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).
@@ -167,19 +170,92 @@ impl<'a> ClosedLoop<'a> {
         hold: Option<&ExtendedInput>,
         sensor_offset: Option<&PlantState>,
     ) -> Result<Evaluated, StopCause> {
-        if !y.iter().all(|v| v.is_finite()) {
+        let point = self.point(t_s, y, sensor_offset)?;
+        let mut evaluation = self
+            .controller
+            .evaluate(
+                t_s,
+                &point.measured,
+                &point.time.reference,
+                &point.controller,
+                hold,
+            )
+            .map_err(StopCause::Controller)?;
+        let commanded = *hold.unwrap_or(&evaluation.command);
+        let actuation = self.actuate(&point, &commanded)?;
+        if let Some(d) = self.observer_correction(&point, &commanded, &actuation)? {
+            evaluation.state_derivative = d;
+        }
+        let (derivative, d1_m_s2, d2_n_m) =
+            self.plant_side(&point, &actuation, &evaluation.state_derivative, None);
+        Ok(Evaluated {
+            derivative,
+            evaluation,
+            applied: actuation.applied,
+            rotor: actuation.rotor,
+            reference: point.time.reference,
+            d1_m_s2,
+            d2_n_m,
+        })
+    }
+
+    /// d(state)/dt and the controller's command (`hold` when given), equal bit for bit to
+    /// [`ClosedLoop::evaluate_with`]'s: the integrators' hot path (no telemetry; a held
+    /// stage computes no control law).
+    pub fn derivative(
+        &self,
+        t_s: f64,
+        y: &ClosedLoopState,
+        hold: Option<&ExtendedInput>,
+        sensor_offset: Option<&PlantState>,
+    ) -> Result<(ClosedLoopState, ExtendedInput), StopCause> {
+        let point = self.point(t_s, y, sensor_offset)?;
+        let stage = self
+            .controller
+            .stage(
+                t_s,
+                &point.measured,
+                &point.time.reference,
+                &point.controller,
+                hold,
+            )
+            .map_err(StopCause::Controller)?;
+        let actuation = self.actuate(&point, &stage.command)?;
+        let state_derivative = self
+            .observer_correction(&point, &stage.command, &actuation)?
+            .unwrap_or(stage.state_derivative);
+        // With ideal sensors the controller read the true attitude: reuse its trigonometry.
+        let attitude = if sensor_offset.is_none() {
+            stage.attitude
+        } else {
+            None
+        };
+        let derivative = self
+            .plant_side(&point, &actuation, &state_derivative, attitude.as_ref())
+            .0;
+        Ok((derivative, stage.command))
+    }
+
+    /// Checks and splits `y`, and gathers what the controller reads at `t_s`.
+    #[inline(always)]
+    fn point(
+        &self,
+        t_s: f64,
+        y: &ClosedLoopState,
+        sensor_offset: Option<&PlantState>,
+    ) -> Result<Point<'_>, StopCause> {
+        if !y.as_slice().iter().all(|v| v.is_finite()) {
             return Err(StopCause::NotFinite {
                 what: "closed-loop state",
             });
         }
-        let (m, c) = unpack(y);
+        let (m, controller) = unpack(y);
         if m.thrust.thrust_n <= 0.0 {
             return Err(StopCause::NonPositiveThrust {
                 thrust_n: m.thrust.thrust_n,
             });
         }
         let time = self.at_time(t_s);
-        let reference = time.reference;
         let measured = Measurement {
             plant: match sensor_offset {
                 Some(o) => offset_state(&m.plant, o),
@@ -187,57 +263,110 @@ impl<'a> ClosedLoop<'a> {
             },
             thrust: m.thrust,
         };
-        let mut evaluation = self
-            .controller
-            .evaluate(t_s, &measured, &reference, &c, hold)
-            .map_err(StopCause::Controller)?;
-        let commanded = *hold.unwrap_or(&evaluation.command);
-        let rotor_cmd = rotor_inputs_for_torque(
-            &self.actuator_model,
-            m.thrust.thrust_n,
-            &commanded.torque_n_m,
-        )
-        .map_err(StopCause::Model)?;
-        let (rotor, applied) = match &self.actuators {
-            None => (rotor_cmd, commanded),
+        Ok(Point {
+            t_s,
+            truth: m,
+            measured,
+            controller,
+            time,
+        })
+    }
+
+    /// The rotor inputs for `commanded` and what the plant receives after the limits.
+    #[inline(always)]
+    fn actuate(&self, point: &Point, commanded: &ExtendedInput) -> Result<Actuation, StopCause> {
+        let thrust = &point.truth.thrust;
+        let rotor_cmd =
+            rotor_inputs_for_torque(&self.actuator_model, thrust.thrust_n, &commanded.torque_n_m)
+                .map_err(StopCause::Model)?;
+        Ok(match &self.actuators {
+            None => Actuation {
+                rotor: rotor_cmd,
+                applied: *commanded,
+            },
             Some(limits) => {
                 let rotor = limits.limit_rotor(&rotor_cmd);
-                let applied = ExtendedInput {
-                    thrust_accel_n_s2: limits
-                        .limit_thrust_accel(m.thrust.thrust_rate_n_s, commanded.thrust_accel_n_s2),
-                    torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
-                };
-                if limits.told && applied != commanded {
-                    // The observers integrate with the input the plant really receives.
-                    evaluation.state_derivative = self
-                        .controller
-                        .evaluate(t_s, &measured, &reference, &c, Some(&applied))
-                        .map_err(StopCause::Controller)?
-                        .state_derivative;
+                Actuation {
+                    rotor,
+                    applied: ExtendedInput {
+                        thrust_accel_n_s2: limits.limit_thrust_accel(
+                            thrust.thrust_rate_n_s,
+                            commanded.thrust_accel_n_s2,
+                        ),
+                        torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
+                    },
                 }
-                (rotor, applied)
             }
+        })
+    }
+
+    /// The controller's state derivative again when told limits changed the input: the
+    /// observers integrate with the input the plant really receives.
+    #[inline(always)]
+    fn observer_correction(
+        &self,
+        point: &Point,
+        commanded: &ExtendedInput,
+        actuation: &Actuation,
+    ) -> Result<Option<ControllerState>, StopCause> {
+        let told = self.actuators.is_some_and(|l| l.told);
+        if !told || actuation.applied == *commanded {
+            return Ok(None);
+        }
+        self.controller
+            .stage(
+                point.t_s,
+                &point.measured,
+                &point.time.reference,
+                &point.controller,
+                Some(&actuation.applied),
+            )
+            .map(|s| Some(s.state_derivative))
+            .map_err(StopCause::Controller)
+    }
+
+    /// The closed-loop derivative and the true (d1, d2).
+    #[inline(always)]
+    fn plant_side(
+        &self,
+        point: &Point,
+        actuation: &Actuation,
+        controller_derivative: &ControllerState,
+        attitude: Option<&Attitude>,
+    ) -> (ClosedLoopState, Vec3, Vec3) {
+        let m = &point.truth;
+        let (d1, d2) =
+            self.disturbance
+                .add_state_dependent(point.t_s, &m.plant, point.time.disturbance);
+        let dp = match attitude {
+            Some(att) => {
+                plant_derivative_with(&self.plant, &m.plant, att, &actuation.rotor, &d1, &d2)
+            }
+            None => plant_derivative(&self.plant, &m.plant, &actuation.rotor, &d1, &d2),
         };
-        let (d1, d2) = self
-            .disturbance
-            .add_state_dependent(t_s, &m.plant, time.disturbance);
-        let dp = plant_derivative(&self.plant, &m.plant, &rotor, &d1, &d2);
-        let dt = thrust_derivative(&m.thrust, applied.thrust_accel_n_s2);
+        let dt = thrust_derivative(&m.thrust, actuation.applied.thrust_accel_n_s2);
         let derivative = pack(
             &Measurement {
                 plant: dp,
                 thrust: dt,
             },
-            &evaluation.state_derivative,
+            controller_derivative,
         );
-        Ok(Evaluated {
-            derivative,
-            evaluation,
-            applied,
-            rotor,
-            reference,
-            d1_m_s2: d1,
-            d2_n_m: d2,
-        })
+        (derivative, d1, d2)
     }
+}
+
+/// One point of the right-hand side: the true and measured states and the time signals.
+struct Point<'a> {
+    t_s: f64,
+    truth: Measurement,
+    measured: Measurement,
+    controller: ControllerState,
+    time: Ref<'a, TimeSample>,
+}
+
+/// The rotor inputs the plant receives and the extended input they amount to.
+struct Actuation {
+    rotor: RotorInputs,
+    applied: ExtendedInput,
 }

@@ -204,10 +204,10 @@ fn run_rk4(
                     offset = Some(n.next_offset());
                 }
                 evaluations += 1;
-                match cl.evaluate_with(t, &y, None, offset.as_ref()) {
-                    Ok(e) => {
+                match cl.derivative(t, &y, None, offset.as_ref()) {
+                    Ok((derivative, command)) => {
                         let slot = samples_taken % pending.len();
-                        pending[slot] = e.evaluation.command;
+                        pending[slot] = command;
                         let due = samples_taken.saturating_sub(delay) % pending.len();
                         let mut next = pending[due];
                         let mut slewed = false;
@@ -233,7 +233,7 @@ fn run_rk4(
                         hold = Some(next);
                         samples_taken += 1;
                         if delay == 0 && !slewed {
-                            k1 = Some(e.derivative);
+                            k1 = Some(derivative);
                         }
                     }
                     Err(cause) => {
@@ -258,8 +258,8 @@ fn run_rk4(
         let t_next = (k + 1) as f64 * h;
         let step = rk4_step_between(t, t_next, &y, k1.as_ref(), |t, y| {
             evaluations += 1;
-            cl.evaluate_with(t, y, hold.as_ref(), offset.as_ref())
-                .map(|e| e.derivative)
+            cl.derivative(t, y, hold.as_ref(), offset.as_ref())
+                .map(|(derivative, _)| derivative)
         });
         match step {
             Ok(next) => y = next,
@@ -299,10 +299,11 @@ fn split(y: &AugmentedState) -> (f64, ClosedLoopState) {
 impl System<f64, AugmentedState> for Dop853System<'_, '_> {
     fn system(&self, _t: f64, y: &AugmentedState, dy: &mut AugmentedState) {
         let (t, state) = split(y);
-        match self.cl.evaluate(t, &state, None) {
-            Ok(e) => {
+        let bias = self.cl.sensors.map(|s| s.bias);
+        match self.cl.derivative(t, &state, None, bias.as_ref()) {
+            Ok((derivative, _)) => {
                 dy.fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
-                    .copy_from(&e.derivative);
+                    .copy_from(&derivative);
                 dy[CLOSED_LOOP_STATES] = 1.0;
             }
             Err(cause) => {

@@ -1,0 +1,113 @@
+//! The integrators' hot path (`ClosedLoop::derivative`, `Controller::stage`) gives the same
+//! bits as the full evaluation that logging uses, in every configuration the scenarios
+//! switch on: ideal and biased sensors, told actuator limits, held commands, both
+//! controllers.
+
+use helictl::control::Controller;
+use helictl::experiment::{baseline_controller, closed_loop, proposed_controller, run_controller};
+use helictl::linearization::ExtendedInput;
+use helictl::reference::Reference;
+use helictl::scenario::Scenario;
+use helictl::sim::closed_loop::unpack;
+use helictl::sim::LogSample;
+use nalgebra::Vector3;
+
+fn scenario(name: &str) -> Scenario {
+    let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("bundled scenario");
+    Scenario::from_toml(&text).expect("valid bundled scenario")
+}
+
+/// A held command that differs from the one computed now (as a sampled-data hold does).
+fn held(sample: &LogSample) -> ExtendedInput {
+    let c = sample.evaluated.evaluation.command;
+    ExtendedInput {
+        thrust_accel_n_s2: c.thrust_accel_n_s2 * 0.9 + 0.3,
+        torque_n_m: c.torque_n_m * 1.1 + Vector3::new(0.01, -0.02, 0.005),
+    }
+}
+
+fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
+    let run = run_controller(s, controller);
+    let cl = closed_loop(s, controller);
+    let offset = s.sensors.map(|m| m.bias);
+    let mut checked = 0;
+    let every = (run.samples.len() / 20).max(1);
+    for sample in run.samples.iter().step_by(every) {
+        let hold = held(sample);
+        for h in [None, Some(&hold)] {
+            let Ok(full) = cl.evaluate_with(sample.t_s, &sample.state, h, offset.as_ref()) else {
+                continue;
+            };
+            let (derivative, command) = cl
+                .derivative(sample.t_s, &sample.state, h, offset.as_ref())
+                .expect("the hot path fails where the full evaluation does");
+            let same = derivative
+                .iter()
+                .zip(full.derivative.iter())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(
+                same,
+                "{name}: derivative differs at t = {} (hold {h:?})",
+                sample.t_s
+            );
+            let expected = h.copied().unwrap_or(full.evaluation.command);
+            assert_eq!(command, expected, "{name}: command at t = {}", sample.t_s);
+
+            let (m, c) = unpack(&sample.state);
+            let reference = s.reference.sample(sample.t_s);
+            if offset.is_none() {
+                let e = controller
+                    .evaluate(sample.t_s, &m, &reference, &c, h)
+                    .unwrap();
+                let st = controller.stage(sample.t_s, &m, &reference, &c, h).unwrap();
+                assert_eq!(st.state_derivative, e.state_derivative, "{name}: stage");
+                assert_eq!(
+                    st.command,
+                    h.copied().unwrap_or(e.command),
+                    "{name}: stage command"
+                );
+            }
+            checked += 1;
+        }
+    }
+    checked
+}
+
+#[test]
+fn hot_path_equals_full_evaluation_bit_for_bit() {
+    for name in [
+        "paper",
+        "saturated-flapping",
+        "digital-delay-noise",
+        "dryden-moderate-helix",
+        "digital-100hz-mass-error",
+    ] {
+        let s = scenario(name);
+        let mut s_short = s.clone();
+        s_short.simulation.horizon_s = s.simulation.horizon_s.min(3.0);
+        s_short.simulation.output_interval_s = 1e-3;
+        for controller in [proposed_controller(&s_short), baseline_controller(&s_short)] {
+            let n = check(name, &controller, &s_short);
+            assert!(n >= 4, "{name}: only {n} points checked");
+        }
+    }
+}
+
+/// Biased attitude and rate sensors: the plant must not reuse the controller's trigonometry.
+#[test]
+fn hot_path_with_biased_attitude_sensors() {
+    let mut s = scenario("paper");
+    s.simulation.horizon_s = 2.0;
+    let bias = helictl::model::PlantState {
+        attitude_rad: Vector3::new(0.002, -0.001, 0.003),
+        body_rate_rad_s: Vector3::new(0.001, 0.0, -0.001),
+        ..Default::default()
+    };
+    s.sensors = Some(helictl::sim::digital::SensorModel {
+        bias,
+        ..Default::default()
+    });
+    let controller = proposed_controller(&s);
+    assert!(check("biased", &controller, &s) >= 20);
+}
