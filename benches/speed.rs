@@ -38,7 +38,36 @@ fn core(c: &mut Criterion) {
     let reference = scenario.reference.sample(mid.t_s);
     let cl = closed_loop(&scenario, &controller);
     let mut g = c.benchmark_group("core");
-    g.bench_function("sin_cos (floor unit)", |b| {
+    g.bench_function("sin_cos (floor unit, libm as used)", |b| {
+        b.iter(|| black_box(helictl::math::sin_cos(black_box(0.37f64))))
+    });
+    // The transcendental work one RK4 evaluation cannot avoid: the attitude's three sin_cos
+    // (shared by controller and plant), half of the time-only signals (RK4 meets each time
+    // twice: the helix's two sin_cos and the six disturbance sines) and two square roots.
+    g.bench_function("trig + sqrt floor of one RK4 evaluation", |b| {
+        use helictl::math::{sin, sin_cos, sqrt};
+        let mut k = 0u32;
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let x = black_box(0.1 + f64::from(k % 64) * 1e-3);
+            let t = black_box(12.0 + f64::from(k % 64) * 1e-3);
+            let a = sin_cos(x).0 + sin_cos(x * 0.5).1 + sin_cos(x * 0.3).0;
+            let time = if k % 2 == 0 {
+                sin_cos(0.2 * t).0
+                    + sin_cos(0.1 * t).1
+                    + sin(0.5 * t)
+                    + sin(0.4 * t)
+                    + sin(0.6 * t)
+                    + sin(0.45 * t)
+                    + sin(0.51 * t)
+                    + sin(0.41 * t)
+            } else {
+                0.0
+            };
+            black_box(a + time + sqrt(40.0 + x) + sqrt(41.0 + x))
+        })
+    });
+    g.bench_function("sin_cos (glibc, for comparison)", |b| {
         b.iter(|| black_box(black_box(0.37f64).sin_cos()))
     });
     g.bench_function("controller step (observers + law + inverse + rotor)", |b| {
@@ -50,9 +79,30 @@ fn core(c: &mut Criterion) {
                 .unwrap()
         })
     });
-    g.bench_function("closed-loop right-hand side", |b| {
+    g.bench_function("controller stage (hot path: no telemetry)", |b| {
+        b.iter(|| {
+            controller
+                .stage(mid.t_s, black_box(&m), &reference, &state, None)
+                .unwrap()
+        })
+    });
+    let hold = mid.evaluated.evaluation.command;
+    g.bench_function("controller stage, held command (no law)", |b| {
+        b.iter(|| {
+            controller
+                .stage(mid.t_s, black_box(&m), &reference, &state, Some(&hold))
+                .unwrap()
+        })
+    });
+    g.bench_function("closed-loop right-hand side (full, for logging)", |b| {
         b.iter(|| {
             cl.evaluate(black_box(mid.t_s), black_box(&mid.state), None)
+                .unwrap()
+        })
+    });
+    g.bench_function("closed-loop derivative (hot path)", |b| {
+        b.iter(|| {
+            cl.derivative(black_box(mid.t_s), black_box(&mid.state), None, None)
                 .unwrap()
         })
     });

@@ -97,9 +97,14 @@ impl Linearization {
         attitude: Attitude,
     ) -> Self {
         let r = attitude.rotation();
-        let yaw_row = attitude.yaw_row();
         let m = params.mass_kg;
         let j = Vec3::from(params.inertia_kg_m2);
+        // One division each, shared by every term below (divisions dominate the cost).
+        let inv_m = 1.0 / m;
+        let inv_j = j.map(|v| 1.0 / v);
+        let sec_theta = 1.0 / attitude.c_theta;
+        let tan_theta = attitude.s_theta * sec_theta;
+        let yaw_row = Vec3::new(0.0, attitude.s_phi * sec_theta, attitude.c_phi * sec_theta);
         let w = plant.body_rate_rad_s;
         let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
         let p = &reference.position;
@@ -114,36 +119,38 @@ impl Linearization {
             r.column(1).into_owned(),
             r.column(2).into_owned(),
         );
+        let scale = tm * inv_m;
         let r_wx_e3 = r0 * w[1] - r1 * w[0];
         let r_wx_wx_e3 = r * Vec3::new(w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1]));
         let outputs = LinearizedOutputs {
             x1: plant.position_m - p[0],
             x2: plant.velocity_m_s - p[1],
-            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * (tm / m) - p[2],
-            x4: -r_e3 * (tm1 / m) - r_wx_e3 * (tm / m) - p[3],
+            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * scale - p[2],
+            x4: -r_e3 * (tm1 * inv_m) - r_wx_e3 * scale - p[3],
             x5: plant.attitude_rad[2] - psi[0],
             x6: yaw_row.dot(&w) - psi[1],
         };
 
         // Gyroscopic acceleration J⁻¹ ω×Jω.
-        let gyro = w.cross(&j.component_mul(&w)).component_div(&j);
-        let scale = tm / m;
-        let torque_to_x4 =
-            Mat3::from_columns(&[r1 * (-scale / j[0]), r0 * (scale / j[1]), Vec3::zeros()]);
+        let gyro = w.cross(&j.component_mul(&w)).component_mul(&inv_j);
+        let torque_to_x4 = Mat3::from_columns(&[
+            r1 * (-scale * inv_j[0]),
+            r0 * (scale * inv_j[1]),
+            Vec3::zeros(),
+        ]);
         // (T_M/m) R β1 J⁻¹ (J gyro) = (T_M/m) R β1 gyro.
         let drift_u1 = (r0 * gyro[1] - r1 * gyro[0]) * scale
-            - r_wx_e3 * (2.0 * tm1 / m)
+            - r_wx_e3 * (2.0 * tm1 * inv_m)
             - r_wx_wx_e3 * scale
             - p[4];
 
-        // ḣ3 ω with (φ̇, θ̇) = first two rows of H ω.
-        let att = &attitude;
-        let euler_rate = attitude.attitude_matrix() * w;
-        let (phi_dot, theta_dot) = (euler_rate[0], euler_rate[1]);
-        let ct2 = att.c_theta * att.c_theta;
-        let dh_q = att.c_phi / att.c_theta * phi_dot + att.s_phi * att.s_theta / ct2 * theta_dot;
-        let dh_r = -att.s_phi / att.c_theta * phi_dot + att.c_phi * att.s_theta / ct2 * theta_dot;
-        let torque_to_x6 = yaw_row.component_div(&j);
+        // ḣ3 ω with (φ̇, θ̇) = first two rows of H ω (H from Attitude::attitude_matrix).
+        let (sf, cf) = (attitude.s_phi, attitude.c_phi);
+        let phi_dot = w[0] + (sf * w[1] + cf * w[2]) * tan_theta;
+        let theta_dot = cf * w[1] - sf * w[2];
+        let dh_q = cf * sec_theta * phi_dot + sf * tan_theta * sec_theta * theta_dot;
+        let dh_r = -sf * sec_theta * phi_dot + cf * tan_theta * sec_theta * theta_dot;
+        let torque_to_x6 = yaw_row.component_mul(&inv_j);
         let drift_u2 = -yaw_row.dot(&gyro) + dh_q * w[1] + dh_r * w[2] - psi[2];
 
         Self {

@@ -78,7 +78,7 @@ pub fn unpack(y: &ClosedLoopState) -> (Measurement, ControllerState) {
         thrust_n: y[THRUST],
         thrust_rate_n_s: y[THRUST + 1],
     };
-    let controller = ControllerState::from_fn(|i, _| y[CONTROLLER + i]);
+    let controller: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(CONTROLLER).into_owned();
     (Measurement { plant, thrust }, controller)
 }
 
@@ -88,9 +88,8 @@ pub fn pack(m: &Measurement, c: &ControllerState) -> ClosedLoopState {
     m.plant.write_to(&mut y.as_mut_slice()[..PlantState::DIM]);
     y[THRUST] = m.thrust.thrust_n;
     y[THRUST + 1] = m.thrust.thrust_rate_n_s;
-    for i in 0..CONTROLLER_STATES {
-        y[CONTROLLER + i] = c[i];
-    }
+    y.fixed_rows_mut::<CONTROLLER_STATES>(CONTROLLER)
+        .copy_from(c);
     y
 }
 

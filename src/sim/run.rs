@@ -293,7 +293,10 @@ const _: () = assert!(AUGMENTED_STATES == CLOSED_LOOP_STATES + 1);
 type AugmentedState = nalgebra::SVector<f64, AUGMENTED_STATES>;
 
 fn split(y: &AugmentedState) -> (f64, ClosedLoopState) {
-    (y[CLOSED_LOOP_STATES], ClosedLoopState::from_fn(|i, _| y[i]))
+    (
+        y[CLOSED_LOOP_STATES],
+        y.fixed_rows::<CLOSED_LOOP_STATES>(0).into_owned(),
+    )
 }
 
 impl System<f64, AugmentedState> for Dop853System<'_, '_> {
