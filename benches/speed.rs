@@ -52,7 +52,7 @@ fn core(c: &mut Criterion) {
             let x = black_box(0.1 + f64::from(k % 64) * 1e-3);
             let t = black_box(12.0 + f64::from(k % 64) * 1e-3);
             let a = sin_cos(x).0 + sin_cos(x * 0.5).1 + sin_cos(x * 0.3).0;
-            let time = if k % 2 == 0 {
+            let time = if k.is_multiple_of(2) {
                 sin_cos(0.2 * t).0
                     + sin_cos(0.1 * t).1
                     + sin(0.5 * t)
@@ -151,6 +151,46 @@ fn runs(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// helictl against `tools/numpy_reference.py` (the same equations in plain numpy), the
+/// first 2 s of the paper scenario, RK4 1 kHz sampled-data, BLF: a baseline measured in the
+/// same run. The Python time is the script's own (process start and imports excluded).
+fn numpy_baseline(c: &mut Criterion) {
+    let numpy = std::process::Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut s = scenario_with(RK4_1KHZ, 2.0);
+    s.simulation.horizon_s = 2.0;
+    let controller = proposed_controller(&s);
+    let mut g = c.benchmark_group("paper scenario, first 2 s, RK4 1 kHz, BLF");
+    g.sample_size(10);
+    g.bench_function("helictl", |b| b.iter(|| run_controller(&s, &controller)));
+    if numpy {
+        g.bench_function("tools/numpy_reference.py", |b| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    let out = std::process::Command::new("python3")
+                        .args(["tools/numpy_reference.py", "--horizon", "2"])
+                        .output()
+                        .unwrap();
+                    let text = String::from_utf8_lossy(&out.stderr);
+                    let seconds: f64 = text
+                        .split(" in ")
+                        .nth(1)
+                        .and_then(|t| t.trim().trim_end_matches(" s").parse().ok())
+                        .expect("the script prints its run time");
+                    total += std::time::Duration::from_secs_f64(seconds);
+                }
+                total
+            })
+        });
+    } else {
+        eprintln!("numpy not found: the numpy baseline is skipped (pip install numpy)");
+    }
+    g.finish();
+}
+
 fn montecarlo(c: &mut Criterion) {
     use helictl::montecarlo::{MonteCarloSpec, Shard};
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
@@ -168,5 +208,5 @@ fn montecarlo(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, core, runs, montecarlo);
+criterion_group!(benches, core, runs, numpy_baseline, montecarlo);
 criterion_main!(benches);
