@@ -2,7 +2,7 @@
 //! profiler (`perf record`, `valgrind --tool=callgrind`). Prints the best wall time of N runs.
 //!
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
-//! `-- dop 5` (Dop853 rtol = atol = 1e-9).
+//! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
 
 use helictl::experiment::{proposed_controller, run_controller};
 use helictl::scenario::Scenario;
@@ -31,7 +31,12 @@ fn main() {
             }
         },
     };
-    let c = proposed_controller(&s);
+    let baseline = std::env::args().nth(3).is_some_and(|a| a == "baseline");
+    let c = if baseline {
+        helictl::experiment::baseline_controller(&s)
+    } else {
+        proposed_controller(&s)
+    };
     let mut ev = 0;
     let mut best = std::time::Duration::MAX;
     for _ in 0..n {

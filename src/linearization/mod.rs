@@ -89,6 +89,7 @@ impl Linearization {
 
     /// [`Linearization::new`] with the trigonometry of the attitude already computed (and
     /// checked: cos θ ≠ 0).
+    #[inline(always)]
     pub fn with_attitude(
         params: &HelicopterParams,
         plant: &PlantState,

@@ -51,10 +51,17 @@ pub fn header() -> Vec<String> {
 
 /// One row, in the order of [`header`].
 pub fn row(s: &LogSample) -> Vec<f64> {
+    let mut r = Vec::with_capacity(96);
+    fill_row(s, &mut r);
+    r
+}
+
+/// [`row`] into `r` (cleared first), reusing its allocation.
+pub fn fill_row(s: &LogSample, r: &mut Vec<f64>) {
     let e = &s.evaluated;
     let tel = &e.evaluation.telemetry;
     let x = &tel.outputs;
-    let mut r = Vec::with_capacity(96);
+    r.clear();
     r.push(s.t_s);
     r.extend_from_slice(&s.state.as_slice()[..14]);
     r.extend_from_slice(e.reference.position[0].as_slice());
@@ -80,15 +87,28 @@ pub fn row(s: &LogSample) -> Vec<f64> {
     r.push(e.rotor.flap_a_rad);
     r.push(e.rotor.flap_b_rad);
     r.push(s.lyapunov);
-    r
+}
+
+/// Writes one record of numbers as shortest round-trip decimals (ryu; no allocation).
+fn write_numbers<W: std::io::Write>(
+    w: &mut csv::Writer<W>,
+    values: &[f64],
+    text: &mut ryu::Buffer,
+) -> csv::Result<()> {
+    for v in values {
+        w.write_field(text.format(*v))?;
+    }
+    w.write_record(None::<&[u8]>)
 }
 
 /// The whole series as CSV text (shortest round-trip decimal: the file round-trips bit for bit).
 pub fn to_csv(samples: &[LogSample]) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header())?;
+    let (mut values, mut text) = (Vec::new(), ryu::Buffer::new());
     for s in samples {
-        w.write_record(row(s).iter().map(|v| v.to_string()))?;
+        fill_row(s, &mut values);
+        write_numbers(&mut w, &values, &mut text)?;
     }
     w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
 }
@@ -97,6 +117,8 @@ pub fn to_csv(samples: &[LogSample]) -> Result<Vec<u8>, csv::Error> {
 /// [`TimeseriesWriter::finish`]: a long run never holds its history in memory.
 pub struct TimeseriesWriter {
     writer: csv::Writer<std::io::BufWriter<std::fs::File>>,
+    values: Vec<f64>,
+    text: ryu::Buffer,
     tmp: std::path::PathBuf,
     path: std::path::PathBuf,
     _in_flight: crate::output::files::InFlight,
@@ -115,6 +137,8 @@ impl TimeseriesWriter {
         writer.write_record(header())?;
         Ok(Self {
             writer,
+            values: Vec::with_capacity(96),
+            text: ryu::Buffer::new(),
             tmp,
             path: path.to_path_buf(),
             _in_flight: in_flight,
@@ -123,8 +147,8 @@ impl TimeseriesWriter {
 
     /// Appends one sample.
     pub fn push(&mut self, s: &LogSample) -> csv::Result<()> {
-        self.writer
-            .write_record(row(s).iter().map(|v| v.to_string()))
+        fill_row(s, &mut self.values);
+        write_numbers(&mut self.writer, &self.values, &mut self.text)
     }
 
     /// Flushes and moves the file into place.
@@ -138,5 +162,48 @@ impl TimeseriesWriter {
             .sync_all()?;
         std::fs::rename(&self.tmp, &self.path)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every f64 the CSV writes reads back with the same bits (what `helictl plot` relies on
+    /// to redraw byte-identical figures), awkward values included.
+    #[test]
+    fn numbers_round_trip_bit_for_bit() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0 / 3.0,
+            0.1 + 0.2,
+            5e-324,
+            1e-300,
+            -2.2250738585072014e-308,
+            1e21,
+            123456789.0123456,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut w = csv::WriterBuilder::new()
+            .flexible(true)
+            .from_writer(Vec::new());
+        write_numbers(&mut w, &values, &mut ryu::Buffer::new()).unwrap();
+        write_numbers(&mut w, &[f64::NAN], &mut ryu::Buffer::new()).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let mut lines = text.lines();
+        let back: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(back.len(), values.len());
+        for (a, b) in values.iter().zip(&back) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{a} came back as {b}");
+        }
+        assert!(lines.next().unwrap().parse::<f64>().unwrap().is_nan());
     }
 }
