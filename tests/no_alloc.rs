@@ -1,4 +1,4 @@
-//! The controller step and the closed-loop integrator step allocate nothing: proved with a
+//! The controller step and the closed-loop integrator steps (RK4, Dop853) allocate nothing: proved with a
 //! counting global allocator.
 
 use helictl::control::Controller;
@@ -6,6 +6,7 @@ use helictl::experiment::{closed_loop, proposed_controller, run_controller};
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::reference::Reference;
 use helictl::scenario::Scenario;
+use helictl::sim::dop853::{Dop853, Dop853Settings};
 use helictl::sim::rk4::rk4_step;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -80,4 +81,25 @@ fn controller_and_integrator_steps_do_not_allocate() {
         "RK4 closed-loop step allocated {n} times in 1000 steps"
     );
     assert!(y.iter().all(|v| v.is_finite()));
+
+    // The hot path (Controller::stage, ClosedLoop::derivative) and Dop853 over 1 s.
+    let mut solver = Dop853::new(
+        mid.t_s,
+        mid.state,
+        Dop853Settings {
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_steps: 1_000_000,
+        },
+        1e-3,
+    );
+    let n = allocations_during(|| {
+        solver
+            .advance_to(mid.t_s + 1.0, |t, y| {
+                cl.derivative(t, y, None, None).map(|(d, _)| d)
+            })
+            .unwrap();
+    });
+    assert_eq!(n, 0, "Dop853 allocated {n} times over 1 s");
+    assert!(solver.stats().accepted_steps > 100);
 }

@@ -4,13 +4,14 @@
 //! b_rad` and optionally `d1x_m_s2, d1y_m_s2, d1z_m_s2, d2x_N_m, d2y_N_m, d2z_N_m` (missing
 //! ones are zero), in any order; strictly increasing times. Between rows the inputs are held
 //! (`zoh`: row k on [t_k, t_{k+1})) or interpolated linearly. Each interval is integrated
-//! from the state at its start, by Dop853 (restarted at every row) or by N RK4 substeps.
+//! from the state at its start, by Dop853 (its derivative re-evaluated at every row) or by N
+//! RK4 substeps.
 
+use super::dop853::{Dop853, Dop853Error, Dop853Settings};
 use super::rk4::rk4_step;
 use crate::math::Vec3;
 use crate::model::dynamics::plant_derivative;
 use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs};
-use ode_solvers::dop_shared::{OutputType, System};
 use std::fmt;
 
 /// One row of the input file.
@@ -176,7 +177,7 @@ pub enum Hold {
 /// The integrator of a replay.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ReplayIntegrator {
-    /// Dop853, restarted at every row.
+    /// Dop853, its stored derivative dropped at every row (the input changes there).
     Dop853 {
         /// Relative tolerance.
         rtol: f64,
@@ -219,7 +220,7 @@ fn input_at(a: &InputRow, b: &InputRow, hold: Hold, t: f64) -> (RotorInputs, Vec
     }
 }
 
-type Augmented = nalgebra::SVector<f64, 13>;
+type State = nalgebra::SVector<f64, 12>;
 
 struct Interval<'a> {
     params: &'a HelicopterParams,
@@ -235,12 +236,12 @@ impl Interval<'_> {
     }
 }
 
-/// Time is state 12 (ṫ = 1): see `sim::run` on why Dop853 is used autonomously.
-impl System<f64, Augmented> for Interval<'_> {
-    fn system(&self, _t: f64, y: &Augmented, dy: &mut Augmented) {
-        let d = self.derivative(y[12], &PlantState::from_slice(y.as_slice()));
-        d.write_to(dy.as_mut_slice());
-        dy[12] = 1.0;
+impl Interval<'_> {
+    fn state_derivative(&self, t: f64, y: &State) -> State {
+        let mut d = State::zeros();
+        self.derivative(t, &PlantState::from_slice(y.as_slice()))
+            .write_to(d.as_mut_slice());
+        d
     }
 }
 
@@ -260,7 +261,6 @@ fn rk4_interval(
     start: &PlantState,
     substeps: u32,
 ) -> Result<PlantState, String> {
-    type State = nalgebra::SVector<f64, 12>;
     let n = substeps.max(1);
     let h = (interval.b.t_s - interval.a.t_s) / f64::from(n);
     let mut y = State::zeros();
@@ -268,11 +268,7 @@ fn rk4_interval(
     for k in 0..n {
         let t = interval.a.t_s + f64::from(k) * h;
         let step = rk4_step(t, &y, h, |t, y| {
-            let mut d = State::zeros();
-            interval
-                .derivative(t, &PlantState::from_slice(y.as_slice()))
-                .write_to(d.as_mut_slice());
-            Ok::<_, std::convert::Infallible>(d)
+            Ok::<_, std::convert::Infallible>(interval.state_derivative(t, y))
         });
         y = match step {
             Ok(v) => v,
@@ -305,35 +301,47 @@ pub fn replay(
     }
     out.states.push((first.t_s, *x0));
     let mut state = *x0;
+    let mut y0 = State::zeros();
+    x0.write_to(y0.as_mut_slice());
+    let mut dop853 = match integrator {
+        ReplayIntegrator::Dop853 { rtol, atol } => Some(Dop853::new(
+            first.t_s,
+            y0,
+            Dop853Settings {
+                rtol,
+                atol,
+                max_steps: 1_000_000 * inputs.len() as u64,
+            },
+            0.0,
+        )),
+        ReplayIntegrator::Rk4 { .. } => None,
+    };
     for pair in inputs.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
         let interval = Interval { params, a, b, hold };
         let next = match integrator {
             ReplayIntegrator::Rk4 { substeps } => rk4_interval(&interval, &state, substeps),
-            ReplayIntegrator::Dop853 { rtol, atol } => {
-                let mut y0 = Augmented::zeros();
-                state.write_to(y0.as_mut_slice());
-                y0[12] = a.t_s;
-                let span = b.t_s - a.t_s;
-                let mut solver = super::dop853(
-                    interval,
-                    span,
-                    span,
-                    y0,
-                    rtol,
-                    atol,
-                    1_000_000,
-                    OutputType::Sparse,
-                    0.0,
-                );
-                match solver.integrate() {
-                    Ok(_) => match solver.y_out().last() {
-                        Some(y) => Ok(PlantState::from_slice(y.as_slice())),
-                        None => Err("the integrator produced no output".to_string()),
-                    },
-                    Err(e) => Err(format!("integrator failure: {e}")),
+            ReplayIntegrator::Dop853 { .. } => match dop853.as_mut() {
+                Some(solver) => {
+                    // The input changes at every row: the stored derivative is stale.
+                    solver.right_hand_side_changed();
+                    solver
+                        .advance_to(b.t_s, |t, y| {
+                            Ok::<_, std::convert::Infallible>(interval.state_derivative(t, y))
+                        })
+                        .map(|_| PlantState::from_slice(solver.state().as_slice()))
+                        .map_err(|e| match e {
+                            Dop853Error::Rhs { error, .. } => match error {},
+                            Dop853Error::StepSizeUnderflow { t_s } => {
+                                format!("integrator failure: step size underflow at t = {t_s} s")
+                            }
+                            Dop853Error::MaxSteps { t_s, max_steps } => format!(
+                                "integrator failure: more than {max_steps} steps by t = {t_s} s"
+                            ),
+                        })
                 }
-            }
+                None => Err("no integrator".to_string()),
+            },
         };
         match next.and_then(|s| check(&s).map(|_| s)) {
             Ok(s) => {

@@ -3,8 +3,8 @@
 //! Two integrators:
 //!
 //! * [`Integrator::Dop853`] — continuous-time control (the controller is evaluated at every
-//!   stage) with the adaptive Dormand–Prince 8(5,3) method of `ode_solvers`: the accuracy
-//!   reference. Output at the log interval comes from its dense output.
+//!   stage) with the adaptive Dormand–Prince 8(5,3) method ([`super::dop853`]): the accuracy
+//!   reference. Its steps land exactly on every log time.
 //! * [`Integrator::Rk4`] — fixed-step RK4. With `controller_period_steps = Some(n)` it is
 //!   sampled-data control: every n steps the controller is evaluated on the current state
 //!   and its extended input [T_M2; τ] is held (zero-order hold) until the next sample, while
@@ -17,13 +17,12 @@
 
 use super::closed_loop::Evaluated;
 use super::digital::SensorNoise;
+use super::dop853::{Dop853, Dop853Error, Dop853Settings};
 use super::rk4::rk4_step_between;
-use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
+use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause};
 use crate::control::Measurement;
 use crate::linearization::ExtendedInput;
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
-use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
-use std::cell::RefCell;
 
 /// Which integrator and, for RK4, which control timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -273,53 +272,6 @@ fn run_rk4(
     result.rhs_evaluations = evaluations;
 }
 
-/// The closed loop plus time as one more state (ṫ = 1), as an `ode_solvers` system.
-///
-/// Time is carried as a state because `ode_solvers` 0.6.2's Dop853 tableau has c12 = 0
-/// (it must be 1): with a time-dependent right-hand side its error estimate is O(h) and the
-/// steps collapse (70,000 steps for ∫cos 10t on [0, 1] at rtol 1e-9, wrong in the 6th digit;
-/// 20 steps and exact to 1e-13 with time as a state). An autonomous system does not use c.
-///
-/// A failing right-hand side is remembered and answered with NaN, which makes Dop853 reject
-/// the step and shrink it; if the failure persists the step size underflows and the
-/// remembered cause is reported.
-struct Dop853System<'a, 'b> {
-    cl: &'a ClosedLoop<'b>,
-    failure: &'a RefCell<Option<StopCause>>,
-}
-
-const AUGMENTED_STATES: usize = 31;
-const _: () = assert!(AUGMENTED_STATES == CLOSED_LOOP_STATES + 1);
-type AugmentedState = nalgebra::SVector<f64, AUGMENTED_STATES>;
-
-fn split(y: &AugmentedState) -> (f64, ClosedLoopState) {
-    (
-        y[CLOSED_LOOP_STATES],
-        y.fixed_rows::<CLOSED_LOOP_STATES>(0).into_owned(),
-    )
-}
-
-impl System<f64, AugmentedState> for Dop853System<'_, '_> {
-    fn system(&self, _t: f64, y: &AugmentedState, dy: &mut AugmentedState) {
-        let (t, state) = split(y);
-        let bias = self.cl.sensors.map(|s| s.bias);
-        match self.cl.derivative(t, &state, None, bias.as_ref()) {
-            Ok((derivative, _)) => {
-                dy.fixed_rows_mut::<CLOSED_LOOP_STATES>(0)
-                    .copy_from(&derivative);
-                dy[CLOSED_LOOP_STATES] = 1.0;
-            }
-            Err(cause) => {
-                // A stage fed with the NaN of an earlier failing stage says nothing new.
-                if y.iter().all(|v| v.is_finite()) {
-                    *self.failure.borrow_mut() = Some(cause);
-                }
-                dy.fill(f64::NAN);
-            }
-        }
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn run_dop853(
     cl: &ClosedLoop,
@@ -331,81 +283,54 @@ fn run_dop853(
     result: &mut RunResult,
     sink: &mut dyn FnMut(&LogSample),
 ) {
-    // One solve per output interval, restarted from the exact end state of the last one:
-    // the log is at exact times without dense-output interpolation (ode_solvers' dense
-    // output extrapolates badly when a step ends within roundoff of the horizon).
+    // One integration over the horizon that lands exactly on every output time (no dense
+    // output, no restarts: the last derivative and the step size carry over).
     let bias = cl.sensors.map(|s| s.bias);
     let dt = settings.output_interval_s;
     let n_out = (settings.horizon_s / dt).round().max(1.0) as u64;
-    let mut y = y0;
-    let mut steps_left = max_steps;
-    let mut h_guess = 0.0f64;
+    let mut solver = Dop853::new(
+        0.0,
+        y0,
+        Dop853Settings {
+            rtol,
+            atol,
+            max_steps: u64::from(max_steps),
+        },
+        0.0,
+    );
     for k in 0..=n_out {
         let t = (k as f64 * dt).min(settings.horizon_s);
-        match log_sample(cl, t, &y, None, bias.as_ref()) {
-            Ok(s) => sink(&s),
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
+        if k > 0 {
+            let advanced = solver.advance_to(t, |t, y| {
+                cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d)
+            });
+            let stats = solver.stats();
+            result.rhs_evaluations = stats.evaluations;
+            result.steps = stats.accepted_steps;
+            if let Err(e) = advanced {
+                let (t_s, cause) = match e {
+                    Dop853Error::Rhs { t_s, error } => (t_s, error),
+                    Dop853Error::StepSizeUnderflow { t_s } => (
+                        t_s,
+                        StopCause::Integrator(format!(
+                            "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead)"
+                        )),
+                    ),
+                    Dop853Error::MaxSteps { t_s, max_steps } => (
+                        t_s,
+                        StopCause::Integrator(format!(
+                            "Stopped at t = {t_s}. Need more than {max_steps} steps (simulation.max_steps)."
+                        )),
+                    ),
+                };
+                result.status = RunStatus::Stopped { t_s, cause };
                 return;
             }
         }
-        if k == n_out {
-            return;
-        }
-        let span = ((k + 1) as f64 * dt).min(settings.horizon_s) - t;
-        let failure = RefCell::new(None);
-        let system = Dop853System {
-            cl,
-            failure: &failure,
-        };
-        let mut start = AugmentedState::zeros();
-        start.fixed_rows_mut::<CLOSED_LOOP_STATES>(0).copy_from(&y);
-        start[CLOSED_LOOP_STATES] = t;
-        let mut solver = super::dop853(
-            system,
-            span,
-            span,
-            start,
-            rtol,
-            atol,
-            steps_left,
-            OutputType::Sparse,
-            h_guess.min(span),
-        );
-        match solver.integrate() {
-            Ok(stats) => {
-                result.rhs_evaluations += u64::from(stats.num_eval);
-                result.steps += u64::from(stats.accepted_steps);
-                steps_left = steps_left.saturating_sub(stats.accepted_steps + stats.rejected_steps);
-                h_guess = span / f64::from(stats.accepted_steps.max(1));
-                match solver.y_out().last() {
-                    Some(end) => y = split(end).1,
-                    None => {
-                        result.status = RunStatus::Stopped {
-                            t_s: t,
-                            cause: StopCause::Integrator("no output from Dop853".into()),
-                        };
-                        return;
-                    }
-                }
-            }
-            Err(err) => {
-                let x = match err {
-                    IntegrationError::MaxNumStepReached { x, .. }
-                    | IntegrationError::StepSizeUnderflow { x }
-                    | IntegrationError::StiffnessDetected { x } => x,
-                };
-                // A right-hand-side failure that made the step size underflow is the real
-                // cause; a spent budget is reported as such.
-                let cause = match (&err, failure.borrow_mut().take()) {
-                    (IntegrationError::StepSizeUnderflow { .. }, Some(rhs)) => rhs,
-                    (IntegrationError::MaxNumStepReached { .. }, _) => StopCause::Integrator(format!(
-                        "Stopped at t = {}. Need more than {max_steps} steps (simulation.max_steps).",
-                        t + x
-                    )),
-                    _ => StopCause::Integrator(err.to_string()),
-                };
-                result.status = RunStatus::Stopped { t_s: t + x, cause };
+        match log_sample(cl, t, solver.state(), None, bias.as_ref()) {
+            Ok(s) => sink(&s),
+            Err(cause) => {
+                result.status = RunStatus::Stopped { t_s: t, cause };
                 return;
             }
         }
