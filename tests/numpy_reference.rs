@@ -73,22 +73,12 @@ fn sampled_paper_scenario() -> Scenario {
     ))
 }
 
-const STATE_COLUMNS: [&str; 14] = [
-    "x_m",
-    "y_m",
-    "z_m",
-    "vx_m_s",
-    "vy_m_s",
-    "vz_m_s",
-    "phi_rad",
-    "theta_rad",
-    "psi_rad",
-    "p_rad_s",
-    "q_rad_s",
-    "r_rad_s",
-    "T_M_N",
-    "T_M1_N_s",
-];
+/// x..r (the replay's state header without t_s), then T_M and T_M1.
+fn state_columns() -> Vec<&'static str> {
+    let mut c = helictl::sim::replay::STATE_HEADER[1..].to_vec();
+    c.extend(["T_M_N", "T_M1_N_s"]);
+    c
+}
 
 #[test]
 fn helictl_matches_the_independent_numpy_implementation() {
@@ -96,6 +86,7 @@ fn helictl_matches_the_independent_numpy_implementation() {
         return;
     }
     let s = sampled_paper_scenario();
+    let columns = state_columns();
     for baseline in [false, true] {
         let controller = if baseline {
             baseline_controller(&s)
@@ -118,7 +109,7 @@ fn helictl_matches_the_independent_numpy_implementation() {
                     sample.t_s
                 );
             };
-            for (i, name) in STATE_COLUMNS.iter().enumerate() {
+            for (i, name) in columns.iter().enumerate() {
                 close_within(name, sample.state[i], row[*name], row[*name].abs());
             }
             let command = sample.evaluated.evaluation.command;
@@ -128,8 +119,7 @@ fn helictl_matches_the_independent_numpy_implementation() {
                 close_within(name, command.torque_n_m[i], row[*name], range(name));
             }
             for i in 0..3 {
-                worst_position_m =
-                    worst_position_m.max((sample.state[i] - row[STATE_COLUMNS[i]]).abs());
+                worst_position_m = worst_position_m.max((sample.state[i] - row[columns[i]]).abs());
             }
         }
         eprintln!("baseline = {baseline}: largest position difference {worst_position_m:.2e} m");

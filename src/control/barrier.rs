@@ -28,23 +28,8 @@ impl BarrierKind {
         name: &'static str,
         axis: usize,
     ) -> Result<f64, ControlError> {
-        match self {
-            BarrierKind::Logarithmic => {
-                let gap = bound * bound - error * error;
-                if gap > 0.0 {
-                    Ok(1.0 / gap)
-                } else {
-                    Err(ControlError::BarrierReached {
-                        error: name,
-                        axis,
-                        value: error,
-                        bound,
-                    })
-                }
-            }
-            BarrierKind::Quadratic => Ok(1.0 / (bound * bound)),
-            BarrierKind::Unit => Ok(1.0),
-        }
+        self.weight_and_inverse(error, bound, name, axis)
+            .map(|(weight, _)| weight)
     }
 
     /// The weight C(e) and its inverse A(e) = 1/C(e) (kb² − e² for the BLF), each computed
