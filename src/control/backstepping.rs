@@ -197,7 +197,21 @@ impl Backstepping {
         let e4 = x.x4 - x4c;
         let (c4, a4) = self.weights(&e4, &kb.kb4_m_s3, "e4")?;
         let u1 = if with_law {
-            self.law_u1(lin, measurement, &e3, &c3, &e4, &a4, &c4, &d2_hat, &gamma4)
+            let gain_d2 = match self.eq28 {
+                Eq28Form::Corrected => lin.torque_to_x4,
+                Eq28Form::AsPrinted => {
+                    lin.rotation
+                        * Mat3::from_diagonal(
+                            &Vec3::from(self.params.inertia_kg_m2).map(|v| 1.0 / v),
+                        )
+                        * (measurement.thrust.thrust_n / self.params.mass_kg)
+                }
+            };
+            -a4.component_mul(&e4) * k[3]
+                - a4.component_mul(&c3.component_mul(&e3))
+                - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * (eps[4] / 2.0)
+                + gain_d2 * d2_hat
+                - gamma4 / lam[2]
         } else {
             Vec3::zeros()
         };
@@ -241,36 +255,6 @@ impl Backstepping {
             d1_hat,
             d2_hat,
         })
-    }
-
-    /// u1 of Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
-    #[allow(clippy::too_many_arguments)]
-    fn law_u1(
-        &self,
-        lin: &Linearization,
-        measurement: &Measurement,
-        e3: &Vec3,
-        c3: &Vec3,
-        e4: &Vec3,
-        a4: &Vec3,
-        c4: &Vec3,
-        d2_hat: &Vec3,
-        gamma4: &Vec3,
-    ) -> Vec3 {
-        let (k, eps, lam) = (&self.gains.k, &self.gains.epsilon, &self.gains.lambda_s);
-        let gain_d2 = match self.eq28 {
-            Eq28Form::Corrected => lin.torque_to_x4,
-            Eq28Form::AsPrinted => {
-                lin.rotation
-                    * Mat3::from_diagonal(&Vec3::from(self.params.inertia_kg_m2).map(|v| 1.0 / v))
-                    * (measurement.thrust.thrust_n / self.params.mass_kg)
-            }
-        };
-        -a4.component_mul(e4) * k[3]
-            - a4.component_mul(&c3.component_mul(e3))
-            - gain_d2 * (gain_d2.transpose() * c4.component_mul(e4)) * (eps[4] / 2.0)
-            + gain_d2 * d2_hat
-            - gamma4 / lam[2]
     }
 
     /// Observer dynamics Eq. (7), (9) with the `applied` input, and the filters
