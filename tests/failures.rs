@@ -279,6 +279,30 @@ fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
     assert!(last <= 1.0 && last > 0.98, "data kept up to {last}");
 }
 
+/// Approaching a barrier without crossing it makes the BLF right-hand side too stiff to
+/// integrate: the underflow says which barrier is the cause.
+#[test]
+fn a_step_size_underflow_names_the_closest_barrier() {
+    let path = format!(
+        "{}/scenarios/saturated-flapping.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("told = true", "told = false");
+    let mut s = helictl::scenario::Scenario::from_toml(&text).unwrap();
+    s.simulation.horizon_s = 2.0;
+    let run = run_controller(&s, &proposed_controller(&s));
+    let RunStatus::Stopped { t_s, cause } = &run.status else {
+        panic!("expected a stop, got {}", run.status);
+    };
+    let text = cause.to_string();
+    assert_eq!(cause.kind(), "integrator", "{text}");
+    assert!(text.contains("step size underflow"), "{text}");
+    assert!(text.contains("closest barrier: e4[x] at "), "{text}");
+    assert!(*t_s > 0.3 && *t_s < 1.0, "stopped at {t_s}");
+}
+
 #[test]
 fn streamed_and_in_memory_runs_write_the_same_files() {
     let scenario = common::paper_with("horizon_s = 4.0\ncompare_sampled_hz = 100.0");

@@ -109,6 +109,21 @@ fn log_sample(
     })
 }
 
+/// The constrained error nearest its barrier at (`t_s`, `y`), as "e4[z] at 99.97 % of kb":
+/// a barrier approached so closely that the weights C = 1/(kb² − e²) make the right-hand
+/// side too stiff to integrate explains a step-size underflow.
+fn closest_barrier(cl: &ClosedLoop, t_s: f64, y: &ClosedLoopState) -> Option<String> {
+    let e = cl.evaluate(t_s, y, None).ok()?;
+    let usage = e.evaluation.telemetry.usage.to_array();
+    let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+    let name = match i {
+        12 => "e5".to_string(),
+        13 => "e6".to_string(),
+        _ => format!("e{}[{}]", i / 3 + 1, ["x", "y", "z"][i % 3]),
+    };
+    Some(format!("{name} at {:.4} % of kb", u * 100.0))
+}
+
 /// Simulates the closed loop from `initial` over the settings' horizon, keeping the log.
 pub fn simulate(
     cl: &ClosedLoop,
@@ -313,7 +328,10 @@ fn run_dop853(
                     Dop853Error::StepSizeUnderflow { t_s } => (
                         t_s,
                         StopCause::Integrator(format!(
-                            "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead)"
+                            "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead{})",
+                            closest_barrier(cl, t_s, solver.state())
+                                .map(|b| format!("; closest barrier: {b}"))
+                                .unwrap_or_default()
                         )),
                     ),
                     Dop853Error::MaxSteps { t_s, max_steps } => (
