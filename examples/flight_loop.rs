@@ -34,6 +34,8 @@ fn main() {
     for k in 0..20_000 {
         let t = k as f64 * dt;
         // 1. Controller step: reads the state, returns the command and its own derivative.
+        //    (`controller.stage` returns the same two without the telemetry printed below,
+        //    about 20 % cheaper: the call for a loop that logs nothing.)
         let step = match controller.evaluate(t, &measurement, &reference.sample(t), &state, None) {
             Ok(s) => s,
             Err(e) => return eprintln!("t = {t:.3} s: {e} — hand over to the safety pilot"),
