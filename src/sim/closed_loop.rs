@@ -60,6 +60,8 @@ pub struct ClosedLoop<'a> {
     /// Bias and noise of what the controller reads (noise only under sampled data).
     pub sensors: Option<SensorModel>,
     /// The functions of time alone at the last time asked for (RK4 asks each time twice).
+    /// Borrowed only by a [`Point`], which lives within one right-hand-side call: the
+    /// `borrow_mut` in `at_time` never meets a live borrow.
     time_cache: RefCell<TimeSample>,
 }
 
