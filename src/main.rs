@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use helictl::experiment::{run_comparison_to, summary_table};
 use helictl::model::{HelicopterParams, PlantState};
-use helictl::montecarlo::{MonteCarloSpec, Shard};
+use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard};
 use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
 use helictl::plot::plot_directory;
 use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
@@ -77,13 +77,24 @@ enum Command {
     Replay(ReplayArgs),
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ControllersArg {
+    Both,
+    Blf,
+    Backstepping,
+}
+
 #[derive(clap::Args)]
 struct MonteCarloArgs {
     /// Scenario file with a [montecarlo] table.
     scenario: PathBuf,
-    /// Number of runs (each with both controllers).
+    /// Number of runs (each with the --controllers asked for).
     #[arg(long)]
     runs: u64,
+    /// Which controllers fly each run: both (the comparison), blf or backstepping alone
+    /// (half the time; a controller's rows are the same either way).
+    #[arg(long, value_enum, default_value = "both")]
+    controllers: ControllersArg,
     /// Seed; run i draws from (seed, i) alone.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -138,13 +149,19 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let rows = helictl::montecarlo::run(
+    let controllers = match args.controllers {
+        ControllersArg::Both => Controllers::Both,
+        ControllersArg::Blf => Controllers::Proposed,
+        ControllersArg::Backstepping => Controllers::Baseline,
+    };
+    let rows = helictl::montecarlo::run_controllers(
         &base,
         &spec,
         args.runs,
         args.seed,
         shard,
         args.threads,
+        controllers,
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();

@@ -32,6 +32,41 @@ fn results_are_identical_with_one_and_two_threads() {
     );
 }
 
+/// One controller alone: its rows are those it has in the comparison, bit for bit, and the
+/// summary makes no comparison.
+#[test]
+fn one_controller_alone_gives_its_rows_of_the_comparison() {
+    use montecarlo::Controllers;
+    let (base, spec, _) = small();
+    let both = montecarlo::run(&base, &spec, 4, 5, Shard::WHOLE, 2, &|| {}).unwrap();
+    for (choice, name) in [
+        (Controllers::Proposed, "blf"),
+        (Controllers::Baseline, "backstepping"),
+    ] {
+        let alone =
+            montecarlo::run_controllers(&base, &spec, 4, 5, Shard::WHOLE, 2, choice, &|| {})
+                .unwrap();
+        let of_both: Vec<_> = both
+            .iter()
+            .filter(|r| r.controller == name)
+            .cloned()
+            .collect();
+        assert_eq!(alone.len(), 4);
+        assert_eq!(
+            montecarlo::to_csv(&alone).unwrap(),
+            montecarlo::to_csv(&of_both).unwrap(),
+            "{name}"
+        );
+        let summary = montecarlo::summarize(&alone);
+        assert_eq!(summary.runs, 4);
+        assert_eq!(summary.proposed_only_successes, None);
+        assert!(summary.controllers.contains_key(name));
+    }
+    assert!(montecarlo::summarize(&both)
+        .proposed_only_successes
+        .is_some());
+}
+
 #[test]
 fn two_shards_merged_equal_one_run() {
     let (base, spec, _) = small();

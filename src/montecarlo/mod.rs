@@ -40,6 +40,28 @@ pub struct RunRow {
     pub metrics: BTreeMap<String, String>,
 }
 
+/// Which controllers each run flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Controllers {
+    /// The proposed BLF controller and the baseline, on the same sampled case.
+    #[default]
+    Both,
+    /// The proposed BLF controller only (half the work).
+    Proposed,
+    /// The baseline only.
+    Baseline,
+}
+
+impl Controllers {
+    fn proposed(self) -> bool {
+        self != Controllers::Baseline
+    }
+
+    fn baseline(self) -> bool {
+        self != Controllers::Proposed
+    }
+}
+
 /// Which runs a shard does: `index`-th (1-based) of `count` contiguous blocks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
@@ -96,33 +118,43 @@ pub fn flatten(m: &RunMetrics) -> BTreeMap<String, String> {
     out
 }
 
-fn rows_for(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64) -> Vec<RunRow> {
+fn rows_for(
+    base: &Scenario,
+    spec: &MonteCarloSpec,
+    seed: u64,
+    run: u64,
+    controllers: Controllers,
+) -> Vec<RunRow> {
     let s = run_seed(seed, run);
     let (scenario, sampled) = match spec.sample(base, seed, run) {
         Ok(x) => x,
-        Err((sampled, e)) => return infeasible(run, s, sampled, &e),
+        Err((sampled, e)) => return infeasible(run, s, sampled, &e, controllers),
     };
     if let Err(e) = check_feasibility(&scenario) {
-        return infeasible(run, s, sampled, &e);
+        return infeasible(run, s, sampled, &e, controllers);
     }
-    [
-        proposed_controller(&scenario),
-        baseline_controller(&scenario),
-    ]
-    .into_iter()
-    .map(|c| {
-        let m = run_metrics(&scenario, &c);
-        RunRow {
-            run,
-            seed: s,
-            controller: m.controller.clone(),
-            sampled: sampled.clone(),
-            success: m.status == "completed" && m.max_usage < 1.0,
-            status: m.status.clone(),
-            metrics: flatten(&m),
-        }
-    })
-    .collect()
+    let proposed = controllers
+        .proposed()
+        .then(|| proposed_controller(&scenario));
+    let baseline = controllers
+        .baseline()
+        .then(|| baseline_controller(&scenario));
+    [proposed, baseline]
+        .into_iter()
+        .flatten()
+        .map(|c| {
+            let m = run_metrics(&scenario, &c);
+            RunRow {
+                run,
+                seed: s,
+                controller: m.controller.clone(),
+                sampled: sampled.clone(),
+                success: m.status == "completed" && m.max_usage < 1.0,
+                status: m.status.clone(),
+                metrics: flatten(&m),
+            }
+        })
+        .collect()
 }
 
 fn infeasible(
@@ -130,9 +162,15 @@ fn infeasible(
     seed: u64,
     sampled: Vec<(String, String)>,
     e: &ScenarioError,
+    controllers: Controllers,
 ) -> Vec<RunRow> {
-    ["blf", "backstepping"]
+    let names = [
+        controllers.proposed().then_some("blf"),
+        controllers.baseline().then_some("backstepping"),
+    ];
+    names
         .iter()
+        .flatten()
         .map(|c| RunRow {
             run,
             seed,
@@ -156,6 +194,31 @@ pub fn run(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
+    run_controllers(
+        base,
+        spec,
+        runs,
+        seed,
+        shard,
+        threads,
+        Controllers::Both,
+        progress,
+    )
+}
+
+/// [`run`] with a choice of controllers: a run's rows for one controller are the same
+/// whether the other flies too or not.
+#[allow(clippy::too_many_arguments)]
+pub fn run_controllers(
+    base: &Scenario,
+    spec: &MonteCarloSpec,
+    runs: u64,
+    seed: u64,
+    shard: Shard,
+    threads: usize,
+    controllers: Controllers,
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<Vec<RunRow>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
@@ -164,7 +227,7 @@ pub fn run(
         indices
             .par_iter()
             .map(|&i| {
-                let r = rows_for(base, spec, seed, i);
+                let r = rows_for(base, spec, seed, i, controllers);
                 progress();
                 r
             })
@@ -275,9 +338,15 @@ pub fn keep_worst(
     rows: &[RunRow],
     k: usize,
 ) -> anyhow::Result<Vec<u64>> {
+    // The worst runs of the proposed controller (of the baseline when it flew alone).
+    let primary = if rows.iter().any(|r| r.controller == "blf") {
+        "blf"
+    } else {
+        "backstepping"
+    };
     let mut candidates: Vec<(bool, f64, u64)> = rows
         .iter()
-        .filter(|r| r.controller == "blf" && r.status != "infeasible")
+        .filter(|r| r.controller == primary && r.status != "infeasible")
         .map(|r| (r.status == "stopped", summary_value(r, "max_usage"), r.run))
         .collect();
     // Stopped first, then by usage (largest first), then by run index.

@@ -56,14 +56,17 @@ pub struct ControllerSummary {
 /// The whole summary.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Summary {
-    /// Number of runs (each with both controllers).
+    /// Number of runs (each with the controllers asked for).
     pub runs: usize,
     /// Per controller.
     pub controllers: BTreeMap<String, ControllerSummary>,
-    /// Runs where the proposed controller succeeded and the baseline did not, and the reverse.
-    pub proposed_only_successes: usize,
+    /// Runs where the proposed controller succeeded and the baseline did not, and the reverse
+    /// (absent unless both controllers ran).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub proposed_only_successes: Option<usize>,
     /// See `proposed_only_successes`.
-    pub baseline_only_successes: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline_only_successes: Option<usize>,
 }
 
 /// A metric of a row as a number (NaN when absent).
@@ -140,14 +143,15 @@ pub fn summarize(rows: &[RunRow]) -> Summary {
             .collect()
     };
     let (p, b) = (success("blf"), success("backstepping"));
-    let proposed_only_successes = p
-        .iter()
-        .filter(|(i, s)| **s && !b.get(i).copied().unwrap_or(false))
-        .count();
-    let baseline_only_successes = b
-        .iter()
-        .filter(|(i, s)| **s && !p.get(i).copied().unwrap_or(false))
-        .count();
+    let both = !p.is_empty() && !b.is_empty();
+    let only = |x: &BTreeMap<u64, bool>, y: &BTreeMap<u64, bool>| {
+        both.then(|| {
+            x.iter()
+                .filter(|(i, s)| **s && !y.get(i).copied().unwrap_or(false))
+                .count()
+        })
+    };
+    let (proposed_only_successes, baseline_only_successes) = (only(&p, &b), only(&b, &p));
     Summary {
         runs: p.len().max(b.len()),
         controllers,
