@@ -3,6 +3,7 @@
 //!
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
+//! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
 
 use helictl::experiment::{proposed_controller, run_controller};
 use helictl::scenario::Scenario;
@@ -16,7 +17,10 @@ fn main() {
     let mut s = Scenario::paper();
     s.simulation = SimulationSettings {
         horizon_s: 60.0,
-        output_interval_s: 60.0,
+        output_interval_s: std::env::var("HELICTL_PROFILE_LOG_S")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(60.0),
         integrator: if which == "dop" {
             Integrator::Dop853 {
                 rtol: 1e-9,
