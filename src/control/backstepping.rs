@@ -6,9 +6,9 @@ use super::{
     BacksteppingGains, BarrierKind, ControlError, Controller, ControllerState, Evaluation,
     Measurement, Stage, Telemetry, TrackingErrors,
 };
-use crate::linearization::{ExtendedInput, Linearization};
+use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
 use crate::math::{Mat3, Vec3};
-use crate::model::HelicopterParams;
+use crate::model::{Attitude, HelicopterParams};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
@@ -130,24 +130,23 @@ impl Backstepping {
         Ok((c, a))
     }
 
-    /// Steps 1–6. With `init`, each filter state is first set to its virtual control
-    /// (x_c(0) = α(0), Eq. (14), (19), (24), (32)). Without `with_law` the control law u1,
-    /// u2 is left at zero (a held stage needs only the filters and observers; every barrier
-    /// is still checked).
+    /// Steps 1–6 on the outputs x1..x6. With `init`, each filter state is first set to its
+    /// virtual control (x_c(0) = α(0), Eq. (14), (19), (24), (32)). The control law u1, u2
+    /// needs the whole linearization `law`; without it they are left at zero (a held stage
+    /// needs only the filters and observers; every barrier is still checked).
     #[inline(always)]
     fn cascade(
         &self,
         measurement: &Measurement,
-        lin: &Linearization,
+        x: &LinearizedOutputs,
+        law: Option<&Linearization>,
         state: &mut ControllerState,
         init: bool,
-        with_law: bool,
     ) -> Result<Cascade, ControlError> {
         let g = &self.gains;
         let kb = &g.bounds;
         let (k, eps, lam) = (&g.k, &g.epsilon, &g.lambda_s);
         let plant = &measurement.plant;
-        let x = &lin.outputs;
 
         let d1_hat = self
             .force_observer()
@@ -196,7 +195,7 @@ impl Backstepping {
         // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
         let e4 = x.x4 - x4c;
         let (c4, a4) = self.weights(&e4, &kb.kb4_m_s3, "e4")?;
-        let u1 = if with_law {
+        let u1 = if let Some(lin) = law {
             let gain_d2 = match self.eq28 {
                 Eq28Form::Corrected => lin.torque_to_x4,
                 Eq28Form::AsPrinted => {
@@ -228,8 +227,8 @@ impl Backstepping {
         // Step 6, Eq. (36), with n = h3 J⁻¹.
         let e6 = x.x6 - state[X6C];
         let (c6, a6) = self.barrier.weight_and_inverse(e6, kb.kb6_rad_s, "e6", 0)?;
-        let n = lin.torque_to_x6;
-        let u2 = if with_law {
+        let u2 = if let Some(lin) = law {
+            let n = lin.torque_to_x6;
             -k[5] * e6 * a6
                 - c5 * a6 * e5
                 - eps[6] / 2.0 * c6 * n.dot(&n) * e6
@@ -261,7 +260,7 @@ impl Backstepping {
     /// λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
     fn state_derivative(
         &self,
-        lin: &Linearization,
+        x: &LinearizedOutputs,
         c: &Cascade,
         measurement: &Measurement,
         applied: &ExtendedInput,
@@ -271,7 +270,7 @@ impl Backstepping {
         set_vec(
             &mut ds,
             DELTA1,
-            &self.force_observer().derivative(&lin.outputs.x3, &c.d1_hat),
+            &self.force_observer().derivative(&x.x3, &c.d1_hat),
         );
         set_vec(
             &mut ds,
@@ -289,7 +288,7 @@ impl Backstepping {
         ds
     }
 
-    fn telemetry(&self, lin: &Linearization, c: &Cascade) -> Telemetry {
+    fn telemetry(&self, x: &LinearizedOutputs, c: &Cascade) -> Telemetry {
         let b = &self.gains.bounds;
         let bounds = b.to_array();
         let errors = c.errors.to_array();
@@ -299,7 +298,7 @@ impl Backstepping {
         }
         let v = |j: usize| Vec3::new(usage[3 * j], usage[3 * j + 1], usage[3 * j + 2]);
         Telemetry {
-            outputs: lin.outputs,
+            outputs: *x,
             errors: c.errors,
             usage: TrackingErrors {
                 e1: v(0),
@@ -355,7 +354,7 @@ impl Controller for Backstepping {
             .initial_state(&measurement.plant.body_rate_rad_s);
         set_vec(&mut state, DELTA1, &delta1);
         set_vec(&mut state, DELTA2, &delta2);
-        self.cascade(measurement, &lin, &mut state, true, false)?;
+        self.cascade(measurement, &lin.outputs, None, &mut state, true)?;
         Ok(state)
     }
 
@@ -369,17 +368,17 @@ impl Controller for Backstepping {
     ) -> Result<Evaluation, ControlError> {
         let mut s = *state;
         let lin = self.linearize(measurement, reference)?;
-        let c = self.cascade(measurement, &lin, &mut s, false, true)?;
+        let c = self.cascade(measurement, &lin.outputs, Some(&lin), &mut s, false)?;
         let command = lin.inverse(&c.u1, c.u2)?;
         Ok(Evaluation {
             command,
             state_derivative: self.state_derivative(
-                &lin,
+                &lin.outputs,
                 &c,
                 measurement,
                 applied.unwrap_or(&command),
             ),
-            telemetry: self.telemetry(&lin, &c),
+            telemetry: self.telemetry(&lin.outputs, &c),
         })
     }
 
@@ -393,16 +392,31 @@ impl Controller for Backstepping {
         applied: Option<&ExtendedInput>,
     ) -> Result<Stage, ControlError> {
         let mut s = *state;
-        let lin = self.linearize(measurement, reference)?;
-        let c = self.cascade(measurement, &lin, &mut s, false, applied.is_none())?;
-        let command = match applied {
-            Some(a) => *a,
-            None => lin.inverse(&c.u1, c.u2)?,
+        let (outputs, attitude, c, command) = match applied {
+            // Held: x1..x6 suffice (no F, G, no law, no inverse).
+            Some(a) => {
+                let attitude = Attitude::checked(&measurement.plant.attitude_rad)?;
+                let x = LinearizedOutputs::with_attitude(
+                    &self.params,
+                    &measurement.plant,
+                    &measurement.thrust,
+                    reference,
+                    &attitude,
+                );
+                let c = self.cascade(measurement, &x, None, &mut s, false)?;
+                (x, attitude, c, *a)
+            }
+            None => {
+                let lin = self.linearize(measurement, reference)?;
+                let c = self.cascade(measurement, &lin.outputs, Some(&lin), &mut s, false)?;
+                let command = lin.inverse(&c.u1, c.u2)?;
+                (lin.outputs, lin.attitude, c, command)
+            }
         };
         Ok(Stage {
             command,
-            state_derivative: self.state_derivative(&lin, &c, measurement, &command),
-            attitude: Some(lin.attitude),
+            state_derivative: self.state_derivative(&outputs, &c, measurement, &command),
+            attitude: Some(attitude),
         })
     }
 }

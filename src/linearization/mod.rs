@@ -39,6 +39,62 @@ pub struct LinearizedOutputs {
     pub x6: f64,
 }
 
+impl LinearizedOutputs {
+    /// x1..x6 of Eq. (5) alone, from the trigonometry of the attitude (cos θ ≠ 0): all a
+    /// held sampled-data stage needs (no F, G). The same bits as [`Linearization::new`]'s.
+    #[inline]
+    pub fn with_attitude(
+        params: &HelicopterParams,
+        plant: &PlantState,
+        thrust: &ThrustState,
+        reference: &ReferenceSample,
+        attitude: &Attitude,
+    ) -> Self {
+        Self::from_rotation(
+            params,
+            plant,
+            thrust,
+            reference,
+            attitude,
+            &attitude.rotation(),
+        )
+    }
+
+    /// Eq. (5) with R already formed. ω×e3 = [ω_y, −ω_x, 0], so R (ω×e3) = ω_y R₀ − ω_x R₁
+    /// (R_i the columns of R): no general 3×3 product.
+    #[inline(always)]
+    fn from_rotation(
+        params: &HelicopterParams,
+        plant: &PlantState,
+        thrust: &ThrustState,
+        reference: &ReferenceSample,
+        attitude: &Attitude,
+        r: &Mat3,
+    ) -> Self {
+        let inv_m = 1.0 / params.mass_kg;
+        let sec_theta = 1.0 / attitude.c_theta;
+        let yaw_row = Vec3::new(0.0, attitude.s_phi * sec_theta, attitude.c_phi * sec_theta);
+        let w = plant.body_rate_rad_s;
+        let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
+        let (p, psi) = (&reference.position, &reference.yaw);
+        let (r0, r1, r_e3) = (
+            r.column(0).into_owned(),
+            r.column(1).into_owned(),
+            r.column(2).into_owned(),
+        );
+        let scale = tm * inv_m;
+        let r_wx_e3 = r0 * w[1] - r1 * w[0];
+        LinearizedOutputs {
+            x1: plant.position_m - p[0],
+            x2: plant.velocity_m_s - p[1],
+            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * scale - p[2],
+            x4: -r_e3 * (tm1 * inv_m) - r_wx_e3 * scale - p[3],
+            x5: plant.attitude_rad[2] - psi[0],
+            x6: yaw_row.dot(&w) - psi[1],
+        }
+    }
+}
+
 /// The extended inputs of Eq. (4): T_M2 and the body moment τ.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ExtendedInput {
@@ -98,6 +154,8 @@ impl Linearization {
         attitude: Attitude,
     ) -> Self {
         let r = attitude.rotation();
+        let outputs =
+            LinearizedOutputs::from_rotation(params, plant, thrust, reference, &attitude, &r);
         let m = params.mass_kg;
         let j = Vec3::from(params.inertia_kg_m2);
         // One division each, shared by every term below (divisions dominate the cost).
@@ -111,26 +169,12 @@ impl Linearization {
         let p = &reference.position;
         let psi = &reference.yaw;
 
-        // Closed forms of the products with e3 and β1 (no general 3×3 products):
-        // ω×e3 = [ω_y, −ω_x, 0], so R (ω×e3) = ω_y R₀ − ω_x R₁ (R_i the columns of R);
-        // ω×(ω×e3) = [ω_x ω_z, ω_y ω_z, −(ω_x² + ω_y²)];
+        // Closed forms of the products with e3 and β1 (see LinearizedOutputs::from_rotation);
         // R β1 = [−R₁, R₀, 0], so R β1 v = v_y R₀ − v_x R₁.
-        let (r0, r1, r_e3) = (
-            r.column(0).into_owned(),
-            r.column(1).into_owned(),
-            r.column(2).into_owned(),
-        );
+        let (r0, r1) = (r.column(0).into_owned(), r.column(1).into_owned());
         let scale = tm * inv_m;
         let r_wx_e3 = r0 * w[1] - r1 * w[0];
         let r_wx_wx_e3 = r * Vec3::new(w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1]));
-        let outputs = LinearizedOutputs {
-            x1: plant.position_m - p[0],
-            x2: plant.velocity_m_s - p[1],
-            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * scale - p[2],
-            x4: -r_e3 * (tm1 * inv_m) - r_wx_e3 * scale - p[3],
-            x5: plant.attitude_rad[2] - psi[0],
-            x6: yaw_row.dot(&w) - psi[1],
-        };
 
         // Gyroscopic acceleration J⁻¹ ω×Jω.
         let gyro = w.cross(&j.component_mul(&w)).component_mul(&inv_j);
