@@ -64,6 +64,9 @@ struct Cascade {
     errors: TrackingErrors,
     gamma: [Vec3; 3],
     gamma6: f64,
+    /// ẋ2c, ẋ3c, ẋ4c = −γ/λ and ẋ6c, Eq. (14), (19), (24), (32): each divided once.
+    filter_rates: [Vec3; 3],
+    filter_rate_yaw: f64,
     d1_hat: Vec3,
     d2_hat: Vec3,
 }
@@ -164,6 +167,7 @@ impl Backstepping {
         }
         let x2c = vec_at(state, X2C);
         let gamma2 = x2c - alpha1;
+        let x2c_rate = -gamma2 / lam[0];
 
         // Step 2, Eq. (18).
         let e2 = x.x2 - x2c;
@@ -172,12 +176,13 @@ impl Backstepping {
             - a2.component_mul(&c1.component_mul(&e1))
             - c2.component_mul(&e2) * ((eps[1] + eps[2]) / 2.0)
             - d1_hat
-            - gamma2 / lam[0];
+            + x2c_rate;
         if init {
             set_vec(state, X3C, &alpha2);
         }
         let x3c = vec_at(state, X3C);
         let gamma3 = x3c - alpha2;
+        let x3c_rate = -gamma3 / lam[1];
 
         // Step 3, Eq. (23).
         let e3 = x.x3 - x3c;
@@ -185,12 +190,13 @@ impl Backstepping {
         let alpha3 = -a3.component_mul(&e3) * k[2]
             - a3.component_mul(&c2.component_mul(&e2))
             - c3.component_mul(&e3) * (eps[3] / 2.0)
-            - gamma3 / lam[1];
+            + x3c_rate;
         if init {
             set_vec(state, X4C, &alpha3);
         }
         let x4c = vec_at(state, X4C);
         let gamma4 = x4c - alpha3;
+        let x4c_rate = -gamma4 / lam[2];
 
         // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
         let e4 = x.x4 - x4c;
@@ -210,7 +216,7 @@ impl Backstepping {
                 - a4.component_mul(&c3.component_mul(&e3))
                 - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * (eps[4] / 2.0)
                 + gain_d2 * d2_hat
-                - gamma4 / lam[2]
+                + x4c_rate
         } else {
             Vec3::zeros()
         };
@@ -223,17 +229,15 @@ impl Backstepping {
             state[X6C] = alpha5;
         }
         let gamma6 = state[X6C] - alpha5;
+        let x6c_rate = -gamma6 / lam[3];
 
         // Step 6, Eq. (36), with n = h3 J⁻¹.
         let e6 = x.x6 - state[X6C];
         let (c6, a6) = self.barrier.weight_and_inverse(e6, kb.kb6_rad_s, "e6", 0)?;
         let u2 = if let Some(lin) = law {
             let n = lin.torque_to_x6;
-            -k[5] * e6 * a6
-                - c5 * a6 * e5
-                - eps[6] / 2.0 * c6 * n.dot(&n) * e6
-                - n.dot(&d2_hat)
-                - gamma6 / lam[3]
+            -k[5] * e6 * a6 - c5 * a6 * e5 - eps[6] / 2.0 * c6 * n.dot(&n) * e6 - n.dot(&d2_hat)
+                + x6c_rate
         } else {
             0.0
         };
@@ -251,6 +255,8 @@ impl Backstepping {
             },
             gamma: [gamma2, gamma3, gamma4],
             gamma6,
+            filter_rates: [x2c_rate, x3c_rate, x4c_rate],
+            filter_rate_yaw: x6c_rate,
             d1_hat,
             d2_hat,
         })
@@ -265,7 +271,6 @@ impl Backstepping {
         measurement: &Measurement,
         applied: &ExtendedInput,
     ) -> ControllerState {
-        let lam = &self.gains.lambda_s;
         let mut ds = ControllerState::zeros();
         set_vec(
             &mut ds,
@@ -281,10 +286,10 @@ impl Backstepping {
                 &c.d2_hat,
             ),
         );
-        set_vec(&mut ds, X2C, &(-c.gamma[0] / lam[0]));
-        set_vec(&mut ds, X3C, &(-c.gamma[1] / lam[1]));
-        set_vec(&mut ds, X4C, &(-c.gamma[2] / lam[2]));
-        ds[X6C] = -c.gamma6 / lam[3];
+        set_vec(&mut ds, X2C, &c.filter_rates[0]);
+        set_vec(&mut ds, X3C, &c.filter_rates[1]);
+        set_vec(&mut ds, X4C, &c.filter_rates[2]);
+        ds[X6C] = c.filter_rate_yaw;
         ds
     }
 
