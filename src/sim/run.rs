@@ -116,11 +116,7 @@ fn closest_barrier(cl: &ClosedLoop, t_s: f64, y: &ClosedLoopState) -> Option<Str
     let e = cl.evaluate(t_s, y, None).ok()?;
     let usage = e.evaluation.telemetry.usage.to_array();
     let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
-    let name = match i {
-        12 => "e5".to_string(),
-        13 => "e6".to_string(),
-        _ => format!("e{}[{}]", i / 3 + 1, ["x", "y", "z"][i % 3]),
-    };
+    let (name, _) = crate::scenario::error_label(i);
     Some(format!("{name} at {:.4} % of kb", u * 100.0))
 }
 
