@@ -177,3 +177,31 @@ fn rate_limits_bound_the_change_of_the_logged_inputs_per_sample() {
     let err = Scenario::from_toml(&continuous).unwrap_err();
     assert_eq!(err.path, "actuators", "{err}");
 }
+
+/// A barrier reached between two logged samples leaves the logged usage below 1: the
+/// verdict must then say that the run stopped, and why.
+#[test]
+fn the_barrier_verdict_of_a_stopped_run_names_the_stop() {
+    let s = bundled("digital-delay-noise");
+    let c = helictl::experiment::run_comparison(&s).unwrap();
+    let v = &c.verdicts[1];
+    assert_eq!(v.claim, "every constrained error stays inside its barrier");
+    assert!(!v.holds);
+    assert!(
+        v.evidence.starts_with("the run stopped at t = ") && v.evidence.contains("e4[z]"),
+        "{}",
+        v.evidence
+    );
+}
+
+/// Peaks of a run that stopped after 1 ms are not smaller than the baseline's 1.2 s of
+/// flight in any sense that supports the paper's claim.
+#[test]
+fn comparison_verdicts_need_the_same_span() {
+    let s = bundled("digital-delay-noise");
+    let c = helictl::experiment::run_comparison(&s).unwrap();
+    for v in &c.verdicts[2..] {
+        assert!(!v.holds, "{}: {}", v.claim, v.evidence);
+        assert!(v.evidence.contains("not comparable"), "{}", v.evidence);
+    }
+}

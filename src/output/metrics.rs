@@ -432,25 +432,43 @@ pub fn verdicts(
                     .barriers
                     .iter()
                     .max_by(|a, b| a.max_usage.total_cmp(&b.max_usage));
-                match top {
+                let logged = match top {
                     Some(b) => format!(
-                        "largest usage |e|/kb = {:.3} ({}, kb = {}); baseline reaches {:.3}",
+                        "largest logged usage |e|/kb = {:.3} ({}, kb = {}); baseline reaches {:.3}",
                         b.max_usage, b.error, b.bound, baseline.max_usage
                     ),
                     None => "no samples".into(),
+                };
+                // A stop (e.g. a barrier reached between two logged samples) is the verdict.
+                match (&proposed.stop_time_s, &proposed.stop_reason) {
+                    (Some(t), Some(reason)) => {
+                        format!("the run stopped at t = {t:.4} s: {reason}; {logged}")
+                    }
+                    _ => logged,
                 }
             },
         },
     ];
+    // Peaks compare only over the same span: a proposed run that stopped before the
+    // baseline's end has had less time to reach its peaks.
+    let comparable = completed || proposed.simulated_until_s >= baseline.simulated_until_s;
+    let span_note = if comparable {
+        String::new()
+    } else {
+        format!(
+            "; not comparable: the proposed run stopped at t = {:.4} s, the baseline flew to {:.4} s",
+            proposed.simulated_until_s, baseline.simulated_until_s
+        )
+    };
     // Position overshoot: equal within 1 % (or 0.1 mm) counts as no difference.
     let tie = |a: f64, b: f64| (a - b).abs() <= 1e-4_f64.max(0.01 * a.abs().max(b.abs()));
     let smaller_position = (0..3).all(|i| proposed.overshoot_m[i] < baseline.overshoot_m[i]);
     let all_tied = (0..3).all(|i| tie(proposed.overshoot_m[i], baseline.overshoot_m[i]));
     v.push(Verdict {
         claim: "smaller position overshoot than the baseline backstepping (Fig. 8)".into(),
-        holds: smaller_position && !all_tied,
+        holds: comparable && smaller_position && !all_tied,
         evidence: format!(
-            "overshoot x/y/z: proposed {:.4}/{:.4}/{:.4} m, baseline {:.4}/{:.4}/{:.4} m{}",
+            "overshoot x/y/z: proposed {:.4}/{:.4}/{:.4} m, baseline {:.4}/{:.4}/{:.4} m{}{span_note}",
             proposed.overshoot_m[0],
             proposed.overshoot_m[1],
             proposed.overshoot_m[2],
@@ -475,9 +493,9 @@ pub fn verdicts(
     );
     v.push(Verdict {
         claim: "smaller velocity and attitude excursions than the baseline (Figs. 9, 10)".into(),
-        holds: pv < bv && pa < ba,
+        holds: comparable && pv < bv && pa < ba,
         evidence: format!(
-            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°",
+            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°{span_note}",
             pa.to_degrees(),
             ba.to_degrees()
         ),
