@@ -181,6 +181,25 @@ pub fn run_metrics(scenario: &Scenario, controller: &Backstepping) -> RunMetrics
     acc.finish(&result.controller, &result.status, result.rhs_evaluations)
 }
 
+/// The metrics of any controller (your own, say) on the scenario's plant, reference,
+/// disturbances and simulation settings: every metric of `helictl run`, from the
+/// controller's telemetry (see [`crate::control::Telemetry::of_outputs`]), with barrier
+/// usage against the scenario's bounds and without Theorem 1's conditions (those are the
+/// BLF controller's). Its history is not kept.
+pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMetrics {
+    let mut acc = MetricsAccumulator::for_any_controller(
+        &scenario.controller.gains.bounds,
+        &scenario.metrics,
+    );
+    let result = simulate_with(
+        &closed_loop(scenario, controller),
+        &scenario.initial,
+        &scenario.simulation,
+        &mut |s| acc.push(s),
+    );
+    acc.finish(&result.controller, &result.status, result.rhs_evaluations)
+}
+
 /// Runs both controllers (in parallel) after checking feasibility at t = 0, keeping the
 /// logs in memory.
 pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> {

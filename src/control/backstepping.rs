@@ -294,25 +294,10 @@ impl Backstepping {
     }
 
     fn telemetry(&self, x: &LinearizedOutputs, c: &Cascade) -> Telemetry {
-        let b = &self.gains.bounds;
-        let bounds = b.to_array();
-        let errors = c.errors.to_array();
-        let mut usage = [0.0; 14];
-        for i in 0..14 {
-            usage[i] = errors[i].abs() / bounds[i];
-        }
-        let v = |j: usize| Vec3::new(usage[3 * j], usage[3 * j + 1], usage[3 * j + 2]);
         Telemetry {
             outputs: *x,
             errors: c.errors,
-            usage: TrackingErrors {
-                e1: v(0),
-                e2: v(1),
-                e3: v(2),
-                e4: v(3),
-                e5: usage[12],
-                e6: usage[13],
-            },
+            usage: c.errors.usage(&self.gains.bounds),
             filter_errors: c.gamma,
             filter_error_yaw: c.gamma6,
             force_estimate_m_s2: c.d1_hat,

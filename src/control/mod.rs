@@ -66,6 +66,29 @@ impl TrackingErrors {
         a[13] = self.e6;
         a
     }
+
+    /// From the 14 components in the order of [`TrackingErrors::to_array`].
+    pub fn from_array(a: &[f64; 14]) -> Self {
+        let v = |j: usize| Vec3::new(a[3 * j], a[3 * j + 1], a[3 * j + 2]);
+        Self {
+            e1: v(0),
+            e2: v(1),
+            e3: v(2),
+            e4: v(3),
+            e5: a[12],
+            e6: a[13],
+        }
+    }
+
+    /// The barrier usage |e_ji| / kb_ji of every component (1.0 is the barrier).
+    pub fn usage(&self, bounds: &BarrierBounds) -> Self {
+        let (errors, bounds) = (self.to_array(), bounds.to_array());
+        let mut usage = [0.0; 14];
+        for i in 0..14 {
+            usage[i] = errors[i].abs() / bounds[i];
+        }
+        Self::from_array(&usage)
+    }
 }
 
 /// Internal signals of one evaluation, for logging and analysis.
@@ -85,6 +108,33 @@ pub struct Telemetry {
     pub force_estimate_m_s2: Vec3,
     /// d̂2, N·m.
     pub moment_estimate_n_m: Vec3,
+}
+
+impl Telemetry {
+    /// The telemetry of a controller without virtual controls, filters or observers (a
+    /// controller of your own, say): its constrained errors are the outputs x1..x6
+    /// themselves (e1 = x1 … e6 = x6), their usage is measured against `bounds`, and the
+    /// filter errors and disturbance estimates are zero. With it, such a controller gets
+    /// every metric of `helictl run` (see `experiment::run_metrics_of`).
+    pub fn of_outputs(outputs: LinearizedOutputs, bounds: &BarrierBounds) -> Self {
+        let errors = TrackingErrors {
+            e1: outputs.x1,
+            e2: outputs.x2,
+            e3: outputs.x3,
+            e4: outputs.x4,
+            e5: outputs.x5,
+            e6: outputs.x6,
+        };
+        Self {
+            outputs,
+            errors,
+            usage: errors.usage(bounds),
+            filter_errors: [Vec3::zeros(); 3],
+            filter_error_yaw: 0.0,
+            force_estimate_m_s2: Vec3::zeros(),
+            moment_estimate_n_m: Vec3::zeros(),
+        }
+    }
 }
 
 /// Why a controller could not produce an output.

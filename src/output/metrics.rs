@@ -1,6 +1,6 @@
 //! Metrics of one run and the verdicts on the paper's claims.
 
-use crate::control::{BacksteppingGains, BarrierKind};
+use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind};
 use crate::math::Vec3;
 use crate::scenario::MetricsSettings;
 use crate::sim::{LogSample, RunResult, RunStatus};
@@ -139,8 +139,8 @@ pub fn compute(
 
 /// The metrics of a run, one sample at a time: a run need not keep its history.
 pub struct MetricsAccumulator {
-    gains: BacksteppingGains,
-    barrier: BarrierKind,
+    /// The gains whose Theorem 1 conditions are checked (the BLF controller's), if any.
+    theorem1: Option<BacksteppingGains>,
     settings: MetricsSettings,
     bounds: [f64; 14],
     m: RunMetrics,
@@ -163,17 +163,26 @@ pub struct MetricsAccumulator {
 }
 
 impl MetricsAccumulator {
-    /// An empty accumulator.
+    /// An empty accumulator for the backstepping controller with `gains` and `barrier`
+    /// terms (Theorem 1's conditions are checked for the BLF, [`BarrierKind::Logarithmic`]).
     pub fn new(
         gains: &BacksteppingGains,
         barrier: BarrierKind,
         settings: &MetricsSettings,
     ) -> Self {
+        let mut acc = Self::for_any_controller(&gains.bounds, settings);
+        if barrier == BarrierKind::Logarithmic {
+            acc.theorem1 = Some(*gains);
+        }
+        acc
+    }
+
+    /// An empty accumulator for any controller: usage against `bounds`, no Theorem 1.
+    pub fn for_any_controller(bounds: &BarrierBounds, settings: &MetricsSettings) -> Self {
         Self {
-            gains: *gains,
-            barrier,
+            theorem1: None,
             settings: *settings,
-            bounds: gains.bounds.to_array(),
+            bounds: bounds.to_array(),
             m: RunMetrics {
                 controller: String::new(),
                 status: String::new(),
@@ -279,27 +288,29 @@ impl MetricsAccumulator {
             }
         }
         // Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
-        for j in 0..6 {
-            let idx: &[usize] = match j {
-                0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
-                4 => &[12][..],
-                _ => &[13][..],
-            };
-            let need = idx
-                .iter()
-                .map(|&i| {
-                    let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
-                    if gap > 0.0 {
-                        1.0 / gap
-                    } else {
-                        f64::INFINITY
-                    }
-                })
-                .fold(0.0, f64::max);
-            let margin = self.gains.k[j] - need;
-            self.theorem_margin[j] = self.theorem_margin[j].min(margin);
-            if margin >= 0.0 {
-                self.theorem_count[j] += 1;
+        if let Some(gains) = &self.theorem1 {
+            for j in 0..6 {
+                let idx: &[usize] = match j {
+                    0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
+                    4 => &[12][..],
+                    _ => &[13][..],
+                };
+                let need = idx
+                    .iter()
+                    .map(|&i| {
+                        let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
+                        if gap > 0.0 {
+                            1.0 / gap
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .fold(0.0, f64::max);
+                let margin = gains.k[j] - need;
+                self.theorem_margin[j] = self.theorem_margin[j].min(margin);
+                if margin >= 0.0 {
+                    self.theorem_count[j] += 1;
+                }
             }
         }
         let tm = s.state[12];
@@ -365,8 +376,8 @@ impl MetricsAccumulator {
             })
             .collect();
         m.max_usage = self.max_usage.iter().copied().fold(0.0, f64::max);
-        if self.barrier == BarrierKind::Logarithmic {
-            let kbar = theorem_constants(&self.gains);
+        if let Some(gains) = &self.theorem1 {
+            let kbar = theorem_constants(gains);
             m.theorem1 = Some(TheoremConditions {
                 kbar_7_to_12_sup: kbar,
                 constant_conditions_hold: kbar.iter().all(|v| *v > 0.0),

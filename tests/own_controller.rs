@@ -1,0 +1,61 @@
+//! A controller of one's own gets the metrics of `helictl run` (`run_metrics_of`), and the
+//! example that shows how (`examples/own_controller.rs`) flies.
+
+#[allow(dead_code)]
+#[path = "../examples/own_controller.rs"]
+mod own_controller;
+
+use helictl::experiment::{proposed_controller, run_controller, run_metrics, run_metrics_of};
+use helictl::scenario::Scenario;
+use helictl::sim::RunStatus;
+use own_controller::PolePlacement;
+
+/// For the BLF controller the generic path is the built-in one, minus Theorem 1.
+#[test]
+fn run_metrics_of_the_blf_equals_its_built_in_metrics_without_theorem_1() {
+    let mut s = Scenario::paper();
+    s.simulation.horizon_s = 5.0;
+    let blf = proposed_controller(&s);
+    let mut built_in = run_metrics(&s, &blf);
+    let generic = run_metrics_of(&s, &blf);
+    assert!(built_in.theorem1.is_some() && generic.theorem1.is_none());
+    built_in.theorem1 = None;
+    assert_eq!(
+        serde_json::to_string(&built_in).unwrap(),
+        serde_json::to_string(&generic).unwrap()
+    );
+}
+
+/// Linear feedback without observers: it completes, its usage is that of its outputs
+/// x1..x6 against the scenario's bounds, and the unobserved disturbance leaves metres of
+/// error where the BLF leaves millimetres.
+#[test]
+fn a_pole_placement_controller_gets_every_metric() {
+    let s = Scenario::paper();
+    let mine = PolePlacement::new(s.controller.model, s.controller.gains.bounds, 1.5, 3.0);
+    let m = run_metrics_of(&s, &mine);
+    assert_eq!(m.controller, "pole-placement");
+    assert_eq!(m.status, "completed");
+    let run = run_controller(&s, &mine);
+    assert_eq!(run.status, RunStatus::Completed);
+    let bounds = s.controller.gains.bounds.to_array();
+    let mut usage = 0.0f64;
+    for x in &run.samples {
+        let o = &x.evaluated.evaluation.telemetry.outputs;
+        let outputs = [
+            o.x1[0], o.x1[1], o.x1[2], o.x2[0], o.x2[1], o.x2[2], o.x3[0], o.x3[1], o.x3[2],
+            o.x4[0], o.x4[1], o.x4[2], o.x5, o.x6,
+        ];
+        for i in 0..14 {
+            usage = usage.max(outputs[i].abs() / bounds[i]);
+        }
+    }
+    assert_eq!(m.max_usage, usage);
+    assert!(m.max_usage > 1.0, "{}", m.max_usage);
+    let worst = m
+        .max_abs_e1_after_settling_m
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    assert!(worst > 1.0, "{worst}");
+}
