@@ -59,3 +59,65 @@ fn a_pole_placement_controller_gets_every_metric() {
         .fold(0.0, f64::max);
     assert!(worst > 1.0, "{worst}");
 }
+
+/// Monte Carlo with one's own controller: the built-in controllers' draws, row by row, and
+/// the same rows whatever the thread count; for the BLF it gives the built-in rows.
+#[test]
+fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
+    use helictl::control::Controller;
+    use helictl::montecarlo::{self, Controllers, MonteCarloSpec, Shard};
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replace(
+            "controller_rate_hz = 1000.0",
+            "controller_rate_hz = 1000.0\nhorizon_s = 2.0",
+        );
+    let (base, spec) = (
+        Scenario::from_toml(&text).unwrap(),
+        MonteCarloSpec::from_toml(&text).unwrap(),
+    );
+    let mine = |s: &Scenario| -> Box<dyn Controller> {
+        Box::new(PolePlacement::new(
+            s.controller.model,
+            s.controller.gains.bounds,
+            1.5,
+            3.0,
+        ))
+    };
+    let run = |threads| {
+        montecarlo::run_with(&base, &spec, 5, 3, Shard::WHOLE, threads, &mine, &|| {}).unwrap()
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(
+        montecarlo::to_csv(&one).unwrap(),
+        montecarlo::to_csv(&two).unwrap()
+    );
+    let built_in = montecarlo::run_controllers(
+        &base,
+        &spec,
+        5,
+        3,
+        Shard::WHOLE,
+        1,
+        Controllers::Proposed,
+        &|| {},
+    )
+    .unwrap();
+    assert_eq!(one.len(), 5);
+    for (a, b) in one.iter().zip(&built_in) {
+        assert_eq!((a.run, a.seed, &a.sampled), (b.run, b.seed, &b.sampled));
+        assert_eq!(a.controller, "pole-placement");
+    }
+    // For the BLF itself the generic path gives the built-in rows (runs.csv has no Theorem 1
+    // columns).
+    let blf = |s: &Scenario| -> Box<dyn Controller> {
+        Box::new(helictl::experiment::proposed_controller(s))
+    };
+    let generic = montecarlo::run_with(&base, &spec, 5, 3, Shard::WHOLE, 1, &blf, &|| {}).unwrap();
+    for (a, b) in generic.iter().zip(&built_in) {
+        if b.status == "infeasible" {
+            continue; // the generic path makes no BLF feasibility check
+        }
+        assert_eq!(a.metrics, b.metrics, "run {}", a.run);
+    }
+}

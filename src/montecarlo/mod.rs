@@ -15,7 +15,8 @@ mod summary;
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
 pub use summary::{summarize, summary_value, worst_error_after_settling, Summary};
 
-use crate::experiment::{baseline_controller, proposed_controller, run_metrics};
+use crate::control::Controller;
+use crate::experiment::{baseline_controller, proposed_controller, run_metrics, run_metrics_of};
 use crate::output::metrics::RunMetrics;
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use rayon::prelude::*;
@@ -142,19 +143,40 @@ fn rows_for(
     [proposed, baseline]
         .into_iter()
         .flatten()
-        .map(|c| {
-            let m = run_metrics(&scenario, &c);
-            RunRow {
-                run,
-                seed: s,
-                controller: m.controller.clone(),
-                sampled: sampled.clone(),
-                success: m.status == "completed" && m.max_usage < 1.0,
-                status: m.status.clone(),
-                metrics: flatten(&m),
-            }
-        })
+        .map(|c| row_of(run, s, sampled.clone(), &run_metrics(&scenario, &c)))
         .collect()
+}
+
+/// The row of one run and controller with metrics `m`.
+fn row_of(run: u64, seed: u64, sampled: Vec<(String, String)>, m: &RunMetrics) -> RunRow {
+    RunRow {
+        run,
+        seed,
+        controller: m.controller.clone(),
+        sampled,
+        success: m.status == "completed" && m.max_usage < 1.0,
+        status: m.status.clone(),
+        metrics: flatten(m),
+    }
+}
+
+/// The row of a run that could not start.
+fn infeasible_row(
+    run: u64,
+    seed: u64,
+    sampled: Vec<(String, String)>,
+    e: &ScenarioError,
+    controller: &str,
+) -> RunRow {
+    RunRow {
+        run,
+        seed,
+        controller: controller.to_string(),
+        sampled,
+        status: "infeasible".into(),
+        success: false,
+        metrics: BTreeMap::from([("stop_reason".to_string(), e.to_string())]),
+    }
 }
 
 fn infeasible(
@@ -171,15 +193,7 @@ fn infeasible(
     names
         .iter()
         .flatten()
-        .map(|c| RunRow {
-            run,
-            seed,
-            controller: c.to_string(),
-            sampled: sampled.clone(),
-            status: "infeasible".into(),
-            success: false,
-            metrics: BTreeMap::from([("stop_reason".to_string(), e.to_string())]),
-        })
+        .map(|c| infeasible_row(run, seed, sampled.clone(), e, c))
         .collect()
 }
 
@@ -234,6 +248,50 @@ pub fn run_controllers(
             .collect()
     });
     Ok(rows.into_iter().flatten().collect())
+}
+
+/// [`run`] for a controller of your own: `make_controller` builds it from each run's sampled
+/// scenario (so it can read the sampled `controller.model`, say), and each run's row holds
+/// every metric of `helictl run` ([`crate::experiment::run_metrics_of`]). The draws are those
+/// of [`run`]: the same runs, seeds and sampled values, comparable row by row with the
+/// built-in controllers'. The barrier feasibility check at t = 0 is the BLF's and is not
+/// made; success is still "completed with every usage below 1".
+#[allow(clippy::too_many_arguments)]
+pub fn run_with(
+    base: &Scenario,
+    spec: &MonteCarloSpec,
+    runs: u64,
+    seed: u64,
+    shard: Shard,
+    threads: usize,
+    make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<Vec<RunRow>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let indices: Vec<u64> = shard.range(runs).collect();
+    let rows: Vec<RunRow> = pool.install(|| {
+        indices
+            .par_iter()
+            .map(|&run| {
+                let s = run_seed(seed, run);
+                let row = match spec.sample(base, seed, run) {
+                    Ok((scenario, sampled)) => {
+                        let m = run_metrics_of(&scenario, make_controller(&scenario).as_ref());
+                        row_of(run, s, sampled, &m)
+                    }
+                    Err((sampled, e)) => {
+                        let name = make_controller(base).name().to_string();
+                        infeasible_row(run, s, sampled, &e, &name)
+                    }
+                };
+                progress();
+                row
+            })
+            .collect()
+    });
+    Ok(rows)
 }
 
 /// `runs.csv` text of `rows`.
