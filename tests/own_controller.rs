@@ -104,6 +104,19 @@ fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
     )
     .unwrap();
     assert_eq!(one.len(), 5);
+    let dir = std::env::temp_dir().join(format!("helictl-own-mc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let summary = montecarlo::write_outputs(&dir, &one).unwrap();
+    assert_eq!(summary.runs, 5);
+    assert_eq!(
+        summary.controllers.keys().collect::<Vec<_>>(),
+        ["pole-placement"]
+    );
+    for f in ["mc_error_after_settling", "mc_max_usage", "mc_key_metrics"] {
+        let svg = std::fs::read_to_string(dir.join("figures").join(format!("{f}.svg"))).unwrap();
+        assert!(svg.contains("pole-placement"), "{f} names the controller");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
     for (a, b) in one.iter().zip(&built_in) {
         assert_eq!((a.run, a.seed, &a.sampled), (b.run, b.seed, &b.sampled));
         assert_eq!(a.controller, "pole-placement");

@@ -152,8 +152,9 @@ pub fn summarize(rows: &[RunRow]) -> Summary {
         })
     };
     let (proposed_only_successes, baseline_only_successes) = (only(&p, &b), only(&b, &p));
+    let runs: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.run).collect();
     Summary {
-        runs: p.len().max(b.len()),
+        runs: runs.len(),
         controllers,
         proposed_only_successes,
         baseline_only_successes,

@@ -1,7 +1,7 @@
 //! Distribution figures of a Monte Carlo: histograms per controller.
 
 use super::panels::drawing_error;
-use super::{render_png_svg, Drawable, BASELINE, LIMIT, PROPOSED};
+use super::{controller_color, render_png_svg, Drawable, LIMIT};
 use crate::montecarlo::{summary_value, RunRow};
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -119,8 +119,22 @@ impl Drawable for Hist<'_> {
 /// per controller, as PNG and SVG in `dir`.
 pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
+    // The controllers present, in the order of their first row.
+    let mut names: Vec<&str> = Vec::new();
+    for r in rows {
+        if !names.contains(&r.controller.as_str()) {
+            names.push(&r.controller);
+        }
+    }
     let by = |c: &str, f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> {
         rows.iter().filter(|r| r.controller == c).map(f).collect()
+    };
+    let series = |f: &dyn Fn(&RunRow) -> f64| -> Vec<(String, RGBColor, Vec<f64>)> {
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.to_string(), controller_color(c, i), by(c, f)))
+            .collect()
     };
     let figures = [
         (
@@ -129,21 +143,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
                 title: "Monte Carlo — worst-axis max |e1| after the settling time",
                 x_label: "max |e1| after settling [m]",
                 limit: None,
-                series: vec![
-                    (
-                        "blf".into(),
-                        PROPOSED,
-                        by("blf", &crate::montecarlo::worst_error_after_settling),
-                    ),
-                    (
-                        "backstepping".into(),
-                        BASELINE,
-                        by(
-                            "backstepping",
-                            &crate::montecarlo::worst_error_after_settling,
-                        ),
-                    ),
-                ],
+                series: series(&crate::montecarlo::worst_error_after_settling),
             },
         ),
         (
@@ -152,18 +152,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
                 title: "Monte Carlo — largest barrier usage |e|/kb of each run",
                 x_label: "max |e|/kb [-]",
                 limit: Some(1.0),
-                series: vec![
-                    (
-                        "blf".into(),
-                        PROPOSED,
-                        by("blf", &|r| summary_value(r, "max_usage")),
-                    ),
-                    (
-                        "backstepping".into(),
-                        BASELINE,
-                        by("backstepping", &|r| summary_value(r, "max_usage")),
-                    ),
-                ],
+                series: series(&|r| summary_value(r, "max_usage")),
             },
         ),
     ];
@@ -184,7 +173,12 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
                         .filter(|v| v.is_finite())
                         .collect()
                 };
-                (*label, [values("blf"), values("backstepping")])
+                let per_controller = names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (c.to_string(), controller_color(c, i), values(c)))
+                    .collect();
+                (*label, per_controller)
             })
             .collect(),
     };
@@ -214,7 +208,8 @@ fn box_value(r: &RunRow, key: &str) -> f64 {
 
 /// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.
 struct Boxes {
-    panels: Vec<(&'static str, [Vec<f64>; 2])>,
+    /// Per metric: its label and, per controller, (name, colour, values).
+    panels: Vec<(&'static str, Vec<(String, RGBColor, Vec<f64>)>)>,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -232,7 +227,7 @@ impl Drawable for Boxes {
             .map_err(drawing_error)?;
         let mut drawn = 0;
         for (area, (label, series)) in body.split_evenly((2, 3)).iter().zip(&self.panels) {
-            let all: Vec<f64> = series.iter().flatten().copied().collect();
+            let all: Vec<f64> = series.iter().flat_map(|s| s.2.iter()).copied().collect();
             let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let (lo, hi) = if lo.is_finite() && hi > lo {
@@ -246,23 +241,20 @@ impl Drawable for Boxes {
                 .margin(10)
                 .x_label_area_size(30)
                 .y_label_area_size(70)
-                .build_cartesian_2d(-0.5f64..1.5f64, (lo - pad)..(hi + pad))
+                .build_cartesian_2d(-0.5f64..(series.len() as f64 - 0.5), (lo - pad)..(hi + pad))
                 .map_err(drawing_error)?;
             chart
                 .configure_mesh()
                 .disable_x_mesh()
-                .x_labels(2)
+                .x_labels(series.len())
                 .x_label_formatter(&|x| {
-                    if *x < 0.5 {
-                        "blf".into()
-                    } else {
-                        "backstepping".into()
-                    }
+                    let k = x.round().max(0.0) as usize;
+                    series.get(k).map(|s| s.0.clone()).unwrap_or_default()
                 })
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(drawing_error)?;
-            for (k, (values, color)) in series.iter().zip([PROPOSED, BASELINE]).enumerate() {
+            for (k, (_, color, values)) in series.iter().enumerate() {
                 if values.is_empty() {
                     continue;
                 }

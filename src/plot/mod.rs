@@ -24,6 +24,23 @@ pub const DESIRED: plotters::style::RGBColor = plotters::style::RGBColor(40, 40,
 pub const PROPOSED: plotters::style::RGBColor = plotters::style::RGBColor(31, 119, 180);
 /// Colour of the baseline controller.
 pub const BASELINE: plotters::style::RGBColor = plotters::style::RGBColor(230, 120, 20);
+/// Colour of a controller in figures that compare several: the BLF and the baseline keep
+/// theirs; any other (a controller of one's own) takes one of a few more by position.
+pub fn controller_color(name: &str, index: usize) -> plotters::style::RGBColor {
+    use plotters::style::RGBColor;
+    const OTHERS: [RGBColor; 4] = [
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(23, 190, 207),
+        RGBColor(127, 127, 127),
+    ];
+    match name {
+        "blf" => PROPOSED,
+        "backstepping" => BASELINE,
+        _ => OTHERS[index % OTHERS.len()],
+    }
+}
+
 /// Colour of estimates (observer outputs) and limits.
 pub const ESTIMATE: plotters::style::RGBColor = plotters::style::RGBColor(44, 160, 44);
 /// Colour of barrier limits and stop markers.
