@@ -10,11 +10,14 @@ use std::path::{Path, PathBuf};
 
 const SIZE: (u32, u32) = (1200, 700);
 
+/// One controller's values: (name, colour, values).
+type Series = (String, RGBColor, Vec<f64>);
+
 struct Hist<'a> {
     title: &'a str,
     x_label: &'a str,
     limit: Option<f64>,
-    series: Vec<(String, RGBColor, Vec<f64>)>,
+    series: Vec<Series>,
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<()> {
@@ -129,7 +132,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
     let by = |c: &str, f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> {
         rows.iter().filter(|r| r.controller == c).map(f).collect()
     };
-    let series = |f: &dyn Fn(&RunRow) -> f64| -> Vec<(String, RGBColor, Vec<f64>)> {
+    let series = |f: &dyn Fn(&RunRow) -> f64| -> Vec<Series> {
         names
             .iter()
             .enumerate()
@@ -208,8 +211,8 @@ fn box_value(r: &RunRow, key: &str) -> f64 {
 
 /// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.
 struct Boxes {
-    /// Per metric: its label and, per controller, (name, colour, values).
-    panels: Vec<(&'static str, Vec<(String, RGBColor, Vec<f64>)>)>,
+    /// Per metric: its label and one series per controller.
+    panels: Vec<(&'static str, Vec<Series>)>,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
