@@ -167,18 +167,12 @@ fn run_streamed(
 
 /// The metrics of one run, without keeping its history (Monte Carlo).
 pub fn run_metrics(scenario: &Scenario, controller: &Backstepping) -> RunMetrics {
-    let mut acc = MetricsAccumulator::new(
+    let acc = MetricsAccumulator::new(
         &scenario.controller.gains,
         controller.barrier,
         &scenario.metrics,
     );
-    let result = simulate_with(
-        &closed_loop(scenario, controller),
-        &scenario.initial,
-        &scenario.simulation,
-        &mut |s| acc.push(s),
-    );
-    acc.finish(&result.controller, &result.status, result.rhs_evaluations)
+    metrics_into(scenario, controller, acc)
 }
 
 /// The metrics of any controller (your own, say) on the scenario's plant, reference,
@@ -187,10 +181,19 @@ pub fn run_metrics(scenario: &Scenario, controller: &Backstepping) -> RunMetrics
 /// usage against the scenario's bounds and without Theorem 1's conditions (those are the
 /// BLF controller's). Its history is not kept.
 pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMetrics {
-    let mut acc = MetricsAccumulator::for_any_controller(
+    let acc = MetricsAccumulator::for_any_controller(
         &scenario.controller.gains.bounds,
         &scenario.metrics,
     );
+    metrics_into(scenario, controller, acc)
+}
+
+/// Simulates `controller`, streaming every logged sample into `acc`.
+fn metrics_into(
+    scenario: &Scenario,
+    controller: &dyn Controller,
+    mut acc: MetricsAccumulator,
+) -> RunMetrics {
     let result = simulate_with(
         &closed_loop(scenario, controller),
         &scenario.initial,

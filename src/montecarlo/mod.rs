@@ -233,21 +233,35 @@ pub fn run_controllers(
     controllers: Controllers,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
+    let rows = for_each_run(runs, shard, threads, progress, |i| {
+        rows_for(base, spec, seed, i, controllers)
+    })?;
+    Ok(rows.into_iter().flatten().collect())
+}
+
+/// `one_run(i)` for every run index i of the shard, on `threads` threads (0: all cores),
+/// calling `progress` after each; results in run order.
+fn for_each_run<T: Send>(
+    runs: u64,
+    shard: Shard,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+    one_run: impl Fn(u64) -> T + Sync,
+) -> anyhow::Result<Vec<T>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     let indices: Vec<u64> = shard.range(runs).collect();
-    let rows: Vec<Vec<RunRow>> = pool.install(|| {
+    Ok(pool.install(|| {
         indices
             .par_iter()
             .map(|&i| {
-                let r = rows_for(base, spec, seed, i, controllers);
+                let r = one_run(i);
                 progress();
                 r
             })
             .collect()
-    });
-    Ok(rows.into_iter().flatten().collect())
+    }))
 }
 
 /// [`run`] for a controller of your own: `make_controller` builds it from each run's sampled
@@ -267,31 +281,19 @@ pub fn run_with(
     make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
-    let indices: Vec<u64> = shard.range(runs).collect();
-    let rows: Vec<RunRow> = pool.install(|| {
-        indices
-            .par_iter()
-            .map(|&run| {
-                let s = run_seed(seed, run);
-                let row = match spec.sample(base, seed, run) {
-                    Ok((scenario, sampled)) => {
-                        let m = run_metrics_of(&scenario, make_controller(&scenario).as_ref());
-                        row_of(run, s, sampled, &m)
-                    }
-                    Err((sampled, e)) => {
-                        let name = make_controller(base).name().to_string();
-                        infeasible_row(run, s, sampled, &e, &name)
-                    }
-                };
-                progress();
-                row
-            })
-            .collect()
-    });
-    Ok(rows)
+    for_each_run(runs, shard, threads, progress, |run| {
+        let s = run_seed(seed, run);
+        match spec.sample(base, seed, run) {
+            Ok((scenario, sampled)) => {
+                let m = run_metrics_of(&scenario, make_controller(&scenario).as_ref());
+                row_of(run, s, sampled, &m)
+            }
+            Err((sampled, e)) => {
+                let name = make_controller(base).name().to_string();
+                infeasible_row(run, s, sampled, &e, &name)
+            }
+        }
+    })
 }
 
 /// `runs.csv` text of `rows`.
