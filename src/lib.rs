@@ -6,7 +6,7 @@
 //!
 //! The crate has two layers:
 //!
-//! * the **core** — [`model`], [`linearization`], [`reference`], [`observer`], [`control`] —
+//! * the **core** — [`model`], [`linearization`], [`reference`](mod@reference), [`observer`], [`control`] —
 //!   pure mathematics on fixed-size `nalgebra` types, free of I/O and heap allocation, and
 //!   `#![no_std]` when built with `--no-default-features`: fit for a flight computer;
 //! * the **std layer** (feature `std`, on by default) — [`disturbance`], [`scenario`],
