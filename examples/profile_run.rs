@@ -42,12 +42,14 @@ fn main() {
         proposed_controller(&s)
     };
     let mut ev = 0;
+    let mut steps = 0;
     let mut best = std::time::Duration::MAX;
     for _ in 0..n {
         let t = std::time::Instant::now();
         let r = run_controller(&s, &c);
         best = best.min(t.elapsed());
         ev = r.rhs_evaluations;
+        steps = r.steps;
     }
-    println!("best {:?} per run, {} evals", best, ev);
+    println!("best {:?} per run, {} evals, {} accepted steps", best, ev, steps);
 }
