@@ -51,5 +51,8 @@ fn main() {
         ev = r.rhs_evaluations;
         steps = r.steps;
     }
-    println!("best {:?} per run, {} evals, {} accepted steps", best, ev, steps);
+    println!(
+        "best {:?} per run, {} evals, {} accepted steps",
+        best, ev, steps
+    );
 }

@@ -6,7 +6,7 @@ use crate::output::files::{prepare_run_directory, record_outputs, write_atomic};
 use crate::output::metrics::{self, MetricsAccumulator, RunMetrics, Verdict};
 use crate::output::timeseries::{self, TimeseriesWriter};
 use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
-use crate::sim::{simulate, simulate_with, ClosedLoop, RunResult};
+use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, RunResult};
 use serde::Serialize;
 use std::path::Path;
 
@@ -186,6 +186,53 @@ pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMe
         &scenario.metrics,
     );
     metrics_into(scenario, controller, acc)
+}
+
+/// [`run_metrics`] of `LANES` runs advanced together in SIMD lanes
+/// ([`crate::sim::lanes`]): the same metrics, bit for bit, in less time. `None` (nothing
+/// run) unless every run is [`lanes::eligible`] with the same simulation settings.
+pub fn run_metrics_lanes(
+    scenarios: [&Scenario; lanes::LANES],
+    controllers: [&Backstepping; lanes::LANES],
+) -> Option<[RunMetrics; lanes::LANES]> {
+    let settings = scenarios[0].simulation;
+    let loops: [ClosedLoop; lanes::LANES] =
+        std::array::from_fn(|i| closed_loop(scenarios[i], controllers[i]));
+    let runs: [lanes::LaneRun; lanes::LANES] = std::array::from_fn(|i| lanes::LaneRun {
+        closed_loop: &loops[i],
+        controller: controllers[i],
+        initial: &scenarios[i].initial,
+    });
+    let same_settings = scenarios.iter().all(|s| s.simulation == settings);
+    if !same_settings || !runs.iter().all(|r| lanes::eligible(r, &settings)) {
+        return None;
+    }
+    let shared = scenarios
+        .iter()
+        .all(|s| s.reference == scenarios[0].reference)
+        .then_some(&scenarios[0].reference as &dyn crate::reference::Reference);
+    let mut accs: [MetricsAccumulator; lanes::LANES] = std::array::from_fn(|i| {
+        MetricsAccumulator::new(
+            &scenarios[i].controller.gains,
+            controllers[i].barrier,
+            &scenarios[i].metrics,
+        )
+    });
+    let results = {
+        let mut pushes = accs
+            .each_mut()
+            .map(|acc| move |s: &crate::sim::LogSample| acc.push(s));
+        let mut sinks = pushes
+            .each_mut()
+            .map(|p| p as &mut dyn FnMut(&crate::sim::LogSample));
+        lanes::simulate_lanes(&runs, &settings, shared, &mut sinks)
+    };
+    let metrics: Vec<RunMetrics> = results
+        .iter()
+        .zip(accs)
+        .map(|(r, acc)| acc.finish(&r.controller, &r.status, r.rhs_evaluations))
+        .collect();
+    metrics.try_into().ok()
 }
 
 /// Simulates `controller`, streaming every logged sample into `acc`.

@@ -15,10 +15,14 @@ mod summary;
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
 pub use summary::{summarize, summary_value, worst_error_after_settling, Summary};
 
+use crate::control::Backstepping;
 use crate::control::Controller;
-use crate::experiment::{baseline_controller, proposed_controller, run_metrics, run_metrics_of};
+use crate::experiment::{
+    baseline_controller, proposed_controller, run_metrics, run_metrics_lanes, run_metrics_of,
+};
 use crate::output::metrics::RunMetrics;
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
+use crate::sim::lanes::LANES;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -119,32 +123,101 @@ pub fn flatten(m: &RunMetrics) -> BTreeMap<String, String> {
     out
 }
 
-fn rows_for(
-    base: &Scenario,
-    spec: &MonteCarloSpec,
-    seed: u64,
-    run: u64,
-    controllers: Controllers,
-) -> Vec<RunRow> {
+/// One run's draw: its scenario and sampled values, or the rows of a run that cannot start.
+enum Draw {
+    Feasible {
+        run: u64,
+        seed: u64,
+        scenario: Box<Scenario>,
+        sampled: Vec<(String, String)>,
+    },
+    Infeasible(Vec<RunRow>),
+}
+
+fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: Controllers) -> Draw {
     let s = run_seed(seed, run);
     let (scenario, sampled) = match spec.sample(base, seed, run) {
         Ok(x) => x,
-        Err((sampled, e)) => return infeasible(run, s, sampled, &e, controllers),
+        Err((sampled, e)) => return Draw::Infeasible(infeasible(run, s, sampled, &e, c)),
     };
     if let Err(e) = check_feasibility(&scenario) {
-        return infeasible(run, s, sampled, &e, controllers);
+        return Draw::Infeasible(infeasible(run, s, sampled, &e, c));
     }
-    let proposed = controllers
-        .proposed()
-        .then(|| proposed_controller(&scenario));
-    let baseline = controllers
-        .baseline()
-        .then(|| baseline_controller(&scenario));
-    [proposed, baseline]
-        .into_iter()
-        .flatten()
-        .map(|c| row_of(run, s, sampled.clone(), &run_metrics(&scenario, &c)))
-        .collect()
+    Draw::Feasible {
+        run,
+        seed: s,
+        scenario: Box::new(scenario),
+        sampled,
+    }
+}
+
+/// The rows of the runs `runs` (in order; each run's proposed row, then its baseline row).
+/// Groups of `LANES` feasible runs fly together in SIMD lanes when they can
+/// ([`run_metrics_lanes`]); the rest one by one. Either way the rows are the same.
+fn rows_for_batch(
+    base: &Scenario,
+    spec: &MonteCarloSpec,
+    seed: u64,
+    runs: &[u64],
+    controllers: Controllers,
+) -> Vec<RunRow> {
+    let draws: Vec<Draw> = runs
+        .iter()
+        .map(|&run| draw(base, spec, seed, run, controllers))
+        .collect();
+    let feasible: Vec<&Scenario> = draws
+        .iter()
+        .filter_map(|d| match d {
+            Draw::Feasible { scenario, .. } => Some(scenario.as_ref()),
+            Draw::Infeasible(_) => None,
+        })
+        .collect();
+    let kinds: Vec<fn(&Scenario) -> Backstepping> = [
+        controllers
+            .proposed()
+            .then_some(proposed_controller as fn(&Scenario) -> Backstepping),
+        controllers
+            .baseline()
+            .then_some(baseline_controller as fn(&Scenario) -> Backstepping),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    // metrics[kind][feasible index]
+    let metrics: Vec<Vec<RunMetrics>> = kinds
+        .iter()
+        .map(|make| {
+            let built: Vec<Backstepping> = feasible.iter().map(|s| make(s)).collect();
+            let mut out = Vec::with_capacity(feasible.len());
+            for (chunk, cs) in feasible.chunks(LANES).zip(built.chunks(LANES)) {
+                let together = <[_; LANES]>::try_from(chunk).ok().and_then(|c| {
+                    let cs: &[Backstepping; LANES] = cs.try_into().ok()?;
+                    run_metrics_lanes(c, cs.each_ref())
+                });
+                match together {
+                    Some(m) => out.extend(m),
+                    None => out.extend(chunk.iter().zip(cs).map(|(s, c)| run_metrics(s, c))),
+                }
+            }
+            out
+        })
+        .collect();
+    let mut rows = Vec::new();
+    let mut next_feasible = 0;
+    for d in draws {
+        match d {
+            Draw::Infeasible(r) => rows.extend(r),
+            Draw::Feasible {
+                run, seed, sampled, ..
+            } => {
+                for per_kind in &metrics {
+                    rows.push(row_of(run, seed, sampled.clone(), &per_kind[next_feasible]));
+                }
+                next_feasible += 1;
+            }
+        }
+    }
+    rows
 }
 
 /// The row of one run and controller with metrics `m`.
@@ -233,35 +306,28 @@ pub fn run_controllers(
     controllers: Controllers,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
-    let rows = for_each_run(runs, shard, threads, progress, |i| {
-        rows_for(base, spec, seed, i, controllers)
+    let indices: Vec<u64> = shard.range(runs).collect();
+    let batches: Vec<&[u64]> = indices.chunks(LANES).collect();
+    let rows = in_parallel(&batches, threads, |batch| {
+        let rows = rows_for_batch(base, spec, seed, batch, controllers);
+        for _ in batch.iter() {
+            progress();
+        }
+        rows
     })?;
     Ok(rows.into_iter().flatten().collect())
 }
 
-/// `one_run(i)` for every run index i of the shard, on `threads` threads (0: all cores),
-/// calling `progress` after each; results in run order.
-fn for_each_run<T: Send>(
-    runs: u64,
-    shard: Shard,
+/// `work(item)` for every item on `threads` threads (0: all cores); results in order.
+fn in_parallel<I: Sync, T: Send>(
+    items: &[I],
     threads: usize,
-    progress: &(dyn Fn() + Sync),
-    one_run: impl Fn(u64) -> T + Sync,
+    work: impl Fn(&I) -> T + Sync,
 ) -> anyhow::Result<Vec<T>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let indices: Vec<u64> = shard.range(runs).collect();
-    Ok(pool.install(|| {
-        indices
-            .par_iter()
-            .map(|&i| {
-                let r = one_run(i);
-                progress();
-                r
-            })
-            .collect()
-    }))
+    Ok(pool.install(|| items.par_iter().map(&work).collect()))
 }
 
 /// [`run`] for a controller of your own: `make_controller` builds it from each run's sampled
@@ -281,9 +347,10 @@ pub fn run_with(
     make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
-    for_each_run(runs, shard, threads, progress, |run| {
+    let indices: Vec<u64> = shard.range(runs).collect();
+    in_parallel(&indices, threads, |&run| {
         let s = run_seed(seed, run);
-        match spec.sample(base, seed, run) {
+        let row = match spec.sample(base, seed, run) {
             Ok((scenario, sampled)) => {
                 let m = run_metrics_of(&scenario, make_controller(&scenario).as_ref());
                 row_of(run, s, sampled, &m)
@@ -292,7 +359,9 @@ pub fn run_with(
                 let name = make_controller(base).name().to_string();
                 infeasible_row(run, s, sampled, &e, &name)
             }
-        }
+        };
+        progress();
+        row
     })
 }
 

@@ -5,11 +5,13 @@
 //! * [`rk4`] — the owned fixed-step integrator;
 //! * [`dop853`] — the owned adaptive integrator (Dormand–Prince 8(5,3));
 //! * [`run`] — the simulation loop, stop conditions and the log;
+//! * [`lanes`] — several sampled-data runs advanced together in SIMD lanes (Monte Carlo);
 //! * [`replay`] — the open-loop plant driven by logged inputs.
 
 pub mod closed_loop;
 pub mod digital;
 pub mod dop853;
+pub mod lanes;
 pub mod replay;
 pub mod rk4;
 pub mod run;

@@ -88,7 +88,7 @@ pub struct RunResult {
     pub steps: u64,
 }
 
-fn log_sample(
+pub(super) fn log_sample(
     cl: &ClosedLoop,
     t_s: f64,
     y: &ClosedLoopState,

@@ -1,0 +1,468 @@
+//! The closed-loop right-hand side of [`ClosedLoop::derivative`] for `LANES` runs at once,
+//! for the configurations [`super::eligible`] admits: a [`Backstepping`] controller
+//! (Eq. (28) corrected), ideal sensors and actuators, the simplified force model, no wind.
+//!
+//! It is a transcription of the scalar path — `Attitude`, `LinearizedOutputs`,
+//! `Linearization`, `Backstepping::cascade`, the observers, `rotor_inputs_for_torque`,
+//! `body_torque_n_m`, `rigid_body_derivative_with` — with the same operations in the same
+//! order, so each lane is bit for bit the scalar run (`tests/lanes.rs` checks it on every
+//! metric of Monte Carlo runs, failures included). A change to those functions must be made
+//! here too; that test fails until it is. Every check of the scalar path is a lane mask
+//! here: a flagged lane is redone by the scalar path, which says why it stopped.
+//!
+//! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
+//! [`Backstepping`]: crate::control::Backstepping
+
+use super::lane::{
+    add, dot, flag, mat_t_vec, mat_vec, mul, neg, scale, sub, Lanes, Mask, LANES, M3, V3,
+};
+use crate::control::{Backstepping, BarrierKind};
+use crate::linearization::MIN_THRUST_N;
+use crate::model::{HelicopterParams, SINGULAR_COS};
+use crate::sim::closed_loop::CLOSED_LOOP_STATES;
+
+/// A closed-loop state per lane.
+pub type LaneState = [Lanes; CLOSED_LOOP_STATES];
+
+/// The rotor terms of Eq. (3) for one set of parameters per lane.
+#[derive(Clone, Copy)]
+pub struct RotorLanes {
+    c_ma: Lanes,
+    c_mb: Lanes,
+    c_mq: Lanes,
+    d_mq: Lanes,
+    z_m: Lanes,
+    x_t: Lanes,
+    z_t: Lanes,
+}
+
+/// Mass, inertia and gravity per lane.
+#[derive(Clone, Copy)]
+pub struct BodyLanes {
+    mass: Lanes,
+    inertia: V3,
+    gravity: Lanes,
+}
+
+fn gather(p: &[&HelicopterParams; LANES], f: impl Fn(&HelicopterParams) -> f64) -> Lanes {
+    Lanes::from_fn(|i| f(p[i]))
+}
+
+impl RotorLanes {
+    /// From one parameter set per lane.
+    pub fn new(p: &[&HelicopterParams; LANES]) -> Self {
+        Self {
+            c_ma: gather(p, |q| q.c_ma_n_m_per_rad),
+            c_mb: gather(p, |q| q.c_mb_n_m_per_rad),
+            c_mq: gather(p, |q| q.c_mq_m_per_sqrt_n),
+            d_mq: gather(p, |q| q.d_mq_n_m),
+            z_m: gather(p, |q| q.z_m_m),
+            x_t: gather(p, |q| q.x_t_m),
+            z_t: gather(p, |q| q.z_t_m),
+        }
+    }
+}
+
+impl BodyLanes {
+    /// From one parameter set per lane.
+    pub fn new(p: &[&HelicopterParams; LANES]) -> Self {
+        Self {
+            mass: gather(p, |q| q.mass_kg),
+            inertia: [0, 1, 2].map(|k| gather(p, |q| q.inertia_kg_m2[k])),
+            gravity: gather(p, |q| q.gravity_m_s2),
+        }
+    }
+}
+
+/// The controller's gains, bounds and model per lane.
+#[derive(Clone, Copy)]
+pub struct ControllerLanes {
+    barrier: BarrierKind,
+    model: BodyLanes,
+    k: [Lanes; 6],
+    epsilon: [Lanes; 7],
+    lambda: [Lanes; 4],
+    l1: Lanes,
+    l2: Lanes,
+    kb: [V3; 4],
+    kb5: Lanes,
+    kb6: Lanes,
+}
+
+impl ControllerLanes {
+    /// From one controller per lane (all with the same barrier kind).
+    pub fn new(c: &[&Backstepping; LANES]) -> Self {
+        let g = |f: &dyn Fn(&Backstepping) -> f64| Lanes::from_fn(|i| f(c[i]));
+        let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3 {
+            [0, 1, 2].map(|k| Lanes::from_fn(|i| f(c[i])[k]))
+        };
+        Self {
+            barrier: c[0].barrier,
+            model: BodyLanes::new(&c.map(|x| &x.params)),
+            k: core::array::from_fn(|j| g(&|x| x.gains.k[j])),
+            epsilon: core::array::from_fn(|j| g(&|x| x.gains.epsilon[j])),
+            lambda: core::array::from_fn(|j| g(&|x| x.gains.lambda_s[j])),
+            l1: g(&|x| x.gains.l1_per_s),
+            l2: g(&|x| x.gains.l2_per_s),
+            kb: [
+                v(&|x| x.gains.bounds.kb1_m),
+                v(&|x| x.gains.bounds.kb2_m_s),
+                v(&|x| x.gains.bounds.kb3_m_s2),
+                v(&|x| x.gains.bounds.kb4_m_s3),
+            ],
+            kb5: g(&|x| x.gains.bounds.kb5_rad),
+            kb6: g(&|x| x.gains.bounds.kb6_rad_s),
+        }
+    }
+
+    /// `BarrierKind::weight_and_inverse`, flagging lanes at or beyond the barrier.
+    #[inline(always)]
+    fn weight(&self, e: Lanes, kb: Lanes, failed: &mut Mask) -> (Lanes, Lanes) {
+        match self.barrier {
+            BarrierKind::Logarithmic => {
+                let gap = kb * kb - e * e;
+                // Not > 0, NaN included.
+                flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
+                (Lanes::splat(1.0) / gap, gap)
+            }
+            BarrierKind::Quadratic => (Lanes::splat(1.0) / (kb * kb), kb * kb),
+            BarrierKind::Unit => (Lanes::splat(1.0), Lanes::splat(1.0)),
+        }
+    }
+
+    #[inline(always)]
+    fn weights(&self, e: &V3, kb: &V3, failed: &mut Mask) -> (V3, V3) {
+        let (c0, a0) = self.weight(e[0], kb[0], failed);
+        let (c1, a1) = self.weight(e[1], kb[1], failed);
+        let (c2, a2) = self.weight(e[2], kb[2], failed);
+        ([c0, c1, c2], [a0, a1, a2])
+    }
+}
+
+/// Everything of one run that is fixed over the run, per lane.
+#[derive(Clone, Copy)]
+pub struct LaneModel {
+    /// The true helicopter.
+    pub plant: BodyLanes,
+    /// Its rotor.
+    pub plant_rotor: RotorLanes,
+    /// The rotor model the controller inverts.
+    pub actuator_rotor: RotorLanes,
+    /// The controller.
+    pub controller: ControllerLanes,
+}
+
+/// The reference sample and the time-dependent (d1, d2) at one time, per lane.
+#[derive(Clone, Copy)]
+pub struct LaneTimeSignals {
+    /// P_d and its four derivatives.
+    pub position: [V3; 5],
+    /// ψ_d, ψ̇_d, ψ̈_d.
+    pub yaw: [Lanes; 3],
+    /// d1, m/s².
+    pub d1_m_s2: V3,
+    /// d2, N·m.
+    pub d2_n_m: V3,
+}
+
+/// The extended input [T_M2; τ] per lane.
+#[derive(Clone, Copy)]
+pub struct LaneInput {
+    /// T_M2, N/s².
+    pub thrust_accel_n_s2: Lanes,
+    /// τ, N·m.
+    pub torque_n_m: V3,
+}
+
+fn at(y: &LaneState, i: usize) -> V3 {
+    [y[i], y[i + 1], y[i + 2]]
+}
+
+fn put(y: &mut LaneState, i: usize, v: &V3) {
+    y[i..i + 3].copy_from_slice(v);
+}
+
+/// Q_m = c_mq T_M^1.5 + d_mq, `main_rotor_torque_n_m`.
+#[inline(always)]
+fn main_rotor_torque(r: &RotorLanes, thrust: Lanes) -> Lanes {
+    let t = thrust.map(|v| v.max(0.0));
+    r.c_mq * t * t.map(crate::math::sqrt) + r.d_mq
+}
+
+/// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when `None`); lanes
+/// flagged in `failed` failed a check of the scalar path (their values are meaningless).
+#[inline(never)]
+pub fn derivative(
+    model: &LaneModel,
+    time: &LaneTimeSignals,
+    y: &LaneState,
+    hold: Option<&LaneInput>,
+    failed: &mut Mask,
+    dy: &mut LaneState,
+) -> LaneInput {
+    let c = &model.controller;
+    let one = Lanes::splat(1.0);
+    let zero = Lanes::splat(0.0);
+    // ClosedLoop::point: a finite state and T_M > 0.
+    for v in y.iter() {
+        flag(failed, v.mask(|x| !x.is_finite()));
+    }
+    let (pos, vel, w) = (at(y, 0), at(y, 3), at(y, 9));
+    let (tm, tm1) = (y[12], y[13]);
+    flag(failed, tm.mask(|t| t <= 0.0));
+
+    // Attitude::checked and rotation().
+    let (sf, cf) = y[6].sin_cos();
+    let (st, ct) = y[7].sin_cos();
+    let (sp, cp) = y[8].sin_cos();
+    flag(failed, ct.mask(|v| v.abs() < SINGULAR_COS));
+    flag(
+        failed,
+        y[7].mask(|v| v.abs() >= core::f64::consts::FRAC_PI_2),
+    );
+    let r: M3 = [
+        ct * cp,
+        st * sf * cp - cf * sp,
+        cf * st * cp + sf * sp,
+        ct * sp,
+        sf * st * sp + cf * cp,
+        cf * st * sp - sf * cp,
+        -st,
+        sf * ct,
+        cf * ct,
+    ];
+    let (r0, r1, r_e3) = ([r[0], r[3], r[6]], [r[1], r[4], r[7]], [r[2], r[5], r[8]]);
+
+    // LinearizedOutputs::from_rotation, Eq. (5).
+    let m = &c.model;
+    let inv_m = one / m.mass;
+    let sec_theta = one / ct;
+    let yaw_row = [zero, sf * sec_theta, cf * sec_theta];
+    let scale_tm = tm * inv_m;
+    let r_wx_e3 = sub(&scale(&r0, w[1]), &scale(&r1, w[0]));
+    let p = &time.position;
+    let x1 = sub(&pos, &p[0]);
+    let x2 = sub(&vel, &p[1]);
+    let x3 = sub(
+        &sub(&[zero, zero, m.gravity], &scale(&r_e3, scale_tm)),
+        &p[2],
+    );
+    let x4 = sub(
+        &sub(&scale(&neg(&r_e3), tm1 * inv_m), &scale(&r_wx_e3, scale_tm)),
+        &p[3],
+    );
+    let x5 = y[8] - time.yaw[0];
+    let x6 = dot(&yaw_row, &w) - time.yaw[1];
+
+    // Backstepping::cascade, Steps 1–6 (Eq. (13), (18), (23), (31)) and the observers.
+    let s = 14;
+    let d1_hat = add(&at(y, s), &scale(&x2, c.l1));
+    let d2_hat = add(&at(y, s + 3), &scale(&mul(&m.inertia, &w), c.l2));
+    let (k, eps, lam) = (&c.k, &c.epsilon, &c.lambda);
+    let half = Lanes::splat(2.0);
+    let e1 = x1;
+    let (c1, a1) = c.weights(&e1, &c.kb[0], failed);
+    let alpha1 = sub(
+        &scale(&neg(&mul(&a1, &e1)), k[0]),
+        &scale(&mul(&c1, &e1), eps[0] / half),
+    );
+    let x2c = at(y, s + 6);
+    let x2c_rate = neg(&sub(&x2c, &alpha1)).map(|v| v / lam[0]);
+    let e2 = sub(&x2, &x2c);
+    let (c2, a2) = c.weights(&e2, &c.kb[1], failed);
+    let alpha2 = add(
+        &sub(
+            &sub(
+                &sub(
+                    &scale(&neg(&mul(&a2, &e2)), k[1]),
+                    &mul(&a2, &mul(&c1, &e1)),
+                ),
+                &scale(&mul(&c2, &e2), (eps[1] + eps[2]) / half),
+            ),
+            &d1_hat,
+        ),
+        &x2c_rate,
+    );
+    let x3c = at(y, s + 9);
+    let x3c_rate = neg(&sub(&x3c, &alpha2)).map(|v| v / lam[1]);
+    let e3 = sub(&x3, &x3c);
+    let (c3, a3) = c.weights(&e3, &c.kb[2], failed);
+    let alpha3 = add(
+        &sub(
+            &sub(
+                &scale(&neg(&mul(&a3, &e3)), k[2]),
+                &mul(&a3, &mul(&c2, &e2)),
+            ),
+            &scale(&mul(&c3, &e3), eps[3] / half),
+        ),
+        &x3c_rate,
+    );
+    let x4c = at(y, s + 12);
+    let x4c_rate = neg(&sub(&x4c, &alpha3)).map(|v| v / lam[2]);
+    let e4 = sub(&x4, &x4c);
+    let (c4, a4) = c.weights(&e4, &c.kb[3], failed);
+    let e5 = x5;
+    let (c5, a5) = c.weight(e5, c.kb5, failed);
+    let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
+    let x6c = y[s + 15];
+    let x6c_rate = -(x6c - alpha5) / lam[3];
+    let e6 = x6 - x6c;
+    let (c6, a6) = c.weight(e6, c.kb6, failed);
+
+    let command = match hold {
+        Some(h) => *h,
+        None => {
+            // Linearization::with_attitude, Eq. (6), then Eq. (28) (corrected), Eq. (36) and
+            // Linearization::inverse.
+            let j = m.inertia;
+            let inv_j = j.map(|v| one / v);
+            let tan_theta = st * sec_theta;
+            let r_wx_wx_e3 = mat_vec(
+                &r,
+                &[w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1])],
+            );
+            let jw = mul(&j, &w);
+            let cross = [
+                w[1] * jw[2] - w[2] * jw[1],
+                w[2] * jw[0] - w[0] * jw[2],
+                w[0] * jw[1] - w[1] * jw[0],
+            ];
+            let gyro = mul(&cross, &inv_j);
+            let col0 = scale(&r1, -scale_tm * inv_j[0]);
+            let col1 = scale(&r0, scale_tm * inv_j[1]);
+            let g: M3 = [
+                col0[0], col1[0], zero, col0[1], col1[1], zero, col0[2], col1[2], zero,
+            ];
+            let drift_u1 = sub(
+                &sub(
+                    &sub(
+                        &scale(&sub(&scale(&r0, gyro[1]), &scale(&r1, gyro[0])), scale_tm),
+                        &scale(&r_wx_e3, Lanes::splat(2.0) * tm1 * inv_m),
+                    ),
+                    &scale(&r_wx_wx_e3, scale_tm),
+                ),
+                &p[4],
+            );
+            let phi_dot = w[0] + (sf * w[1] + cf * w[2]) * tan_theta;
+            let theta_dot = cf * w[1] - sf * w[2];
+            let dh_q = cf * sec_theta * phi_dot + sf * tan_theta * sec_theta * theta_dot;
+            let dh_r = -sf * sec_theta * phi_dot + cf * tan_theta * sec_theta * theta_dot;
+            let n = mul(&yaw_row, &inv_j);
+            let drift_u2 = -dot(&yaw_row, &gyro) + dh_q * w[1] + dh_r * w[2] - time.yaw[2];
+            let c4e4 = mul(&c4, &e4);
+            let u1 = add(
+                &add(
+                    &sub(
+                        &sub(
+                            &scale(&neg(&mul(&a4, &e4)), k[3]),
+                            &mul(&a4, &mul(&c3, &e3)),
+                        ),
+                        &scale(&mat_vec(&g, &mat_t_vec(&g, &c4e4)), eps[4] / half),
+                    ),
+                    &mat_vec(&g, &d2_hat),
+                ),
+                &x4c_rate,
+            );
+            let u2 = -k[5] * e6 * a6
+                - c5 * a6 * e5
+                - eps[6] / half * c6 * dot(&n, &n) * e6
+                - dot(&n, &d2_hat)
+                + x6c_rate;
+            flag(failed, tm.mask(|t| t.is_nan() || t <= MIN_THRUST_N));
+            flag(failed, cf.mask(|v| v.abs() < SINGULAR_COS));
+            let v = scale(&mat_t_vec(&r, &sub(&u1, &drift_u1)), m.mass);
+            let wx = v[1] / tm;
+            let wy = -v[0] / tm;
+            let wz = (ct * (u2 - drift_u2) - sf * wy) / cf;
+            let torque = mul(&[wx, wy, wz], &j);
+            for t in [v[2], torque[0], torque[1], torque[2]] {
+                flag(failed, t.mask(|x| !x.is_finite()));
+            }
+            LaneInput {
+                thrust_accel_n_s2: -v[2],
+                torque_n_m: torque,
+            }
+        }
+    };
+
+    // Backstepping::state_derivative: observers Eq. (7), (9) with the applied input, filters.
+    put(dy, s, &scale(&neg(&add(&x3, &d1_hat)), c.l1));
+    let jw_model = mul(&m.inertia, &w);
+    let tau = &command.torque_n_m;
+    put(
+        dy,
+        s + 3,
+        &scale(
+            &neg(&add(&add(&neg_skew_times(&w, &jw_model), tau), &d2_hat)),
+            c.l2,
+        ),
+    );
+    put(dy, s + 6, &x2c_rate);
+    put(dy, s + 9, &x3c_rate);
+    put(dy, s + 12, &x4c_rate);
+    dy[s + 15] = x6c_rate;
+
+    // ClosedLoop::actuate (rotor_inputs_for_torque with the controller's rotor model), then
+    // the plant, Eq. (1)–(4), with its own parameters.
+    let ar = &model.actuator_rotor;
+    let tiny = 1e-12;
+    let den_a = ar.z_m * tm + ar.c_ma;
+    let den_b = ar.z_m * tm + ar.c_mb;
+    for d in [ar.x_t, den_a, den_b] {
+        flag(failed, d.mask(|x| x.abs() < tiny));
+    }
+    let tail = (tau[2] + main_rotor_torque(ar, tm)) / ar.x_t;
+    let flap_a = tau[1] / den_a;
+    let flap_b = (tau[0] + ar.z_t * tail) / den_b;
+    let pr = &model.plant_rotor;
+    let torque = [
+        pr.z_m * flap_b * tm - pr.z_t * tail + pr.c_mb * flap_b,
+        pr.z_m * flap_a * tm + pr.c_ma * flap_a,
+        pr.x_t * tail - main_rotor_torque(pr, tm),
+    ];
+    let body = &model.plant;
+    let force = [zero, zero, -tm];
+    let jw = mul(&body.inertia, &w);
+    let moment = add(&add(&neg_skew_times(&w, &jw), &torque), &time.d2_n_m);
+    let accel = add(
+        &add(
+            &[zero, zero, body.gravity],
+            &mat_vec(&r, &force).map(|v| v / body.mass),
+        ),
+        &time.d1_m_s2,
+    );
+    let t = st / ct;
+    let sec = one / ct;
+    let h: M3 = [one, sf * t, cf * t, zero, cf, -sf, zero, sf * sec, cf * sec];
+    put(dy, 0, &vel);
+    put(dy, 3, &accel);
+    put(dy, 6, &mat_vec(&h, &w));
+    put(
+        dy,
+        9,
+        &[
+            moment[0] / body.inertia[0],
+            moment[1] / body.inertia[1],
+            moment[2] / body.inertia[2],
+        ],
+    );
+    dy[12] = tm1;
+    dy[13] = command.thrust_accel_n_s2;
+    command
+}
+
+/// (−w×) v with −w× as the matrix `-skew(w)` of the scalar code (its zero terms included).
+#[inline(always)]
+fn neg_skew_times(w: &V3, v: &V3) -> V3 {
+    let zero = Lanes::splat(0.0);
+    let m: M3 = [-zero, w[2], -w[1], -w[2], -zero, w[0], w[1], -w[0], -zero];
+    mat_vec(&m, v)
+}
+
+/// Each lane's `[T_M2; τ]`, for building a hold.
+pub fn input_of(inputs: &[crate::linearization::ExtendedInput; LANES]) -> LaneInput {
+    LaneInput {
+        thrust_accel_n_s2: Lanes::from_fn(|i| inputs[i].thrust_accel_n_s2),
+        torque_n_m: [0, 1, 2].map(|k| Lanes::from_fn(|i| inputs[i].torque_n_m[k])),
+    }
+}

@@ -1,0 +1,310 @@
+//! Several runs advanced together, one per SIMD lane: the same results as
+//! [`simulate_with`](super::simulate_with), bit for bit, in less time per run.
+//!
+//! [`simulate_lanes`] integrates `LANES` closed loops in lockstep with sampled-data RK4 —
+//! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
+//! together in [`kernel`]. What is not the hot path stays scalar, per lane: the time-only
+//! signals (the reference and the disturbances), every logged sample (`evaluate_with`, so
+//! the log and the metrics are the scalar ones) and every step in which a lane fails one of
+//! the scalar path's checks (that lane's step is redone by the scalar code, which stops it
+//! with the scalar cause and time, or carries it on). [`eligible`] says which runs it takes;
+//! Monte Carlo uses it for those and the scalar loop for the rest.
+
+mod kernel;
+mod lane;
+
+pub use lane::LANES;
+
+use super::rk4::rk4_step_between;
+use super::run::log_sample;
+use super::SimulationSettings;
+use super::{ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus};
+use crate::control::{Backstepping, Eq28Form, Measurement};
+use crate::linearization::ExtendedInput;
+use crate::model::ForceModel;
+use crate::reference::Reference;
+use kernel::{LaneModel, LaneState, LaneTimeSignals};
+use lane::{Lanes, Mask};
+
+/// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
+pub struct LaneRun<'a> {
+    /// Plant, controller, reference and disturbances.
+    pub closed_loop: &'a ClosedLoop<'a>,
+    /// The controller of `closed_loop`, by type.
+    pub controller: &'a Backstepping,
+    /// The plant's initial state.
+    pub initial: &'a Measurement,
+}
+
+/// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 without
+/// computation delay, a [`Backstepping`] controller with Eq. (28) corrected, ideal sensors
+/// and actuators, the simplified force model and no wind.
+pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
+    let cl = run.closed_loop;
+    matches!(
+        settings.integrator,
+        Integrator::Rk4 {
+            controller_period_steps: Some(p),
+            delay_samples: 0,
+            ..
+        } if p > 0
+    ) && cl.actuators.is_none()
+        && cl.sensors.is_none()
+        && cl.disturbance.wind.is_none()
+        && cl.plant.force_model == ForceModel::Simplified
+        && run.controller.eq28 == Eq28Form::Corrected
+}
+
+/// The scalar state of lane `i`.
+fn lane_of(y: &LaneState, i: usize) -> ClosedLoopState {
+    ClosedLoopState::from_fn(|j, _| y[j].0[i])
+}
+
+/// Time signals of every lane at `t_s`, each from its own scenario (the reference once for
+/// all when they share it).
+fn time_signals(
+    runs: &[LaneRun; LANES],
+    shared_reference: Option<&dyn Reference>,
+    t_s: f64,
+) -> LaneTimeSignals {
+    let zero = [Lanes::splat(0.0); 3];
+    let mut out = LaneTimeSignals {
+        position: [zero; 5],
+        yaw: [Lanes::splat(0.0); 3],
+        d1_m_s2: zero,
+        d2_n_m: zero,
+    };
+    let mut put_reference = |i: Option<usize>, r: &crate::reference::ReferenceSample| {
+        let lanes = match i {
+            Some(i) => i..i + 1,
+            None => 0..LANES,
+        };
+        for l in lanes {
+            for d in 0..5 {
+                for k in 0..3 {
+                    out.position[d][k].0[l] = r.position[d][k];
+                }
+            }
+            for d in 0..3 {
+                out.yaw[d].0[l] = r.yaw[d];
+            }
+        }
+    };
+    match shared_reference {
+        Some(r) => put_reference(None, &r.sample(t_s)),
+        None => {
+            for (i, run) in runs.iter().enumerate() {
+                put_reference(Some(i), &run.closed_loop.reference.sample(t_s));
+            }
+        }
+    }
+    for (i, run) in runs.iter().enumerate() {
+        let (d1, d2) = run.closed_loop.disturbance.time_dependent(t_s);
+        for k in 0..3 {
+            out.d1_m_s2[k].0[i] = d1[k];
+            out.d2_n_m[k].0[i] = d2[k];
+        }
+    }
+    out
+}
+
+fn command_of(input: &kernel::LaneInput, i: usize) -> ExtendedInput {
+    ExtendedInput {
+        thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
+        torque_n_m: crate::math::Vec3::new(
+            input.torque_n_m[0].0[i],
+            input.torque_n_m[1].0[i],
+            input.torque_n_m[2].0[i],
+        ),
+    }
+}
+
+/// `out = y + k · c` lane by lane.
+fn axpy(out: &mut LaneState, y: &LaneState, k: &LaneState, c: Lanes) {
+    for j in 0..out.len() {
+        out[j] = y[j] + k[j] * c;
+    }
+}
+
+/// Simulates the `LANES` runs over `settings` (every run [`eligible`]; `settings` shared),
+/// handing lane i's logged samples to `sinks[i]`. The results equal `simulate_with`'s for
+/// each run, bit for bit. `shared_reference`: the reference every run follows, when they
+/// share one (sampled once per time for all lanes); `None` samples each run's own.
+pub fn simulate_lanes(
+    runs: &[LaneRun; LANES],
+    settings: &SimulationSettings,
+    shared_reference: Option<&dyn Reference>,
+    sinks: &mut [&mut dyn FnMut(&LogSample); LANES],
+) -> [RunResult; LANES] {
+    let mut results: [RunResult; LANES] = core::array::from_fn(|i| RunResult {
+        controller: runs[i].closed_loop.controller.name().to_string(),
+        samples: Vec::new(),
+        status: RunStatus::Completed,
+        rhs_evaluations: 0,
+        steps: 0,
+    });
+    let Integrator::Rk4 {
+        step_s: h,
+        controller_period_steps: Some(period),
+        ..
+    } = settings.integrator
+    else {
+        return results;
+    };
+    let mut alive = [true; LANES];
+    let mut start = [ClosedLoopState::zeros(); LANES];
+    for i in 0..LANES {
+        match runs[i].closed_loop.initial_state(0.0, runs[i].initial) {
+            Ok(y) => start[i] = y,
+            Err(cause) => {
+                results[i].status = RunStatus::Stopped { t_s: 0.0, cause };
+                alive[i] = false;
+            }
+        }
+    }
+    let model = LaneModel {
+        plant: kernel::BodyLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
+        plant_rotor: kernel::RotorLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
+        actuator_rotor: kernel::RotorLanes::new(
+            &runs.each_ref().map(|r| &r.closed_loop.actuator_model),
+        ),
+        controller: kernel::ControllerLanes::new(&runs.each_ref().map(|r| r.controller)),
+    };
+    let mut y: LaneState = core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j]));
+    let n_steps = (settings.horizon_s / h).round() as u64;
+    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
+    let mut hold: [ExtendedInput; LANES] = [ExtendedInput::default(); LANES];
+    let mut held = false;
+    let stop = |results: &mut [RunResult; LANES],
+                alive: &mut [bool; LANES],
+                i: usize,
+                t_s: f64,
+                cause: super::StopCause| {
+        results[i].status = RunStatus::Stopped { t_s, cause };
+        alive[i] = false;
+    };
+    let signals = |t_s: f64| time_signals(runs, shared_reference, t_s);
+    let mut signals_t = signals(0.0);
+    let zero_state: LaneState = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
+    let (mut k1, mut k2, mut k3, mut k4, mut stage) =
+        (zero_state, zero_state, zero_state, zero_state, zero_state);
+    for k in 0..=n_steps {
+        if !alive.iter().any(|a| *a) {
+            break;
+        }
+        let t = k as f64 * h;
+        let sampled = k % u64::from(period) == 0;
+        if sampled {
+            let mut failed: Mask = [false; LANES];
+            let command = kernel::derivative(&model, &signals_t, &y, None, &mut failed, &mut k1);
+            for i in 0..LANES {
+                if !alive[i] {
+                    continue;
+                }
+                results[i].rhs_evaluations += 1;
+                if !failed[i] {
+                    hold[i] = command_of(&command, i);
+                    continue;
+                }
+                match runs[i]
+                    .closed_loop
+                    .derivative(t, &lane_of(&y, i), None, None)
+                {
+                    Ok((d, c)) => {
+                        hold[i] = c;
+                        set_lane(&mut k1, i, &d);
+                    }
+                    Err(cause) => stop(&mut results, &mut alive, i, t, cause),
+                }
+            }
+            held = true;
+        }
+        if k % log_every == 0 {
+            for i in 0..LANES {
+                if !alive[i] {
+                    continue;
+                }
+                let hold_i = held.then_some(&hold[i]);
+                match log_sample(runs[i].closed_loop, t, &lane_of(&y, i), hold_i, None) {
+                    Ok(s) => sinks[i](&s),
+                    Err(cause) => stop(&mut results, &mut alive, i, t, cause),
+                }
+            }
+        }
+        if k == n_steps || !alive.iter().any(|a| *a) {
+            break;
+        }
+        // rk4_step_between, lane by lane.
+        let t_next = (k + 1) as f64 * h;
+        let hh = t_next - t;
+        let mid = t + 0.5 * hh;
+        let hold_lanes = kernel::input_of(&hold);
+        let hold_arg = held.then_some(&hold_lanes);
+        let mut failed: Mask = [false; LANES];
+        if !sampled {
+            kernel::derivative(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1);
+        }
+        let signals_mid = signals(mid);
+        axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
+        kernel::derivative(&model, &signals_mid, &stage, hold_arg, &mut failed, &mut k2);
+        axpy(&mut stage, &y, &k2, Lanes::splat(0.5 * hh));
+        kernel::derivative(&model, &signals_mid, &stage, hold_arg, &mut failed, &mut k3);
+        let signals_next = signals(t_next);
+        axpy(&mut stage, &y, &k3, Lanes::splat(hh));
+        kernel::derivative(
+            &model,
+            &signals_next,
+            &stage,
+            hold_arg,
+            &mut failed,
+            &mut k4,
+        );
+        let two = Lanes::splat(2.0);
+        let sixth = Lanes::splat(hh / 6.0);
+        // `stage` keeps the state at the start of the step.
+        stage = y;
+        for j in 0..y.len() {
+            y[j] = y[j] + (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
+        }
+        for i in 0..LANES {
+            if !alive[i] {
+                set_lane(&mut y, i, &lane_of(&stage, i));
+                continue;
+            }
+            if !failed[i] {
+                results[i].rhs_evaluations += if sampled { 3 } else { 4 };
+                results[i].steps += 1;
+                continue;
+            }
+            // The scalar step, with the scalar counts.
+            let cl = runs[i].closed_loop;
+            let y_i = lane_of(&stage, i);
+            let k1_i = sampled.then(|| lane_of(&k1, i));
+            let hold_i = held.then_some(hold[i]);
+            let mut evaluations = 0u64;
+            let step = rk4_step_between(t, t_next, &y_i, k1_i.as_ref(), |t, y| {
+                evaluations += 1;
+                cl.derivative(t, y, hold_i.as_ref(), None).map(|(d, _)| d)
+            });
+            results[i].rhs_evaluations += evaluations;
+            match step {
+                Ok(next) => {
+                    set_lane(&mut y, i, &next);
+                    results[i].steps += 1;
+                }
+                Err(cause) => {
+                    set_lane(&mut y, i, &y_i);
+                    stop(&mut results, &mut alive, i, t, cause);
+                }
+            }
+        }
+        signals_t = signals_next;
+    }
+    results
+}
+
+fn set_lane(y: &mut LaneState, i: usize, v: &ClosedLoopState) {
+    for j in 0..y.len() {
+        y[j].0[i] = v[j];
+    }
+}

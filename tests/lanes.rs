@@ -1,0 +1,112 @@
+//! The lane engine gives every run the scalar engine's results, bit for bit: the log, the
+//! status (stop time and cause), the evaluation count — failures included.
+
+use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
+use helictl::montecarlo::MonteCarloSpec;
+use helictl::scenario::Scenario;
+use helictl::sim::lanes::{eligible, simulate_lanes, LaneRun, LANES};
+use helictl::sim::{simulate, LogSample};
+
+fn draws(horizon_s: f64) -> Vec<Scenario> {
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replace(
+            "controller_rate_hz = 1000.0",
+            &format!("controller_rate_hz = 1000.0\nhorizon_s = {horizon_s}"),
+        );
+    let base = Scenario::from_toml(&text).unwrap();
+    let spec = MonteCarloSpec::from_toml(&text).unwrap();
+    (0..LANES as u64)
+        .map(|i| spec.sample(&base, 5, i).unwrap().0)
+        .collect()
+}
+
+fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) {
+    let controllers: Vec<_> = scenarios
+        .iter()
+        .map(|s| {
+            if baseline {
+                baseline_controller(s)
+            } else {
+                proposed_controller(s)
+            }
+        })
+        .collect();
+    let loops: Vec<_> = scenarios
+        .iter()
+        .zip(&controllers)
+        .map(|(s, c)| closed_loop(s, c))
+        .collect();
+    let runs: [LaneRun; LANES] = std::array::from_fn(|i| LaneRun {
+        closed_loop: &loops[i],
+        controller: &controllers[i],
+        initial: &scenarios[i].initial,
+    });
+    let settings = scenarios[0].simulation;
+    assert!(runs.iter().all(|r| eligible(r, &settings)));
+    let mut logs: [Vec<LogSample>; LANES] = std::array::from_fn(|_| Vec::new());
+    let [a, b, c, d] = &mut logs;
+    let (mut sa, mut sb, mut sc, mut sd) = (
+        |s: &LogSample| a.push(*s),
+        |s: &LogSample| b.push(*s),
+        |s: &LogSample| c.push(*s),
+        |s: &LogSample| d.push(*s),
+    );
+    let shared: Option<&dyn helictl::reference::Reference> =
+        shared_reference.then_some(&scenarios[0].reference);
+    let results = simulate_lanes(
+        &runs,
+        &settings,
+        shared,
+        &mut [&mut sa, &mut sb, &mut sc, &mut sd],
+    );
+    for i in 0..LANES {
+        let scalar = simulate(&loops[i], &scenarios[i].initial, &settings);
+        assert_eq!(results[i].status, scalar.status, "lane {i}");
+        assert_eq!(
+            results[i].rhs_evaluations, scalar.rhs_evaluations,
+            "lane {i}"
+        );
+        assert_eq!(results[i].steps, scalar.steps, "lane {i}");
+        assert_eq!(logs[i].len(), scalar.samples.len(), "lane {i}");
+        for (l, s) in logs[i].iter().zip(&scalar.samples) {
+            assert_eq!(l.t_s.to_bits(), s.t_s.to_bits());
+            for j in 0..l.state.len() {
+                assert_eq!(
+                    l.state[j].to_bits(),
+                    s.state[j].to_bits(),
+                    "lane {i}, t = {} s, state {j}",
+                    s.t_s
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn lanes_equal_scalar_runs_on_monte_carlo_draws() {
+    compare(&draws(3.0), false, true);
+    compare(&draws(3.0), true, true);
+    compare(&draws(3.0), false, false);
+}
+
+/// Lanes that stop — a barrier reached mid-run, a start the controller refuses — stop as the
+/// scalar runs do, and the others fly on unchanged.
+#[test]
+fn lanes_that_fail_stop_as_scalar_runs_do() {
+    let mut s = draws(2.0);
+    // A tight jerk bound: the BLF reaches it within the first second.
+    s[1].controller.gains.bounds.kb4_m_s3 = [13.0, 13.0, 9.5];
+    // A barrier already crossed at t = 0: the initial state fails.
+    s[2].controller.gains.bounds.kb1_m = [1.0, 10.0, 10.0];
+    compare(&s, false, true);
+    let stopped = |s: &Scenario| {
+        let c = proposed_controller(s);
+        simulate(&closed_loop(s, &c), &s.initial, &s.simulation).status
+            != helictl::sim::RunStatus::Completed
+    };
+    assert!(
+        stopped(&s[1]) && stopped(&s[2]),
+        "the test needs both stops"
+    );
+}
