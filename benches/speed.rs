@@ -205,6 +205,30 @@ fn montecarlo(c: &mut Criterion) {
             })
         });
     }
+    // The same four draws one by one (scalar) and together in SIMD lanes (the same metrics).
+    use helictl::experiment::{run_metrics, run_metrics_lanes};
+    let draws: Vec<Scenario> = (0..4)
+        .map(|i| spec.sample(&base, 1, i).unwrap().0)
+        .collect();
+    let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
+    g.bench_function("4 runs, BLF, one by one", |b| {
+        b.iter(|| {
+            draws
+                .iter()
+                .zip(&blf)
+                .map(|(s, c)| run_metrics(s, c))
+                .collect::<Vec<_>>()
+        })
+    });
+    g.bench_function("4 runs, BLF, in SIMD lanes", |b| {
+        b.iter(|| {
+            run_metrics_lanes(
+                std::array::from_fn(|i| &draws[i]),
+                std::array::from_fn(|i| &blf[i]),
+            )
+            .unwrap()
+        })
+    });
     g.finish();
 }
 
