@@ -4,15 +4,19 @@
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
 use helictl::montecarlo::MonteCarloSpec;
 use helictl::scenario::Scenario;
-use helictl::sim::lanes::{eligible, simulate_lanes, LaneRun, LANES};
-use helictl::sim::{simulate, LogSample};
+use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, LANES};
+use helictl::sim::{simulate, LogSample, RunStatus};
 
 fn draws(horizon_s: f64) -> Vec<Scenario> {
+    draws_at(horizon_s, 1000.0)
+}
+
+fn draws_at(horizon_s: f64, controller_rate_hz: f64) -> Vec<Scenario> {
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
         .unwrap()
         .replace(
             "controller_rate_hz = 1000.0",
-            &format!("controller_rate_hz = 1000.0\nhorizon_s = {horizon_s}"),
+            &format!("controller_rate_hz = {controller_rate_hz}\nhorizon_s = {horizon_s}"),
         );
     let base = Scenario::from_toml(&text).unwrap();
     let spec = MonteCarloSpec::from_toml(&text).unwrap();
@@ -21,7 +25,8 @@ fn draws(horizon_s: f64) -> Vec<Scenario> {
         .collect()
 }
 
-fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) {
+/// Compares lanes and scalar runs; returns the steps the scalar path redid per lane.
+fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u64; LANES] {
     let controllers: Vec<_> = scenarios
         .iter()
         .map(|s| {
@@ -54,7 +59,7 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) {
     );
     let shared: Option<&dyn helictl::reference::Reference> =
         shared_reference.then_some(&scenarios[0].reference);
-    let results = simulate_lanes(
+    let (results, redone) = simulate_lanes_counted(
         &runs,
         &settings,
         shared,
@@ -63,6 +68,10 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) {
     for i in 0..LANES {
         let scalar = simulate(&loops[i], &scenarios[i].initial, &settings);
         assert_eq!(results[i].status, scalar.status, "lane {i}");
+        // A run that flies through never leaves the lanes; one that stops is redone by the
+        // scalar path in the step it stops in at most.
+        let limit = u64::from(scalar.status != RunStatus::Completed);
+        assert!(redone[i] <= limit, "lane {i}: {} steps redone", redone[i]);
         assert_eq!(
             results[i].rhs_evaluations, scalar.rhs_evaluations,
             "lane {i}"
@@ -81,6 +90,7 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) {
             }
         }
     }
+    redone
 }
 
 #[test]
@@ -90,23 +100,37 @@ fn lanes_equal_scalar_runs_on_monte_carlo_draws() {
     compare(&draws(3.0), false, false);
 }
 
-/// Lanes that stop — a barrier reached mid-run, a start the controller refuses — stop as the
-/// scalar runs do, and the others fly on unchanged.
+/// A controller sampled every fourth step (the hold spans RK4 steps), and runs that follow
+/// different references.
+#[test]
+fn lanes_equal_scalar_runs_with_a_slower_controller_and_own_references() {
+    compare(&draws_at(2.0, 250.0), false, true);
+    let mut s = draws(2.0);
+    if let helictl::reference::ReferenceKind::Helix(h) = &mut s[3].reference {
+        h.radius_m = 9.0;
+    }
+    compare(&s, false, false);
+    compare(&s, true, false);
+}
+
+/// Lanes that stop — a barrier reached in flight (draws 1 and 3 of seed 5 reach theirs
+/// within 20 ms), a start the controller refuses — stop as the scalar runs do, and the others
+/// fly on unchanged.
 #[test]
 fn lanes_that_fail_stop_as_scalar_runs_do() {
     let mut s = draws(2.0);
-    // A tight jerk bound: the BLF reaches it within the first second.
-    s[1].controller.gains.bounds.kb4_m_s3 = [13.0, 13.0, 9.5];
     // A barrier already crossed at t = 0: the initial state fails.
     s[2].controller.gains.bounds.kb1_m = [1.0, 10.0, 10.0];
-    compare(&s, false, true);
-    let stopped = |s: &Scenario| {
+    let redone = compare(&s, false, true);
+    assert_eq!(
+        redone,
+        [0, 1, 0, 1],
+        "in-flight stops are redone by the scalar path"
+    );
+    let status = |s: &Scenario| {
         let c = proposed_controller(s);
         simulate(&closed_loop(s, &c), &s.initial, &s.simulation).status
-            != helictl::sim::RunStatus::Completed
     };
-    assert!(
-        stopped(&s[1]) && stopped(&s[2]),
-        "the test needs both stops"
-    );
+    assert!(matches!(status(&s[2]), RunStatus::Stopped { t_s, .. } if t_s == 0.0));
+    assert_eq!(status(&s[0]), RunStatus::Completed);
 }

@@ -136,6 +136,19 @@ pub fn simulate_lanes(
     shared_reference: Option<&dyn Reference>,
     sinks: &mut [&mut dyn FnMut(&LogSample); LANES],
 ) -> [RunResult; LANES] {
+    simulate_lanes_counted(runs, settings, shared_reference, sinks).0
+}
+
+/// [`simulate_lanes`], and per lane how many steps (controller samples and RK4 steps) the
+/// scalar path redid because the lane failed a check there: a run that flies through has
+/// none, a run that stops has the one it stops in.
+pub fn simulate_lanes_counted(
+    runs: &[LaneRun; LANES],
+    settings: &SimulationSettings,
+    shared_reference: Option<&dyn Reference>,
+    sinks: &mut [&mut dyn FnMut(&LogSample); LANES],
+) -> ([RunResult; LANES], [u64; LANES]) {
+    let mut redone = [0u64; LANES];
     let mut results: [RunResult; LANES] = core::array::from_fn(|i| RunResult {
         controller: runs[i].closed_loop.controller.name().to_string(),
         samples: Vec::new(),
@@ -149,7 +162,7 @@ pub fn simulate_lanes(
         ..
     } = settings.integrator
     else {
-        return results;
+        return (results, redone);
     };
     let mut alive = [true; LANES];
     let mut start = [ClosedLoopState::zeros(); LANES];
@@ -206,6 +219,7 @@ pub fn simulate_lanes(
                     hold[i] = command_of(&command, i);
                     continue;
                 }
+                redone[i] += 1;
                 match runs[i]
                     .closed_loop
                     .derivative(t, &lane_of(&y, i), None, None)
@@ -277,6 +291,7 @@ pub fn simulate_lanes(
                 continue;
             }
             // The scalar step, with the scalar counts.
+            redone[i] += 1;
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&stage, i);
             let k1_i = sampled.then(|| lane_of(&k1, i));
@@ -300,7 +315,7 @@ pub fn simulate_lanes(
         }
         signals_t = signals_next;
     }
-    results
+    (results, redone)
 }
 
 fn set_lane(y: &mut LaneState, i: usize, v: &ClosedLoopState) {
