@@ -3,7 +3,7 @@
 //!
 //! [`simulate_lanes`] integrates `LANES` closed loops in lockstep with sampled-data RK4 —
 //! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
-//! together in [`kernel`]. What is not the hot path stays scalar, per lane: the time-only
+//! together in `kernel.rs`. What is not the hot path stays scalar, per lane: the time-only
 //! signals (the reference and the disturbances), every logged sample (`evaluate_with`, so
 //! the log and the metrics are the scalar ones) and every step in which a lane fails one of
 //! the scalar path's checks (that lane's step is redone by the scalar code, which stops it
