@@ -5,8 +5,8 @@
 //! It is a transcription of the scalar path — `Attitude`, `LinearizedOutputs`,
 //! `Linearization`, `Backstepping::cascade`, the observers, `rotor_inputs_for_torque`,
 //! `body_torque_n_m`, `rigid_body_derivative_with` — with the same operations in the same
-//! order, so each lane is bit for bit the scalar run (`tests/lanes.rs` checks it on every
-//! metric of Monte Carlo runs, failures included). A change to those functions must be made
+//! order, so each lane is bit for bit the scalar run (`tests/lanes.rs` checks every logged
+//! state, the stop and the evaluation count of each lane, failures included). A change to those functions must be made
 //! here too; that test fails until it is. Every check of the scalar path is a lane mask
 //! here: a flagged lane is redone by the scalar path, which says why it stopped.
 //!
@@ -259,12 +259,12 @@ pub fn derivative(
     let d1_hat = add(&at(y, s), &scale(&x2, c.l1));
     let d2_hat = add(&at(y, s + 3), &scale(&mul(&m.inertia, &w), c.l2));
     let (k, eps, lam) = (&c.k, &c.epsilon, &c.lambda);
-    let half = Lanes::splat(2.0);
+    let two = Lanes::splat(2.0);
     let e1 = x1;
     let (c1, a1) = c.weights(&e1, &c.kb[0], failed);
     let alpha1 = sub(
         &scale(&neg(&mul(&a1, &e1)), k[0]),
-        &scale(&mul(&c1, &e1), eps[0] / half),
+        &scale(&mul(&c1, &e1), eps[0] / two),
     );
     let x2c = at(y, s + 6);
     let x2c_rate = neg(&sub(&x2c, &alpha1)).map(|v| v / lam[0]);
@@ -277,7 +277,7 @@ pub fn derivative(
                     &scale(&neg(&mul(&a2, &e2)), k[1]),
                     &mul(&a2, &mul(&c1, &e1)),
                 ),
-                &scale(&mul(&c2, &e2), (eps[1] + eps[2]) / half),
+                &scale(&mul(&c2, &e2), (eps[1] + eps[2]) / two),
             ),
             &d1_hat,
         ),
@@ -293,7 +293,7 @@ pub fn derivative(
                 &scale(&neg(&mul(&a3, &e3)), k[2]),
                 &mul(&a3, &mul(&c2, &e2)),
             ),
-            &scale(&mul(&c3, &e3), eps[3] / half),
+            &scale(&mul(&c3, &e3), eps[3] / two),
         ),
         &x3c_rate,
     );
@@ -357,7 +357,7 @@ pub fn derivative(
                             &scale(&neg(&mul(&a4, &e4)), k[3]),
                             &mul(&a4, &mul(&c3, &e3)),
                         ),
-                        &scale(&mat_vec(&g, &mat_t_vec(&g, &c4e4)), eps[4] / half),
+                        &scale(&mat_vec(&g, &mat_t_vec(&g, &c4e4)), eps[4] / two),
                     ),
                     &mat_vec(&g, &d2_hat),
                 ),
@@ -365,7 +365,7 @@ pub fn derivative(
             );
             let u2 = -k[5] * e6 * a6
                 - c5 * a6 * e5
-                - eps[6] / half * c6 * dot(&n, &n) * e6
+                - eps[6] / two * c6 * dot(&n, &n) * e6
                 - dot(&n, &d2_hat)
                 + x6c_rate;
             flag(failed, tm.mask(|t| t.is_nan() || t <= MIN_THRUST_N));
