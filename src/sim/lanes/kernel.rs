@@ -6,9 +6,10 @@
 //! `Linearization`, `Backstepping::cascade`, the observers, `rotor_inputs_for_torque`,
 //! `body_torque_n_m`, `rigid_body_derivative_with` — with the same operations in the same
 //! order, so each lane is bit for bit the scalar run (`tests/lanes.rs` checks every logged
-//! state, the stop and the evaluation count of each lane, failures included). A change to those functions must be made
-//! here too; that test fails until it is. Every check of the scalar path is a lane mask
-//! here: a flagged lane is redone by the scalar path, which says why it stopped.
+//! state, the stop and the evaluation count of each lane, failures included). A change to
+//! those functions must be made here too; that test fails until it is. Every check of the
+//! scalar path is a lane mask here: a flagged lane is redone by the scalar path, which says
+//! why it stopped.
 //!
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 //! [`Backstepping`]: crate::control::Backstepping
