@@ -5,7 +5,7 @@ use helictl::experiment::{baseline_controller, closed_loop, proposed_controller}
 use helictl::montecarlo::MonteCarloSpec;
 use helictl::scenario::Scenario;
 use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, LANES};
-use helictl::sim::{simulate, LogSample, RunStatus};
+use helictl::sim::{simulate, simulate_reference, LogSample, RunStatus};
 
 fn draws(horizon_s: f64) -> Vec<Scenario> {
     draws_at(horizon_s, 1000.0)
@@ -66,7 +66,7 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u
         &mut [&mut sa, &mut sb, &mut sc, &mut sd],
     );
     for i in 0..LANES {
-        let scalar = simulate(&loops[i], &scenarios[i].initial, &settings);
+        let scalar = simulate_reference(&loops[i], &scenarios[i].initial, &settings);
         assert_eq!(results[i].status, scalar.status, "lane {i}");
         // A run that flies through never leaves the lanes; one that stops is redone by the
         // scalar path in the step it stops in at most.
@@ -129,8 +129,30 @@ fn lanes_that_fail_stop_as_scalar_runs_do() {
     );
     let status = |s: &Scenario| {
         let c = proposed_controller(s);
-        simulate(&closed_loop(s, &c), &s.initial, &s.simulation).status
+        simulate_reference(&closed_loop(s, &c), &s.initial, &s.simulation).status
     };
     assert!(matches!(status(&s[2]), RunStatus::Stopped { t_s, .. } if t_s == 0.0));
     assert_eq!(status(&s[0]), RunStatus::Completed);
+}
+
+/// A single sampled-data run goes through the kernel on one lane (`simulate`): the same
+/// log, stop and counts as the reference path, for both controllers, a run that stops
+/// included.
+#[test]
+fn single_runs_on_one_lane_equal_the_reference_path() {
+    for s in draws(2.0) {
+        for c in [proposed_controller(&s), baseline_controller(&s)] {
+            let cl = closed_loop(&s, &c);
+            let (one, reference) = (
+                simulate(&cl, &s.initial, &s.simulation),
+                simulate_reference(&cl, &s.initial, &s.simulation),
+            );
+            assert_eq!(one.status, reference.status);
+            assert_eq!(one.rhs_evaluations, reference.rhs_evaluations);
+            assert_eq!(one.samples.len(), reference.samples.len());
+            for (a, b) in one.samples.iter().zip(&reference.samples) {
+                assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
+            }
+        }
+    }
 }

@@ -323,6 +323,10 @@ impl Controller for Backstepping {
         Some(barrier + filters)
     }
 
+    fn as_backstepping(&self) -> Option<&Backstepping> {
+        Some(self)
+    }
+
     fn name(&self) -> &str {
         match self.barrier {
             BarrierKind::Logarithmic => "blf",

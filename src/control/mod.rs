@@ -262,6 +262,12 @@ pub trait Controller {
         })
     }
 
+    /// This controller as the paper's [`Backstepping`], if it is one: a simulation may then
+    /// evaluate it with its transcription onto SIMD lanes (`sim::lanes`, the same bits).
+    fn as_backstepping(&self) -> Option<&Backstepping> {
+        None
+    }
+
     /// The controller's part of a Lyapunov function for `telemetry` (for Eq. (37): the
     /// barrier and filter terms; the observer terms need the true disturbances and are added
     /// by the simulation). Computed only when logging. `None` if it has none.

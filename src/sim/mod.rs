@@ -18,5 +18,8 @@ pub mod run;
 mod stop;
 
 pub use closed_loop::{ClosedLoop, ClosedLoopState, CLOSED_LOOP_STATES};
-pub use run::{simulate, simulate_with, Integrator, LogSample, RunResult, SimulationSettings};
+pub use run::{
+    simulate, simulate_reference, simulate_reference_with, simulate_with, Integrator, LogSample,
+    RunResult, SimulationSettings,
+};
 pub use stop::{RunStatus, StopCause};

@@ -132,9 +132,47 @@ pub fn simulate(
     result
 }
 
+/// [`simulate`] always on the scalar reference path ([`simulate_reference_with`]).
+pub fn simulate_reference(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+) -> RunResult {
+    let mut samples = Vec::new();
+    let mut result = simulate_reference_with(cl, initial, settings, &mut |s| samples.push(*s));
+    result.samples = samples;
+    result
+}
+
 /// Simulates the closed loop, handing each logged sample to `sink` instead of keeping it
 /// (`RunResult::samples` stays empty): memory does not grow with the horizon.
+///
+/// A sampled-data run of the paper's controller that [`super::lanes`] takes goes through
+/// its kernel (one lane); every other run through [`simulate_reference_with`]. Both give
+/// the same bits (`tests/lanes.rs`).
 pub fn simulate_with(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+    sink: &mut dyn FnMut(&LogSample),
+) -> RunResult {
+    if let Some(controller) = cl.controller.as_backstepping() {
+        let run = super::lanes::LaneRun {
+            closed_loop: cl,
+            controller,
+            initial,
+        };
+        if super::lanes::eligible(&run, settings) {
+            let [result] = super::lanes::simulate_lanes(&[run], settings, None, &mut [sink]);
+            return result;
+        }
+    }
+    simulate_reference_with(cl, initial, settings, sink)
+}
+
+/// [`simulate_with`] always on the scalar path written as the equations read (the reference
+/// the lane kernel is tested against).
+pub fn simulate_reference_with(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,

@@ -1,4 +1,4 @@
-//! The closed-loop right-hand side of [`ClosedLoop::derivative`] for `LANES` runs at once,
+//! The closed-loop right-hand side of [`ClosedLoop::derivative`] for `N` runs at once,
 //! for the configurations [`super::eligible`] admits: a [`Backstepping`] controller
 //! (Eq. (28) corrected), ideal sensors and actuators, the simplified force model, no wind.
 //!
@@ -14,44 +14,45 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 //! [`Backstepping`]: crate::control::Backstepping
 
-use super::lane::{
-    add, dot, flag, mat_t_vec, mat_vec, mul, neg, scale, sub, Lanes, Mask, LANES, M3, V3,
-};
+use super::lane::{add, dot, flag, mat_t_vec, mat_vec, mul, neg, scale, sub, Lanes, Mask, M3, V3};
 use crate::control::{Backstepping, BarrierKind};
 use crate::linearization::MIN_THRUST_N;
 use crate::model::{HelicopterParams, SINGULAR_COS};
 use crate::sim::closed_loop::CLOSED_LOOP_STATES;
 
 /// A closed-loop state per lane.
-pub type LaneState = [Lanes; CLOSED_LOOP_STATES];
+pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
 
 /// The rotor terms of Eq. (3) for one set of parameters per lane.
 #[derive(Clone, Copy)]
-pub struct RotorLanes {
-    c_ma: Lanes,
-    c_mb: Lanes,
-    c_mq: Lanes,
-    d_mq: Lanes,
-    z_m: Lanes,
-    x_t: Lanes,
-    z_t: Lanes,
+pub struct RotorLanes<const N: usize> {
+    c_ma: Lanes<N>,
+    c_mb: Lanes<N>,
+    c_mq: Lanes<N>,
+    d_mq: Lanes<N>,
+    z_m: Lanes<N>,
+    x_t: Lanes<N>,
+    z_t: Lanes<N>,
 }
 
 /// Mass, inertia and gravity per lane.
 #[derive(Clone, Copy)]
-pub struct BodyLanes {
-    mass: Lanes,
-    inertia: V3,
-    gravity: Lanes,
+pub struct BodyLanes<const N: usize> {
+    mass: Lanes<N>,
+    inertia: V3<N>,
+    gravity: Lanes<N>,
 }
 
-fn gather(p: &[&HelicopterParams; LANES], f: impl Fn(&HelicopterParams) -> f64) -> Lanes {
+fn gather<const N: usize>(
+    p: &[&HelicopterParams; N],
+    f: impl Fn(&HelicopterParams) -> f64,
+) -> Lanes<N> {
     Lanes::from_fn(|i| f(p[i]))
 }
 
-impl RotorLanes {
+impl<const N: usize> RotorLanes<N> {
     /// From one parameter set per lane.
-    pub fn new(p: &[&HelicopterParams; LANES]) -> Self {
+    pub fn new(p: &[&HelicopterParams; N]) -> Self {
         Self {
             c_ma: gather(p, |q| q.c_ma_n_m_per_rad),
             c_mb: gather(p, |q| q.c_mb_n_m_per_rad),
@@ -64,9 +65,9 @@ impl RotorLanes {
     }
 }
 
-impl BodyLanes {
+impl<const N: usize> BodyLanes<N> {
     /// From one parameter set per lane.
-    pub fn new(p: &[&HelicopterParams; LANES]) -> Self {
+    pub fn new(p: &[&HelicopterParams; N]) -> Self {
         Self {
             mass: gather(p, |q| q.mass_kg),
             inertia: [0, 1, 2].map(|k| gather(p, |q| q.inertia_kg_m2[k])),
@@ -77,24 +78,24 @@ impl BodyLanes {
 
 /// The controller's gains, bounds and model per lane.
 #[derive(Clone, Copy)]
-pub struct ControllerLanes {
+pub struct ControllerLanes<const N: usize> {
     barrier: BarrierKind,
-    model: BodyLanes,
-    k: [Lanes; 6],
-    epsilon: [Lanes; 7],
-    lambda: [Lanes; 4],
-    l1: Lanes,
-    l2: Lanes,
-    kb: [V3; 4],
-    kb5: Lanes,
-    kb6: Lanes,
+    model: BodyLanes<N>,
+    k: [Lanes<N>; 6],
+    epsilon: [Lanes<N>; 7],
+    lambda: [Lanes<N>; 4],
+    l1: Lanes<N>,
+    l2: Lanes<N>,
+    kb: [V3<N>; 4],
+    kb5: Lanes<N>,
+    kb6: Lanes<N>,
 }
 
-impl ControllerLanes {
+impl<const N: usize> ControllerLanes<N> {
     /// From one controller per lane (all with the same barrier kind).
-    pub fn new(c: &[&Backstepping; LANES]) -> Self {
+    pub fn new(c: &[&Backstepping; N]) -> Self {
         let g = |f: &dyn Fn(&Backstepping) -> f64| Lanes::from_fn(|i| f(c[i]));
-        let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3 {
+        let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3<N> {
             [0, 1, 2].map(|k| Lanes::from_fn(|i| f(c[i])[k]))
         };
         Self {
@@ -118,7 +119,7 @@ impl ControllerLanes {
 
     /// `BarrierKind::weight_and_inverse`, flagging lanes at or beyond the barrier.
     #[inline(always)]
-    fn weight(&self, e: Lanes, kb: Lanes, failed: &mut Mask) -> (Lanes, Lanes) {
+    fn weight(&self, e: Lanes<N>, kb: Lanes<N>, failed: &mut Mask<N>) -> (Lanes<N>, Lanes<N>) {
         match self.barrier {
             BarrierKind::Logarithmic => {
                 let gap = kb * kb - e * e;
@@ -132,7 +133,7 @@ impl ControllerLanes {
     }
 
     #[inline(always)]
-    fn weights(&self, e: &V3, kb: &V3, failed: &mut Mask) -> (V3, V3) {
+    fn weights(&self, e: &V3<N>, kb: &V3<N>, failed: &mut Mask<N>) -> (V3<N>, V3<N>) {
         let (c0, a0) = self.weight(e[0], kb[0], failed);
         let (c1, a1) = self.weight(e[1], kb[1], failed);
         let (c2, a2) = self.weight(e[2], kb[2], failed);
@@ -142,50 +143,50 @@ impl ControllerLanes {
 
 /// Everything of one run that is fixed over the run, per lane.
 #[derive(Clone, Copy)]
-pub struct LaneModel {
+pub struct LaneModel<const N: usize> {
     /// The true helicopter.
-    pub plant: BodyLanes,
+    pub plant: BodyLanes<N>,
     /// Its rotor.
-    pub plant_rotor: RotorLanes,
+    pub plant_rotor: RotorLanes<N>,
     /// The rotor model the controller inverts.
-    pub actuator_rotor: RotorLanes,
+    pub actuator_rotor: RotorLanes<N>,
     /// The controller.
-    pub controller: ControllerLanes,
+    pub controller: ControllerLanes<N>,
 }
 
 /// The reference sample and the time-dependent (d1, d2) at one time, per lane.
 #[derive(Clone, Copy)]
-pub struct LaneTimeSignals {
+pub struct LaneTimeSignals<const N: usize> {
     /// P_d and its four derivatives.
-    pub position: [V3; 5],
+    pub position: [V3<N>; 5],
     /// ψ_d, ψ̇_d, ψ̈_d.
-    pub yaw: [Lanes; 3],
+    pub yaw: [Lanes<N>; 3],
     /// d1, m/s².
-    pub d1_m_s2: V3,
+    pub d1_m_s2: V3<N>,
     /// d2, N·m.
-    pub d2_n_m: V3,
+    pub d2_n_m: V3<N>,
 }
 
 /// The extended input [T_M2; τ] per lane.
 #[derive(Clone, Copy)]
-pub struct LaneInput {
+pub struct LaneInput<const N: usize> {
     /// T_M2, N/s².
-    pub thrust_accel_n_s2: Lanes,
+    pub thrust_accel_n_s2: Lanes<N>,
     /// τ, N·m.
-    pub torque_n_m: V3,
+    pub torque_n_m: V3<N>,
 }
 
-fn at(y: &LaneState, i: usize) -> V3 {
+fn at<const N: usize>(y: &LaneState<N>, i: usize) -> V3<N> {
     [y[i], y[i + 1], y[i + 2]]
 }
 
-fn put(y: &mut LaneState, i: usize, v: &V3) {
+fn put<const N: usize>(y: &mut LaneState<N>, i: usize, v: &V3<N>) {
     y[i..i + 3].copy_from_slice(v);
 }
 
 /// Q_m = c_mq T_M^1.5 + d_mq, `main_rotor_torque_n_m`.
 #[inline(always)]
-fn main_rotor_torque(r: &RotorLanes, thrust: Lanes) -> Lanes {
+fn main_rotor_torque<const N: usize>(r: &RotorLanes<N>, thrust: Lanes<N>) -> Lanes<N> {
     let t = thrust.map(|v| v.max(0.0));
     r.c_mq * t * t.map(crate::math::sqrt) + r.d_mq
 }
@@ -193,14 +194,14 @@ fn main_rotor_torque(r: &RotorLanes, thrust: Lanes) -> Lanes {
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when `None`); lanes
 /// flagged in `failed` failed a check of the scalar path (their values are meaningless).
 #[inline(never)]
-pub fn derivative(
-    model: &LaneModel,
-    time: &LaneTimeSignals,
-    y: &LaneState,
-    hold: Option<&LaneInput>,
-    failed: &mut Mask,
-    dy: &mut LaneState,
-) -> LaneInput {
+pub fn derivative<const N: usize>(
+    model: &LaneModel<N>,
+    time: &LaneTimeSignals<N>,
+    y: &LaneState<N>,
+    hold: Option<&LaneInput<N>>,
+    failed: &mut Mask<N>,
+    dy: &mut LaneState<N>,
+) -> LaneInput<N> {
     let c = &model.controller;
     let one = Lanes::splat(1.0);
     let zero = Lanes::splat(0.0);
@@ -221,7 +222,7 @@ pub fn derivative(
         failed,
         y[7].mask(|v| v.abs() >= core::f64::consts::FRAC_PI_2),
     );
-    let r: M3 = [
+    let r: M3<N> = [
         ct * cp,
         st * sf * cp - cf * sp,
         cf * st * cp + sf * sp,
@@ -331,7 +332,7 @@ pub fn derivative(
             let gyro = mul(&cross, &inv_j);
             let col0 = scale(&r1, -scale_tm * inv_j[0]);
             let col1 = scale(&r0, scale_tm * inv_j[1]);
-            let g: M3 = [
+            let g: M3<N> = [
                 col0[0], col1[0], zero, col0[1], col1[1], zero, col0[2], col1[2], zero,
             ];
             let drift_u1 = sub(
@@ -434,7 +435,7 @@ pub fn derivative(
     );
     let t = st / ct;
     let sec = one / ct;
-    let h: M3 = [one, sf * t, cf * t, zero, cf, -sf, zero, sf * sec, cf * sec];
+    let h: M3<N> = [one, sf * t, cf * t, zero, cf, -sf, zero, sf * sec, cf * sec];
     put(dy, 0, &vel);
     put(dy, 3, &accel);
     put(dy, 6, &mat_vec(&h, &w));
@@ -454,14 +455,14 @@ pub fn derivative(
 
 /// (−w×) v with −w× as the matrix `-skew(w)` of the scalar code (its zero terms included).
 #[inline(always)]
-fn neg_skew_times(w: &V3, v: &V3) -> V3 {
+fn neg_skew_times<const N: usize>(w: &V3<N>, v: &V3<N>) -> V3<N> {
     let zero = Lanes::splat(0.0);
-    let m: M3 = [-zero, w[2], -w[1], -w[2], -zero, w[0], w[1], -w[0], -zero];
+    let m: M3<N> = [-zero, w[2], -w[1], -w[2], -zero, w[0], w[1], -w[0], -zero];
     mat_vec(&m, v)
 }
 
 /// Each lane's `[T_M2; τ]`, for building a hold.
-pub fn input_of(inputs: &[crate::linearization::ExtendedInput; LANES]) -> LaneInput {
+pub fn input_of<const N: usize>(inputs: &[crate::linearization::ExtendedInput; N]) -> LaneInput<N> {
     LaneInput {
         thrust_accel_n_s2: Lanes::from_fn(|i| inputs[i].thrust_accel_n_s2),
         torque_n_m: [0, 1, 2].map(|k| Lanes::from_fn(|i| inputs[i].torque_n_m[k])),

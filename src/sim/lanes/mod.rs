@@ -56,17 +56,17 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
 }
 
 /// The scalar state of lane `i`.
-fn lane_of(y: &LaneState, i: usize) -> ClosedLoopState {
+fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
     ClosedLoopState::from_fn(|j, _| y[j].0[i])
 }
 
 /// Time signals of every lane at `t_s`, each from its own scenario (the reference once for
 /// all when they share it).
-fn time_signals(
-    runs: &[LaneRun; LANES],
+fn time_signals<const N: usize>(
+    runs: &[LaneRun; N],
     shared_reference: Option<&dyn Reference>,
     t_s: f64,
-) -> LaneTimeSignals {
+) -> LaneTimeSignals<N> {
     let zero = [Lanes::splat(0.0); 3];
     let mut out = LaneTimeSignals {
         position: [zero; 5],
@@ -77,7 +77,7 @@ fn time_signals(
     let mut put_reference = |i: Option<usize>, r: &crate::reference::ReferenceSample| {
         let lanes = match i {
             Some(i) => i..i + 1,
-            None => 0..LANES,
+            None => 0..N,
         };
         for l in lanes {
             for d in 0..5 {
@@ -108,7 +108,7 @@ fn time_signals(
     out
 }
 
-fn command_of(input: &kernel::LaneInput, i: usize) -> ExtendedInput {
+fn command_of<const N: usize>(input: &kernel::LaneInput<N>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
         torque_n_m: crate::math::Vec3::new(
@@ -120,7 +120,7 @@ fn command_of(input: &kernel::LaneInput, i: usize) -> ExtendedInput {
 }
 
 /// `out = y + k · c` lane by lane.
-fn axpy(out: &mut LaneState, y: &LaneState, k: &LaneState, c: Lanes) {
+fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<N>, c: Lanes<N>) {
     for j in 0..out.len() {
         out[j] = y[j] + k[j] * c;
     }
@@ -130,26 +130,26 @@ fn axpy(out: &mut LaneState, y: &LaneState, k: &LaneState, c: Lanes) {
 /// handing lane i's logged samples to `sinks[i]`. The results equal `simulate_with`'s for
 /// each run, bit for bit. `shared_reference`: the reference every run follows, when they
 /// share one (sampled once per time for all lanes); `None` samples each run's own.
-pub fn simulate_lanes(
-    runs: &[LaneRun; LANES],
+pub fn simulate_lanes<const N: usize>(
+    runs: &[LaneRun; N],
     settings: &SimulationSettings,
     shared_reference: Option<&dyn Reference>,
-    sinks: &mut [&mut dyn FnMut(&LogSample); LANES],
-) -> [RunResult; LANES] {
+    sinks: &mut [&mut dyn FnMut(&LogSample); N],
+) -> [RunResult; N] {
     simulate_lanes_counted(runs, settings, shared_reference, sinks).0
 }
 
 /// [`simulate_lanes`], and per lane how many steps (controller samples and RK4 steps) the
 /// scalar path redid because the lane failed a check there: a run that flies through has
 /// none, a run that stops has the one it stops in.
-pub fn simulate_lanes_counted(
-    runs: &[LaneRun; LANES],
+pub fn simulate_lanes_counted<const N: usize>(
+    runs: &[LaneRun; N],
     settings: &SimulationSettings,
     shared_reference: Option<&dyn Reference>,
-    sinks: &mut [&mut dyn FnMut(&LogSample); LANES],
-) -> ([RunResult; LANES], [u64; LANES]) {
-    let mut redone = [0u64; LANES];
-    let mut results: [RunResult; LANES] = core::array::from_fn(|i| RunResult {
+    sinks: &mut [&mut dyn FnMut(&LogSample); N],
+) -> ([RunResult; N], [u64; N]) {
+    let mut redone = [0u64; N];
+    let mut results: [RunResult; N] = core::array::from_fn(|i| RunResult {
         controller: runs[i].closed_loop.controller.name().to_string(),
         samples: Vec::new(),
         status: RunStatus::Completed,
@@ -164,9 +164,9 @@ pub fn simulate_lanes_counted(
     else {
         return (results, redone);
     };
-    let mut alive = [true; LANES];
-    let mut start = [ClosedLoopState::zeros(); LANES];
-    for i in 0..LANES {
+    let mut alive = [true; N];
+    let mut start = [ClosedLoopState::zeros(); N];
+    for i in 0..N {
         match runs[i].closed_loop.initial_state(0.0, runs[i].initial) {
             Ok(y) => start[i] = y,
             Err(cause) => {
@@ -183,13 +183,13 @@ pub fn simulate_lanes_counted(
         ),
         controller: kernel::ControllerLanes::new(&runs.each_ref().map(|r| r.controller)),
     };
-    let mut y: LaneState = core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j]));
+    let mut y: LaneState<N> = core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j]));
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
-    let mut hold: [ExtendedInput; LANES] = [ExtendedInput::default(); LANES];
+    let mut hold: [ExtendedInput; N] = [ExtendedInput::default(); N];
     let mut held = false;
-    let stop = |results: &mut [RunResult; LANES],
-                alive: &mut [bool; LANES],
+    let stop = |results: &mut [RunResult; N],
+                alive: &mut [bool; N],
                 i: usize,
                 t_s: f64,
                 cause: super::StopCause| {
@@ -198,7 +198,7 @@ pub fn simulate_lanes_counted(
     };
     let signals = |t_s: f64| time_signals(runs, shared_reference, t_s);
     let mut signals_t = signals(0.0);
-    let zero_state: LaneState = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
+    let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
     let (mut k1, mut k2, mut k3, mut k4, mut stage) =
         (zero_state, zero_state, zero_state, zero_state, zero_state);
     for k in 0..=n_steps {
@@ -208,9 +208,9 @@ pub fn simulate_lanes_counted(
         let t = k as f64 * h;
         let sampled = k % u64::from(period) == 0;
         if sampled {
-            let mut failed: Mask = [false; LANES];
+            let mut failed: Mask<N> = [false; N];
             let command = kernel::derivative(&model, &signals_t, &y, None, &mut failed, &mut k1);
-            for i in 0..LANES {
+            for i in 0..N {
                 if !alive[i] {
                     continue;
                 }
@@ -234,7 +234,7 @@ pub fn simulate_lanes_counted(
             held = true;
         }
         if k % log_every == 0 {
-            for i in 0..LANES {
+            for i in 0..N {
                 if !alive[i] {
                     continue;
                 }
@@ -254,7 +254,7 @@ pub fn simulate_lanes_counted(
         let mid = t + 0.5 * hh;
         let hold_lanes = kernel::input_of(&hold);
         let hold_arg = held.then_some(&hold_lanes);
-        let mut failed: Mask = [false; LANES];
+        let mut failed: Mask<N> = [false; N];
         if !sampled {
             kernel::derivative(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1);
         }
@@ -280,7 +280,7 @@ pub fn simulate_lanes_counted(
         for j in 0..y.len() {
             y[j] = y[j] + (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
         }
-        for i in 0..LANES {
+        for i in 0..N {
             if !alive[i] {
                 set_lane(&mut y, i, &lane_of(&stage, i));
                 continue;
@@ -318,7 +318,7 @@ pub fn simulate_lanes_counted(
     (results, redone)
 }
 
-fn set_lane(y: &mut LaneState, i: usize, v: &ClosedLoopState) {
+fn set_lane<const N: usize>(y: &mut LaneState<N>, i: usize, v: &ClosedLoopState) {
     for j in 0..y.len() {
         y[j].0[i] = v[j];
     }
