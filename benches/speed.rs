@@ -211,7 +211,27 @@ fn montecarlo(c: &mut Criterion) {
         .map(|i| spec.sample(&base, 1, i).unwrap().0)
         .collect();
     let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
-    g.bench_function("4 runs, BLF, one by one", |b| {
+    g.bench_function("4 runs, BLF, one by one, scalar reference path", |b| {
+        use helictl::output::metrics::MetricsAccumulator;
+        b.iter(|| {
+            draws
+                .iter()
+                .zip(&blf)
+                .map(|(s, c)| {
+                    let mut acc =
+                        MetricsAccumulator::new(&s.controller.gains, c.barrier, &s.metrics);
+                    let r = helictl::sim::simulate_reference_with(
+                        &closed_loop(s, c),
+                        &s.initial,
+                        &s.simulation,
+                        &mut |x| acc.push(x),
+                    );
+                    acc.finish(&r.controller, &r.status, r.rhs_evaluations)
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    g.bench_function("4 runs, BLF, one by one (one lane each)", |b| {
         b.iter(|| {
             draws
                 .iter()
