@@ -156,3 +156,27 @@ fn single_runs_on_one_lane_equal_the_reference_path() {
         }
     }
 }
+
+/// Continuous-time control with Dop853 evaluates its right-hand side on one lane: the same
+/// steps, log and counts as the scalar path, for the paper scenario.
+#[test]
+fn dop853_on_one_lane_equals_the_reference_path() {
+    let mut s = Scenario::paper();
+    s.simulation.horizon_s = 3.0;
+    for c in [proposed_controller(&s), baseline_controller(&s)] {
+        let cl = closed_loop(&s, &c);
+        let (one, reference) = (
+            simulate(&cl, &s.initial, &s.simulation),
+            simulate_reference(&cl, &s.initial, &s.simulation),
+        );
+        assert_eq!(one.status, reference.status);
+        assert_eq!(
+            (one.rhs_evaluations, one.steps),
+            (reference.rhs_evaluations, reference.steps)
+        );
+        assert_eq!(one.samples.len(), reference.samples.len());
+        for (a, b) in one.samples.iter().zip(&reference.samples) {
+            assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
+        }
+    }
+}

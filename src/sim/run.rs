@@ -147,9 +147,11 @@ pub fn simulate_reference(
 /// Simulates the closed loop, handing each logged sample to `sink` instead of keeping it
 /// (`RunResult::samples` stays empty): memory does not grow with the horizon.
 ///
-/// A sampled-data run of the paper's controller that [`super::lanes`] takes goes through
-/// its kernel (one lane); every other run through [`simulate_reference_with`]. Both give
-/// the same bits (`tests/lanes.rs`).
+/// A run of the paper's controllers that the lane kernel takes ([`super::lanes`]) evaluates
+/// its right-hand side there, on one lane: sampled-data RK4 through
+/// [`super::lanes::simulate_lanes`], Dop853 through [`super::lanes::OneLane`]. Every other
+/// run, and [`simulate_reference_with`] always, use the scalar path. Both give the same bits
+/// (`tests/lanes.rs`).
 pub fn simulate_with(
     cl: &ClosedLoop,
     initial: &Measurement,
@@ -167,7 +169,7 @@ pub fn simulate_with(
             return result;
         }
     }
-    simulate_reference_with(cl, initial, settings, sink)
+    simulate_on(cl, initial, settings, sink, true)
 }
 
 /// [`simulate_with`] always on the scalar path written as the equations read (the reference
@@ -177,6 +179,18 @@ pub fn simulate_reference_with(
     initial: &Measurement,
     settings: &SimulationSettings,
     sink: &mut dyn FnMut(&LogSample),
+) -> RunResult {
+    simulate_on(cl, initial, settings, sink, false)
+}
+
+/// The loops of `run_rk4` and `run_dop853`; with `lane_kernel`, Dop853 evaluates the paper's
+/// controllers on one lane of the kernel when it takes them (the same bits).
+fn simulate_on(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+    sink: &mut dyn FnMut(&LogSample),
+    lane_kernel: bool,
 ) -> RunResult {
     let mut result = RunResult {
         controller: cl.controller.name().to_string(),
@@ -211,7 +225,29 @@ pub fn simulate_reference_with(
             rtol,
             atol,
             max_steps,
-        } => run_dop853(cl, y0, settings, rtol, atol, max_steps, &mut result, sink),
+        } => {
+            let one_lane = lane_kernel
+                .then(|| cl.controller.as_backstepping())
+                .flatten()
+                .and_then(|controller| {
+                    super::lanes::OneLane::new(super::lanes::LaneRun {
+                        closed_loop: cl,
+                        controller,
+                        initial,
+                    })
+                });
+            run_dop853(
+                cl,
+                y0,
+                settings,
+                rtol,
+                atol,
+                max_steps,
+                one_lane,
+                &mut result,
+                sink,
+            )
+        }
     }
     result
 }
@@ -329,6 +365,7 @@ fn run_dop853(
     rtol: f64,
     atol: f64,
     max_steps: u32,
+    one_lane: Option<super::lanes::OneLane>,
     result: &mut RunResult,
     sink: &mut dyn FnMut(&LogSample),
 ) {
@@ -350,8 +387,9 @@ fn run_dop853(
     for k in 0..=n_out {
         let t = (k as f64 * dt).min(settings.horizon_s);
         if k > 0 {
-            let advanced = solver.advance_to(t, |t, y| {
-                cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d)
+            let advanced = solver.advance_to(t, |t, y| match &one_lane {
+                Some(lane) => lane.derivative(t, y),
+                None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
             });
             let stats = solver.stats();
             result.rhs_evaluations = stats.evaluations;

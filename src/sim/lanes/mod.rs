@@ -17,8 +17,8 @@ pub use lane::LANES;
 
 use super::rk4::rk4_step_between;
 use super::run::log_sample;
-use super::SimulationSettings;
 use super::{ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus};
+use super::{SimulationSettings, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
 use crate::linearization::ExtendedInput;
 use crate::model::ForceModel;
@@ -37,10 +37,8 @@ pub struct LaneRun<'a> {
 }
 
 /// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 without
-/// computation delay, a [`Backstepping`] controller with Eq. (28) corrected, ideal sensors
-/// and actuators, the simplified force model and no wind.
+/// computation delay, and a closed loop the kernel takes ([`kernel_takes`]).
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
-    let cl = run.closed_loop;
     matches!(
         settings.integrator,
         Integrator::Rk4 {
@@ -48,11 +46,68 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
             delay_samples: 0,
             ..
         } if p > 0
-    ) && cl.actuators.is_none()
+    ) && kernel_takes(run)
+}
+
+/// Whether the lane kernel evaluates `run`'s closed loop: a [`Backstepping`] controller with
+/// Eq. (28) corrected, ideal sensors and actuators, the simplified force model and no wind.
+pub fn kernel_takes(run: &LaneRun) -> bool {
+    let cl = run.closed_loop;
+    cl.actuators.is_none()
         && cl.sensors.is_none()
         && cl.disturbance.wind.is_none()
         && cl.plant.force_model == ForceModel::Simplified
         && run.controller.eq28 == Eq28Form::Corrected
+}
+
+/// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
+/// (Dop853, continuous-time control): bit for bit [`ClosedLoop::derivative`] with no hold.
+pub struct OneLane<'a> {
+    run: LaneRun<'a>,
+    model: LaneModel<1>,
+}
+
+impl<'a> OneLane<'a> {
+    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]).
+    pub fn new(run: LaneRun<'a>) -> Option<Self> {
+        kernel_takes(&run).then(|| Self {
+            model: lane_model(core::array::from_ref(&run)),
+            run,
+        })
+    }
+
+    /// d(state)/dt at (`t_s`, `y`); a failed check goes to the scalar path, which gives the
+    /// error (or the value).
+    pub fn derivative(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
+        let signals = time_signals(core::array::from_ref(&self.run), None, t_s);
+        let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
+        let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
+        let mut failed = [false];
+        kernel::derivative(&self.model, &signals, &lane_y, None, &mut failed, &mut dy);
+        if failed[0] {
+            return self.scalar(t_s, y);
+        }
+        Ok(lane_of(&dy, 0))
+    }
+
+    fn scalar(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
+        self.run
+            .closed_loop
+            .derivative(t_s, y, None, None)
+            .map(|(d, _)| d)
+    }
+}
+
+/// The fixed data of the runs, per lane.
+fn lane_model<const N: usize>(runs: &[LaneRun; N]) -> LaneModel<N> {
+    LaneModel {
+        plant: kernel::BodyLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
+        plant_rotor: kernel::RotorLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
+        actuator_rotor: kernel::RotorLanes::new(
+            &runs.each_ref().map(|r| &r.closed_loop.actuator_model),
+        ),
+        controller: kernel::ControllerLanes::new(&runs.each_ref().map(|r| r.controller)),
+    }
 }
 
 /// The scalar state of lane `i`.
@@ -175,14 +230,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             }
         }
     }
-    let model = LaneModel {
-        plant: kernel::BodyLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
-        plant_rotor: kernel::RotorLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
-        actuator_rotor: kernel::RotorLanes::new(
-            &runs.each_ref().map(|r| &r.closed_loop.actuator_model),
-        ),
-        controller: kernel::ControllerLanes::new(&runs.each_ref().map(|r| r.controller)),
-    };
+    let model = lane_model(runs);
     let mut y: LaneState<N> = core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j]));
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
