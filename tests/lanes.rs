@@ -142,17 +142,7 @@ fn lanes_that_fail_stop_as_scalar_runs_do() {
 fn single_runs_on_one_lane_equal_the_reference_path() {
     for s in draws(2.0) {
         for c in [proposed_controller(&s), baseline_controller(&s)] {
-            let cl = closed_loop(&s, &c);
-            let (one, reference) = (
-                simulate(&cl, &s.initial, &s.simulation),
-                simulate_reference(&cl, &s.initial, &s.simulation),
-            );
-            assert_eq!(one.status, reference.status);
-            assert_eq!(one.rhs_evaluations, reference.rhs_evaluations);
-            assert_eq!(one.samples.len(), reference.samples.len());
-            for (a, b) in one.samples.iter().zip(&reference.samples) {
-                assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
-            }
+            one_lane_equals_reference(&s, &c);
         }
     }
 }
@@ -164,19 +154,24 @@ fn dop853_on_one_lane_equals_the_reference_path() {
     let mut s = Scenario::paper();
     s.simulation.horizon_s = 3.0;
     for c in [proposed_controller(&s), baseline_controller(&s)] {
-        let cl = closed_loop(&s, &c);
-        let (one, reference) = (
-            simulate(&cl, &s.initial, &s.simulation),
-            simulate_reference(&cl, &s.initial, &s.simulation),
-        );
-        assert_eq!(one.status, reference.status);
-        assert_eq!(
-            (one.rhs_evaluations, one.steps),
-            (reference.rhs_evaluations, reference.steps)
-        );
-        assert_eq!(one.samples.len(), reference.samples.len());
-        for (a, b) in one.samples.iter().zip(&reference.samples) {
-            assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
-        }
+        one_lane_equals_reference(&s, &c);
+    }
+}
+
+/// `simulate` (one lane) and `simulate_reference` (the scalar path) give the same run.
+fn one_lane_equals_reference(s: &Scenario, c: &helictl::control::Backstepping) {
+    let cl = closed_loop(s, c);
+    let (one, reference) = (
+        simulate(&cl, &s.initial, &s.simulation),
+        simulate_reference(&cl, &s.initial, &s.simulation),
+    );
+    assert_eq!(one.status, reference.status);
+    assert_eq!(
+        (one.rhs_evaluations, one.steps),
+        (reference.rhs_evaluations, reference.steps)
+    );
+    assert_eq!(one.samples.len(), reference.samples.len());
+    for (a, b) in one.samples.iter().zip(&reference.samples) {
+        assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
     }
 }

@@ -126,10 +126,7 @@ pub fn simulate(
     initial: &Measurement,
     settings: &SimulationSettings,
 ) -> RunResult {
-    let mut samples = Vec::new();
-    let mut result = simulate_with(cl, initial, settings, &mut |s| samples.push(*s));
-    result.samples = samples;
-    result
+    keeping_the_log(|sink| simulate_with(cl, initial, settings, sink))
 }
 
 /// [`simulate`] always on the scalar reference path ([`simulate_reference_with`]).
@@ -138,8 +135,13 @@ pub fn simulate_reference(
     initial: &Measurement,
     settings: &SimulationSettings,
 ) -> RunResult {
+    keeping_the_log(|sink| simulate_reference_with(cl, initial, settings, sink))
+}
+
+/// `run` with a sink that keeps every sample in `RunResult::samples`.
+fn keeping_the_log(run: impl FnOnce(&mut dyn FnMut(&LogSample)) -> RunResult) -> RunResult {
     let mut samples = Vec::new();
-    let mut result = simulate_reference_with(cl, initial, settings, &mut |s| samples.push(*s));
+    let mut result = run(&mut |s| samples.push(*s));
     result.samples = samples;
     result
 }
