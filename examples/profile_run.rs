@@ -3,6 +3,8 @@
 //!
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
+//! `-- mc 5`: the first four draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
+//! with their metrics (as a Monte Carlo batch runs them).
 //! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
 
 use helictl::experiment::{proposed_controller, run_controller};
@@ -14,6 +16,9 @@ fn main() {
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(10);
+    if which == "mc" {
+        return monte_carlo_batch(n);
+    }
     let mut s = Scenario::paper();
     s.simulation = SimulationSettings {
         horizon_s: 60.0,
@@ -55,4 +60,30 @@ fn main() {
         "best {:?} per run, {} evals, {} accepted steps",
         best, ev, steps
     );
+}
+
+fn monte_carlo_batch(n: usize) {
+    use helictl::montecarlo::MonteCarloSpec;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/montecarlo-paper.toml"
+    );
+    let text = std::fs::read_to_string(path).expect("scenarios/montecarlo-paper.toml");
+    let base = Scenario::from_toml(&text).expect("a valid scenario");
+    let spec = MonteCarloSpec::from_toml(&text).expect("a valid Monte Carlo spec");
+    let draws: Vec<Scenario> = (0..4)
+        .map(|i| spec.sample(&base, 1, i).expect("a draw").0)
+        .collect();
+    let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
+    let mut best = std::time::Duration::MAX;
+    for _ in 0..n {
+        let t = std::time::Instant::now();
+        let metrics = helictl::experiment::run_metrics_lanes(
+            std::array::from_fn(|i| &draws[i]),
+            std::array::from_fn(|i| &blf[i]),
+        );
+        best = best.min(t.elapsed());
+        assert!(metrics.is_some(), "the draws run in lanes");
+    }
+    println!("best {best:?} per batch of four runs");
 }

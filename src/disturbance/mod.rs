@@ -20,7 +20,7 @@ mod wind;
 pub use drag::Drag;
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
 pub use gust::DiscreteGust;
-pub use sinusoid::{Sinusoid, SinusoidalDisturbance};
+pub use sinusoid::{Sinusoid, SinusoidBank, SinusoidalDisturbance};
 pub use wind::{MeanWind, Shear, Wind};
 
 use crate::math::Vec3;
@@ -93,5 +93,94 @@ impl Environment {
             d2 += m;
         }
         (d1, d2)
+    }
+}
+
+/// The time-dependent part of an [`Environment`] (sinusoids and steps), prepared for
+/// evaluation at many times: [`Environment::time_dependent`] bit for bit, with one sine per
+/// distinct argument ([`SinusoidBank`]) and no allocation per call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeDisturbance {
+    sinusoids: SinusoidBank,
+    steps: Vec<StepDisturbance>,
+}
+
+impl TimeDisturbance {
+    /// The time-dependent part of `environment`.
+    pub fn new(environment: &Environment) -> Self {
+        Self {
+            sinusoids: SinusoidBank::new(&environment.sinusoids),
+            steps: environment.steps.clone(),
+        }
+    }
+
+    /// (d1 m/s², d2 N·m) at `t_s`.
+    pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
+        let (mut d1, mut d2) = self.sinusoids.evaluate(t_s);
+        for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
+            d1 += Vec3::from(s.force_m_s2);
+            d2 += Vec3::from(s.moment_n_m);
+        }
+        (d1, d2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn term(amplitude: f64, angular_rate_rad_s: f64, phase_rad: f64) -> Sinusoid {
+        Sinusoid {
+            amplitude,
+            angular_rate_rad_s,
+            phase_rad,
+        }
+    }
+
+    fn assert_same(environment: &Environment) {
+        let prepared = TimeDisturbance::new(environment);
+        for k in 0..2_000 {
+            let t_s = k as f64 * 0.0137;
+            let (a1, a2) = environment.time_dependent(t_s);
+            let (b1, b2) = prepared.evaluate(t_s);
+            for i in 0..3 {
+                assert_eq!(a1[i].to_bits(), b1[i].to_bits(), "d1[{i}] at {t_s} s");
+                assert_eq!(a2[i].to_bits(), b2[i].to_bits(), "d2[{i}] at {t_s} s");
+            }
+        }
+    }
+
+    /// The prepared layout is `time_dependent` bit for bit: the paper's terms (shared
+    /// arguments), phases, several terms per axis, steps, an empty axis, and more distinct
+    /// arguments than are shared.
+    #[test]
+    fn time_disturbance_is_time_dependent_bit_for_bit() {
+        assert_same(&Environment::paper());
+        let mut e = Environment::paper();
+        e.sinusoids.force_m_s2[0].push(term(0.3, 0.5, 0.25));
+        e.sinusoids.force_m_s2[1].push(term(-0.7, 0.5, 0.0));
+        e.sinusoids.moment_n_m[2].clear();
+        e.steps = vec![
+            StepDisturbance {
+                time_s: 5.0,
+                force_m_s2: [0.5, 0.0, -0.25],
+                moment_n_m: [0.0, 0.1, 0.0],
+            },
+            StepDisturbance::default(),
+        ];
+        assert_same(&e);
+        let mut many = Environment::default();
+        for j in 0..40 {
+            many.sinusoids.force_m_s2[j % 3].push(term(0.1 * j as f64, 0.05 * j as f64, 0.1));
+            many.sinusoids.moment_n_m[j % 3].push(term(0.2, 0.05 * (j % 7) as f64, 0.0));
+        }
+        assert_same(&many);
+        assert_same(&Environment::default());
+    }
+
+    /// Shared arguments are found: the paper's six terms take four sines.
+    #[test]
+    fn paper_terms_share_four_arguments() {
+        assert_eq!(SinusoidBank::new(&SinusoidalDisturbance::paper()).distinct_arguments(), 4);
     }
 }

@@ -74,3 +74,78 @@ impl SinusoidalDisturbance {
         )
     }
 }
+
+/// The largest number of distinct sine arguments a [`SinusoidBank`] shares; beyond it each
+/// term takes its own sine.
+const SHARED_ARGUMENTS: usize = 16;
+
+/// [`SinusoidalDisturbance`] laid out for evaluation at many times: flat, allocation-free per
+/// call, and each distinct argument `ω t + phase` takes one sine for every term that uses it
+/// (the paper's six terms have four). The sums are `force_m_s2`'s and `moment_n_m`'s bit for
+/// bit: the same products, added in the same order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SinusoidBank {
+    /// The distinct (ω rad/s, phase rad) pairs.
+    arguments: Vec<(f64, f64)>,
+    /// Per axis of d1 then d2, the terms as (amplitude, index into `arguments`).
+    terms: [Vec<(f64, usize)>; 6],
+}
+
+impl SinusoidBank {
+    /// The bank of `d`.
+    pub fn new(d: &SinusoidalDisturbance) -> Self {
+        let mut arguments: Vec<(f64, f64)> = Vec::new();
+        let mut terms: [Vec<(f64, usize)>; 6] = Default::default();
+        let axes = d.force_m_s2.iter().chain(d.moment_n_m.iter());
+        for (axis, list) in terms.iter_mut().zip(axes) {
+            for s in list {
+                let key = (s.angular_rate_rad_s, s.phase_rad);
+                let same = |a: &(f64, f64)| {
+                    a.0.to_bits() == key.0.to_bits() && a.1.to_bits() == key.1.to_bits()
+                };
+                let index = match arguments.iter().position(same) {
+                    Some(i) => i,
+                    None => {
+                        arguments.push(key);
+                        arguments.len() - 1
+                    }
+                };
+                axis.push((s.amplitude, index));
+            }
+        }
+        Self { arguments, terms }
+    }
+
+    /// How many distinct arguments `ω t + phase` its terms have.
+    pub fn distinct_arguments(&self) -> usize {
+        self.arguments.len()
+    }
+
+    /// (d1 m/s², d2 N·m) at `t_s`.
+    pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
+        let sine = |&(rate, phase): &(f64, f64)| crate::math::sin(rate * t_s + phase);
+        if self.arguments.len() > SHARED_ARGUMENTS {
+            return self.sum(|i| sine(&self.arguments[i]));
+        }
+        let mut shared = [0.0; SHARED_ARGUMENTS];
+        for (value, argument) in shared.iter_mut().zip(&self.arguments) {
+            *value = sine(argument);
+        }
+        self.sum(|i| shared[i])
+    }
+
+    /// Per axis, the terms' amplitude × `sine(argument index)` summed in order.
+    #[inline(always)]
+    fn sum(&self, sine: impl Fn(usize) -> f64) -> (Vec3, Vec3) {
+        let axis = |k: usize| -> f64 {
+            self.terms[k]
+                .iter()
+                .map(|&(amplitude, i)| amplitude * sine(i))
+                .sum()
+        };
+        (
+            Vec3::new(axis(0), axis(1), axis(2)),
+            Vec3::new(axis(3), axis(4), axis(5)),
+        )
+    }
+}

@@ -7,7 +7,7 @@
 use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
 use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
-use crate::disturbance::Environment;
+use crate::disturbance::{Environment, TimeDisturbance};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_derivative};
@@ -51,8 +51,10 @@ pub struct ClosedLoop<'a> {
     pub controller: &'a dyn Controller,
     /// The reference trajectory.
     pub reference: &'a dyn Reference,
-    /// The disturbances.
-    pub disturbance: &'a Environment,
+    /// The disturbances (read through [`ClosedLoop::disturbance`]).
+    disturbance: &'a Environment,
+    /// Its time-dependent part, laid out for evaluation at many times.
+    time_disturbance: TimeDisturbance,
     /// Parameters the controller uses to turn τ into (T_T, a, b).
     pub actuator_model: HelicopterParams,
     /// Limits on what the plant receives.
@@ -109,6 +111,7 @@ impl<'a> ClosedLoop<'a> {
             controller,
             reference,
             disturbance,
+            time_disturbance: TimeDisturbance::new(disturbance),
             actuator_model: plant,
             actuators: None,
             sensors: None,
@@ -130,10 +133,20 @@ impl<'a> ClosedLoop<'a> {
             *self.time_cache.borrow_mut() = TimeSample {
                 t_s,
                 reference: self.reference.sample(t_s),
-                disturbance: self.disturbance.time_dependent(t_s),
+                disturbance: self.time_disturbance.evaluate(t_s),
             };
         }
         self.time_cache.borrow()
+    }
+
+    /// The disturbances it flies through.
+    pub fn disturbance(&self) -> &'a Environment {
+        self.disturbance
+    }
+
+    /// [`Environment::time_dependent`] at `t_s`, bit for bit, from the prepared layout.
+    pub fn time_dependent_disturbance(&self, t_s: f64) -> (Vec3, Vec3) {
+        self.time_disturbance.evaluate(t_s)
     }
 
     /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).

@@ -14,7 +14,9 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 //! [`Backstepping`]: crate::control::Backstepping
 
-use super::lane::{add, dot, flag, mat_t_vec, mat_vec, mul, neg, scale, sub, Lanes, Mask, M3, V3};
+use super::lane::{
+    add, any_not_finite, dot, flag, mat_t_vec, mat_vec, mul, neg, scale, sub, Lanes, Mask, M3, V3,
+};
 use crate::control::{Backstepping, BarrierKind};
 use crate::linearization::MIN_THRUST_N;
 use crate::model::{HelicopterParams, SINGULAR_COS};
@@ -132,6 +134,22 @@ impl<const N: usize> ControllerLanes<N> {
         }
     }
 
+    /// The check of [`Self::weight`] alone: flags lanes at or beyond the barrier.
+    #[inline(always)]
+    fn check(&self, e: Lanes<N>, kb: Lanes<N>, failed: &mut Mask<N>) {
+        if self.barrier == BarrierKind::Logarithmic {
+            let gap = kb * kb - e * e;
+            flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
+        }
+    }
+
+    #[inline(always)]
+    fn check_all(&self, e: &V3<N>, kb: &V3<N>, failed: &mut Mask<N>) {
+        for k in 0..3 {
+            self.check(e[k], kb[k], failed);
+        }
+    }
+
     #[inline(always)]
     fn weights(&self, e: &V3<N>, kb: &V3<N>, failed: &mut Mask<N>) -> (V3<N>, V3<N>) {
         let (c0, a0) = self.weight(e[0], kb[0], failed);
@@ -206,9 +224,7 @@ pub fn derivative<const N: usize>(
     let one = Lanes::splat(1.0);
     let zero = Lanes::splat(0.0);
     // ClosedLoop::point: a finite state and T_M > 0.
-    for v in y.iter() {
-        flag(failed, v.mask(|x| !x.is_finite()));
-    }
+    flag(failed, any_not_finite(y));
     let (pos, vel, w) = (at(y, 0), at(y, 3), at(y, 9));
     let (tm, tm1) = (y[12], y[13]);
     flag(failed, tm.mask(|t| t <= 0.0));
@@ -302,20 +318,23 @@ pub fn derivative<const N: usize>(
     let x4c = at(y, s + 12);
     let x4c_rate = neg(&sub(&x4c, &alpha3)).map(|v| v / lam[2]);
     let e4 = sub(&x4, &x4c);
-    let (c4, a4) = c.weights(&e4, &c.kb[3], failed);
+    c.check_all(&e4, &c.kb[3], failed);
     let e5 = x5;
     let (c5, a5) = c.weight(e5, c.kb5, failed);
     let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
     let x6c = y[s + 15];
     let x6c_rate = -(x6c - alpha5) / lam[3];
     let e6 = x6 - x6c;
-    let (c6, a6) = c.weight(e6, c.kb6, failed);
+    c.check(e6, c.kb6, failed);
 
     let command = match hold {
         Some(h) => *h,
         None => {
             // Linearization::with_attitude, Eq. (6), then Eq. (28) (corrected), Eq. (36) and
-            // Linearization::inverse.
+            // Linearization::inverse. The last two barrier weights only feed the law (a held
+            // stage only checks them, above).
+            let (c4, a4) = c.weights(&e4, &c.kb[3], failed);
+            let (c6, a6) = c.weight(e6, c.kb6, failed);
             let j = m.inertia;
             let inv_j = j.map(|v| one / v);
             let tan_theta = st * sec_theta;

@@ -55,7 +55,7 @@ pub fn kernel_takes(run: &LaneRun) -> bool {
     let cl = run.closed_loop;
     cl.actuators.is_none()
         && cl.sensors.is_none()
-        && cl.disturbance.wind.is_none()
+        && cl.disturbance().wind.is_none()
         && cl.plant.force_model == ForceModel::Simplified
         && run.controller.eq28 == Eq28Form::Corrected
 }
@@ -154,7 +154,7 @@ fn time_signals<const N: usize>(
         }
     }
     for (i, run) in runs.iter().enumerate() {
-        let (d1, d2) = run.closed_loop.disturbance.time_dependent(t_s);
+        let (d1, d2) = run.closed_loop.time_dependent_disturbance(t_s);
         for k in 0..3 {
             out.d1_m_s2[k].0[i] = d1[k];
             out.d2_n_m[k].0[i] = d2[k];
