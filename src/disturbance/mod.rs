@@ -181,6 +181,9 @@ mod tests {
     /// Shared arguments are found: the paper's six terms take four sines.
     #[test]
     fn paper_terms_share_four_arguments() {
-        assert_eq!(SinusoidBank::new(&SinusoidalDisturbance::paper()).distinct_arguments(), 4);
+        assert_eq!(
+            SinusoidBank::new(&SinusoidalDisturbance::paper()).distinct_arguments(),
+            4
+        );
     }
 }

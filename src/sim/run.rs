@@ -126,7 +126,7 @@ pub fn simulate(
     initial: &Measurement,
     settings: &SimulationSettings,
 ) -> RunResult {
-    keeping_the_log(|sink| simulate_with(cl, initial, settings, sink))
+    keeping_the_log(settings, |sink| simulate_with(cl, initial, settings, sink))
 }
 
 /// [`simulate`] always on the scalar reference path ([`simulate_reference_with`]).
@@ -135,12 +135,25 @@ pub fn simulate_reference(
     initial: &Measurement,
     settings: &SimulationSettings,
 ) -> RunResult {
-    keeping_the_log(|sink| simulate_reference_with(cl, initial, settings, sink))
+    keeping_the_log(settings, |sink| {
+        simulate_reference_with(cl, initial, settings, sink)
+    })
 }
 
 /// `run` with a sink that keeps every sample in `RunResult::samples`.
-fn keeping_the_log(run: impl FnOnce(&mut dyn FnMut(&LogSample)) -> RunResult) -> RunResult {
-    let mut samples = Vec::new();
+/// Runs `run`, keeping every sample it logs; room for the samples `settings` asks for is
+/// taken once, up front (up to a million; a longer log grows as it goes).
+fn keeping_the_log(
+    settings: &SimulationSettings,
+    run: impl FnOnce(&mut dyn FnMut(&LogSample)) -> RunResult,
+) -> RunResult {
+    let expected = settings.horizon_s / settings.output_interval_s.max(f64::MIN_POSITIVE) + 2.0;
+    let capacity = if expected.is_finite() {
+        expected.clamp(0.0, 1e6) as usize
+    } else {
+        0
+    };
+    let mut samples = Vec::with_capacity(capacity);
     let mut result = run(&mut |s| samples.push(*s));
     result.samples = samples;
     result
