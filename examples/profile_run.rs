@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
-//! `-- mc 5`: the first four draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
+//! `-- mc 5`: the first `LANES` draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
 //! with their metrics (as a Monte Carlo batch runs them).
 //! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
 
@@ -71,7 +71,7 @@ fn monte_carlo_batch(n: usize) {
     let text = std::fs::read_to_string(path).expect("scenarios/montecarlo-paper.toml");
     let base = Scenario::from_toml(&text).expect("a valid scenario");
     let spec = MonteCarloSpec::from_toml(&text).expect("a valid Monte Carlo spec");
-    let draws: Vec<Scenario> = (0..4)
+    let draws: Vec<Scenario> = (0..helictl::sim::lanes::LANES as u64)
         .map(|i| spec.sample(&base, 1, i).expect("a draw").0)
         .collect();
     let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
@@ -85,5 +85,5 @@ fn monte_carlo_batch(n: usize) {
         best = best.min(t.elapsed());
         assert!(metrics.is_some(), "the draws run in lanes");
     }
-    println!("best {best:?} per batch of four runs");
+    println!("best {best:?} per batch of {} runs", draws.len());
 }

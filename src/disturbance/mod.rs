@@ -20,7 +20,9 @@ mod wind;
 pub use drag::Drag;
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
 pub use gust::DiscreteGust;
-pub use sinusoid::{Sinusoid, SinusoidBank, SinusoidalDisturbance};
+pub use sinusoid::{
+    SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, Wave, STACK_FREQUENCIES,
+};
 pub use wind::{MeanWind, Shear, Wind};
 
 use crate::math::Vec3;
@@ -97,8 +99,8 @@ impl Environment {
 }
 
 /// The time-dependent part of an [`Environment`] (sinusoids and steps), prepared for
-/// evaluation at many times: [`Environment::time_dependent`] bit for bit, with one sine per
-/// distinct argument ([`SinusoidBank`]) and no allocation per call.
+/// evaluation at many times: [`Environment::time_dependent`] bit for bit, with one sine (and
+/// cosine) per distinct frequency ([`SinusoidBank`]) and no allocation per call.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeDisturbance {
     sinusoids: SinusoidBank,
@@ -114,9 +116,26 @@ impl TimeDisturbance {
         }
     }
 
+    /// Its sinusoids.
+    pub fn sinusoids(&self) -> &SinusoidBank {
+        &self.sinusoids
+    }
+
     /// (d1 m/s², d2 N·m) at `t_s`.
     pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
-        let (mut d1, mut d2) = self.sinusoids.evaluate(t_s);
+        self.with_steps(t_s, self.sinusoids.evaluate(t_s))
+    }
+
+    /// (d1 m/s², d2 N·m) at `t_s` from the waves of its sinusoids' frequencies there
+    /// ([`SinusoidBank::sum_with`]), as [`Self::evaluate`] gives them.
+    #[inline(always)]
+    pub fn evaluate_with(&self, t_s: f64, wave: impl Fn(usize) -> Wave) -> (Vec3, Vec3) {
+        self.with_steps(t_s, self.sinusoids.sum_with(wave))
+    }
+
+    #[inline(always)]
+    fn with_steps(&self, t_s: f64, sinusoids: (Vec3, Vec3)) -> (Vec3, Vec3) {
+        let (mut d1, mut d2) = sinusoids;
         for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
             d1 += Vec3::from(s.force_m_s2);
             d2 += Vec3::from(s.moment_n_m);
@@ -178,12 +197,45 @@ mod tests {
         assert_same(&Environment::default());
     }
 
-    /// Shared arguments are found: the paper's six terms take four sines.
+    /// Shared frequencies are found: the paper's six terms take four sines.
     #[test]
-    fn paper_terms_share_four_arguments() {
-        assert_eq!(
-            SinusoidBank::new(&SinusoidalDisturbance::paper()).distinct_arguments(),
-            4
-        );
+    fn paper_terms_share_four_frequencies() {
+        let bank = SinusoidBank::new(&SinusoidalDisturbance::paper());
+        assert_eq!(bank.frequencies(), &[0.5, 0.4, 0.6, 0.45]);
+    }
+
+    /// The waves of a union of frequencies serve each bank bit for bit.
+    #[test]
+    fn shared_frequencies_serve_each_bank() {
+        let mut a = Environment::paper();
+        a.sinusoids.force_m_s2[0][0].phase_rad = 1.25;
+        let mut b = Environment::paper();
+        b.sinusoids.moment_n_m[1].push(term(0.4, 0.9, -2.0));
+        b.sinusoids.force_m_s2[2][0].phase_rad = 0.5;
+        let prepared = [TimeDisturbance::new(&a), TimeDisturbance::new(&b)];
+        let shared = SharedFrequencies::new(&prepared.each_ref().map(|p| p.sinusoids()));
+        assert_eq!(shared.len(), 5);
+        let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
+        for k in 0..1_000 {
+            let t_s = k as f64 * 0.031;
+            shared.waves(t_s, &mut waves);
+            for (i, p) in prepared.iter().enumerate() {
+                let map = shared.map(i);
+                let (s1, s2) = p.evaluate_with(t_s, |f| waves[map[f]]);
+                let (e1, e2) = [&a, &b][i].time_dependent(t_s);
+                for j in 0..3 {
+                    assert_eq!(
+                        s1[j].to_bits(),
+                        e1[j].to_bits(),
+                        "bank {i} d1[{j}] at {t_s}"
+                    );
+                    assert_eq!(
+                        s2[j].to_bits(),
+                        e2[j].to_bits(),
+                        "bank {i} d2[{j}] at {t_s}"
+                    );
+                }
+            }
+        }
     }
 }

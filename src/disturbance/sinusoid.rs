@@ -16,8 +16,15 @@ pub struct Sinusoid {
 }
 
 impl Sinusoid {
-    fn value(&self, t_s: f64) -> f64 {
-        self.amplitude * crate::math::sin(self.angular_rate_rad_s * t_s + self.phase_rad)
+    /// `amplitude · sin(ω t + phase)`, evaluated as `amplitude · sin(ω t)` when the phase is
+    /// zero and as `amplitude · (sin(ω t) cos(phase) + cos(ω t) sin(phase))` otherwise: one
+    /// sine and cosine of ω t then serve every phase at that frequency (the runs of a Monte
+    /// Carlo batch draw phases, not frequencies), and each term is computed the same way
+    /// wherever it is evaluated.
+    pub fn value(&self, t_s: f64) -> f64 {
+        let wt = self.angular_rate_rad_s * t_s;
+        let phase = Phase::of(self.phase_rad);
+        self.amplitude * phase.shift(crate::math::sin(wt), || crate::math::cos(wt))
     }
     fn rate(&self, t_s: f64) -> f64 {
         self.amplitude
@@ -75,77 +82,191 @@ impl SinusoidalDisturbance {
     }
 }
 
-/// The largest number of distinct sine arguments a [`SinusoidBank`] shares; beyond it each
-/// term takes its own sine.
-const SHARED_ARGUMENTS: usize = 16;
+/// A term's phase, as its sine and cosine (`None`: zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Phase(Option<(f64, f64)>);
+
+impl Phase {
+    fn of(phase_rad: f64) -> Self {
+        Self((phase_rad != 0.0).then(|| (crate::math::sin(phase_rad), crate::math::cos(phase_rad))))
+    }
+
+    /// sin(ω t + phase) from sin(ω t) and, when the phase is not zero, cos(ω t).
+    #[inline(always)]
+    fn shift(self, sin_wt: f64, cos_wt: impl FnOnce() -> f64) -> f64 {
+        match self.0 {
+            None => sin_wt,
+            Some((sin_phase, cos_phase)) => sin_wt * cos_phase + cos_wt() * sin_phase,
+        }
+    }
+}
+
+/// The largest number of distinct frequencies evaluated on the stack, per call.
+pub const STACK_FREQUENCIES: usize = 16;
+
+/// sin(ω t) and cos(ω t) of one frequency at one time (cos only where a phase needs it).
+pub type Wave = (f64, f64);
+
+/// One term of a [`SinusoidBank`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Term {
+    amplitude: f64,
+    frequency: usize,
+    phase: Phase,
+}
 
 /// [`SinusoidalDisturbance`] laid out for evaluation at many times: flat, allocation-free per
-/// call, and each distinct argument `ω t + phase` takes one sine for every term that uses it
-/// (the paper's six terms have four). The sums are `force_m_s2`'s and `moment_n_m`'s bit for
-/// bit: the same products, added in the same order.
+/// call, and one sine (and cosine, if a phase needs it) per distinct frequency for all the
+/// terms at it (the paper's six terms have four). The sums are `force_m_s2`'s and
+/// `moment_n_m`'s bit for bit: the same [`Sinusoid::value`] per term, added in the same order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SinusoidBank {
-    /// The distinct (ω rad/s, phase rad) pairs.
-    arguments: Vec<(f64, f64)>,
-    /// Per axis of d1 then d2, the terms as (amplitude, index into `arguments`).
-    terms: [Vec<(f64, usize)>; 6],
+    /// The distinct ω, rad/s.
+    frequencies: Vec<f64>,
+    /// Whether a term at that frequency has a phase (and so needs cos ω t).
+    needs_cos: Vec<bool>,
+    /// Per axis of d1 then d2, the terms in order.
+    terms: [Vec<Term>; 6],
+}
+
+/// The index of `value` in `list` (bit for bit), appended if new.
+fn index_of(list: &mut Vec<f64>, value: f64) -> usize {
+    match list.iter().position(|v| v.to_bits() == value.to_bits()) {
+        Some(i) => i,
+        None => {
+            list.push(value);
+            list.len() - 1
+        }
+    }
 }
 
 impl SinusoidBank {
     /// The bank of `d`.
     pub fn new(d: &SinusoidalDisturbance) -> Self {
-        let mut arguments: Vec<(f64, f64)> = Vec::new();
-        let mut terms: [Vec<(f64, usize)>; 6] = Default::default();
+        let mut frequencies = Vec::new();
+        let mut terms: [Vec<Term>; 6] = Default::default();
         let axes = d.force_m_s2.iter().chain(d.moment_n_m.iter());
         for (axis, list) in terms.iter_mut().zip(axes) {
             for s in list {
-                let key = (s.angular_rate_rad_s, s.phase_rad);
-                let same = |a: &(f64, f64)| {
-                    a.0.to_bits() == key.0.to_bits() && a.1.to_bits() == key.1.to_bits()
-                };
-                let index = match arguments.iter().position(same) {
-                    Some(i) => i,
-                    None => {
-                        arguments.push(key);
-                        arguments.len() - 1
-                    }
-                };
-                axis.push((s.amplitude, index));
+                axis.push(Term {
+                    amplitude: s.amplitude,
+                    frequency: index_of(&mut frequencies, s.angular_rate_rad_s),
+                    phase: Phase::of(s.phase_rad),
+                });
             }
         }
-        Self { arguments, terms }
+        let mut needs_cos = vec![false; frequencies.len()];
+        for term in terms.iter().flatten() {
+            needs_cos[term.frequency] |= term.phase.0.is_some();
+        }
+        Self {
+            frequencies,
+            needs_cos,
+            terms,
+        }
     }
 
-    /// How many distinct arguments `ω t + phase` its terms have.
-    pub fn distinct_arguments(&self) -> usize {
-        self.arguments.len()
+    /// The distinct frequencies ω of its terms, rad/s.
+    pub fn frequencies(&self) -> &[f64] {
+        &self.frequencies
     }
 
     /// (d1 m/s², d2 N·m) at `t_s`.
     pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
-        let sine = |&(rate, phase): &(f64, f64)| crate::math::sin(rate * t_s + phase);
-        if self.arguments.len() > SHARED_ARGUMENTS {
-            return self.sum(|i| sine(&self.arguments[i]));
+        let wave = |f: usize| wave(self.frequencies[f], self.needs_cos[f], t_s);
+        if self.frequencies.len() > STACK_FREQUENCIES {
+            return self.sum_with(wave);
         }
-        let mut shared = [0.0; SHARED_ARGUMENTS];
-        for (value, argument) in shared.iter_mut().zip(&self.arguments) {
-            *value = sine(argument);
+        let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
+        for (f, w) in waves.iter_mut().enumerate().take(self.frequencies.len()) {
+            *w = wave(f);
         }
-        self.sum(|i| shared[i])
+        self.sum_with(|f| waves[f])
     }
 
-    /// Per axis, the terms' amplitude × `sine(argument index)` summed in order.
+    /// (d1 m/s², d2 N·m) from the waves of its frequencies at one time: `wave(f)` for the
+    /// f-th of [`Self::frequencies`] (its cosine read only where a phase needs it).
     #[inline(always)]
-    fn sum(&self, sine: impl Fn(usize) -> f64) -> (Vec3, Vec3) {
+    pub fn sum_with(&self, wave: impl Fn(usize) -> Wave) -> (Vec3, Vec3) {
         let axis = |k: usize| -> f64 {
             self.terms[k]
                 .iter()
-                .map(|&(amplitude, i)| amplitude * sine(i))
+                .map(|term| {
+                    let (sin_wt, cos_wt) = wave(term.frequency);
+                    term.amplitude * term.phase.shift(sin_wt, || cos_wt)
+                })
                 .sum()
         };
         (
             Vec3::new(axis(0), axis(1), axis(2)),
             Vec3::new(axis(3), axis(4), axis(5)),
         )
+    }
+}
+
+/// sin and (if `with_cos`) cos of `angular_rate_rad_s · t_s`, as [`Sinusoid::value`] takes them.
+#[inline(always)]
+fn wave(angular_rate_rad_s: f64, with_cos: bool, t_s: f64) -> Wave {
+    let wt = angular_rate_rad_s * t_s;
+    let cos_wt = if with_cos { crate::math::cos(wt) } else { 0.0 };
+    (crate::math::sin(wt), cos_wt)
+}
+
+/// The distinct frequencies of several banks (the runs of a lane batch): their waves at one
+/// time, computed once, serve every bank.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SharedFrequencies {
+    frequencies: Vec<f64>,
+    needs_cos: Vec<bool>,
+    /// Per bank, its frequency indices into `frequencies`.
+    maps: Vec<Vec<usize>>,
+}
+
+impl SharedFrequencies {
+    /// The union of the frequencies of `banks`.
+    pub fn new(banks: &[&SinusoidBank]) -> Self {
+        let mut frequencies = Vec::new();
+        let maps: Vec<Vec<usize>> = banks
+            .iter()
+            .map(|b| {
+                b.frequencies
+                    .iter()
+                    .map(|&w| index_of(&mut frequencies, w))
+                    .collect()
+            })
+            .collect();
+        let mut needs_cos = vec![false; frequencies.len()];
+        for (bank, map) in banks.iter().zip(&maps) {
+            for (f, &needed) in bank.needs_cos.iter().enumerate() {
+                needs_cos[map[f]] |= needed;
+            }
+        }
+        Self {
+            frequencies,
+            needs_cos,
+            maps,
+        }
+    }
+
+    /// How many distinct frequencies.
+    pub fn len(&self) -> usize {
+        self.frequencies.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.frequencies.is_empty()
+    }
+
+    /// The waves of every frequency at `t_s` into `out` (at least [`Self::len`] long).
+    pub fn waves(&self, t_s: f64, out: &mut [Wave]) {
+        for (f, w) in out.iter_mut().enumerate().take(self.frequencies.len()) {
+            *w = wave(self.frequencies[f], self.needs_cos[f], t_s);
+        }
+    }
+
+    /// The frequency index map of bank `bank` (its position in [`Self::new`]'s list).
+    pub fn map(&self, bank: usize) -> &[usize] {
+        &self.maps[bank]
     }
 }

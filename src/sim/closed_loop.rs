@@ -144,9 +144,10 @@ impl<'a> ClosedLoop<'a> {
         self.disturbance
     }
 
-    /// [`Environment::time_dependent`] at `t_s`, bit for bit, from the prepared layout.
-    pub fn time_dependent_disturbance(&self, t_s: f64) -> (Vec3, Vec3) {
-        self.time_disturbance.evaluate(t_s)
+    /// The time-dependent part of the disturbances, prepared for evaluation at many times
+    /// ([`Environment::time_dependent`] bit for bit).
+    pub fn time_disturbance(&self) -> &TimeDisturbance {
+        &self.time_disturbance
     }
 
     /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).

@@ -20,6 +20,7 @@ use super::run::log_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus};
 use super::{SimulationSettings, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
+use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::model::ForceModel;
 use crate::reference::Reference;
@@ -65,6 +66,7 @@ pub fn kernel_takes(run: &LaneRun) -> bool {
 pub struct OneLane<'a> {
     run: LaneRun<'a>,
     model: LaneModel<1>,
+    sources: TimeSources<'a>,
 }
 
 impl<'a> OneLane<'a> {
@@ -72,6 +74,7 @@ impl<'a> OneLane<'a> {
     pub fn new(run: LaneRun<'a>) -> Option<Self> {
         kernel_takes(&run).then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
+            sources: TimeSources::new(core::array::from_ref(&run), None),
             run,
         })
     }
@@ -79,7 +82,7 @@ impl<'a> OneLane<'a> {
     /// d(state)/dt at (`t_s`, `y`); a failed check goes to the scalar path, which gives the
     /// error (or the value).
     pub fn derivative(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
-        let signals = time_signals(core::array::from_ref(&self.run), None, t_s);
+        let signals = time_signals(core::array::from_ref(&self.run), &self.sources, t_s);
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = [false];
@@ -115,11 +118,34 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
     ClosedLoopState::from_fn(|j, _| y[j].0[i])
 }
 
-/// Time signals of every lane at `t_s`, each from its own scenario (the reference once for
-/// all when they share it).
+/// What the lanes' time signals are computed from: the reference every lane follows, when
+/// they share one (sampled once per time for all lanes), and the union of the lanes'
+/// disturbance frequencies (their sines and cosines computed once per time for all lanes).
+struct TimeSources<'r> {
+    shared_reference: Option<&'r dyn Reference>,
+    frequencies: SharedFrequencies,
+}
+
+impl<'r> TimeSources<'r> {
+    fn new<const N: usize>(
+        runs: &[LaneRun; N],
+        shared_reference: Option<&'r dyn Reference>,
+    ) -> Self {
+        let banks = runs
+            .each_ref()
+            .map(|r| r.closed_loop.time_disturbance().sinusoids());
+        Self {
+            shared_reference,
+            frequencies: SharedFrequencies::new(&banks),
+        }
+    }
+}
+
+/// Time signals of every lane at `t_s`, each from its own scenario, with what the lanes share
+/// computed once: bit for bit each run's own reference sample and `TimeDisturbance::evaluate`.
 fn time_signals<const N: usize>(
     runs: &[LaneRun; N],
-    shared_reference: Option<&dyn Reference>,
+    sources: &TimeSources,
     t_s: f64,
 ) -> LaneTimeSignals<N> {
     let zero = [Lanes::splat(0.0); 3];
@@ -145,7 +171,7 @@ fn time_signals<const N: usize>(
             }
         }
     };
-    match shared_reference {
+    match sources.shared_reference {
         Some(r) => put_reference(None, &r.sample(t_s)),
         None => {
             for (i, run) in runs.iter().enumerate() {
@@ -153,8 +179,21 @@ fn time_signals<const N: usize>(
             }
         }
     }
+    let shared = &sources.frequencies;
+    let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
+    // One lane has nothing to share: its own evaluation is the same computation.
+    let on_stack = N > 1 && shared.len() <= STACK_FREQUENCIES;
+    if on_stack {
+        shared.waves(t_s, &mut waves);
+    }
     for (i, run) in runs.iter().enumerate() {
-        let (d1, d2) = run.closed_loop.time_dependent_disturbance(t_s);
+        let disturbance = run.closed_loop.time_disturbance();
+        let (d1, d2) = if on_stack {
+            let map = shared.map(i);
+            disturbance.evaluate_with(t_s, |f| waves[map[f]])
+        } else {
+            disturbance.evaluate(t_s)
+        };
         for k in 0..3 {
             out.d1_m_s2[k].0[i] = d1[k];
             out.d2_n_m[k].0[i] = d2[k];
@@ -244,7 +283,8 @@ pub fn simulate_lanes_counted<const N: usize>(
         results[i].status = RunStatus::Stopped { t_s, cause };
         alive[i] = false;
     };
-    let signals = |t_s: f64| time_signals(runs, shared_reference, t_s);
+    let sources = TimeSources::new(runs, shared_reference);
+    let signals = |t_s: f64| time_signals(runs, &sources, t_s);
     let mut signals_t = signals(0.0);
     let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
     let (mut k1, mut k2, mut k3, mut k4, mut stage) =
