@@ -109,6 +109,12 @@ fn core(c: &mut Criterion) {
     g.finish();
 }
 
+const DOP853_1E9: Integrator = Integrator::Dop853 {
+    rtol: 1e-9,
+    atol: 1e-9,
+    max_steps: 10_000_000,
+};
+
 fn runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper scenario, 60 s, one controller");
     g.sample_size(10);
@@ -117,15 +123,8 @@ fn runs(c: &mut Criterion) {
         ("RK4 1 kHz, log 1 kHz", RK4_1KHZ, 0.001),
         ("RK4 1 kHz, log 20 Hz", RK4_1KHZ, 0.05),
         ("RK4 1 kHz, no log (end only)", RK4_1KHZ, 60.0),
-        (
-            "Dop853 rtol 1e-9, log 100 Hz",
-            Integrator::Dop853 {
-                rtol: 1e-9,
-                atol: 1e-9,
-                max_steps: 10_000_000,
-            },
-            0.01,
-        ),
+        ("Dop853 rtol 1e-9, log 100 Hz", DOP853_1E9, 0.01),
+        ("Dop853 rtol 1e-9, no log (end only)", DOP853_1E9, 60.0),
     ] {
         let s = scenario_with(integrator, out);
         let controller = proposed_controller(&s);

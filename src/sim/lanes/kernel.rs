@@ -41,6 +41,8 @@ pub struct RotorLanes<const N: usize> {
 #[derive(Clone, Copy)]
 pub struct BodyLanes<const N: usize> {
     mass: Lanes<N>,
+    /// 1 / mass, as the scalar code divides it.
+    inv_mass: Lanes<N>,
     inertia: V3<N>,
     gravity: Lanes<N>,
 }
@@ -72,6 +74,7 @@ impl<const N: usize> BodyLanes<N> {
     pub fn new(p: &[&HelicopterParams; N]) -> Self {
         Self {
             mass: gather(p, |q| q.mass_kg),
+            inv_mass: gather(p, |q| 1.0 / q.mass_kg),
             inertia: [0, 1, 2].map(|k| gather(p, |q| q.inertia_kg_m2[k])),
             gravity: gather(p, |q| q.gravity_m_s2),
         }
@@ -88,9 +91,10 @@ pub struct ControllerLanes<const N: usize> {
     lambda: [Lanes<N>; 4],
     l1: Lanes<N>,
     l2: Lanes<N>,
-    kb: [V3<N>; 4],
-    kb5: Lanes<N>,
-    kb6: Lanes<N>,
+    /// kb1²..kb4² per axis, kb5², kb6²: the barriers enter only squared.
+    kb_sq: [V3<N>; 4],
+    kb5_sq: Lanes<N>,
+    kb6_sq: Lanes<N>,
 }
 
 impl<const N: usize> ControllerLanes<N> {
@@ -100,6 +104,7 @@ impl<const N: usize> ControllerLanes<N> {
         let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3<N> {
             [0, 1, 2].map(|k| Lanes::from_fn(|i| f(c[i])[k]))
         };
+        let sq = |v: V3<N>| v.map(|k| k * k);
         Self {
             barrier: c[0].barrier,
             model: BodyLanes::new(&c.map(|x| &x.params)),
@@ -108,53 +113,53 @@ impl<const N: usize> ControllerLanes<N> {
             lambda: core::array::from_fn(|j| g(&|x| x.gains.lambda_s[j])),
             l1: g(&|x| x.gains.l1_per_s),
             l2: g(&|x| x.gains.l2_per_s),
-            kb: [
-                v(&|x| x.gains.bounds.kb1_m),
-                v(&|x| x.gains.bounds.kb2_m_s),
-                v(&|x| x.gains.bounds.kb3_m_s2),
-                v(&|x| x.gains.bounds.kb4_m_s3),
+            kb_sq: [
+                sq(v(&|x| x.gains.bounds.kb1_m)),
+                sq(v(&|x| x.gains.bounds.kb2_m_s)),
+                sq(v(&|x| x.gains.bounds.kb3_m_s2)),
+                sq(v(&|x| x.gains.bounds.kb4_m_s3)),
             ],
-            kb5: g(&|x| x.gains.bounds.kb5_rad),
-            kb6: g(&|x| x.gains.bounds.kb6_rad_s),
+            kb5_sq: g(&|x| x.gains.bounds.kb5_rad * x.gains.bounds.kb5_rad),
+            kb6_sq: g(&|x| x.gains.bounds.kb6_rad_s * x.gains.bounds.kb6_rad_s),
         }
     }
 
     /// `BarrierKind::weight_and_inverse`, flagging lanes at or beyond the barrier.
     #[inline(always)]
-    fn weight(&self, e: Lanes<N>, kb: Lanes<N>, failed: &mut Mask<N>) -> (Lanes<N>, Lanes<N>) {
+    fn weight(&self, e: Lanes<N>, kb_sq: Lanes<N>, failed: &mut Mask<N>) -> (Lanes<N>, Lanes<N>) {
         match self.barrier {
             BarrierKind::Logarithmic => {
-                let gap = kb * kb - e * e;
+                let gap = kb_sq - e * e;
                 // Not > 0, NaN included.
                 flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
                 (Lanes::splat(1.0) / gap, gap)
             }
-            BarrierKind::Quadratic => (Lanes::splat(1.0) / (kb * kb), kb * kb),
+            BarrierKind::Quadratic => (Lanes::splat(1.0) / kb_sq, kb_sq),
             BarrierKind::Unit => (Lanes::splat(1.0), Lanes::splat(1.0)),
         }
     }
 
     /// The check of [`Self::weight`] alone: flags lanes at or beyond the barrier.
     #[inline(always)]
-    fn check(&self, e: Lanes<N>, kb: Lanes<N>, failed: &mut Mask<N>) {
+    fn check(&self, e: Lanes<N>, kb_sq: Lanes<N>, failed: &mut Mask<N>) {
         if self.barrier == BarrierKind::Logarithmic {
-            let gap = kb * kb - e * e;
+            let gap = kb_sq - e * e;
             flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
         }
     }
 
     #[inline(always)]
-    fn check_all(&self, e: &V3<N>, kb: &V3<N>, failed: &mut Mask<N>) {
+    fn check_all(&self, e: &V3<N>, kb_sq: &V3<N>, failed: &mut Mask<N>) {
         for k in 0..3 {
-            self.check(e[k], kb[k], failed);
+            self.check(e[k], kb_sq[k], failed);
         }
     }
 
     #[inline(always)]
-    fn weights(&self, e: &V3<N>, kb: &V3<N>, failed: &mut Mask<N>) -> (V3<N>, V3<N>) {
-        let (c0, a0) = self.weight(e[0], kb[0], failed);
-        let (c1, a1) = self.weight(e[1], kb[1], failed);
-        let (c2, a2) = self.weight(e[2], kb[2], failed);
+    fn weights(&self, e: &V3<N>, kb_sq: &V3<N>, failed: &mut Mask<N>) -> (V3<N>, V3<N>) {
+        let (c0, a0) = self.weight(e[0], kb_sq[0], failed);
+        let (c1, a1) = self.weight(e[1], kb_sq[1], failed);
+        let (c2, a2) = self.weight(e[2], kb_sq[2], failed);
         ([c0, c1, c2], [a0, a1, a2])
     }
 }
@@ -253,7 +258,7 @@ pub fn derivative<const N: usize>(
 
     // LinearizedOutputs::from_rotation, Eq. (5).
     let m = &c.model;
-    let inv_m = one / m.mass;
+    let inv_m = m.inv_mass;
     let sec_theta = one / ct;
     let yaw_row = [zero, sf * sec_theta, cf * sec_theta];
     let scale_tm = tm * inv_m;
@@ -279,7 +284,7 @@ pub fn derivative<const N: usize>(
     let (k, eps, lam) = (&c.k, &c.epsilon, &c.lambda);
     let two = Lanes::splat(2.0);
     let e1 = x1;
-    let (c1, a1) = c.weights(&e1, &c.kb[0], failed);
+    let (c1, a1) = c.weights(&e1, &c.kb_sq[0], failed);
     let alpha1 = sub(
         &scale(&neg(&mul(&a1, &e1)), k[0]),
         &scale(&mul(&c1, &e1), eps[0] / two),
@@ -287,7 +292,7 @@ pub fn derivative<const N: usize>(
     let x2c = at(y, s + 6);
     let x2c_rate = neg(&sub(&x2c, &alpha1)).map(|v| v / lam[0]);
     let e2 = sub(&x2, &x2c);
-    let (c2, a2) = c.weights(&e2, &c.kb[1], failed);
+    let (c2, a2) = c.weights(&e2, &c.kb_sq[1], failed);
     let alpha2 = add(
         &sub(
             &sub(
@@ -304,7 +309,7 @@ pub fn derivative<const N: usize>(
     let x3c = at(y, s + 9);
     let x3c_rate = neg(&sub(&x3c, &alpha2)).map(|v| v / lam[1]);
     let e3 = sub(&x3, &x3c);
-    let (c3, a3) = c.weights(&e3, &c.kb[2], failed);
+    let (c3, a3) = c.weights(&e3, &c.kb_sq[2], failed);
     let alpha3 = add(
         &sub(
             &sub(
@@ -318,14 +323,14 @@ pub fn derivative<const N: usize>(
     let x4c = at(y, s + 12);
     let x4c_rate = neg(&sub(&x4c, &alpha3)).map(|v| v / lam[2]);
     let e4 = sub(&x4, &x4c);
-    c.check_all(&e4, &c.kb[3], failed);
+    c.check_all(&e4, &c.kb_sq[3], failed);
     let e5 = x5;
-    let (c5, a5) = c.weight(e5, c.kb5, failed);
+    let (c5, a5) = c.weight(e5, c.kb5_sq, failed);
     let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
     let x6c = y[s + 15];
     let x6c_rate = -(x6c - alpha5) / lam[3];
     let e6 = x6 - x6c;
-    c.check(e6, c.kb6, failed);
+    c.check(e6, c.kb6_sq, failed);
 
     let command = match hold {
         Some(h) => *h,
@@ -333,8 +338,8 @@ pub fn derivative<const N: usize>(
             // Linearization::with_attitude, Eq. (6), then Eq. (28) (corrected), Eq. (36) and
             // Linearization::inverse. The last two barrier weights only feed the law (a held
             // stage only checks them, above).
-            let (c4, a4) = c.weights(&e4, &c.kb[3], failed);
-            let (c6, a6) = c.weight(e6, c.kb6, failed);
+            let (c4, a4) = c.weights(&e4, &c.kb_sq[3], failed);
+            let (c6, a6) = c.weight(e6, c.kb6_sq, failed);
             let j = m.inertia;
             let inv_j = j.map(|v| one / v);
             let tan_theta = st * sec_theta;
