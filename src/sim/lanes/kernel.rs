@@ -129,9 +129,7 @@ impl<const N: usize> ControllerLanes<N> {
     fn weight(&self, e: Lanes<N>, kb_sq: Lanes<N>, failed: &mut Mask<N>) -> (Lanes<N>, Lanes<N>) {
         match self.barrier {
             BarrierKind::Logarithmic => {
-                let gap = kb_sq - e * e;
-                // Not > 0, NaN included.
-                flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
+                let gap = flagged_gap(e, kb_sq, failed);
                 (Lanes::splat(1.0) / gap, gap)
             }
             BarrierKind::Quadratic => (Lanes::splat(1.0) / kb_sq, kb_sq),
@@ -143,8 +141,7 @@ impl<const N: usize> ControllerLanes<N> {
     #[inline(always)]
     fn check(&self, e: Lanes<N>, kb_sq: Lanes<N>, failed: &mut Mask<N>) {
         if self.barrier == BarrierKind::Logarithmic {
-            let gap = kb_sq - e * e;
-            flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
+            flagged_gap(e, kb_sq, failed);
         }
     }
 
@@ -162,6 +159,14 @@ impl<const N: usize> ControllerLanes<N> {
         let (c2, a2) = self.weight(e[2], kb_sq[2], failed);
         ([c0, c1, c2], [a0, a1, a2])
     }
+}
+
+/// kb² − e², flagging the lanes where it is not > 0 (NaN included): at or beyond the barrier.
+#[inline(always)]
+fn flagged_gap<const N: usize>(e: Lanes<N>, kb_sq: Lanes<N>, failed: &mut Mask<N>) -> Lanes<N> {
+    let gap = kb_sq - e * e;
+    flag(failed, gap.mask(|g| g <= 0.0 || g.is_nan()));
+    gap
 }
 
 /// Everything of one run that is fixed over the run, per lane.

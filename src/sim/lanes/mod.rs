@@ -3,10 +3,12 @@
 //!
 //! [`simulate_lanes`] integrates `LANES` closed loops in lockstep with sampled-data RK4 —
 //! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
-//! together in `kernel.rs`. What is not the hot path stays scalar, per lane: the time-only
-//! signals (the reference and the disturbances), every logged sample (`evaluate_with`, so
-//! the log and the metrics are the scalar ones) and every step in which a lane fails one of
-//! the scalar path's checks (that lane's step is redone by the scalar code, which stops it
+//! together in `kernel.rs`. The time-only signals are computed once per time for what the
+//! lanes share (the reference, when they follow one; the sines and cosines of their
+//! disturbance frequencies) and per lane for the rest (the disturbance sums). What is not
+//! the hot path stays scalar, per lane: every logged sample (`evaluate_with`, so the log and
+//! the metrics are the scalar ones) and every step in which a lane fails one of the scalar
+//! path's checks (that lane's step is redone by the scalar code, which stops it
 //! with the scalar cause and time, or carries it on). [`eligible`] says which runs it takes;
 //! Monte Carlo uses it for those and the scalar loop for the rest.
 
@@ -119,11 +121,12 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
 }
 
 /// What the lanes' time signals are computed from: the reference every lane follows, when
-/// they share one (sampled once per time for all lanes), and the union of the lanes'
-/// disturbance frequencies (their sines and cosines computed once per time for all lanes).
+/// they share one (sampled once per time for all lanes), and, for more than one lane, the
+/// union of the lanes' disturbance frequencies (their sines and cosines computed once per
+/// time for all lanes; one lane evaluates its own, the same computation).
 struct TimeSources<'r> {
     shared_reference: Option<&'r dyn Reference>,
-    frequencies: SharedFrequencies,
+    frequencies: Option<SharedFrequencies>,
 }
 
 impl<'r> TimeSources<'r> {
@@ -136,7 +139,7 @@ impl<'r> TimeSources<'r> {
             .map(|r| r.closed_loop.time_disturbance().sinusoids());
         Self {
             shared_reference,
-            frequencies: SharedFrequencies::new(&banks),
+            frequencies: (N > 1).then(|| SharedFrequencies::new(&banks)),
         }
     }
 }
@@ -179,20 +182,22 @@ fn time_signals<const N: usize>(
             }
         }
     }
-    let shared = &sources.frequencies;
+    let shared = sources
+        .frequencies
+        .as_ref()
+        .filter(|f| f.len() <= STACK_FREQUENCIES);
     let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
-    // One lane has nothing to share: its own evaluation is the same computation.
-    let on_stack = N > 1 && shared.len() <= STACK_FREQUENCIES;
-    if on_stack {
+    if let Some(shared) = shared {
         shared.waves(t_s, &mut waves);
     }
     for (i, run) in runs.iter().enumerate() {
         let disturbance = run.closed_loop.time_disturbance();
-        let (d1, d2) = if on_stack {
-            let map = shared.map(i);
-            disturbance.evaluate_with(t_s, |f| waves[map[f]])
-        } else {
-            disturbance.evaluate(t_s)
+        let (d1, d2) = match shared {
+            Some(shared) => {
+                let map = shared.map(i);
+                disturbance.evaluate_with(t_s, |f| waves[map[f]])
+            }
+            None => disturbance.evaluate(t_s),
         };
         for k in 0..3 {
             out.d1_m_s2[k].0[i] = d1[k];
