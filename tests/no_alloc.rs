@@ -1,5 +1,5 @@
-//! The controller step and the closed-loop integrator steps (RK4, Dop853) allocate nothing: proved with a
-//! counting global allocator.
+//! The controller step and the closed-loop integrator steps (RK4, Dop853, and both on the
+//! SIMD lanes of `sim::lanes`) allocate nothing: proved with a counting global allocator.
 
 use helictl::control::Controller;
 use helictl::experiment::{closed_loop, proposed_controller, run_controller};
@@ -7,24 +7,33 @@ use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::reference::Reference;
 use helictl::scenario::Scenario;
 use helictl::sim::dop853::{Dop853, Dop853Settings};
+use helictl::sim::lanes::{eligible, simulate_lanes, LaneRun, OneLane, LANES};
 use helictl::sim::rk4::rk4_step;
+use helictl::sim::{Integrator, LogSample, RunStatus};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread: the tests of this file run in parallel, each counts its own.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    ALLOCATIONS.with(|n| n.set(n.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -33,9 +42,9 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 #[test]
@@ -83,16 +92,12 @@ fn controller_and_integrator_steps_do_not_allocate() {
     assert!(y.iter().all(|v| v.is_finite()));
 
     // The hot path (Controller::stage, ClosedLoop::derivative) and Dop853 over 1 s.
-    let mut solver = Dop853::new(
-        mid.t_s,
-        mid.state,
-        Dop853Settings {
-            rtol: 1e-9,
-            atol: 1e-9,
-            max_steps: 1_000_000,
-        },
-        1e-3,
-    );
+    let tight = Dop853Settings {
+        rtol: 1e-9,
+        atol: 1e-9,
+        max_steps: 1_000_000,
+    };
+    let mut solver = Dop853::new(mid.t_s, mid.state, tight, 1e-3);
     let n = allocations_during(|| {
         solver
             .advance_to(mid.t_s + 1.0, |t, y| {
@@ -102,4 +107,58 @@ fn controller_and_integrator_steps_do_not_allocate() {
     });
     assert_eq!(n, 0, "Dop853 allocated {n} times over 1 s");
     assert!(solver.stats().accepted_steps > 100);
+
+    // Dop853 on one lane of the kernel (what `simulate_with` uses for this run).
+    let run = LaneRun {
+        closed_loop: &cl,
+        controller: &controller,
+        initial: &scenario.initial,
+    };
+    let one_lane = OneLane::new(run).expect("the kernel takes the paper's controller");
+    let mut solver = Dop853::new(mid.t_s, mid.state, tight, 1e-3);
+    let n = allocations_during(|| {
+        solver
+            .advance_to(mid.t_s + 1.0, |t, y| one_lane.derivative(t, y))
+            .unwrap();
+    });
+    assert_eq!(n, 0, "Dop853 on one lane allocated {n} times over 1 s");
+}
+
+/// Four sampled-data runs in SIMD lanes allocate a fixed number of times to set up, however
+/// long they fly: nothing per step or per logged sample (handed to a sink that keeps none).
+#[test]
+fn lane_batches_allocate_nothing_per_step() {
+    let scenario = Scenario::paper();
+    let controller = proposed_controller(&scenario);
+    let cl = closed_loop(&scenario, &controller);
+    let runs: [LaneRun; LANES] = std::array::from_fn(|_| LaneRun {
+        closed_loop: &cl,
+        controller: &controller,
+        initial: &scenario.initial,
+    });
+    let mut logged = 0usize;
+    let mut count_for = |horizon_s: f64| {
+        let mut settings = scenario.simulation;
+        settings.horizon_s = horizon_s;
+        settings.output_interval_s = 0.01;
+        settings.integrator = Integrator::Rk4 {
+            step_s: 1e-3,
+            controller_period_steps: Some(1),
+            delay_samples: 0,
+        };
+        assert!(runs.iter().all(|r| eligible(r, &settings)));
+        let mut sinks: [&mut dyn FnMut(&LogSample); LANES] =
+            [&mut |_| logged += 1, &mut |_| {}, &mut |_| {}, &mut |_| {}];
+        let mut results = None;
+        let n = allocations_during(|| {
+            results = Some(simulate_lanes(&runs, &settings, None, &mut sinks));
+        });
+        let results = results.expect("ran");
+        assert!(results.iter().all(|r| r.status == RunStatus::Completed));
+        n
+    };
+    let short = count_for(0.5);
+    let long = count_for(2.0);
+    assert_eq!(short, long, "0.5 s: {short} allocations, 2 s: {long}");
+    assert!(logged > 250, "the sink saw {logged} samples");
 }
