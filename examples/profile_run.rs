@@ -4,7 +4,8 @@
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
 //! `-- mc 5`: the first `LANES` draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
-//! with their metrics (as a Monte Carlo batch runs them).
+//! with their metrics (as a Monte Carlo batch runs them; `HELICTL_PROFILE_LOG_S` overrides
+//! the scenario's log interval).
 //! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
 
 use helictl::experiment::{proposed_controller, run_controller};
@@ -71,8 +72,17 @@ fn monte_carlo_batch(n: usize) {
     let text = std::fs::read_to_string(path).expect("scenarios/montecarlo-paper.toml");
     let base = Scenario::from_toml(&text).expect("a valid scenario");
     let spec = MonteCarloSpec::from_toml(&text).expect("a valid Monte Carlo spec");
+    let log_s: Option<f64> = std::env::var("HELICTL_PROFILE_LOG_S")
+        .ok()
+        .and_then(|v| v.parse().ok());
     let draws: Vec<Scenario> = (0..helictl::sim::lanes::LANES as u64)
-        .map(|i| spec.sample(&base, 1, i).expect("a draw").0)
+        .map(|i| {
+            let mut s = spec.sample(&base, 1, i).expect("a draw").0;
+            if let Some(interval) = log_s {
+                s.simulation.output_interval_s = interval;
+            }
+            s
+        })
         .collect();
     let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
     let mut best = std::time::Duration::MAX;

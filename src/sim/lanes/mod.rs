@@ -27,7 +27,7 @@ use crate::linearization::ExtendedInput;
 use crate::model::ForceModel;
 use crate::reference::Reference;
 use kernel::{LaneModel, LaneState, LaneTimeSignals};
-use lane::{Lanes, Mask};
+use lane::{Lanes, Mask, V3};
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
 pub struct LaneRun<'a> {
@@ -207,6 +207,24 @@ fn time_signals<const N: usize>(
     out
 }
 
+/// Lane `i` of `signals` as a reference sample and (d1, d2).
+fn sample_of_lane<const N: usize>(
+    signals: &LaneTimeSignals<N>,
+    i: usize,
+) -> (
+    crate::reference::ReferenceSample,
+    (crate::math::Vec3, crate::math::Vec3),
+) {
+    let v = |x: &V3<N>| crate::math::Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
+    (
+        crate::reference::ReferenceSample {
+            position: signals.position.each_ref().map(v),
+            yaw: signals.yaw.map(|y| y.0[i]),
+        },
+        (v(&signals.d1_m_s2), v(&signals.d2_n_m)),
+    )
+}
+
 fn command_of<const N: usize>(input: &kernel::LaneInput<N>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
@@ -332,6 +350,11 @@ pub fn simulate_lanes_counted<const N: usize>(
                     continue;
                 }
                 let hold_i = held.then_some(&hold[i]);
+                // The time signals the step computed at t: the log need not recompute them.
+                let (reference, disturbance) = sample_of_lane(&signals_t, i);
+                runs[i]
+                    .closed_loop
+                    .remember_time_sample(t, reference, disturbance);
                 match log_sample(runs[i].closed_loop, t, &lane_of(&y, i), hold_i, None) {
                     Ok(s) => sinks[i](&s),
                     Err(cause) => stop(&mut results, &mut alive, i, t, cause),
