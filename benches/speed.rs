@@ -43,7 +43,8 @@ fn core(c: &mut Criterion) {
     });
     // The transcendental work one RK4 evaluation cannot avoid: the attitude's three sin_cos
     // (shared by controller and plant), half of the time-only signals (RK4 meets each time
-    // twice: the helix's two sin_cos and the six disturbance sines) and two square roots.
+    // twice: the helix's two sin_cos and the disturbance's four sines, one per distinct
+    // frequency of its six terms) and two square roots.
     g.bench_function("trig + sqrt floor of one RK4 evaluation", |b| {
         use helictl::math::{sin, sin_cos, sqrt};
         let mut k = 0u32;
@@ -59,8 +60,6 @@ fn core(c: &mut Criterion) {
                     + sin(0.4 * t)
                     + sin(0.6 * t)
                     + sin(0.45 * t)
-                    + sin(0.51 * t)
-                    + sin(0.41 * t)
             } else {
                 0.0
             };
