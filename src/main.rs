@@ -154,6 +154,7 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
         ControllersArg::Blf => Controllers::Proposed,
         ControllersArg::Backstepping => Controllers::Baseline,
     };
+    let started = std::time::Instant::now();
     let rows = helictl::montecarlo::run_controllers(
         &base,
         &spec,
@@ -165,6 +166,7 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();
+    let flown_s = started.elapsed().as_secs_f64();
     let summary = helictl::montecarlo::write_outputs(&args.out, &rows)?;
     let kept =
         helictl::montecarlo::keep_worst(&args.out, &base, &spec, args.seed, &rows, args.keep)?;
@@ -177,6 +179,15 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
             c.stops
         );
     }
+    let threads = match args.threads {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        t => t,
+    };
+    println!(
+        "flew {} controller runs in {flown_s:.2} s on {threads} thread(s): {:.0} per minute",
+        rows.len(),
+        rows.len() as f64 / flown_s.max(1e-9) * 60.0
+    );
     if !kept.is_empty() {
         println!(
             "kept the worst runs {kept:?} in {}",

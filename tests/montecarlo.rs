@@ -173,6 +173,11 @@ fn the_cli_writes_runs_summary_figures_and_the_worst_runs() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("flew 8 controller runs in") && stdout.contains("per minute"),
+        "the throughput line: {stdout}"
+    );
     let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 8);
     assert!(csv
