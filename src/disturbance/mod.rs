@@ -68,13 +68,11 @@ impl Environment {
 
     /// The part of (d1, d2) that depends on time alone (sinusoids, steps).
     pub fn time_dependent(&self, t_s: f64) -> (Vec3, Vec3) {
-        let mut d1 = self.sinusoids.force_m_s2(t_s);
-        let mut d2 = self.sinusoids.moment_n_m(t_s);
-        for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
-            d1 += Vec3::from(s.force_m_s2);
-            d2 += Vec3::from(s.moment_n_m);
-        }
-        (d1, d2)
+        let sinusoids = (
+            self.sinusoids.force_m_s2(t_s),
+            self.sinusoids.moment_n_m(t_s),
+        );
+        with_steps(&self.steps, t_s, sinusoids)
     }
 
     /// `time_part` plus the state-dependent part (wind through drag).
@@ -123,25 +121,26 @@ impl TimeDisturbance {
 
     /// (d1 m/s², d2 N·m) at `t_s`.
     pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
-        self.with_steps(t_s, self.sinusoids.evaluate(t_s))
+        with_steps(&self.steps, t_s, self.sinusoids.evaluate(t_s))
     }
 
     /// (d1 m/s², d2 N·m) at `t_s` from the waves of its sinusoids' frequencies there
     /// ([`SinusoidBank::sum_with`]), as [`Self::evaluate`] gives them.
     #[inline(always)]
     pub fn evaluate_with(&self, t_s: f64, wave: impl Fn(usize) -> Wave) -> (Vec3, Vec3) {
-        self.with_steps(t_s, self.sinusoids.sum_with(wave))
+        with_steps(&self.steps, t_s, self.sinusoids.sum_with(wave))
     }
+}
 
-    #[inline(always)]
-    fn with_steps(&self, t_s: f64, sinusoids: (Vec3, Vec3)) -> (Vec3, Vec3) {
-        let (mut d1, mut d2) = sinusoids;
-        for s in self.steps.iter().filter(|s| t_s >= s.time_s) {
-            d1 += Vec3::from(s.force_m_s2);
-            d2 += Vec3::from(s.moment_n_m);
-        }
-        (d1, d2)
+/// The sinusoids' (d1, d2) plus every step that has begun by `t_s`, in order.
+#[inline(always)]
+fn with_steps(steps: &[StepDisturbance], t_s: f64, sinusoids: (Vec3, Vec3)) -> (Vec3, Vec3) {
+    let (mut d1, mut d2) = sinusoids;
+    for s in steps.iter().filter(|s| t_s >= s.time_s) {
+        d1 += Vec3::from(s.force_m_s2);
+        d2 += Vec3::from(s.moment_n_m);
     }
+    (d1, d2)
 }
 
 #[cfg(test)]
