@@ -200,3 +200,77 @@ proptest! {
         }
     }
 }
+
+/// A random term: a frequency from a short list (so that terms share frequencies), a phase
+/// that is zero half the time.
+fn sinusoid() -> impl Strategy<Value = helictl::disturbance::Sinusoid> {
+    (
+        -3.0..3.0f64,
+        prop::sample::select(vec![0.1, 0.4, 0.45, 0.5, 0.6, 2.0, 7.5]),
+        prop_oneof![Just(0.0), -7.0..7.0f64],
+    )
+        .prop_map(|(amplitude, angular_rate_rad_s, phase_rad)| {
+            helictl::disturbance::Sinusoid {
+                amplitude,
+                angular_rate_rad_s,
+                phase_rad,
+            }
+        })
+}
+
+fn environment() -> impl Strategy<Value = helictl::disturbance::Environment> {
+    let axis = || proptest::collection::vec(sinusoid(), 0..4);
+    (
+        [axis(), axis(), axis()],
+        [axis(), axis(), axis()],
+        proptest::collection::vec((0.0..50.0f64, vec3(1.0), vec3(1.0)), 0..3),
+    )
+        .prop_map(|(force, moment, steps)| helictl::disturbance::Environment {
+            sinusoids: helictl::disturbance::SinusoidalDisturbance {
+                force_m_s2: force,
+                moment_n_m: moment,
+            },
+            steps: steps
+                .into_iter()
+                .map(|(time_s, f, m)| helictl::disturbance::StepDisturbance {
+                    time_s,
+                    force_m_s2: f.into(),
+                    moment_n_m: m.into(),
+                })
+                .collect(),
+            wind: None,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// The prepared disturbance layouts are `Environment::time_dependent` bit for bit, alone
+    /// and with the waves of four environments' shared frequencies (a lane batch).
+    #[test]
+    fn prepared_disturbances_are_time_dependent_bit_for_bit(
+        environments in proptest::collection::vec(environment(), 4),
+        times in proptest::collection::vec(0.0..100.0f64, 1..20),
+    ) {
+        use helictl::disturbance::{SharedFrequencies, TimeDisturbance, STACK_FREQUENCIES};
+        let prepared: Vec<TimeDisturbance> = environments.iter().map(TimeDisturbance::new).collect();
+        let banks: Vec<_> = prepared.iter().map(|p| p.sinusoids()).collect();
+        let shared = SharedFrequencies::new(&banks);
+        prop_assert!(shared.len() <= STACK_FREQUENCIES);
+        let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
+        let bits = |v: Vec3| v.map(f64::to_bits);
+        for &t_s in &times {
+            shared.waves(t_s, &mut waves);
+            for (i, (e, p)) in environments.iter().zip(&prepared).enumerate() {
+                let (d1, d2) = e.time_dependent(t_s);
+                let (a1, a2) = p.evaluate(t_s);
+                prop_assert_eq!(bits(a1), bits(d1));
+                prop_assert_eq!(bits(a2), bits(d2));
+                let map = shared.map(i);
+                let (b1, b2) = p.evaluate_with(t_s, |f| waves[map[f]]);
+                prop_assert_eq!(bits(b1), bits(d1));
+                prop_assert_eq!(bits(b2), bits(d2));
+            }
+        }
+    }
+}
