@@ -7,7 +7,7 @@ use helictl::model::{HelicopterParams, PlantState};
 use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard};
 use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
 use helictl::plot::plot_directory;
-use helictl::scenario::{check_feasibility, Scenario, PAPER_SCENARIO_TOML};
+use helictl::scenario::{check_feasibility, Override, Scenario, PAPER_SCENARIO_TOML};
 use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -43,6 +43,11 @@ enum Command {
         /// Skip the figures and the HTML report.
         #[arg(long)]
         no_plots: bool,
+        /// Override a scenario key, KEY=VALUE (repeatable), e.g. --set plant.mass_kg=8.8
+        /// --set controller.k[0]=0.01 --set simulation.integrator=rk4. VALUE is a TOML
+        /// value (numbers, arrays, quoted strings) or else a bare string.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Redraw the figures (DIR/figures/*.png, *.svg) and DIR/report.html of a saved run.
     Plot {
@@ -54,6 +59,11 @@ enum Command {
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        /// Override a scenario key, KEY=VALUE (repeatable), e.g. --set plant.mass_kg=8.8
+        /// --set controller.k[0]=0.01 --set simulation.integrator=rk4. VALUE is a TOML
+        /// value (numbers, arrays, quoted strings) or else a bare string.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Many runs of a scenario with the parameters its [montecarlo] table varies, in
     /// parallel; writes runs.csv, summary.json and distribution figures.
@@ -110,6 +120,11 @@ struct MonteCarloArgs {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
+    /// Override a scenario key, KEY=VALUE (repeatable), e.g. --set plant.mass_kg=8.8
+    /// --set controller.k[0]=0.01 --set simulation.integrator=rk4. VALUE is a TOML
+    /// value (numbers, arrays, quoted strings) or else a bare string.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 fn parse_shard(text: &str) -> Result<Shard> {
@@ -133,9 +148,10 @@ fn parse_shard(text: &str) -> Result<Shard> {
 fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
     let text = std::fs::read_to_string(&args.scenario)
         .with_context(|| format!("cannot read scenario {}", args.scenario.display()))?;
-    let base = Scenario::from_toml(&text)
+    let overrides = parse_overrides(&args.set)?;
+    let base = Scenario::from_toml_with(&text, &overrides)
         .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
-    let spec = MonteCarloSpec::from_toml(&text)
+    let spec = MonteCarloSpec::from_toml(&base.source)
         .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
     let shard = parse_shard(&args.shard)?;
     if args.runs == 0 {
@@ -252,13 +268,22 @@ enum ForceArg {
     Flapping,
 }
 
-fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
+fn parse_overrides(set: &[String]) -> Result<Vec<Override>> {
+    set.iter()
+        .map(|o| Override::parse(o).with_context(|| format!("--set {o}")))
+        .collect()
+}
+
+fn load_scenario(path: Option<&Path>, set: &[String]) -> Result<Scenario> {
+    let overrides = parse_overrides(set)?;
     match path {
-        None => Ok(Scenario::from_toml(PAPER_SCENARIO_TOML)?),
+        None => Ok(Scenario::from_toml_with(PAPER_SCENARIO_TOML, &overrides)
+            .context("invalid paper scenario with --set")?),
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read scenario {}", p.display()))?;
-            Scenario::from_toml(&text).with_context(|| format!("invalid scenario {}", p.display()))
+            Scenario::from_toml_with(&text, &overrides)
+                .with_context(|| format!("invalid scenario {}", p.display()))
         }
     }
 }
@@ -281,8 +306,13 @@ fn parse_x0(text: &str) -> Result<PlantState> {
     Ok(PlantState::from_slice(&values))
 }
 
-fn run(scenario: Option<PathBuf>, out: PathBuf, no_plots: bool) -> Result<ExitCode> {
-    let scenario = load_scenario(scenario.as_deref())?;
+fn run(
+    scenario: Option<PathBuf>,
+    out: PathBuf,
+    no_plots: bool,
+    set: &[String],
+) -> Result<ExitCode> {
+    let scenario = load_scenario(scenario.as_deref(), set)?;
     check_run_directory(&out)?;
     let comparison = run_comparison_to(&scenario, &out)
         .with_context(|| format!("run refused or outputs not written to {}", out.display()))?;
@@ -306,8 +336,8 @@ fn run(scenario: Option<PathBuf>, out: PathBuf, no_plots: bool) -> Result<ExitCo
     })
 }
 
-fn check(path: PathBuf) -> Result<ExitCode> {
-    let scenario = load_scenario(Some(&path))?;
+fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
+    let scenario = load_scenario(Some(&path), set)?;
     let feasibility = check_feasibility(&scenario).context("scenario refused")?;
     println!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
     for e in &feasibility.entries {
@@ -393,7 +423,8 @@ fn main() -> ExitCode {
             scenario,
             out,
             no_plots,
-        } => run(scenario, out, no_plots),
+            set,
+        } => run(scenario, out, no_plots, &set),
         Command::Plot { dir } => plot_directory(&dir).map(|figures| {
             println!(
                 "wrote {} figures and {}",
@@ -402,7 +433,7 @@ fn main() -> ExitCode {
             );
             ExitCode::SUCCESS
         }),
-        Command::Check { scenario } => check(scenario),
+        Command::Check { scenario, set } => check(scenario, &set),
         Command::Scenario {
             action: ScenarioAction::Show,
         } => {

@@ -91,6 +91,65 @@ fn an_infeasible_scenario_is_refused_in_one_line() {
 }
 
 #[test]
+fn set_overrides_keys_and_blames_itself_in_errors() {
+    let dir = scratch("set");
+    let scenario = dir.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"short\"\n[simulation]\nhorizon_s = 4.0\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = helictl(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--set",
+        "simulation.horizon_s=1.5",
+        "--set",
+        "simulation.output_rate_hz=20",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(out_dir.join("blf").join("timeseries.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 31, "1.5 s at 20 Hz and the header");
+    // The written scenario records the overrides.
+    let written = std::fs::read_to_string(out_dir.join("scenario.toml")).unwrap();
+    let written = helictl::scenario::Scenario::from_toml(&written).unwrap();
+    assert_eq!(written.simulation.horizon_s, 1.5);
+
+    let out = helictl(&[
+        "check",
+        scenario.to_str().unwrap(),
+        "--set",
+        "controller.k[0]=-1",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("controller.k[0]") && err.contains("set by --set controller.k[0]=-1"),
+        "{err}"
+    );
+    let out = helictl(&["check", scenario.to_str().unwrap(), "--set", "controller.k"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("KEY=VALUE"));
+    let out = helictl(&[
+        "check",
+        scenario.to_str().unwrap(),
+        "--set",
+        "controller.bounds.kb1_m=[0.1, 10.0, 10.0]",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("infeasible") && err.contains("set by --set"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn bad_files_and_arguments_exit_non_zero_without_a_panic() {
     let dir = scratch("bad");
     let csv = dir.join("in.csv");

@@ -38,6 +38,46 @@ fn a_partial_file_changes_only_what_it_names() {
 }
 
 #[test]
+fn overrides_equal_the_edited_file() {
+    use helictl::scenario::Override;
+    let set =
+        |o: &[&str]| -> Vec<Override> { o.iter().map(|t| Override::parse(t).unwrap()).collect() };
+    let edited = PAPER_SCENARIO_TOML
+        .replace("mass_kg = 8.0", "mass_kg = 8.8")
+        .replace(
+            "integrator = \"dop853\"",
+            "integrator = \"rk4\"\ncontroller_rate_hz = 500.0",
+        )
+        .replace("kb5_rad = 0.25", "kb5_rad = 0.3");
+    let from_file = Scenario::from_toml(&edited).unwrap();
+    let overridden = Scenario::from_toml_with(
+        PAPER_SCENARIO_TOML,
+        &set(&[
+            "plant.mass_kg=8.8",
+            "simulation.integrator=rk4",
+            "simulation.controller_rate_hz=500",
+            "controller.bounds.kb5_rad=0.3",
+        ]),
+    )
+    .unwrap();
+    assert_eq!(overridden.plant, from_file.plant);
+    assert_eq!(overridden.controller, from_file.controller);
+    assert_eq!(overridden.simulation, from_file.simulation);
+    assert_eq!(overridden.overrides.len(), 4);
+    // The overridden text is a scenario of its own, equal to the edited one.
+    let reread = Scenario::from_toml(&overridden.source).unwrap();
+    assert_eq!(reread.simulation, from_file.simulation);
+    assert_eq!(reread.plant, from_file.plant);
+    // An error elsewhere keeps its line in the file; one in an override names it.
+    let bad_file = PAPER_SCENARIO_TOML.replace("mass_kg = 8.0", "mass_kg = -8.0");
+    let e = Scenario::from_toml_with(&bad_file, &set(&["controller.k[0]=0.01"])).unwrap_err();
+    assert_eq!((e.path.as_str(), e.line), ("plant.mass_kg", Some(7)), "{e}");
+    let e =
+        Scenario::from_toml_with(PAPER_SCENARIO_TOML, &set(&["plant.mass_kg=nan"])).unwrap_err();
+    assert!(e.to_string().contains("--set plant.mass_kg=nan"), "{e}");
+}
+
+#[test]
 fn unknown_keys_are_errors_naming_the_key_and_line() {
     let text = PAPER_SCENARIO_TOML.replace("mass_kg = 8.0", "mass_kg = 8.0\nmas_kg = 8.0");
     let err = Scenario::from_toml(&text).unwrap_err();

@@ -1,6 +1,7 @@
 //! `[montecarlo]`: what varies and how, and the per-run draw.
 
-use crate::scenario::{Scenario, ScenarioError, PAPER_SCENARIO_TOML};
+use crate::scenario::keys::{get, materialize, paper_document, parse_path, set};
+use crate::scenario::{Scenario, ScenarioError};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -95,79 +96,6 @@ pub fn run_seed(seed: u64, index: u64) -> u64 {
     mix(seed ^ mix(index))
 }
 
-#[derive(Debug, Clone)]
-enum Segment {
-    Key(String),
-    Index(usize),
-}
-
-fn parse_path(path: &str) -> Option<Vec<Segment>> {
-    let mut out = Vec::new();
-    for part in path.split('.') {
-        let (name, rest) = part.split_once('[').map_or((part, ""), |(n, r)| (n, r));
-        if name.is_empty() {
-            return None;
-        }
-        out.push(Segment::Key(name.to_string()));
-        for idx in rest.split('[').filter(|s| !s.is_empty()) {
-            out.push(Segment::Index(idx.trim_end_matches(']').parse().ok()?));
-        }
-    }
-    Some(out)
-}
-
-fn get<'a>(root: &'a toml::Value, path: &[Segment]) -> Option<&'a toml::Value> {
-    path.iter().try_fold(root, |v, s| match s {
-        Segment::Key(k) => v.get(k.as_str()),
-        Segment::Index(i) => v.get(*i),
-    })
-}
-
-fn set(root: &mut toml::Value, path: &[Segment], value: toml::Value) -> Result<(), String> {
-    let (last, parents) = path.split_last().ok_or("empty key")?;
-    let mut v = root;
-    for s in parents {
-        v = match s {
-            Segment::Key(k) => {
-                let t = v
-                    .as_table_mut()
-                    .ok_or(format!("`{k}` is not inside a table"))?;
-                t.entry(k.clone())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            }
-            Segment::Index(i) => v
-                .get_mut(*i)
-                .ok_or(format!("index [{i}] is beyond the array"))?,
-        };
-    }
-    match last {
-        Segment::Key(k) => {
-            v.as_table_mut()
-                .ok_or(format!("`{k}` is not inside a table"))?
-                .insert(k.clone(), value);
-        }
-        Segment::Index(i) => {
-            *v.get_mut(*i)
-                .ok_or(format!("index [{i}] is beyond the array"))? = value;
-        }
-    }
-    Ok(())
-}
-
-/// Copies into `doc` the parts of `path` it lacks from `fallback` (the paper scenario, whose
-/// values are the defaults of every key a file leaves out).
-fn materialize(doc: &mut toml::Value, fallback: &toml::Value, path: &[Segment]) {
-    for i in 1..=path.len() {
-        let prefix = &path[..i];
-        if get(doc, prefix).is_none() {
-            if let Some(v) = get(fallback, prefix) {
-                let _ = set(doc, prefix, v.clone());
-            }
-            return;
-        }
-    }
-}
-
 impl MonteCarloSpec {
     /// Reads `[montecarlo]` from a scenario's TOML text (absent: nothing varies).
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
@@ -251,10 +179,7 @@ impl MonteCarloSpec {
             Ok(t) => toml::Value::Table(t),
             Err(e) => return Err((Vec::new(), fail(String::new(), e.message().to_string()))),
         };
-        let fallback: toml::Value = PAPER_SCENARIO_TOML
-            .parse::<toml::Table>()
-            .map(toml::Value::Table)
-            .unwrap_or(toml::Value::Table(toml::Table::new()));
+        let fallback = paper_document();
         let mut drawn = Vec::new();
         for v in &self.vary {
             let u: f64 = rng.random();

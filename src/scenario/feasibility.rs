@@ -82,7 +82,7 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
             let j = NAMES.iter().position(|n| *n == error).unwrap_or(0);
             let index = if j < 4 { 3 * j + axis } else { 8 + j };
             let (name, path) = error_label(index);
-            return Err(ScenarioError {
+            let error = ScenarioError {
                 line: super::error::locate(&scenario.source, &path),
                 path,
                 message: format!(
@@ -90,7 +90,8 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
                     value.abs(),
                     value.abs()
                 ),
-            });
+            };
+            return Err(super::keys::blame(&scenario.overrides, error, None));
         }
         Err(e) => return Err(model_error(e)),
     };

@@ -7,11 +7,13 @@
 
 mod error;
 mod feasibility;
+pub mod keys;
 pub mod raw;
 mod validate;
 
 pub use error::ScenarioError;
 pub use feasibility::{check_feasibility, error_label, Feasibility, FeasibilityEntry};
+pub use keys::Override;
 
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
 use crate::disturbance::Environment;
@@ -71,8 +73,10 @@ pub struct Scenario {
     pub actuators: Option<ActuatorLimits>,
     /// Sensor bias and noise.
     pub sensors: Option<SensorModel>,
-    /// The TOML text the scenario came from.
+    /// The TOML text the scenario came from (with the overrides applied).
     pub source: String,
+    /// The `--set` overrides applied to the file ([`Scenario::from_toml_with`]).
+    pub overrides: Vec<Override>,
 }
 
 impl Scenario {
@@ -80,6 +84,23 @@ impl Scenario {
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
         let raw = raw::parse(text)?;
         validate::validate(raw, text)
+    }
+
+    /// [`Self::from_toml`] of `text` with `overrides` applied in order (`--set KEY=VALUE`;
+    /// see [`keys`]). The scenario's `source` is then the overridden text. An error in an
+    /// overridden key names the override; other errors give the line in `text`.
+    pub fn from_toml_with(text: &str, overrides: &[Override]) -> Result<Self, ScenarioError> {
+        if overrides.is_empty() {
+            return Self::from_toml(text);
+        }
+        let merged = keys::with_overrides(text, overrides)?;
+        match Self::from_toml(&merged) {
+            Ok(s) => Ok(Self {
+                overrides: overrides.to_vec(),
+                ..s
+            }),
+            Err(e) => Err(keys::blame(overrides, e, Some(text))),
+        }
     }
 
     /// The paper's scenario.

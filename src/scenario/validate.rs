@@ -325,6 +325,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         tolerance_m: c.positive("metrics.tolerance_m", m.tolerance_m)?,
     };
     Ok(Scenario {
+        overrides: Vec::new(),
         name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
         plant: p,
         initial,
