@@ -135,16 +135,31 @@ fn runs(c: &mut Criterion) {
     g.sample_size(10);
     let dir = std::env::temp_dir().join(format!("helictl-bench-{}", std::process::id()));
     let exe = env!("CARGO_BIN_EXE_helictl");
-    g.bench_function("paper scenario", |b| {
-        b.iter(|| {
-            let out = std::process::Command::new(exe)
-                .args(["run", "--no-plots", "--out"])
-                .arg(&dir)
-                .output()
-                .unwrap();
-            assert!(out.status.success());
-        })
-    });
+    let rk4 = [
+        "--set",
+        "simulation.integrator=rk4",
+        "--set",
+        "simulation.controller_rate_hz=1000",
+    ];
+    for (name, extra) in [
+        ("paper scenario (Dop853 rtol 1e-9)", &[][..]),
+        (
+            "paper scenario, --set RK4 1 kHz sampled-data (the numpy's)",
+            &rk4[..],
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let out = std::process::Command::new(exe)
+                    .args(["run", "--no-plots", "--out"])
+                    .arg(&dir)
+                    .args(extra)
+                    .output()
+                    .unwrap();
+                assert!(out.status.success());
+            })
+        });
+    }
     g.finish();
     let _ = std::fs::remove_dir_all(&dir);
 }

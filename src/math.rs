@@ -59,3 +59,28 @@ pub fn ln(x: f64) -> f64 {
 pub fn skew(w: &Vec3) -> Mat3 {
     Mat3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sin_cos` replaces a `sin` and a `cos` of the same angle (one argument reduction):
+    /// it must give their bits, from the tiny-angle branches through the reduced ranges.
+    #[test]
+    fn sin_cos_is_sin_and_cos_bit_for_bit() {
+        let mut angles = vec![0.0, -0.0, f64::MIN_POSITIVE, 1e-300, 2f64.powi(-27), 2f64.powi(-26)];
+        for k in -3000..=3000 {
+            angles.push(k as f64 * 0.0137);
+        }
+        let mut x = 1.0e-12f64;
+        while x < 1.0e6 {
+            angles.extend([x, -x, x * (1.0 + f64::EPSILON), x * 0.999_999_9]);
+            x *= 1.0 + 1.0 / 64.0;
+        }
+        for a in angles {
+            let (s, c) = sin_cos(a);
+            assert_eq!(s.to_bits(), sin(a).to_bits(), "sin({a:e})");
+            assert_eq!(c.to_bits(), cos(a).to_bits(), "cos({a:e})");
+        }
+    }
+}

@@ -208,8 +208,12 @@ impl SinusoidBank {
 #[inline(always)]
 fn wave(angular_rate_rad_s: f64, with_cos: bool, t_s: f64) -> Wave {
     let wt = angular_rate_rad_s * t_s;
-    let cos_wt = if with_cos { crate::math::cos(wt) } else { 0.0 };
-    (crate::math::sin(wt), cos_wt)
+    if with_cos {
+        // One argument reduction for both: the bits of `sin` and `cos` (tested).
+        crate::math::sin_cos(wt)
+    } else {
+        (crate::math::sin(wt), 0.0)
+    }
 }
 
 /// The distinct frequencies of several banks (the runs of a lane batch): their waves at one
