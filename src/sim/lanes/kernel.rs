@@ -95,6 +95,11 @@ pub struct ControllerLanes<const N: usize> {
     kb_sq: [V3<N>; 4],
     kb5_sq: Lanes<N>,
     kb6_sq: Lanes<N>,
+    /// ε1/2, (ε2 + ε3)/2, ε4/2, ε5/2, ε7/2: the factors of Eq. (13)–(36) as the scalar code
+    /// computes them on every call (the same division, done once).
+    half_epsilon: [Lanes<N>; 5],
+    /// 1/J of the controller's model, as `Linearization` divides it.
+    inv_inertia: V3<N>,
 }
 
 impl<const N: usize> ControllerLanes<N> {
@@ -121,6 +126,14 @@ impl<const N: usize> ControllerLanes<N> {
             ],
             kb5_sq: g(&|x| x.gains.bounds.kb5_rad * x.gains.bounds.kb5_rad),
             kb6_sq: g(&|x| x.gains.bounds.kb6_rad_s * x.gains.bounds.kb6_rad_s),
+            half_epsilon: [
+                g(&|x| x.gains.epsilon[0] / 2.0),
+                g(&|x| (x.gains.epsilon[1] + x.gains.epsilon[2]) / 2.0),
+                g(&|x| x.gains.epsilon[3] / 2.0),
+                g(&|x| x.gains.epsilon[4] / 2.0),
+                g(&|x| x.gains.epsilon[6] / 2.0),
+            ],
+            inv_inertia: v(&|x| x.params.inertia_kg_m2).map(|j| Lanes::splat(1.0) / j),
         }
     }
 
@@ -287,12 +300,11 @@ pub fn derivative<const N: usize>(
     let d1_hat = add(&at(y, s), &scale(&x2, c.l1));
     let d2_hat = add(&at(y, s + 3), &scale(&mul(&m.inertia, &w), c.l2));
     let (k, eps, lam) = (&c.k, &c.epsilon, &c.lambda);
-    let two = Lanes::splat(2.0);
     let e1 = x1;
     let (c1, a1) = c.weights(&e1, &c.kb_sq[0], failed);
     let alpha1 = sub(
         &scale(&neg(&mul(&a1, &e1)), k[0]),
-        &scale(&mul(&c1, &e1), eps[0] / two),
+        &scale(&mul(&c1, &e1), c.half_epsilon[0]),
     );
     let x2c = at(y, s + 6);
     let x2c_rate = neg(&sub(&x2c, &alpha1)).map(|v| v / lam[0]);
@@ -305,7 +317,7 @@ pub fn derivative<const N: usize>(
                     &scale(&neg(&mul(&a2, &e2)), k[1]),
                     &mul(&a2, &mul(&c1, &e1)),
                 ),
-                &scale(&mul(&c2, &e2), (eps[1] + eps[2]) / two),
+                &scale(&mul(&c2, &e2), c.half_epsilon[1]),
             ),
             &d1_hat,
         ),
@@ -321,7 +333,7 @@ pub fn derivative<const N: usize>(
                 &scale(&neg(&mul(&a3, &e3)), k[2]),
                 &mul(&a3, &mul(&c2, &e2)),
             ),
-            &scale(&mul(&c3, &e3), eps[3] / two),
+            &scale(&mul(&c3, &e3), c.half_epsilon[2]),
         ),
         &x3c_rate,
     );
@@ -346,7 +358,7 @@ pub fn derivative<const N: usize>(
             let (c4, a4) = c.weights(&e4, &c.kb_sq[3], failed);
             let (c6, a6) = c.weight(e6, c.kb6_sq, failed);
             let j = m.inertia;
-            let inv_j = j.map(|v| one / v);
+            let inv_j = c.inv_inertia;
             let tan_theta = st * sec_theta;
             let r_wx_wx_e3 = mat_vec(
                 &r,
@@ -388,7 +400,7 @@ pub fn derivative<const N: usize>(
                             &scale(&neg(&mul(&a4, &e4)), k[3]),
                             &mul(&a4, &mul(&c3, &e3)),
                         ),
-                        &scale(&mat_vec(&g, &mat_t_vec(&g, &c4e4)), eps[4] / two),
+                        &scale(&mat_vec(&g, &mat_t_vec(&g, &c4e4)), c.half_epsilon[3]),
                     ),
                     &mat_vec(&g, &d2_hat),
                 ),
@@ -396,7 +408,7 @@ pub fn derivative<const N: usize>(
             );
             let u2 = -k[5] * e6 * a6
                 - c5 * a6 * e5
-                - eps[6] / two * c6 * dot(&n, &n) * e6
+                - c.half_epsilon[4] * c6 * dot(&n, &n) * e6
                 - dot(&n, &d2_hat)
                 + x6c_rate;
             flag(failed, tm.mask(|t| t.is_nan() || t <= MIN_THRUST_N));
