@@ -68,7 +68,14 @@ mod tests {
     /// it must give their bits, from the tiny-angle branches through the reduced ranges.
     #[test]
     fn sin_cos_is_sin_and_cos_bit_for_bit() {
-        let mut angles = vec![0.0, -0.0, f64::MIN_POSITIVE, 1e-300, 2f64.powi(-27), 2f64.powi(-26)];
+        let mut angles = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            1e-300,
+            2f64.powi(-27),
+            2f64.powi(-26),
+        ];
         for k in -3000..=3000 {
             angles.push(k as f64 * 0.0137);
         }

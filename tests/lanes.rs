@@ -88,9 +88,16 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u
                     s.t_s
                 );
             }
+            same_sample(l, s);
         }
     }
     redone
+}
+
+/// Every field of two logged samples, bit for bit (`{:?}` of an `f64` is its shortest
+/// round-trip form: two values print alike exactly when their bits agree, NaN aside).
+fn same_sample(a: &LogSample, b: &LogSample) {
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "t = {} s", b.t_s);
 }
 
 #[test]
@@ -173,5 +180,6 @@ fn one_lane_equals_reference(s: &Scenario, c: &helictl::control::Backstepping) {
     assert_eq!(one.samples.len(), reference.samples.len());
     for (a, b) in one.samples.iter().zip(&reference.samples) {
         assert_eq!(a.state.as_slice(), b.state.as_slice(), "t = {} s", b.t_s);
+        same_sample(a, b);
     }
 }

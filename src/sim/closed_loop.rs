@@ -21,8 +21,10 @@ pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
 /// The closed-loop state vector.
 pub type ClosedLoopState = nalgebra::SVector<f64, CLOSED_LOOP_STATES>;
 
-const THRUST: usize = PlantState::DIM;
-const CONTROLLER: usize = PlantState::DIM + 2;
+/// Where T_M is in a closed-loop state (T_M1 follows).
+pub(crate) const THRUST: usize = PlantState::DIM;
+/// Where the controller states start in a closed-loop state.
+pub(crate) const CONTROLLER: usize = PlantState::DIM + 2;
 
 /// Everything the right-hand side computes at one point.
 #[derive(Debug, Clone, Copy)]

@@ -96,17 +96,28 @@ pub(super) fn log_sample(
     sensor_offset: Option<&crate::model::PlantState>,
 ) -> Result<LogSample, StopCause> {
     let evaluated = cl.evaluate_with(t_s, y, hold, sensor_offset)?;
+    Ok(logged(cl, t_s, y, evaluated))
+}
+
+/// The logged sample of `evaluated` (what `ClosedLoop::evaluate_with` gives at (`t_s`, `y`)):
+/// with V of Eq. (37).
+pub(super) fn logged(
+    cl: &ClosedLoop,
+    t_s: f64,
+    y: &ClosedLoopState,
+    evaluated: Evaluated,
+) -> LogSample {
     let tel = &evaluated.evaluation.telemetry;
     let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
     let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
     let lyapunov = cl.controller.lyapunov(tel).unwrap_or(f64::NAN)
         + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
-    Ok(LogSample {
+    LogSample {
         t_s,
         state: *y,
         evaluated,
         lyapunov,
-    })
+    }
 }
 
 /// The constrained error nearest its barrier at (`t_s`, `y`), as "e4[z] at 99.97 % of kb":

@@ -20,7 +20,7 @@ use super::lane::{
 use crate::control::{Backstepping, BarrierKind};
 use crate::linearization::MIN_THRUST_N;
 use crate::model::{HelicopterParams, SINGULAR_COS};
-use crate::sim::closed_loop::CLOSED_LOOP_STATES;
+use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER};
 
 /// A closed-loop state per lane.
 pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
@@ -217,6 +217,86 @@ pub struct LaneInput<const N: usize> {
     pub torque_n_m: V3<N>,
 }
 
+/// What a logged sample reads of an evaluation that computed the law, per lane: the
+/// telemetry of `Backstepping::evaluate` (usage aside) and the rotor inputs of
+/// `ClosedLoop::actuate`, computed by the scalar path's operations.
+#[derive(Clone, Copy)]
+pub struct LaneTelemetry<const N: usize> {
+    /// x1..x4 of Eq. (5).
+    pub outputs: [V3<N>; 4],
+    /// x5, x6.
+    pub yaw_outputs: [Lanes<N>; 2],
+    /// e1..e4.
+    pub errors: [V3<N>; 4],
+    /// e5, e6.
+    pub yaw_errors: [Lanes<N>; 2],
+    /// γ2, γ3, γ4.
+    pub filter_errors: [V3<N>; 3],
+    /// γ6.
+    pub filter_error_yaw: Lanes<N>,
+    /// d̂1, m/s².
+    pub force_estimate_m_s2: V3<N>,
+    /// d̂2, N·m.
+    pub moment_estimate_n_m: V3<N>,
+    /// T_T, N.
+    pub tail_thrust_n: Lanes<N>,
+    /// a, rad.
+    pub flap_a_rad: Lanes<N>,
+    /// b, rad.
+    pub flap_b_rad: Lanes<N>,
+}
+
+/// Where [`derivative`] puts its telemetry: a [`LaneTelemetry`], nowhere ([`NoTelemetry`]:
+/// that kernel is compiled apart and keeps nothing alive for it), or one chosen at run time
+/// (`Option`: one kernel for both).
+pub trait TelemetryOut<const N: usize> {
+    /// Stores the telemetry `make` gives (or drops it unevaluated).
+    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>);
+}
+
+/// No telemetry wanted.
+pub struct NoTelemetry;
+
+impl<const N: usize> TelemetryOut<N> for NoTelemetry {
+    #[inline(always)]
+    fn put(&mut self, _: impl FnOnce() -> LaneTelemetry<N>) {}
+}
+
+impl<const N: usize> TelemetryOut<N> for LaneTelemetry<N> {
+    #[inline(always)]
+    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
+        *self = make();
+    }
+}
+
+impl<const N: usize> TelemetryOut<N> for Option<&mut LaneTelemetry<N>> {
+    #[inline(always)]
+    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
+        if let Some(out) = self {
+            **out = make();
+        }
+    }
+}
+
+impl<const N: usize> Default for LaneTelemetry<N> {
+    fn default() -> Self {
+        let zero = Lanes::splat(0.0);
+        Self {
+            outputs: [[zero; 3]; 4],
+            yaw_outputs: [zero; 2],
+            errors: [[zero; 3]; 4],
+            yaw_errors: [zero; 2],
+            filter_errors: [[zero; 3]; 3],
+            filter_error_yaw: zero,
+            force_estimate_m_s2: [zero; 3],
+            moment_estimate_n_m: [zero; 3],
+            tail_thrust_n: zero,
+            flap_a_rad: zero,
+            flap_b_rad: zero,
+        }
+    }
+}
+
 fn at<const N: usize>(y: &LaneState<N>, i: usize) -> V3<N> {
     [y[i], y[i + 1], y[i + 2]]
 }
@@ -234,6 +314,7 @@ fn main_rotor_torque<const N: usize>(r: &RotorLanes<N>, thrust: Lanes<N>) -> Lan
 
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when `None`); lanes
 /// flagged in `failed` failed a check of the scalar path (their values are meaningless).
+/// With no `hold`, also what a logged sample reads into `telemetry`.
 #[inline(never)]
 pub fn derivative<const N: usize>(
     model: &LaneModel<N>,
@@ -242,6 +323,7 @@ pub fn derivative<const N: usize>(
     hold: Option<&LaneInput<N>>,
     failed: &mut Mask<N>,
     dy: &mut LaneState<N>,
+    telemetry: &mut impl TelemetryOut<N>,
 ) -> LaneInput<N> {
     let c = &model.controller;
     let one = Lanes::splat(1.0);
@@ -296,7 +378,7 @@ pub fn derivative<const N: usize>(
     let x6 = dot(&yaw_row, &w) - time.yaw[1];
 
     // Backstepping::cascade, Steps 1–6 (Eq. (13), (18), (23), (31)) and the observers.
-    let s = 14;
+    let s = CONTROLLER;
     let d1_hat = add(&at(y, s), &scale(&x2, c.l1));
     let d2_hat = add(&at(y, s + 3), &scale(&mul(&m.inertia, &w), c.l2));
     let (k, eps, lam) = (&c.k, &c.epsilon, &c.lambda);
@@ -307,7 +389,8 @@ pub fn derivative<const N: usize>(
         &scale(&mul(&c1, &e1), c.half_epsilon[0]),
     );
     let x2c = at(y, s + 6);
-    let x2c_rate = neg(&sub(&x2c, &alpha1)).map(|v| v / lam[0]);
+    let gamma2 = sub(&x2c, &alpha1);
+    let x2c_rate = neg(&gamma2).map(|v| v / lam[0]);
     let e2 = sub(&x2, &x2c);
     let (c2, a2) = c.weights(&e2, &c.kb_sq[1], failed);
     let alpha2 = add(
@@ -324,7 +407,8 @@ pub fn derivative<const N: usize>(
         &x2c_rate,
     );
     let x3c = at(y, s + 9);
-    let x3c_rate = neg(&sub(&x3c, &alpha2)).map(|v| v / lam[1]);
+    let gamma3 = sub(&x3c, &alpha2);
+    let x3c_rate = neg(&gamma3).map(|v| v / lam[1]);
     let e3 = sub(&x3, &x3c);
     let (c3, a3) = c.weights(&e3, &c.kb_sq[2], failed);
     let alpha3 = add(
@@ -338,14 +422,16 @@ pub fn derivative<const N: usize>(
         &x3c_rate,
     );
     let x4c = at(y, s + 12);
-    let x4c_rate = neg(&sub(&x4c, &alpha3)).map(|v| v / lam[2]);
+    let gamma4 = sub(&x4c, &alpha3);
+    let x4c_rate = neg(&gamma4).map(|v| v / lam[2]);
     let e4 = sub(&x4, &x4c);
     c.check_all(&e4, &c.kb_sq[3], failed);
     let e5 = x5;
     let (c5, a5) = c.weight(e5, c.kb5_sq, failed);
     let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
     let x6c = y[s + 15];
-    let x6c_rate = -(x6c - alpha5) / lam[3];
+    let gamma6 = x6c - alpha5;
+    let x6c_rate = -gamma6 / lam[3];
     let e6 = x6 - x6c;
     c.check(e6, c.kb6_sq, failed);
 
@@ -491,6 +577,21 @@ pub fn derivative<const N: usize>(
     );
     dy[12] = tm1;
     dy[13] = command.thrust_accel_n_s2;
+    if hold.is_none() {
+        telemetry.put(|| LaneTelemetry {
+            outputs: [x1, x2, x3, x4],
+            yaw_outputs: [x5, x6],
+            errors: [e1, e2, e3, e4],
+            yaw_errors: [e5, e6],
+            filter_errors: [gamma2, gamma3, gamma4],
+            filter_error_yaw: gamma6,
+            force_estimate_m_s2: d1_hat,
+            moment_estimate_n_m: d2_hat,
+            tail_thrust_n: tail,
+            flap_a_rad: flap_a,
+            flap_b_rad: flap_b,
+        });
+    }
     command
 }
 

@@ -18,7 +18,7 @@ mod lane;
 pub use lane::LANES;
 
 use super::rk4::rk4_step_between;
-use super::run::log_sample;
+use super::run::{log_sample, logged as logged_sample};
 use super::{ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus};
 use super::{SimulationSettings, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
@@ -26,7 +26,7 @@ use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::model::ForceModel;
 use crate::reference::Reference;
-use kernel::{LaneModel, LaneState, LaneTimeSignals};
+use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
 use lane::{Lanes, Mask, V3};
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
@@ -88,7 +88,15 @@ impl<'a> OneLane<'a> {
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = [false];
-        kernel::derivative(&self.model, &signals, &lane_y, None, &mut failed, &mut dy);
+        kernel::derivative(
+            &self.model,
+            &signals,
+            &lane_y,
+            None,
+            &mut failed,
+            &mut dy,
+            &mut NoTelemetry,
+        );
         if failed[0] {
             return self.scalar(t_s, y);
         }
@@ -100,6 +108,32 @@ impl<'a> OneLane<'a> {
             .closed_loop
             .derivative(t_s, y, None, None)
             .map(|(d, _)| d)
+    }
+}
+
+/// One kernel evaluation, with `telemetry` when given. One lane uses a kernel compiled
+/// without telemetry when none is wanted (nothing kept alive for it: single runs are about
+/// 4 % faster); more lanes use one kernel for both (two copies of the wider kernel cost more
+/// than they save: a Monte Carlo batch is about 10 % slower with them). Measured with
+/// `examples/profile_run`.
+#[inline(always)]
+fn evaluate<const N: usize>(
+    model: &LaneModel<N>,
+    time: &LaneTimeSignals<N>,
+    y: &LaneState<N>,
+    hold: Option<&kernel::LaneInput<N>>,
+    failed: &mut Mask<N>,
+    dy: &mut LaneState<N>,
+    telemetry: Option<&mut LaneTelemetry<N>>,
+) -> kernel::LaneInput<N> {
+    if N == 1 {
+        match telemetry {
+            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out),
+            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry),
+        }
+    } else {
+        let mut out = telemetry;
+        kernel::derivative(model, time, y, hold, failed, dy, &mut out)
     }
 }
 
@@ -225,6 +259,72 @@ fn sample_of_lane<const N: usize>(
     )
 }
 
+/// Lane `i`'s [`Evaluated`](super::closed_loop::Evaluated) at a controller sample, from the
+/// kernel's evaluation there (`k1`, `telemetry`, the `command` it computed, the
+/// state's T_M `thrust_n`, the time `signals`): bit for bit what `ClosedLoop::evaluate_with` computes for the ideal sensors
+/// and actuators the kernel takes (`tests/lanes.rs` compares whole samples).
+fn evaluated_of_lane<const N: usize>(
+    run: &LaneRun,
+    telemetry: &LaneTelemetry<N>,
+    k1: &LaneState<N>,
+    command: &ExtendedInput,
+    thrust_n: f64,
+    signals: &LaneTimeSignals<N>,
+    i: usize,
+) -> super::closed_loop::Evaluated {
+    use crate::control::{Evaluation, Telemetry, TrackingErrors};
+    use crate::linearization::LinearizedOutputs;
+    use crate::math::Vec3;
+    let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
+    let tel = telemetry;
+    let outputs = LinearizedOutputs {
+        x1: v(&tel.outputs[0]),
+        x2: v(&tel.outputs[1]),
+        x3: v(&tel.outputs[2]),
+        x4: v(&tel.outputs[3]),
+        x5: tel.yaw_outputs[0].0[i],
+        x6: tel.yaw_outputs[1].0[i],
+    };
+    let errors = TrackingErrors {
+        e1: v(&tel.errors[0]),
+        e2: v(&tel.errors[1]),
+        e3: v(&tel.errors[2]),
+        e4: v(&tel.errors[3]),
+        e5: tel.yaw_errors[0].0[i],
+        e6: tel.yaw_errors[1].0[i],
+    };
+    let derivative = lane_of(k1, i);
+    let (reference, (d1_m_s2, d2_n_m)) = sample_of_lane(signals, i);
+    super::closed_loop::Evaluated {
+        derivative,
+        evaluation: Evaluation {
+            command: *command,
+            state_derivative: crate::control::ControllerState::from_fn(|j, _| {
+                derivative[super::closed_loop::CONTROLLER + j]
+            }),
+            telemetry: Telemetry {
+                outputs,
+                errors,
+                usage: errors.usage(&run.controller.gains.bounds),
+                filter_errors: tel.filter_errors.each_ref().map(v),
+                filter_error_yaw: tel.filter_error_yaw.0[i],
+                force_estimate_m_s2: v(&tel.force_estimate_m_s2),
+                moment_estimate_n_m: v(&tel.moment_estimate_n_m),
+            },
+        },
+        applied: *command,
+        rotor: crate::model::RotorInputs {
+            main_thrust_n: thrust_n,
+            tail_thrust_n: tel.tail_thrust_n.0[i],
+            flap_a_rad: tel.flap_a_rad.0[i],
+            flap_b_rad: tel.flap_b_rad.0[i],
+        },
+        reference,
+        d1_m_s2,
+        d2_n_m,
+    }
+}
+
 fn command_of<const N: usize>(input: &kernel::LaneInput<N>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
@@ -312,15 +412,27 @@ pub fn simulate_lanes_counted<const N: usize>(
     let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
     let (mut k1, mut k2, mut k3, mut k4, mut stage) =
         (zero_state, zero_state, zero_state, zero_state, zero_state);
+    let mut telemetry = LaneTelemetry::default();
     for k in 0..=n_steps {
         if !alive.iter().any(|a| *a) {
             break;
         }
         let t = k as f64 * h;
         let sampled = k % u64::from(period) == 0;
+        let logged = k % log_every == 0;
+        // Lanes whose logged sample comes from the kernel's evaluation at this sample.
+        let mut from_kernel: Mask<N> = [false; N];
         if sampled {
             let mut failed: Mask<N> = [false; N];
-            let command = kernel::derivative(&model, &signals_t, &y, None, &mut failed, &mut k1);
+            let command = evaluate(
+                &model,
+                &signals_t,
+                &y,
+                None,
+                &mut failed,
+                &mut k1,
+                logged.then_some(&mut telemetry),
+            );
             for i in 0..N {
                 if !alive[i] {
                     continue;
@@ -328,6 +440,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 results[i].rhs_evaluations += 1;
                 if !failed[i] {
                     hold[i] = command_of(&command, i);
+                    from_kernel[i] = logged;
                     continue;
                 }
                 redone[i] += 1;
@@ -344,9 +457,23 @@ pub fn simulate_lanes_counted<const N: usize>(
             }
             held = true;
         }
-        if k % log_every == 0 {
+        if logged {
             for i in 0..N {
                 if !alive[i] {
+                    continue;
+                }
+                if from_kernel[i] {
+                    let y_i = lane_of(&y, i);
+                    let evaluated = evaluated_of_lane(
+                        &runs[i],
+                        &telemetry,
+                        &k1,
+                        &hold[i],
+                        y_i[super::closed_loop::THRUST],
+                        &signals_t,
+                        i,
+                    );
+                    sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated));
                     continue;
                 }
                 let hold_i = held.then_some(&hold[i]);
@@ -372,22 +499,39 @@ pub fn simulate_lanes_counted<const N: usize>(
         let hold_arg = held.then_some(&hold_lanes);
         let mut failed: Mask<N> = [false; N];
         if !sampled {
-            kernel::derivative(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1);
+            evaluate(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1, None);
         }
         let signals_mid = signals(mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
-        kernel::derivative(&model, &signals_mid, &stage, hold_arg, &mut failed, &mut k2);
+        evaluate(
+            &model,
+            &signals_mid,
+            &stage,
+            hold_arg,
+            &mut failed,
+            &mut k2,
+            None,
+        );
         axpy(&mut stage, &y, &k2, Lanes::splat(0.5 * hh));
-        kernel::derivative(&model, &signals_mid, &stage, hold_arg, &mut failed, &mut k3);
+        evaluate(
+            &model,
+            &signals_mid,
+            &stage,
+            hold_arg,
+            &mut failed,
+            &mut k3,
+            None,
+        );
         let signals_next = signals(t_next);
         axpy(&mut stage, &y, &k3, Lanes::splat(hh));
-        kernel::derivative(
+        evaluate(
             &model,
             &signals_next,
             &stage,
             hold_arg,
             &mut failed,
             &mut k4,
+            None,
         );
         let two = Lanes::splat(2.0);
         let sixth = Lanes::splat(hh / 6.0);
