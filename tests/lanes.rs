@@ -120,6 +120,40 @@ fn lanes_equal_scalar_runs_with_a_slower_controller_and_own_references() {
     compare(&s, true, false);
 }
 
+/// The disturbance sums on the lanes: a lane without a phase where the others have one,
+/// steps and a constant in some lanes, and (falling back to per-lane sums) a lane with an
+/// extra term — each lane's d1, d2 (logged) and flight as its scalar run.
+#[test]
+fn lanes_sum_each_runs_disturbance() {
+    use helictl::disturbance::{Sinusoid, StepDisturbance};
+    let mut s = draws(1.0);
+    s[0].disturbance.sinusoids.force_m_s2[0][0].phase_rad = 0.0;
+    s[1].disturbance.steps = vec![
+        StepDisturbance {
+            time_s: 0.0,
+            force_m_s2: [0.1, 0.0, -0.2],
+            moment_n_m: [0.0, 0.01, 0.0],
+        },
+        StepDisturbance {
+            time_s: 0.5,
+            force_m_s2: [0.3, 0.2, 0.0],
+            moment_n_m: [0.02, 0.0, -0.01],
+        },
+    ];
+    s[3].disturbance.steps = vec![StepDisturbance {
+        time_s: 0.25,
+        force_m_s2: [0.0, -0.4, 0.0],
+        moment_n_m: [0.0, 0.0, 0.03],
+    }];
+    compare(&s, false, true);
+    s[2].disturbance.sinusoids.moment_n_m[1].push(Sinusoid {
+        amplitude: 0.1,
+        angular_rate_rad_s: 2.0,
+        phase_rad: 0.3,
+    });
+    compare(&s, false, true);
+}
+
 /// Lanes that stop — a barrier reached in flight (draws 1 and 3 of seed 5 reach theirs
 /// within 20 ms), a start the controller refuses — stop as the scalar runs do, and the others
 /// fly on unchanged.

@@ -21,7 +21,8 @@ pub use drag::Drag;
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
 pub use gust::DiscreteGust;
 pub use sinusoid::{
-    SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, Wave, STACK_FREQUENCIES,
+    SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, TermView, Wave,
+    STACK_FREQUENCIES,
 };
 pub use wind::{MeanWind, Shear, Wind};
 
@@ -119,6 +120,11 @@ impl TimeDisturbance {
         &self.sinusoids
     }
 
+    /// Its steps (and constants), in the order they are added.
+    pub fn steps(&self) -> &[StepDisturbance] {
+        &self.steps
+    }
+
     /// (d1 m/s², d2 N·m) at `t_s`.
     pub fn evaluate(&self, t_s: f64) -> (Vec3, Vec3) {
         with_steps(&self.steps, t_s, self.sinusoids.evaluate(t_s))
@@ -134,7 +140,11 @@ impl TimeDisturbance {
 
 /// The sinusoids' (d1, d2) plus every step that has begun by `t_s`, in order.
 #[inline(always)]
-fn with_steps(steps: &[StepDisturbance], t_s: f64, sinusoids: (Vec3, Vec3)) -> (Vec3, Vec3) {
+pub(crate) fn with_steps(
+    steps: &[StepDisturbance],
+    t_s: f64,
+    sinusoids: (Vec3, Vec3),
+) -> (Vec3, Vec3) {
     let (mut d1, mut d2) = sinusoids;
     for s in steps.iter().filter(|s| t_s >= s.time_s) {
         d1 += Vec3::from(s.force_m_s2);

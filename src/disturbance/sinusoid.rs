@@ -108,6 +108,19 @@ pub const STACK_FREQUENCIES: usize = 16;
 pub type Wave = (f64, f64);
 
 /// One term of a [`SinusoidBank`].
+/// One term of a [`SinusoidBank`] as [`SinusoidBank::terms`] shows it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TermView {
+    /// 0, 1, 2: d1 x, y, z; 3, 4, 5: d2 x, y, z.
+    pub axis: usize,
+    /// Amplitude (m/s² or N·m).
+    pub amplitude: f64,
+    /// Index of its frequency in [`SinusoidBank::frequencies`].
+    pub frequency: usize,
+    /// (sin φ, cos φ) of a nonzero phase φ; `None`: a·sin(ωt) alone.
+    pub phase: Option<(f64, f64)>,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Term {
     amplitude: f64,
@@ -169,6 +182,19 @@ impl SinusoidBank {
     /// The distinct frequencies ω of its terms, rad/s.
     pub fn frequencies(&self) -> &[f64] {
         &self.frequencies
+    }
+
+    /// Its terms in summation order: axis by axis (d1 x, y, z, then d2 x, y, z), each axis's
+    /// terms in their order.
+    pub fn terms(&self) -> impl Iterator<Item = TermView> + '_ {
+        self.terms.iter().enumerate().flat_map(|(axis, list)| {
+            list.iter().map(move |t| TermView {
+                axis,
+                amplitude: t.amplitude,
+                frequency: t.frequency,
+                phase: t.phase.0,
+            })
+        })
     }
 
     /// (d1 m/s², d2 N·m) at `t_s`.

@@ -14,6 +14,7 @@
 
 mod kernel;
 mod lane;
+mod sinusoids;
 
 pub use lane::LANES;
 
@@ -68,7 +69,7 @@ pub fn kernel_takes(run: &LaneRun) -> bool {
 pub struct OneLane<'a> {
     run: LaneRun<'a>,
     model: LaneModel<1>,
-    sources: TimeSources<'a>,
+    sources: TimeSources<'a, 1>,
 }
 
 impl<'a> OneLane<'a> {
@@ -158,22 +159,27 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
 /// they share one (sampled once per time for all lanes), and, for more than one lane, the
 /// union of the lanes' disturbance frequencies (their sines and cosines computed once per
 /// time for all lanes; one lane evaluates its own, the same computation).
-struct TimeSources<'r> {
+struct TimeSources<'r, const N: usize> {
     shared_reference: Option<&'r dyn Reference>,
     frequencies: Option<SharedFrequencies>,
+    /// The lanes' sinusoids summed on the lanes, when their banks have one shape.
+    sinusoids: Option<sinusoids::LaneSinusoids<N>>,
 }
 
-impl<'r> TimeSources<'r> {
-    fn new<const N: usize>(
-        runs: &[LaneRun; N],
-        shared_reference: Option<&'r dyn Reference>,
-    ) -> Self {
+impl<'r, const N: usize> TimeSources<'r, N> {
+    fn new(runs: &[LaneRun; N], shared_reference: Option<&'r dyn Reference>) -> Self {
         let banks = runs
             .each_ref()
             .map(|r| r.closed_loop.time_disturbance().sinusoids());
+        let frequencies = (N > 1).then(|| SharedFrequencies::new(&banks));
+        let sinusoids = frequencies
+            .as_ref()
+            .filter(|f| f.len() <= STACK_FREQUENCIES)
+            .and_then(|f| sinusoids::LaneSinusoids::new(&banks, f));
         Self {
             shared_reference,
-            frequencies: (N > 1).then(|| SharedFrequencies::new(&banks)),
+            frequencies,
+            sinusoids,
         }
     }
 }
@@ -182,7 +188,7 @@ impl<'r> TimeSources<'r> {
 /// computed once: bit for bit each run's own reference sample and `TimeDisturbance::evaluate`.
 fn time_signals<const N: usize>(
     runs: &[LaneRun; N],
-    sources: &TimeSources,
+    sources: &TimeSources<N>,
     t_s: f64,
 ) -> LaneTimeSignals<N> {
     let zero = [Lanes::splat(0.0); 3];
@@ -223,6 +229,25 @@ fn time_signals<const N: usize>(
     let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
     if let Some(shared) = shared {
         shared.waves(t_s, &mut waves);
+    }
+    if let (Some(_), Some(lane_sums)) = (shared, &sources.sinusoids) {
+        let d = lane_sums.sum(&waves);
+        out.d1_m_s2 = [d[0], d[1], d[2]];
+        out.d2_n_m = [d[3], d[4], d[5]];
+        for (i, run) in runs.iter().enumerate() {
+            let steps = run.closed_loop.time_disturbance().steps();
+            if steps.is_empty() {
+                continue;
+            }
+            let lane = |x: &V3<N>| crate::math::Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
+            let sums = (lane(&out.d1_m_s2), lane(&out.d2_n_m));
+            let (d1, d2) = crate::disturbance::with_steps(steps, t_s, sums);
+            for k in 0..3 {
+                out.d1_m_s2[k].0[i] = d1[k];
+                out.d2_n_m[k].0[i] = d2[k];
+            }
+        }
+        return out;
     }
     for (i, run) in runs.iter().enumerate() {
         let disturbance = run.closed_loop.time_disturbance();
