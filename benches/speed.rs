@@ -253,15 +253,31 @@ fn montecarlo(c: &mut Criterion) {
                 .collect::<Vec<_>>()
         })
     });
-    g.bench_function("4 runs, BLF, in SIMD lanes", |b| {
-        b.iter(|| {
-            run_metrics_lanes(
-                std::array::from_fn(|i| &draws[i]),
-                std::array::from_fn(|i| &blf[i]),
-            )
-            .unwrap()
-        })
-    });
+    let bank = helictl::disturbance::SinusoidBank::new(&draws[0].disturbance.sinusoids);
+    let table = helictl::sim::lanes::TimeTable::new(
+        &draws[0].simulation,
+        &draws[0].reference,
+        bank.frequencies(),
+    );
+    assert!(table.is_some());
+    for (name, table) in [
+        ("4 runs, BLF, in SIMD lanes", None),
+        (
+            "4 runs, BLF, in SIMD lanes, time grid's trigonometry from a table (as Monte Carlo)",
+            table.as_ref(),
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                run_metrics_lanes(
+                    std::array::from_fn(|i| &draws[i]),
+                    std::array::from_fn(|i| &blf[i]),
+                    table,
+                )
+                .unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -5,7 +5,8 @@
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
 //! `-- mc 5`: the first `LANES` draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
 //! with their metrics (as a Monte Carlo batch runs them; `HELICTL_PROFILE_LOG_S` overrides
-//! the scenario's log interval).
+//! the scenario's log interval; `HELICTL_PROFILE_NO_TABLE=1` leaves out the time grid's
+//! trigonometry table a Monte Carlo shares between its batches).
 //! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
 
 use helictl::experiment::{proposed_controller, run_controller};
@@ -85,12 +86,26 @@ fn monte_carlo_batch(n: usize) {
         })
         .collect();
     let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
+    // The time grid's trigonometry table, built once as a Monte Carlo builds it
+    // (`HELICTL_PROFILE_NO_TABLE=1`: each batch computes its own).
+    let bank = helictl::disturbance::SinusoidBank::new(&draws[0].disturbance.sinusoids);
+    let table = std::env::var_os("HELICTL_PROFILE_NO_TABLE")
+        .is_none()
+        .then(|| {
+            helictl::sim::lanes::TimeTable::new(
+                &draws[0].simulation,
+                &draws[0].reference,
+                bank.frequencies(),
+            )
+        })
+        .flatten();
     let mut best = std::time::Duration::MAX;
     for _ in 0..n {
         let t = std::time::Instant::now();
         let metrics = helictl::experiment::run_metrics_lanes(
             std::array::from_fn(|i| &draws[i]),
             std::array::from_fn(|i| &blf[i]),
+            table.as_ref(),
         );
         best = best.min(t.elapsed());
         assert!(metrics.is_some(), "the draws run in lanes");

@@ -191,9 +191,12 @@ pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMe
 /// [`run_metrics`] of `LANES` runs advanced together in SIMD lanes
 /// ([`crate::sim::lanes`]): the same metrics, bit for bit, in less time. `None` (nothing
 /// run) unless every run is [`lanes::eligible`] with the same simulation settings.
+/// `table`: the time grid's trigonometry, computed once for many batches
+/// ([`lanes::TimeTable`]; the same metrics with or without).
 pub fn run_metrics_lanes(
     scenarios: [&Scenario; lanes::LANES],
     controllers: [&Backstepping; lanes::LANES],
+    table: Option<&lanes::TimeTable>,
 ) -> Option<[RunMetrics; lanes::LANES]> {
     let settings = scenarios[0].simulation;
     let loops: [ClosedLoop; lanes::LANES] =
@@ -207,10 +210,13 @@ pub fn run_metrics_lanes(
     if !same_settings || !runs.iter().all(|r| lanes::eligible(r, &settings)) {
         return None;
     }
-    let shared = scenarios
-        .iter()
-        .all(|s| s.reference == scenarios[0].reference)
-        .then_some(&scenarios[0].reference as &dyn crate::reference::Reference);
+    let shared = lanes::Shared {
+        reference: scenarios
+            .iter()
+            .all(|s| s.reference == scenarios[0].reference)
+            .then_some(&scenarios[0].reference),
+        table,
+    };
     let mut accs: [MetricsAccumulator; lanes::LANES] = std::array::from_fn(|i| {
         MetricsAccumulator::new(
             &scenarios[i].controller.gains,

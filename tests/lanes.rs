@@ -4,7 +4,7 @@
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
 use helictl::montecarlo::MonteCarloSpec;
 use helictl::scenario::Scenario;
-use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, LANES};
+use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, Shared, TimeTable, LANES};
 use helictl::sim::{simulate, simulate_reference, LogSample, RunStatus};
 
 fn draws(horizon_s: f64) -> Vec<Scenario> {
@@ -49,6 +49,29 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u
     });
     let settings = scenarios[0].simulation;
     assert!(runs.iter().all(|r| eligible(r, &settings)));
+    // Without and with the time grid's trigonometry table (as a Monte Carlo shares it).
+    let bank = helictl::disturbance::SinusoidBank::new(&scenarios[0].disturbance.sinusoids);
+    let table = TimeTable::new(&settings, &scenarios[0].reference, bank.frequencies());
+    assert!(table.is_some());
+    let mut redone_each = Vec::new();
+    for table in [None, table.as_ref()] {
+        let shared = Shared {
+            reference: shared_reference.then_some(&scenarios[0].reference),
+            table,
+        };
+        redone_each.push(compare_with(&runs, &loops, scenarios, &settings, shared));
+    }
+    assert_eq!(redone_each[0], redone_each[1]);
+    redone_each[0]
+}
+
+fn compare_with(
+    runs: &[LaneRun; LANES],
+    loops: &[helictl::sim::ClosedLoop],
+    scenarios: &[Scenario],
+    settings: &helictl::sim::SimulationSettings,
+    shared: Shared,
+) -> [u64; LANES] {
     let mut logs: [Vec<LogSample>; LANES] = std::array::from_fn(|_| Vec::new());
     let [a, b, c, d] = &mut logs;
     let (mut sa, mut sb, mut sc, mut sd) = (
@@ -57,16 +80,14 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u
         |s: &LogSample| c.push(*s),
         |s: &LogSample| d.push(*s),
     );
-    let shared: Option<&dyn helictl::reference::Reference> =
-        shared_reference.then_some(&scenarios[0].reference);
     let (results, redone) = simulate_lanes_counted(
-        &runs,
-        &settings,
+        runs,
+        settings,
         shared,
         &mut [&mut sa, &mut sb, &mut sc, &mut sd],
     );
     for i in 0..LANES {
-        let scalar = simulate_reference(&loops[i], &scenarios[i].initial, &settings);
+        let scalar = simulate_reference(&loops[i], &scenarios[i].initial, settings);
         assert_eq!(results[i].status, scalar.status, "lane {i}");
         // A run that flies through never leaves the lanes; one that stops is redone by the
         // scalar path in the step it stops in at most.

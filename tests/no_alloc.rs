@@ -151,7 +151,12 @@ fn lane_batches_allocate_nothing_per_step() {
             [&mut |_| logged += 1, &mut |_| {}, &mut |_| {}, &mut |_| {}];
         let mut results = None;
         let n = allocations_during(|| {
-            results = Some(simulate_lanes(&runs, &settings, None, &mut sinks));
+            results = Some(simulate_lanes(
+                &runs,
+                &settings,
+                Default::default(),
+                &mut sinks,
+            ));
         });
         let results = results.expect("ran");
         assert!(results.iter().all(|r| r.status == RunStatus::Completed));

@@ -278,6 +278,11 @@ impl SharedFrequencies {
         }
     }
 
+    /// The distinct frequencies, rad/s.
+    pub fn frequencies(&self) -> &[f64] {
+        &self.frequencies
+    }
+
     /// How many distinct frequencies.
     pub fn len(&self) -> usize {
         self.frequencies.len()

@@ -22,7 +22,7 @@ use crate::experiment::{
 };
 use crate::output::metrics::RunMetrics;
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
-use crate::sim::lanes::LANES;
+use crate::sim::lanes::{TimeTable, LANES};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -160,6 +160,7 @@ fn rows_for_batch(
     seed: u64,
     runs: &[u64],
     controllers: Controllers,
+    table: Option<&TimeTable>,
 ) -> Vec<RunRow> {
     let draws: Vec<Draw> = runs
         .iter()
@@ -192,7 +193,7 @@ fn rows_for_batch(
             for (chunk, cs) in feasible.chunks(LANES).zip(built.chunks(LANES)) {
                 let together = <[_; LANES]>::try_from(chunk).ok().and_then(|c| {
                     let cs: &[Backstepping; LANES] = cs.try_into().ok()?;
-                    run_metrics_lanes(c, cs.each_ref())
+                    run_metrics_lanes(c, cs.each_ref(), table)
                 });
                 match together {
                     Some(m) => out.extend(m),
@@ -308,8 +309,15 @@ pub fn run_controllers(
 ) -> anyhow::Result<Vec<RunRow>> {
     let indices: Vec<u64> = shard.range(runs).collect();
     let batches: Vec<&[u64]> = indices.chunks(LANES).collect();
+    // The time grid's trigonometry, computed once for every batch (when several share it).
+    let table = (batches.len() > 1)
+        .then(|| {
+            let bank = crate::disturbance::SinusoidBank::new(&base.disturbance.sinusoids);
+            TimeTable::new(&base.simulation, &base.reference, bank.frequencies())
+        })
+        .flatten();
     let rows = in_parallel(&batches, threads, |batch| {
-        let rows = rows_for_batch(base, spec, seed, batch, controllers);
+        let rows = rows_for_batch(base, spec, seed, batch, controllers, table.as_ref());
         for _ in batch.iter() {
             progress();
         }

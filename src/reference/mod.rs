@@ -55,12 +55,18 @@ impl Helix {
             yaw_angular_rate_rad_s: 0.1,
         }
     }
-}
 
-impl Reference for Helix {
-    fn sample(&self, t_s: f64) -> ReferenceSample {
+    /// ω and ω_ψ: the sample at t needs (sin, cos) of ω t and of ω_ψ t.
+    pub fn angular_rates(&self) -> [f64; 2] {
+        [self.angular_rate_rad_s, self.yaw_angular_rate_rad_s]
+    }
+
+    /// The sample at `t_s` from `trig` = [`sin_cos`] of ω t and of ω_ψ t (the products as
+    /// [`Reference::sample`] forms them, for callers that have the trigonometry already).
+    #[inline]
+    pub fn sample_with(&self, t_s: f64, trig: [(f64, f64); 2]) -> ReferenceSample {
         let (r, w) = (self.radius_m, self.angular_rate_rad_s);
-        let (s, c) = sin_cos(w * t_s);
+        let [(s, c), (sy, cy)] = trig;
         let c0 = self.center_m;
         let mut position = [Vec3::zeros(); 5];
         position[0] = Vec3::new(
@@ -74,11 +80,17 @@ impl Reference for Helix {
         position[3] = Vec3::new(r * w2 * w * s, -r * w2 * w * c, 0.0);
         position[4] = Vec3::new(r * w2 * w2 * c, r * w2 * w2 * s, 0.0);
         let (a, wy) = (self.yaw_amplitude_rad, self.yaw_angular_rate_rad_s);
-        let (sy, cy) = sin_cos(wy * t_s);
         ReferenceSample {
             position,
             yaw: [self.yaw_offset_rad + a * sy, a * wy * cy, -a * wy * wy * sy],
         }
+    }
+}
+
+impl Reference for Helix {
+    fn sample(&self, t_s: f64) -> ReferenceSample {
+        let [w, wy] = self.angular_rates();
+        self.sample_with(t_s, [sin_cos(w * t_s), sin_cos(wy * t_s)])
     }
 }
 

@@ -191,7 +191,12 @@ pub fn simulate_with(
             initial,
         };
         if super::lanes::eligible(&run, settings) {
-            let [result] = super::lanes::simulate_lanes(&[run], settings, None, &mut [sink]);
+            let [result] = super::lanes::simulate_lanes(
+                &[run],
+                settings,
+                super::lanes::Shared::default(),
+                &mut [sink],
+            );
             return result;
         }
     }

@@ -15,8 +15,10 @@
 mod kernel;
 mod lane;
 mod sinusoids;
+mod table;
 
 pub use lane::LANES;
+pub use table::TimeTable;
 
 use super::rk4::rk4_step_between;
 use super::run::{log_sample, logged as logged_sample};
@@ -26,7 +28,7 @@ use crate::control::{Backstepping, Eq28Form, Measurement};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::model::ForceModel;
-use crate::reference::Reference;
+use crate::reference::{Reference, ReferenceKind};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
 use lane::{Lanes, Mask, V3};
 
@@ -77,7 +79,7 @@ impl<'a> OneLane<'a> {
     pub fn new(run: LaneRun<'a>) -> Option<Self> {
         kernel_takes(&run).then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
-            sources: TimeSources::new(core::array::from_ref(&run), None),
+            sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
             run,
         })
     }
@@ -85,7 +87,7 @@ impl<'a> OneLane<'a> {
     /// d(state)/dt at (`t_s`, `y`); a failed check goes to the scalar path, which gives the
     /// error (or the value).
     pub fn derivative(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
-        let signals = time_signals(core::array::from_ref(&self.run), &self.sources, t_s);
+        let signals = time_signals(core::array::from_ref(&self.run), &self.sources, t_s, None);
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = [false];
@@ -155,42 +157,90 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
     ClosedLoopState::from_fn(|j, _| y[j].0[i])
 }
 
+/// What the runs of a batch share, for [`simulate_lanes`]: what it computes once per time
+/// for all lanes instead of once per lane, or reads instead of computing.
+#[derive(Clone, Copy, Default)]
+pub struct Shared<'a> {
+    /// The reference every run follows, when they follow one; `None`: each run's own.
+    pub reference: Option<&'a ReferenceKind>,
+    /// The trigonometry of the runs' time grid, computed once for many batches; used where
+    /// it has the batch's frequencies and reference.
+    pub table: Option<&'a TimeTable>,
+}
+
 /// What the lanes' time signals are computed from: the reference every lane follows, when
 /// they share one (sampled once per time for all lanes), and, for more than one lane, the
 /// union of the lanes' disturbance frequencies (their sines and cosines computed once per
-/// time for all lanes; one lane evaluates its own, the same computation).
+/// time for all lanes; one lane evaluates its own, the same computation), or read from a
+/// [`TimeTable`].
 struct TimeSources<'r, const N: usize> {
-    shared_reference: Option<&'r dyn Reference>,
+    shared_reference: Option<&'r ReferenceKind>,
     frequencies: Option<SharedFrequencies>,
     /// The lanes' sinusoids summed on the lanes, when their banks have one shape.
     sinusoids: Option<sinusoids::LaneSinusoids<N>>,
+    table: Option<TableUse<'r>>,
+}
+
+/// How a batch reads a [`TimeTable`].
+struct TableUse<'r> {
+    table: &'r TimeTable,
+    /// The table's column of each shared frequency, when it has them all.
+    waves: Option<[usize; STACK_FREQUENCIES]>,
+    /// The columns of ω, ω_ψ, when the shared reference is the table's helix.
+    helix: Option<[usize; 2]>,
 }
 
 impl<'r, const N: usize> TimeSources<'r, N> {
-    fn new(runs: &[LaneRun; N], shared_reference: Option<&'r dyn Reference>) -> Self {
+    /// `shared.table` must be on the runs' grid ([`TimeTable::fits`]).
+    fn new(runs: &[LaneRun; N], shared: Shared<'r>) -> Self {
         let banks = runs
             .each_ref()
             .map(|r| r.closed_loop.time_disturbance().sinusoids());
         let frequencies = (N > 1).then(|| SharedFrequencies::new(&banks));
-        let sinusoids = frequencies
+        let stacked = frequencies
             .as_ref()
-            .filter(|f| f.len() <= STACK_FREQUENCIES)
-            .and_then(|f| sinusoids::LaneSinusoids::new(&banks, f));
+            .filter(|f| f.len() <= STACK_FREQUENCIES);
+        let sinusoids = stacked.and_then(|f| sinusoids::LaneSinusoids::new(&banks, f));
+        let table = shared.table.map(|table| {
+            let waves = stacked.and_then(|f| {
+                let mut columns = [0; STACK_FREQUENCIES];
+                for (c, &w) in columns.iter_mut().zip(f.frequencies()) {
+                    *c = table.column(w)?;
+                }
+                Some(columns)
+            });
+            let helix = match (shared.reference, table.helix()) {
+                (Some(ReferenceKind::Helix(h)), Some(t)) if h == t => {
+                    let [w, wy] = h.angular_rates();
+                    table.column(w).zip(table.column(wy)).map(|(a, b)| [a, b])
+                }
+                _ => None,
+            };
+            TableUse {
+                table,
+                waves,
+                helix,
+            }
+        });
         Self {
-            shared_reference,
+            shared_reference: shared.reference,
             frequencies,
             sinusoids,
+            table,
         }
     }
 }
 
 /// Time signals of every lane at `t_s`, each from its own scenario, with what the lanes share
 /// computed once: bit for bit each run's own reference sample and `TimeDisturbance::evaluate`.
+/// `row`: the row of `t_s` in the sources' table, if it has one (the RK4 loop's times).
 fn time_signals<const N: usize>(
     runs: &[LaneRun; N],
     sources: &TimeSources<N>,
     t_s: f64,
+    row: Option<usize>,
 ) -> LaneTimeSignals<N> {
+    let table = sources.table.as_ref().zip(row);
     let zero = [Lanes::splat(0.0); 3];
     let mut out = LaneTimeSignals {
         position: [zero; 5],
@@ -214,7 +264,16 @@ fn time_signals<const N: usize>(
             }
         }
     };
+    let from_table = table.and_then(|(u, row)| {
+        u.helix
+            .and_then(|columns| u.table.helix_sample(columns, row, t_s))
+    });
     match sources.shared_reference {
+        Some(_) if from_table.is_some() => {
+            if let Some(sample) = &from_table {
+                put_reference(None, sample);
+            }
+        }
         Some(r) => put_reference(None, &r.sample(t_s)),
         None => {
             for (i, run) in runs.iter().enumerate() {
@@ -228,7 +287,14 @@ fn time_signals<const N: usize>(
         .filter(|f| f.len() <= STACK_FREQUENCIES);
     let mut waves = [(0.0, 0.0); STACK_FREQUENCIES];
     if let Some(shared) = shared {
-        shared.waves(t_s, &mut waves);
+        match table.and_then(|(u, row)| u.waves.map(|c| (c, u.table.row(row)))) {
+            Some((columns, trig)) => {
+                for (w, &c) in waves.iter_mut().zip(&columns).take(shared.len()) {
+                    *w = trig[c];
+                }
+            }
+            None => shared.waves(t_s, &mut waves),
+        }
     }
     if let (Some(_), Some(lane_sums)) = (shared, &sources.sinusoids) {
         let d = lane_sums.sum(&waves);
@@ -370,15 +436,14 @@ fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<
 
 /// Simulates the `LANES` runs over `settings` (every run [`eligible`]; `settings` shared),
 /// handing lane i's logged samples to `sinks[i]`. The results equal `simulate_with`'s for
-/// each run, bit for bit. `shared_reference`: the reference every run follows, when they
-/// share one (sampled once per time for all lanes); `None` samples each run's own.
+/// each run, bit for bit, whatever `shared` offers.
 pub fn simulate_lanes<const N: usize>(
     runs: &[LaneRun; N],
     settings: &SimulationSettings,
-    shared_reference: Option<&dyn Reference>,
+    shared: Shared,
     sinks: &mut [&mut dyn FnMut(&LogSample); N],
 ) -> [RunResult; N] {
-    simulate_lanes_counted(runs, settings, shared_reference, sinks).0
+    simulate_lanes_counted(runs, settings, shared, sinks).0
 }
 
 /// [`simulate_lanes`], and per lane how many steps (controller samples and RK4 steps) the
@@ -387,7 +452,7 @@ pub fn simulate_lanes<const N: usize>(
 pub fn simulate_lanes_counted<const N: usize>(
     runs: &[LaneRun; N],
     settings: &SimulationSettings,
-    shared_reference: Option<&dyn Reference>,
+    shared: Shared,
     sinks: &mut [&mut dyn FnMut(&LogSample); N],
 ) -> ([RunResult; N], [u64; N]) {
     let mut redone = [0u64; N];
@@ -431,9 +496,13 @@ pub fn simulate_lanes_counted<const N: usize>(
         results[i].status = RunStatus::Stopped { t_s, cause };
         alive[i] = false;
     };
-    let sources = TimeSources::new(runs, shared_reference);
-    let signals = |t_s: f64| time_signals(runs, &sources, t_s);
-    let mut signals_t = signals(0.0);
+    let shared = Shared {
+        table: shared.table.filter(|t| t.fits(settings)),
+        ..shared
+    };
+    let sources = TimeSources::new(runs, shared);
+    let signals = |t_s: f64, row: usize| time_signals(runs, &sources, t_s, Some(row));
+    let mut signals_t = signals(0.0, 0);
     let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
     let (mut k1, mut k2, mut k3, mut k4, mut stage) =
         (zero_state, zero_state, zero_state, zero_state, zero_state);
@@ -526,7 +595,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         if !sampled {
             evaluate(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1, None);
         }
-        let signals_mid = signals(mid);
+        let signals_mid = signals(mid, 2 * k as usize + 1);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
         evaluate(
             &model,
@@ -547,7 +616,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             &mut k3,
             None,
         );
-        let signals_next = signals(t_next);
+        let signals_next = signals(t_next, 2 * k as usize + 2);
         axpy(&mut stage, &y, &k3, Lanes::splat(hh));
         evaluate(
             &model,
