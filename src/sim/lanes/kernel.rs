@@ -297,12 +297,16 @@ impl<const N: usize> Default for LaneTelemetry<N> {
     }
 }
 
+#[inline(always)]
 fn at<const N: usize>(y: &LaneState<N>, i: usize) -> V3<N> {
     [y[i], y[i + 1], y[i + 2]]
 }
 
+#[inline(always)]
 fn put<const N: usize>(y: &mut LaneState<N>, i: usize, v: &V3<N>) {
-    y[i..i + 3].copy_from_slice(v);
+    y[i] = v[0];
+    y[i + 1] = v[1];
+    y[i + 2] = v[2];
 }
 
 /// Q_m = c_mq T_M^1.5 + d_mq, `main_rotor_torque_n_m`.
