@@ -240,14 +240,30 @@ fn time_signals<const N: usize>(
     t_s: f64,
     row: Option<usize>,
 ) -> LaneTimeSignals<N> {
-    let table = sources.table.as_ref().zip(row);
+    let mut out = zero_signals();
+    time_signals_into(runs, sources, t_s, row, &mut out);
+    out
+}
+
+fn zero_signals<const N: usize>() -> LaneTimeSignals<N> {
     let zero = [Lanes::splat(0.0); 3];
-    let mut out = LaneTimeSignals {
+    LaneTimeSignals {
         position: [zero; 5],
         yaw: [Lanes::splat(0.0); 3],
         d1_m_s2: zero,
         d2_n_m: zero,
-    };
+    }
+}
+
+/// [`time_signals`] into `out` (every field of every lane written), in place.
+fn time_signals_into<const N: usize>(
+    runs: &[LaneRun; N],
+    sources: &TimeSources<N>,
+    t_s: f64,
+    row: Option<usize>,
+    out: &mut LaneTimeSignals<N>,
+) {
+    let table = sources.table.as_ref().zip(row);
     let mut put_reference = |i: Option<usize>, r: &crate::reference::ReferenceSample| {
         let lanes = match i {
             Some(i) => i..i + 1,
@@ -313,7 +329,7 @@ fn time_signals<const N: usize>(
                 out.d2_n_m[k].0[i] = d2[k];
             }
         }
-        return out;
+        return;
     }
     for (i, run) in runs.iter().enumerate() {
         let disturbance = run.closed_loop.time_disturbance();
@@ -329,7 +345,6 @@ fn time_signals<const N: usize>(
             out.d2_n_m[k].0[i] = d2[k];
         }
     }
-    out
 }
 
 /// Lane `i` of `signals` as a reference sample and (d1, d2).
@@ -501,8 +516,14 @@ pub fn simulate_lanes_counted<const N: usize>(
         ..shared
     };
     let sources = TimeSources::new(runs, shared);
-    let signals = |t_s: f64, row: usize| time_signals(runs, &sources, t_s, Some(row));
-    let mut signals_t = signals(0.0, 0);
+    let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
+        time_signals_into(runs, &sources, t_s, Some(row), out)
+    };
+    // The signals at t and at t + h alternate between two buffers (filled in place).
+    let (mut buffer_t, mut buffer_next, mut signals_mid) =
+        (zero_signals(), zero_signals(), zero_signals());
+    let (mut signals_t, mut signals_next) = (&mut buffer_t, &mut buffer_next);
+    signals(0.0, 0, signals_t);
     let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
     let (mut k1, mut k2, mut k3, mut k4, mut stage) =
         (zero_state, zero_state, zero_state, zero_state, zero_state);
@@ -595,7 +616,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         if !sampled {
             evaluate(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1, None);
         }
-        let signals_mid = signals(mid, 2 * k as usize + 1);
+        signals(mid, 2 * k as usize + 1, &mut signals_mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
         evaluate(
             &model,
@@ -616,7 +637,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             &mut k3,
             None,
         );
-        let signals_next = signals(t_next, 2 * k as usize + 2);
+        signals(t_next, 2 * k as usize + 2, signals_next);
         axpy(&mut stage, &y, &k3, Lanes::splat(hh));
         evaluate(
             &model,
@@ -667,7 +688,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 }
             }
         }
-        signals_t = signals_next;
+        core::mem::swap(&mut signals_t, &mut signals_next);
     }
     (results, redone)
 }
