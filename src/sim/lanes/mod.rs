@@ -541,7 +541,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             let mut failed: Mask<N> = [false; N];
             let command = evaluate(
                 &model,
-                &signals_t,
+                signals_t,
                 &y,
                 None,
                 &mut failed,
@@ -585,7 +585,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                         &k1,
                         &hold[i],
                         y_i[super::closed_loop::THRUST],
-                        &signals_t,
+                        signals_t,
                         i,
                     );
                     sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated));
@@ -593,7 +593,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 }
                 let hold_i = held.then_some(&hold[i]);
                 // The time signals the step computed at t: the log need not recompute them.
-                let (reference, disturbance) = sample_of_lane(&signals_t, i);
+                let (reference, disturbance) = sample_of_lane(signals_t, i);
                 runs[i]
                     .closed_loop
                     .remember_time_sample(t, reference, disturbance);
@@ -614,7 +614,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         let hold_arg = held.then_some(&hold_lanes);
         let mut failed: Mask<N> = [false; N];
         if !sampled {
-            evaluate(&model, &signals_t, &y, hold_arg, &mut failed, &mut k1, None);
+            evaluate(&model, signals_t, &y, hold_arg, &mut failed, &mut k1, None);
         }
         signals(mid, 2 * k as usize + 1, &mut signals_mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
@@ -641,7 +641,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         axpy(&mut stage, &y, &k3, Lanes::splat(hh));
         evaluate(
             &model,
-            &signals_next,
+            signals_next,
             &stage,
             hold_arg,
             &mut failed,
