@@ -111,3 +111,71 @@ impl TimeTable {
             .map(|h| h.sample_with(t_s, [trig[helix_columns[0]], trig[helix_columns[1]]]))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::{Reference, Setpoint};
+
+    fn rk4(horizon_s: f64, step_s: f64) -> SimulationSettings {
+        SimulationSettings {
+            horizon_s,
+            output_interval_s: 0.01,
+            integrator: Integrator::Rk4 {
+                step_s,
+                controller_period_steps: Some(1),
+                delay_samples: 0,
+            },
+        }
+    }
+
+    /// Rows 2k and 2k + 1 hold sin_cos at the RK4 loop's t_k and midpoint, for every rate
+    /// (frequencies first, then the helix's two, each once), and the helix sample from them
+    /// is the helix's own.
+    #[test]
+    fn rows_hold_the_loops_times() {
+        let helix = Helix::paper();
+        let frequencies = [0.5, 0.4, 0.5, 0.1];
+        let table =
+            TimeTable::new(&rk4(2.0, 1e-3), &ReferenceKind::Helix(helix), &frequencies).unwrap();
+        assert_eq!(table.rates, vec![0.5, 0.4, 0.1, 0.2]);
+        let columns = [table.column(0.2).unwrap(), table.column(0.1).unwrap()];
+        for k in [0u64, 1, 777, 1999, 2000] {
+            let t = k as f64 * 1e-3;
+            let mut times = vec![(2 * k as usize, t)];
+            if k < 2000 {
+                let t_next = (k + 1) as f64 * 1e-3;
+                times.push((2 * k as usize + 1, t + 0.5 * (t_next - t)));
+            }
+            for (row, t_s) in times {
+                for (c, w) in table.rates.iter().enumerate() {
+                    let (s, co) = table.row(row)[c];
+                    let (s0, c0) = sin_cos(w * t_s);
+                    assert_eq!((s.to_bits(), co.to_bits()), (s0.to_bits(), c0.to_bits()));
+                }
+                let sample = table.helix_sample(columns, row, t_s).unwrap();
+                assert_eq!(format!("{sample:?}"), format!("{:?}", helix.sample(t_s)));
+            }
+        }
+        assert!(table.fits(&rk4(2.0, 1e-3)));
+        assert!(!table.fits(&rk4(3.0, 1e-3)));
+        assert!(!table.fits(&rk4(2.0, 2e-3)));
+    }
+
+    #[test]
+    fn no_table_for_dop853_or_a_grid_too_long() {
+        let setpoint = ReferenceKind::Setpoint(Setpoint::default());
+        let mut dop = rk4(60.0, 1e-3);
+        dop.integrator = Integrator::Dop853 {
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_steps: 1000,
+        };
+        assert!(TimeTable::new(&dop, &setpoint, &[0.5]).is_none());
+        assert!(TimeTable::new(&rk4(60.0, 1e-3), &setpoint, &[0.5]).is_some());
+        let many: Vec<f64> = (1..=40).map(f64::from).collect();
+        assert!(TimeTable::new(&rk4(3600.0, 1e-3), &setpoint, &many).is_none());
+        let table = TimeTable::new(&rk4(1.0, 1e-3), &setpoint, &[0.5]).unwrap();
+        assert!(table.helix().is_none());
+    }
+}
