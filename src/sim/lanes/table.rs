@@ -29,7 +29,7 @@ pub struct TimeTable {
 impl TimeTable {
     /// The table for RK4 runs of `settings` that follow `reference` and have disturbance
     /// frequencies `frequencies` (rad/s). `None` for another integrator, or a grid too long
-    /// for [`MAX_BYTES`].
+    /// for 64 MiB of table (a 60 s run at 1 kHz with six rates takes 11.5 MB).
     pub fn new(
         settings: &SimulationSettings,
         reference: &ReferenceKind,
