@@ -367,8 +367,9 @@ fn sample_of_lane<const N: usize>(
 
 /// Lane `i`'s [`Evaluated`](super::closed_loop::Evaluated) at a controller sample, from the
 /// kernel's evaluation there (`k1`, `telemetry`, the `command` it computed, the
-/// state's T_M `thrust_n`, the time `signals`): bit for bit what `ClosedLoop::evaluate_with` computes for the ideal sensors
-/// and actuators the kernel takes (`tests/lanes.rs` compares whole samples).
+/// state's T_M `thrust_n`, the time `signals`): bit for bit what `ClosedLoop::evaluate_with`
+/// computes for the ideal sensors and actuators the kernel takes (`tests/lanes.rs` compares
+/// whole samples).
 fn evaluated_of_lane<const N: usize>(
     run: &LaneRun,
     telemetry: &LaneTelemetry<N>,
@@ -383,22 +384,23 @@ fn evaluated_of_lane<const N: usize>(
     use crate::math::Vec3;
     let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
     let tel = telemetry;
+    // x1..x4 or e1..e4 (per axis), then x5, x6 or e5, e6: the order of `to_array`.
+    let flat = |vectors: &[V3<N>; 4], scalars: &[Lanes<N>; 2]| -> [f64; 14] {
+        core::array::from_fn(|k| match k {
+            0..12 => vectors[k / 3][k % 3].0[i],
+            _ => scalars[k - 12].0[i],
+        })
+    };
+    let x = flat(&tel.outputs, &tel.yaw_outputs);
     let outputs = LinearizedOutputs {
-        x1: v(&tel.outputs[0]),
-        x2: v(&tel.outputs[1]),
-        x3: v(&tel.outputs[2]),
-        x4: v(&tel.outputs[3]),
-        x5: tel.yaw_outputs[0].0[i],
-        x6: tel.yaw_outputs[1].0[i],
+        x1: Vec3::new(x[0], x[1], x[2]),
+        x2: Vec3::new(x[3], x[4], x[5]),
+        x3: Vec3::new(x[6], x[7], x[8]),
+        x4: Vec3::new(x[9], x[10], x[11]),
+        x5: x[12],
+        x6: x[13],
     };
-    let errors = TrackingErrors {
-        e1: v(&tel.errors[0]),
-        e2: v(&tel.errors[1]),
-        e3: v(&tel.errors[2]),
-        e4: v(&tel.errors[3]),
-        e5: tel.yaw_errors[0].0[i],
-        e6: tel.yaw_errors[1].0[i],
-    };
+    let errors = TrackingErrors::from_array(&flat(&tel.errors, &tel.yaw_errors));
     let derivative = lane_of(k1, i);
     let (reference, (d1_m_s2, d2_n_m)) = sample_of_lane(signals, i);
     super::closed_loop::Evaluated {
@@ -616,38 +618,21 @@ pub fn simulate_lanes_counted<const N: usize>(
         if !sampled {
             evaluate(&model, signals_t, &y, hold_arg, &mut failed, &mut k1, None);
         }
+        // The three held stages of RK4.
+        let held_stage = |signals: &LaneTimeSignals<N>,
+                          at: &LaneState<N>,
+                          failed: &mut Mask<N>,
+                          out: &mut LaneState<N>| {
+            evaluate(&model, signals, at, hold_arg, failed, out, None);
+        };
         signals(mid, 2 * k as usize + 1, &mut signals_mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
-        evaluate(
-            &model,
-            &signals_mid,
-            &stage,
-            hold_arg,
-            &mut failed,
-            &mut k2,
-            None,
-        );
+        held_stage(&signals_mid, &stage, &mut failed, &mut k2);
         axpy(&mut stage, &y, &k2, Lanes::splat(0.5 * hh));
-        evaluate(
-            &model,
-            &signals_mid,
-            &stage,
-            hold_arg,
-            &mut failed,
-            &mut k3,
-            None,
-        );
+        held_stage(&signals_mid, &stage, &mut failed, &mut k3);
         signals(t_next, 2 * k as usize + 2, signals_next);
         axpy(&mut stage, &y, &k3, Lanes::splat(hh));
-        evaluate(
-            &model,
-            signals_next,
-            &stage,
-            hold_arg,
-            &mut failed,
-            &mut k4,
-            None,
-        );
+        held_stage(signals_next, &stage, &mut failed, &mut k4);
         let two = Lanes::splat(2.0);
         let sixth = Lanes::splat(hh / 6.0);
         // `stage` keeps the state at the start of the step.
