@@ -27,6 +27,7 @@ use super::{SimulationSettings, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
+use crate::math::Vec3;
 use crate::model::ForceModel;
 use crate::reference::{Reference, ReferenceKind};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
@@ -264,11 +265,20 @@ fn time_signals_into<const N: usize>(
     out: &mut LaneTimeSignals<N>,
 ) {
     let table = sources.table.as_ref().zip(row);
-    let mut put_reference = |i: Option<usize>, r: &crate::reference::ReferenceSample| {
-        let lanes = match i {
-            Some(i) => i..i + 1,
-            None => 0..N,
-        };
+    references_into(runs, sources, t_s, table, out);
+    disturbances_into(runs, sources, t_s, table, out);
+}
+
+/// P_d and ψ_d with their derivatives, per lane: the shared reference sampled once (or read
+/// from the table), else each run's own.
+fn references_into<const N: usize>(
+    runs: &[LaneRun; N],
+    sources: &TimeSources<N>,
+    t_s: f64,
+    table: Option<(&TableUse, usize)>,
+    out: &mut LaneTimeSignals<N>,
+) {
+    let mut put = |lanes: core::ops::Range<usize>, r: &crate::reference::ReferenceSample| {
         for l in lanes {
             for d in 0..5 {
                 for k in 0..3 {
@@ -284,19 +294,27 @@ fn time_signals_into<const N: usize>(
         u.helix
             .and_then(|columns| u.table.helix_sample(columns, row, t_s))
     });
-    match sources.shared_reference {
-        Some(_) if from_table.is_some() => {
-            if let Some(sample) = &from_table {
-                put_reference(None, sample);
-            }
-        }
-        Some(r) => put_reference(None, &r.sample(t_s)),
-        None => {
+    match (sources.shared_reference, from_table) {
+        (Some(_), Some(sample)) => put(0..N, &sample),
+        (Some(r), None) => put(0..N, &r.sample(t_s)),
+        (None, _) => {
             for (i, run) in runs.iter().enumerate() {
-                put_reference(Some(i), &run.closed_loop.reference.sample(t_s));
+                put(i..i + 1, &run.closed_loop.reference.sample(t_s));
             }
         }
     }
+}
+
+/// d1, d2 per lane: the waves of the shared frequencies computed once (or read from the
+/// table), the terms summed on the lanes when the banks have one shape (steps per lane
+/// after), else per lane.
+fn disturbances_into<const N: usize>(
+    runs: &[LaneRun; N],
+    sources: &TimeSources<N>,
+    t_s: f64,
+    table: Option<(&TableUse, usize)>,
+    out: &mut LaneTimeSignals<N>,
+) {
     let shared = sources
         .frequencies
         .as_ref()
@@ -312,38 +330,36 @@ fn time_signals_into<const N: usize>(
             None => shared.waves(t_s, &mut waves),
         }
     }
+    let put = |out: &mut LaneTimeSignals<N>, i: usize, (d1, d2): (Vec3, Vec3)| {
+        for k in 0..3 {
+            out.d1_m_s2[k].0[i] = d1[k];
+            out.d2_n_m[k].0[i] = d2[k];
+        }
+    };
     if let (Some(_), Some(lane_sums)) = (shared, &sources.sinusoids) {
         let d = lane_sums.sum(&waves);
         out.d1_m_s2 = [d[0], d[1], d[2]];
         out.d2_n_m = [d[3], d[4], d[5]];
         for (i, run) in runs.iter().enumerate() {
             let steps = run.closed_loop.time_disturbance().steps();
-            if steps.is_empty() {
-                continue;
-            }
-            let lane = |x: &V3<N>| crate::math::Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
-            let sums = (lane(&out.d1_m_s2), lane(&out.d2_n_m));
-            let (d1, d2) = crate::disturbance::with_steps(steps, t_s, sums);
-            for k in 0..3 {
-                out.d1_m_s2[k].0[i] = d1[k];
-                out.d2_n_m[k].0[i] = d2[k];
+            if !steps.is_empty() {
+                let lane = |k: usize| Vec3::new(d[k].0[i], d[k + 1].0[i], d[k + 2].0[i]);
+                let sums = (lane(0), lane(3));
+                put(out, i, crate::disturbance::with_steps(steps, t_s, sums));
             }
         }
         return;
     }
     for (i, run) in runs.iter().enumerate() {
         let disturbance = run.closed_loop.time_disturbance();
-        let (d1, d2) = match shared {
+        let d = match shared {
             Some(shared) => {
                 let map = shared.map(i);
                 disturbance.evaluate_with(t_s, |f| waves[map[f]])
             }
             None => disturbance.evaluate(t_s),
         };
-        for k in 0..3 {
-            out.d1_m_s2[k].0[i] = d1[k];
-            out.d2_n_m[k].0[i] = d2[k];
-        }
+        put(out, i, d);
     }
 }
 
@@ -351,11 +367,8 @@ fn time_signals_into<const N: usize>(
 fn sample_of_lane<const N: usize>(
     signals: &LaneTimeSignals<N>,
     i: usize,
-) -> (
-    crate::reference::ReferenceSample,
-    (crate::math::Vec3, crate::math::Vec3),
-) {
-    let v = |x: &V3<N>| crate::math::Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
+) -> (crate::reference::ReferenceSample, (Vec3, Vec3)) {
+    let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
     (
         crate::reference::ReferenceSample {
             position: signals.position.each_ref().map(v),
@@ -381,7 +394,6 @@ fn evaluated_of_lane<const N: usize>(
 ) -> super::closed_loop::Evaluated {
     use crate::control::{Evaluation, Telemetry, TrackingErrors};
     use crate::linearization::LinearizedOutputs;
-    use crate::math::Vec3;
     let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
     let tel = telemetry;
     // x1..x4 or e1..e4 (per axis), then x5, x6 or e5, e6: the order of `to_array`.
@@ -436,7 +448,7 @@ fn evaluated_of_lane<const N: usize>(
 fn command_of<const N: usize>(input: &kernel::LaneInput<N>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
-        torque_n_m: crate::math::Vec3::new(
+        torque_n_m: Vec3::new(
             input.torque_n_m[0].0[i],
             input.torque_n_m[1].0[i],
             input.torque_n_m[2].0[i],
