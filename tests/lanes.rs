@@ -173,6 +173,9 @@ fn lanes_sum_each_runs_disturbance() {
         phase_rad: 0.3,
     });
     compare(&s, false, true);
+    // The first lane without any sinusoid, the others with theirs.
+    s[0].disturbance.sinusoids = Default::default();
+    compare(&s, false, true);
 }
 
 /// Lanes that stop — a barrier reached in flight (draws 1 and 3 of seed 5 reach theirs

@@ -32,6 +32,9 @@ impl<const N: usize> LaneSinusoids<N> {
     pub(super) fn new(banks: &[&SinusoidBank; N], shared: &SharedFrequencies) -> Option<Self> {
         let views: Vec<Vec<_>> = banks.iter().map(|b| b.terms().collect()).collect();
         let first = views.first()?;
+        if views.iter().any(|v| v.len() != first.len()) {
+            return None;
+        }
         let mut terms = Vec::with_capacity(first.len());
         for (k, t0) in first.iter().enumerate() {
             let mut term = LaneTerm {
@@ -44,10 +47,7 @@ impl<const N: usize> LaneSinusoids<N> {
             };
             for (i, view) in views.iter().enumerate() {
                 let t = view.get(k)?;
-                if view.len() != first.len()
-                    || t.axis != term.axis
-                    || shared.map(i)[t.frequency] != term.frequency
-                {
+                if t.axis != term.axis || shared.map(i)[t.frequency] != term.frequency {
                     return None;
                 }
                 term.amplitude.0[i] = t.amplitude;
