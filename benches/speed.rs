@@ -237,7 +237,10 @@ fn montecarlo(c: &mut Criterion) {
                         &closed_loop(s, c),
                         &s.initial,
                         &s.simulation,
-                        &mut |x| acc.push(x),
+                        &mut |x| {
+                            acc.push(x);
+                            helictl::sim::Flow::Continue(())
+                        },
                     );
                     acc.finish(&r.controller, &r.status, r.rhs_evaluations)
                 })

@@ -2,15 +2,39 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use helictl::experiment::{run_comparison_to, summary_table};
+use helictl::experiment::{run_to, summary_table};
 use helictl::model::{HelicopterParams, PlantState};
-use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard};
-use helictl::output::files::{check_run_directory, remove_in_flight, write_atomic};
+use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard, StudyConfig};
+use helictl::output::files::{read_bounded, replace_file, MAX_SCENARIO_BYTES, MAX_TABLE_BYTES};
+use helictl::output::{limits, transaction};
 use helictl::plot::plot_directory;
 use helictl::scenario::{check_feasibility, Override, Scenario, PAPER_SCENARIO_TOML};
 use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Prints to standard output; a closed or full stdout loses nothing that matters (the
+/// results are files), so its errors are ignored.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+/// Prints to standard error, ignoring its errors (a closed stderr is no reason to panic).
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
+/// Set by the first Ctrl-C / SIGTERM while a Monte Carlo listens: it finishes the runs in
+/// flight and keeps the complete rows as a partial study.
+static STOP: AtomicBool = AtomicBool::new(false);
+/// A Monte Carlo is flying and listens to [`STOP`].
+static LISTENING: AtomicBool = AtomicBool::new(false);
 
 #[derive(Parser)]
 #[command(
@@ -48,6 +72,10 @@ enum Command {
         /// value (numbers, arrays, quoted strings) or else a bare string.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Fly a scenario past the limits on steps, rows and output size (see the README,
+        /// "What helictl promises").
+        #[arg(long)]
+        allow_large: bool,
     },
     /// Redraw the figures (DIR/figures/*.png, *.svg) and DIR/report.html of a saved run.
     Plot {
@@ -68,7 +96,9 @@ enum Command {
     /// Many runs of a scenario with the parameters its [montecarlo] table varies, in
     /// parallel; writes runs.csv, summary.json and distribution figures.
     Montecarlo(MonteCarloArgs),
-    /// Join the output directories of Monte Carlo shards into one.
+    /// Join the output directories of the shards of one Monte Carlo study into the output
+    /// one job writes (byte for byte, worst/ included). Refuses shards of different studies,
+    /// missing, repeated, partial or damaged shards, and an output that is an input.
     Merge {
         /// Shard directories written by `helictl montecarlo --shard K/M`.
         #[arg(required = true)]
@@ -76,6 +106,9 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Accept missing or partial shards; the result is marked partial.
+        #[arg(long)]
+        partial: bool,
     },
     /// Scenario utilities.
     Scenario {
@@ -97,10 +130,11 @@ enum ControllersArg {
 #[derive(clap::Args)]
 struct MonteCarloArgs {
     /// Scenario file with a [montecarlo] table.
-    scenario: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    scenario: Option<PathBuf>,
     /// Number of runs (each with the --controllers asked for).
-    #[arg(long)]
-    runs: u64,
+    #[arg(long, required_unless_present = "resume")]
+    runs: Option<u64>,
     /// Which controllers fly each run: both (the comparison), blf or backstepping alone
     /// (half the time; a controller's rows are the same either way).
     #[arg(long, value_enum, default_value = "both")]
@@ -117,77 +151,90 @@ struct MonteCarloArgs {
     /// Keep full time series, figures and report of the K worst runs.
     #[arg(long, default_value_t = 0)]
     keep: usize,
-    /// Output directory.
-    #[arg(long)]
-    out: PathBuf,
+    /// Output directory (with --resume: the directory resumed, unless given).
+    #[arg(long, required_unless_present = "resume")]
+    out: Option<PathBuf>,
+    /// Finish the partial study in DIR (left by an interrupt) with the settings it records:
+    /// the result is the bytes one uninterrupted job writes.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "runs", "set"])]
+    resume: Option<PathBuf>,
     /// Override a scenario key, KEY=VALUE (repeatable), e.g. --set plant.mass_kg=8.8
     /// --set controller.k[0]=0.01 --set simulation.integrator=rk4. VALUE is a TOML
     /// value (numbers, arrays, quoted strings) or else a bare string.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Fly a study past the limits on its total work (see the README).
+    #[arg(long)]
+    allow_large: bool,
 }
 
-fn parse_shard(text: &str) -> Result<Shard> {
-    let (k, m) = text
-        .split_once('/')
-        .with_context(|| format!("--shard {text:?}: expected K/M, e.g. 2/8"))?;
-    let (index, count): (u64, u64) = (
-        k.trim()
-            .parse()
-            .with_context(|| format!("--shard {text:?}: K is not a number"))?,
-        m.trim()
-            .parse()
-            .with_context(|| format!("--shard {text:?}: M is not a number"))?,
-    );
-    if count == 0 || index == 0 || index > count {
-        bail!("--shard {text:?}: need 1 ≤ K ≤ M");
-    }
-    Ok(Shard { index, count })
-}
-
-fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
-    let text = std::fs::read_to_string(&args.scenario)
-        .with_context(|| format!("cannot read scenario {}", args.scenario.display()))?;
-    let overrides = parse_overrides(&args.set)?;
-    let base = Scenario::from_toml_with(&text, &overrides)
-        .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
-    let spec = MonteCarloSpec::from_toml(&base.source)
-        .with_context(|| format!("invalid scenario {}", args.scenario.display()))?;
-    let shard = parse_shard(&args.shard)?;
-    if args.runs == 0 {
-        bail!("--runs must be ≥ 1");
-    }
-    check_run_directory(&args.out)?;
-    let n = shard.range(args.runs).count() as u64;
-    let bar = indicatif::ProgressBar::new(n).with_style(
+fn progress_bar(n: u64) -> indicatif::ProgressBar {
+    indicatif::ProgressBar::new(n).with_style(
         indicatif::ProgressStyle::with_template(
             "{elapsed_precise} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    )
+}
+
+/// Flies (or resumes) the study; the output directory and what it gave.
+fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, PathBuf)> {
+    if let Some(dir) = &args.resume {
+        let out = args.out.clone().unwrap_or_else(|| dir.clone());
+        let study = helictl::montecarlo::read_study(dir)?;
+        let todo = study.shard()?.range(study.runs).count() as u64;
+        let bar = progress_bar(todo.saturating_sub(study.completed_runs));
+        let outcome =
+            helictl::montecarlo::resume_to(dir, &out, args.threads, &|k| bar.inc(k), &STOP);
+        bar.finish_and_clear();
+        return Ok((outcome?, out));
+    }
+    let (Some(path), Some(runs), Some(out)) = (&args.scenario, args.runs, &args.out) else {
+        bail!("give a scenario, --runs and --out, or --resume DIR");
+    };
+    let text = read_bounded(path, MAX_SCENARIO_BYTES)?;
+    let overrides = parse_overrides(&args.set)?;
+    let base = Scenario::from_toml_with(&text, &overrides)
+        .with_context(|| format!("invalid scenario {}", path.display()))?;
+    let spec = MonteCarloSpec::from_toml(&base.source)
+        .with_context(|| format!("invalid scenario {}", path.display()))?;
+    let shard = Shard::parse(&args.shard).context("--shard")?;
     let controllers = match args.controllers {
         ControllersArg::Both => Controllers::Both,
         ControllersArg::Blf => Controllers::Proposed,
         ControllersArg::Backstepping => Controllers::Baseline,
     };
-    let started = std::time::Instant::now();
-    let rows = helictl::montecarlo::run_controllers(
-        &base,
-        &spec,
-        args.runs,
-        args.seed,
+    let flown = shard.range(runs.min(limits::MAX_RUNS)).count() as u64;
+    let per_run = if controllers == Controllers::Both {
+        2
+    } else {
+        1
+    };
+    limits::check_montecarlo(&base, runs, flown, per_run, args.keep, args.allow_large)?;
+    let cfg = StudyConfig {
+        base: &base,
+        spec: &spec,
+        runs,
+        seed: args.seed,
         shard,
-        args.threads,
+        threads: args.threads,
         controllers,
-        &|| bar.inc(1),
-    )?;
+        keep: args.keep,
+    };
+    let bar = progress_bar(flown);
+    let outcome = helictl::montecarlo::fly_to(out, &cfg, &|k| bar.inc(k), &STOP);
     bar.finish_and_clear();
-    let flown_s = started.elapsed().as_secs_f64();
-    let summary = helictl::montecarlo::write_outputs(&args.out, &rows)?;
-    let kept =
-        helictl::montecarlo::keep_worst(&args.out, &base, &spec, args.seed, &rows, args.keep)?;
-    for (name, c) in &summary.controllers {
-        println!(
+    Ok((outcome?, out.clone()))
+}
+
+fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
+    let started = std::time::Instant::now();
+    LISTENING.store(true, Ordering::SeqCst);
+    let flown = fly_study(&args);
+    LISTENING.store(false, Ordering::SeqCst);
+    let (outcome, out) = flown?;
+    for (name, c) in &outcome.summary.controllers {
+        say!(
             "{name:<13} runs {:>6}  completed {:>6}  success (all barriers held) {:>6.1} %  stops {:?}",
             c.runs,
             c.completed,
@@ -195,22 +242,33 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
             c.stops
         );
     }
+    let flown_s = started.elapsed().as_secs_f64();
     let threads = match args.threads {
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         t => t,
     };
-    println!(
+    say!(
         "flew {} controller runs in {flown_s:.2} s on {threads} thread(s): {:.0} per minute",
-        rows.len(),
-        rows.len() as f64 / flown_s.max(1e-9) * 60.0
+        outcome.study.rows,
+        outcome.study.rows as f64 / flown_s.max(1e-9) * 60.0
     );
-    if !kept.is_empty() {
-        println!(
-            "kept the worst runs {kept:?} in {}",
-            args.out.join("worst").display()
+    if !outcome.kept.is_empty() {
+        say!(
+            "kept the worst runs {:?} in {}",
+            outcome.kept,
+            out.join("worst").display()
         );
     }
-    println!("wrote {}", args.out.display());
+    if !outcome.study.complete {
+        tell!(
+            "interrupted: the first {} runs of the share are in {} as a partial study; finish it with `helictl montecarlo --resume {}`",
+            outcome.study.completed_runs,
+            out.display(),
+            out.display()
+        );
+        return Ok(ExitCode::from(130));
+    }
+    say!("wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -221,7 +279,8 @@ struct ReplayArgs {
     /// Initial state x,y,z,vx,vy,vz,phi,theta,psi,p,q,r (SI units).
     #[arg(long, allow_hyphen_values = true)]
     x0: String,
-    /// Output CSV of states.
+    /// Output CSV of states (`-`: standard output). An existing file is replaced
+    /// atomically; anything else there (a link, FIFO, device) is refused.
     #[arg(long)]
     out: PathBuf,
     /// Inputs between rows: zero-order hold or linear interpolation.
@@ -242,6 +301,9 @@ struct ReplayArgs {
     /// Plant force model.
     #[arg(long, value_enum, default_value_t = ForceArg::Simplified)]
     force_model: ForceArg,
+    /// Replay past the limit on RK4 steps (rows × substeps).
+    #[arg(long)]
+    allow_large: bool,
 }
 
 #[derive(Subcommand)]
@@ -280,8 +342,7 @@ fn load_scenario(path: Option<&Path>, set: &[String]) -> Result<Scenario> {
         None => Ok(Scenario::from_toml_with(PAPER_SCENARIO_TOML, &overrides)
             .context("invalid paper scenario with --set")?),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read scenario {}", p.display()))?;
+            let text = read_bounded(p, MAX_SCENARIO_BYTES)?;
             Scenario::from_toml_with(&text, &overrides)
                 .with_context(|| format!("invalid scenario {}", p.display()))
         }
@@ -311,22 +372,22 @@ fn run(
     out: PathBuf,
     no_plots: bool,
     set: &[String],
+    allow_large: bool,
 ) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref(), set)?;
-    check_run_directory(&out)?;
-    let comparison = run_comparison_to(&scenario, &out)
+    let runs = 2 + usize::from(scenario.sampled_comparison.is_some());
+    limits::check_run(&scenario, runs, allow_large)?;
+    let comparison = run_to(&scenario, &out, !no_plots)
         .with_context(|| format!("run refused or outputs not written to {}", out.display()))?;
-    print!("{}", summary_table(&comparison));
+    let _ = write!(std::io::stdout().lock(), "{}", summary_table(&comparison));
     if !no_plots {
-        let figures = plot_directory(&out)?;
-        println!(
-            "\nwrote {} figures to {} and {}",
-            figures.len(),
+        say!(
+            "\nwrote the figures to {} and {}",
             out.join("figures").display(),
             out.join("report.html").display()
         );
     }
-    println!("\nwrote {}", out.display());
+    say!("\nwrote {}", out.display());
     let stopped = comparison.proposed.metrics.stop_time_s.is_some()
         || comparison.baseline.metrics.stop_time_s.is_some();
     Ok(if stopped {
@@ -339,9 +400,9 @@ fn run(
 fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
     let scenario = load_scenario(Some(&path), set)?;
     let feasibility = check_feasibility(&scenario).context("scenario refused")?;
-    println!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
+    say!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
     for e in &feasibility.entries {
-        println!(
+        say!(
             "  {:<6} e(0) = {:>11.5}   kb = {:<8} usage = {:.3}",
             e.name,
             e.value,
@@ -350,6 +411,13 @@ fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn integrator_of(arg: IntegratorArg, rtol: f64, atol: f64, substeps: u32) -> ReplayIntegrator {
+    match arg {
+        IntegratorArg::Dop853 => ReplayIntegrator::Dop853 { rtol, atol },
+        IntegratorArg::Rk4 => ReplayIntegrator::Rk4 { substeps },
+    }
 }
 
 fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
@@ -363,17 +431,33 @@ fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
         rtol,
         atol,
         force_model,
+        allow_large,
     } = args;
     let x0 = parse_x0(&x0)?;
-    if !(rtol > 0.0 && atol > 0.0) {
-        bail!("--rtol and --atol must be > 0");
+    if !(1e-15..=0.1).contains(&rtol) {
+        bail!("--rtol {rtol:e} must be within [1e-15, 0.1]");
+    }
+    if !(1e-300..=1e3).contains(&atol) {
+        bail!("--atol {atol:e} must be within [1e-300, 1e3]");
     }
     if substeps == 0 {
         bail!("--substeps must be ≥ 1");
     }
-    let text = std::fs::read_to_string(&input)
-        .with_context(|| format!("cannot read {}", input.display()))?;
+    if out != Path::new("-") {
+        if let Ok(m) = std::fs::symlink_metadata(&out) {
+            if !m.file_type().is_file() {
+                bail!(
+                    "--out {}: it exists and is not a regular file (a link, FIFO, device or directory); name another file, or - for standard output",
+                    out.display()
+                );
+            }
+        }
+    }
+    let text = read_bounded(&input, MAX_TABLE_BYTES)?;
     let rows = parse_inputs(&text).with_context(|| format!("{}", input.display()))?;
+    if let ReplayIntegrator::Rk4 { .. } = integrator_of(integrator, rtol, atol, substeps) {
+        limits::check_replay(rows.len(), substeps, allow_large)?;
+    }
     let params = HelicopterParams {
         force_model: match force_model {
             ForceArg::Simplified => helictl::model::ForceModel::Simplified,
@@ -385,20 +469,24 @@ fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
         HoldArg::Zoh => Hold::Zoh,
         HoldArg::Linear => Hold::Linear,
     };
-    let integrator = match integrator {
-        IntegratorArg::Dop853 => ReplayIntegrator::Dop853 { rtol, atol },
-        IntegratorArg::Rk4 => ReplayIntegrator::Rk4 { substeps },
-    };
+    let integrator = integrator_of(integrator, rtol, atol, substeps);
     let result = replay(&params, &x0, &rows, hold, integrator);
-    write_atomic(&out, &states_to_csv(&result.states)?)
-        .with_context(|| format!("cannot write {}", out.display()))?;
+    let csv = states_to_csv(&result.states)?;
+    if out == Path::new("-") {
+        // Standard output: a closed pipe ends the output, quietly.
+        let _ = std::io::stdout().lock().write_all(&csv);
+    } else {
+        replace_file(&out, &csv)?;
+    }
     match result.stopped {
         None => {
-            println!("wrote {} states to {}", result.states.len(), out.display());
+            if out != Path::new("-") {
+                say!("wrote {} states to {}", result.states.len(), out.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Some((t, reason)) => {
-            eprintln!(
+            tell!(
                 "error: replay stopped at t = {t} s: {reason}; the {} states before it are in {}",
                 result.states.len(),
                 out.display()
@@ -408,15 +496,29 @@ fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
     }
 }
 
+/// Ctrl-C / SIGTERM: a listening Monte Carlo finishes its runs in flight and keeps the
+/// complete rows (the first signal); otherwise, or at a second signal, every output being
+/// written is abandoned (its directory keeps its previous result) and helictl exits.
+fn on_interrupt() {
+    if LISTENING.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
+        tell!("\ninterrupted: finishing the runs in flight to keep a partial study (Ctrl-C again to abandon it)");
+        return;
+    }
+    transaction::abandon_all();
+    tell!("\ninterrupted: nothing was changed in the output directory being written");
+    std::process::exit(130);
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    // Ctrl-C / SIGTERM: finished files are complete (written atomically); remove the ones
-    // still in flight and stop.
-    let _ = ctrlc::set_handler(|| {
-        remove_in_flight();
-        eprintln!("interrupted: files already written are complete; nothing half-written is left");
-        std::process::exit(130);
-    });
+    let _ = ctrlc::set_handler(on_interrupt);
+    // A write past RLIMIT_FSIZE fails with EFBIG (reported, cleaned up) instead of killing
+    // the process midway.
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to "ignore" has no preconditions.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
     let verbose = cli.verbose;
     let result = match cli.command {
         Command::Run {
@@ -424,9 +526,10 @@ fn main() -> ExitCode {
             out,
             no_plots,
             set,
-        } => run(scenario, out, no_plots, &set),
+            allow_large,
+        } => run(scenario, out, no_plots, &set, allow_large),
         Command::Plot { dir } => plot_directory(&dir).map(|figures| {
-            println!(
+            say!(
                 "wrote {} figures and {}",
                 figures.len(),
                 dir.join("report.html").display()
@@ -437,32 +540,42 @@ fn main() -> ExitCode {
         Command::Scenario {
             action: ScenarioAction::Show,
         } => {
-            print!("{PAPER_SCENARIO_TOML}");
+            let _ = write!(std::io::stdout().lock(), "{PAPER_SCENARIO_TOML}");
             Ok(ExitCode::SUCCESS)
         }
         Command::Replay(args) => run_replay(args),
         Command::Montecarlo(args) => montecarlo(args),
-        Command::Merge { dirs, out } => helictl::montecarlo::merge(&dirs)
-            .and_then(|rows| {
-                check_run_directory(&out)?;
-                helictl::montecarlo::write_outputs(&out, &rows)
-            })
-            .map(|summary| {
-                println!("merged {} runs into {}", summary.runs, out.display());
+        Command::Merge { dirs, out, partial } => {
+            helictl::montecarlo::merge_to(&dirs, &out, partial).map(|merged| {
+                say!(
+                    "merged {} runs ({} rows) into {}{}",
+                    merged.study.completed_runs,
+                    merged.study.rows,
+                    out.display(),
+                    if merged.study.complete {
+                        String::new()
+                    } else {
+                        format!(
+                            " — a PARTIAL study (missing shards {:?})",
+                            merged.missing_shards
+                        )
+                    }
+                );
                 ExitCode::SUCCESS
-            }),
+            })
+        }
     };
     match result {
         Ok(code) => code,
         Err(e) if verbose => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                tell!("  caused by: {cause}");
             }
             ExitCode::FAILURE
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            tell!("error: {e:#}");
             ExitCode::FAILURE
         }
     }

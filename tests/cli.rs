@@ -185,7 +185,7 @@ fn bad_files_and_arguments_exit_non_zero_without_a_panic() {
         ),
         (
             vec!["run", "/nonexistent/scenario.toml"],
-            "cannot read scenario",
+            "cannot read /nonexistent/scenario.toml: No such file",
         ),
     ];
     for (args, needle) in cases {

@@ -310,7 +310,7 @@ fn streamed_and_in_memory_runs_write_the_same_files() {
     let b = common::scratch_dir("stream-b");
     let memory = helictl::experiment::run_comparison(&scenario).unwrap();
     helictl::experiment::write_outputs(&a, &memory).unwrap();
-    let streamed = helictl::experiment::run_comparison_to(&scenario, &b).unwrap();
+    let streamed = helictl::experiment::run_to(&scenario, &b, false).unwrap();
     assert!(streamed.streamed && streamed.proposed.result.samples.is_empty());
     assert_eq!(memory.proposed.result.samples.len(), 401);
     assert_same_files_then_remove(
@@ -321,7 +321,7 @@ fn streamed_and_in_memory_runs_write_the_same_files() {
             "backstepping/timeseries.csv",
             "blf-sampled/timeseries.csv",
             "metrics.json",
-            helictl::output::files::MANIFEST,
+            helictl::output::transaction::MANIFEST,
         ],
     );
 }

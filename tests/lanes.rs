@@ -75,10 +75,22 @@ fn compare_with(
     let mut logs: [Vec<LogSample>; LANES] = std::array::from_fn(|_| Vec::new());
     let [a, b, c, d] = &mut logs;
     let (mut sa, mut sb, mut sc, mut sd) = (
-        |s: &LogSample| a.push(*s),
-        |s: &LogSample| b.push(*s),
-        |s: &LogSample| c.push(*s),
-        |s: &LogSample| d.push(*s),
+        |s: &LogSample| {
+            a.push(*s);
+            helictl::sim::Flow::Continue(())
+        },
+        |s: &LogSample| {
+            b.push(*s);
+            helictl::sim::Flow::Continue(())
+        },
+        |s: &LogSample| {
+            c.push(*s);
+            helictl::sim::Flow::Continue(())
+        },
+        |s: &LogSample| {
+            d.push(*s);
+            helictl::sim::Flow::Continue(())
+        },
     );
     let (results, redone) = simulate_lanes_counted(
         runs,

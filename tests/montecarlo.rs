@@ -67,30 +67,49 @@ fn one_controller_alone_gives_its_rows_of_the_comparison() {
         .is_some());
 }
 
+/// The study of `small()` flown by the library into `out`.
+fn fly(
+    base: &Scenario,
+    spec: &MonteCarloSpec,
+    runs: u64,
+    shard: Shard,
+    keep: usize,
+    out: &std::path::Path,
+) {
+    let cfg = montecarlo::StudyConfig {
+        base,
+        spec,
+        runs,
+        seed: 3,
+        shard,
+        threads: 2,
+        controllers: montecarlo::Controllers::Both,
+        keep,
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    montecarlo::fly_to(out, &cfg, &|_| {}, &stop).unwrap();
+}
+
 #[test]
-fn two_shards_merged_equal_one_run() {
+fn two_shards_merged_equal_one_job_byte_for_byte() {
     let (base, spec, _) = small();
-    let whole = montecarlo::run(&base, &spec, 5, 3, Shard::WHOLE, 2, &|| {}).unwrap();
     let dir = common::scratch_dir("shards");
+    fly(&base, &spec, 5, Shard::WHOLE, 2, &dir.join("whole"));
     let mut dirs = Vec::new();
     for k in 1..=2 {
-        let rows =
-            montecarlo::run(&base, &spec, 5, 3, Shard { index: k, count: 2 }, 1, &|| {}).unwrap();
         let d = dir.join(format!("shard{k}"));
-        montecarlo::write_outputs(&d, &rows).unwrap();
+        fly(&base, &spec, 5, Shard { index: k, count: 2 }, 2, &d);
         dirs.push(d);
     }
-    let merged = montecarlo::merge(&dirs).unwrap();
+    let merged = dir.join("merged");
+    montecarlo::merge_to(&dirs, &merged, false).unwrap();
+    common::assert_same_tree(&dir.join("whole"), &merged);
+    // The rows are those the library's Vec API gives.
+    let rows = montecarlo::run(&base, &spec, 5, 3, Shard::WHOLE, 2, &|| {}).unwrap();
     assert_eq!(
-        montecarlo::to_csv(&merged).unwrap(),
-        montecarlo::to_csv(&whole).unwrap()
+        std::fs::read(merged.join("runs.csv")).unwrap(),
+        montecarlo::to_csv(&rows).unwrap()
     );
-    assert_eq!(
-        montecarlo::summarize(&merged),
-        montecarlo::summarize(&whole)
-    );
-    // A shard merged twice is refused.
-    assert!(montecarlo::merge(&[dirs[0].clone(), dirs[0].clone()]).is_err());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -9,7 +9,7 @@ use helictl::scenario::Scenario;
 use helictl::sim::dop853::{Dop853, Dop853Settings};
 use helictl::sim::lanes::{eligible, simulate_lanes, LaneRun, OneLane, LANES};
 use helictl::sim::rk4::rk4_step;
-use helictl::sim::{Integrator, LogSample, RunStatus};
+use helictl::sim::{Integrator, RunStatus};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -147,8 +147,16 @@ fn lane_batches_allocate_nothing_per_step() {
             delay_samples: 0,
         };
         assert!(runs.iter().all(|r| eligible(r, &settings)));
-        let mut sinks: [&mut dyn FnMut(&LogSample); LANES] =
-            [&mut |_| logged += 1, &mut |_| {}, &mut |_| {}, &mut |_| {}];
+        let go = || helictl::sim::Flow::Continue(());
+        let mut sinks: [&mut helictl::sim::Sink; LANES] = [
+            &mut |_| {
+                logged += 1;
+                go()
+            },
+            &mut |_| go(),
+            &mut |_| go(),
+            &mut |_| go(),
+        ];
         let mut results = None;
         let n = allocations_during(|| {
             results = Some(simulate_lanes(

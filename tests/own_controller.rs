@@ -106,7 +106,7 @@ fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
     assert_eq!(one.len(), 5);
     let dir = std::env::temp_dir().join(format!("helictl-own-mc-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let summary = montecarlo::write_outputs(&dir, &one).unwrap();
+    let summary = montecarlo::write_rows(&dir, &one).unwrap();
     assert_eq!(summary.runs, 5);
     assert_eq!(
         summary.controllers.keys().collect::<Vec<_>>(),

@@ -107,6 +107,16 @@ impl DrydenTurbulence {
         Vec3::new(l_uv, l_uv, h) * FT
     }
 
+    /// Samples [`generate`](Self::generate) draws for `duration_s` (the series and the run-in
+    /// of the shaping filters), as a float so that no input overflows it.
+    pub fn samples_for(&self, duration_s: f64) -> f64 {
+        let scale = self.scales_m();
+        let b = scale[1].max(scale[2]) / self.transport_speed_m_s;
+        (duration_s / self.sample_interval_s).ceil()
+            + 2.0
+            + (5.0 * b / self.sample_interval_s).ceil()
+    }
+
     /// Draws the series over `duration_s`.
     pub fn generate(&self, duration_s: f64) -> TurbulenceSeries {
         let dt = self.sample_interval_s;
@@ -167,4 +177,18 @@ impl DrydenTurbulence {
             samples,
         }
     }
+}
+
+/// The ranges the scenario accepts, so that no series is absurd.
+pub mod limits {
+    /// Altitude of the low-altitude model, m (the model is specified for 10–1000 ft; a
+    /// value outside it clamps in the formulas).
+    pub const ALTITUDE_M: [f64; 2] = [0.1, 3000.0];
+    /// Transport (air-relative) speed, m/s; below the floor the frozen-field model does
+    /// not hold and the filters' time constants L/V grow without bound.
+    pub const TRANSPORT_SPEED_M_S: [f64; 2] = [0.5, 300.0];
+    /// Interval of the drawn series, s.
+    pub const SAMPLE_INTERVAL_S: [f64; 2] = [1e-4, 1.0];
+    /// Most samples a series may take (run-in included): 3 × 8 bytes each.
+    pub const MAX_SAMPLES: f64 = 2e7;
 }

@@ -12,7 +12,7 @@
 //! d1 and d2 are what the plant feels; the run logs them so the observers can be judged.
 
 mod drag;
-mod dryden;
+pub mod dryden;
 mod gust;
 mod sinusoid;
 mod wind;

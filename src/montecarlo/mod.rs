@@ -9,11 +9,27 @@
 //! `uniform` on [0.9, 1.1]). Run i draws from a ChaCha8 generator seeded by (seed, i) alone;
 //! its turbulence and sensor seeds derive from the same pair.
 
+mod fly;
+mod merge;
+mod rows;
 mod spec;
+mod study;
 mod summary;
+mod worst;
 
+pub use fly::{fly_into, fly_to, resume_to, Outcome, StudyConfig};
+pub use merge::{merge_to, Merged};
+pub use rows::{
+    flatten, from_csv, header, metric_columns, row_of_record, sha256_hex, to_csv, to_csv_with,
+    RowWriter, RunRow,
+};
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
-pub use summary::{summarize, summary_value, worst_error_after_settling, Summary};
+pub use study::{read_study, Study, SummaryFile};
+pub use summary::{
+    summarize, summary_value, worst_error_after_settling, ControllerTally, Summary, SummaryBuilder,
+    DISTRIBUTIONS,
+};
+pub use worst::{worst_directory, WorstRuns};
 
 use crate::control::Backstepping;
 use crate::control::Controller;
@@ -25,25 +41,6 @@ use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-
-/// One row of `runs.csv`: a run of one controller.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunRow {
-    /// Run index.
-    pub run: u64,
-    /// The run's seed.
-    pub seed: u64,
-    /// Controller name.
-    pub controller: String,
-    /// Sampled values, by path, in the spec's order.
-    pub sampled: Vec<(String, String)>,
-    /// `completed`, `stopped` or `infeasible`.
-    pub status: String,
-    /// Completed with every barrier held (|e|/kb < 1 throughout).
-    pub success: bool,
-    /// Flattened metrics (name → value), empty when infeasible.
-    pub metrics: BTreeMap<String, String>,
-}
 
 /// Which controllers each run flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -88,41 +85,6 @@ impl Shard {
     }
 }
 
-/// Flattens a metrics record to `name → value` columns (arrays get `_0`, `_1`, … suffixes;
-/// barrier records become `usage_<error>` and `margin_<error>`).
-pub fn flatten(m: &RunMetrics) -> BTreeMap<String, String> {
-    let mut out = BTreeMap::new();
-    let value = serde_json::to_value(m).unwrap_or(serde_json::Value::Null);
-    let Some(obj) = value.as_object() else {
-        return out;
-    };
-    for (k, v) in obj {
-        match (k.as_str(), v) {
-            ("controller" | "status", _) => {}
-            ("barriers", serde_json::Value::Array(bs)) => {
-                for b in bs {
-                    let e = b["error"].as_str().unwrap_or("?").replace(['[', ']'], "");
-                    out.insert(format!("usage_{e}"), b["max_usage"].to_string());
-                    out.insert(format!("margin_{e}"), b["min_margin"].to_string());
-                }
-            }
-            ("theorem1", _) => {}
-            (_, serde_json::Value::Array(a)) => {
-                for (i, x) in a.iter().enumerate() {
-                    out.insert(format!("{k}_{i}"), x.to_string());
-                }
-            }
-            (_, serde_json::Value::String(s)) => {
-                out.insert(k.clone(), s.clone());
-            }
-            (_, x) => {
-                out.insert(k.clone(), x.to_string());
-            }
-        }
-    }
-    out
-}
-
 /// One run's draw: its scenario and sampled values, or the rows of a run that cannot start.
 enum Draw {
     Feasible {
@@ -154,7 +116,7 @@ fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: Controll
 /// The rows of the runs `runs` (in order; each run's proposed row, then its baseline row).
 /// Groups of `LANES` feasible runs fly together in SIMD lanes when they can
 /// ([`run_metrics_lanes`]); the rest one by one. Either way the rows are the same.
-fn rows_for_batch(
+pub(crate) fn rows_for_batch(
     base: &Scenario,
     spec: &MonteCarloSpec,
     seed: u64,
@@ -373,159 +335,25 @@ pub fn run_with(
     })
 }
 
-/// `runs.csv` text of `rows`.
-pub fn to_csv(rows: &[RunRow]) -> Result<Vec<u8>, csv::Error> {
-    let mut metric_names: Vec<String> = rows
-        .iter()
-        .flat_map(|r| r.metrics.keys().cloned())
-        .collect();
-    metric_names.sort();
-    metric_names.dedup();
-    let sampled_names: Vec<String> = rows
-        .first()
-        .map(|r| r.sampled.iter().map(|(k, _)| k.clone()).collect())
-        .unwrap_or_default();
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["run".to_string(), "seed".into(), "controller".into()];
-    header.extend(sampled_names.iter().map(|n| format!("sampled:{n}")));
-    header.extend(["status".to_string(), "success".into()]);
-    header.extend(metric_names.iter().cloned());
-    w.write_record(&header)?;
-    for r in rows {
-        let mut rec = vec![r.run.to_string(), r.seed.to_string(), r.controller.clone()];
-        rec.extend(r.sampled.iter().map(|(_, v)| v.clone()));
-        rec.extend([r.status.clone(), r.success.to_string()]);
-        rec.extend(
-            metric_names
-                .iter()
-                .map(|n| r.metrics.get(n).cloned().unwrap_or_default()),
-        );
-        w.write_record(&rec)?;
+/// Writes rows flown by the library ([`run`], [`run_with`]) as `runs.csv`, `summary.json`
+/// (the statistics alone: such an output records no study, so it cannot be merged or
+/// resumed) and the distribution figures into `dir`, as one transaction. Returns the
+/// summary.
+pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summary> {
+    let tx = crate::output::transaction::OutputDir::begin(dir)?;
+    crate::output::files::write_new(&tx.path().join("runs.csv"), &to_csv(rows)?)?;
+    let mut sorted: Vec<&RunRow> = rows.iter().collect();
+    sorted.sort_by_key(|r| r.run);
+    let mut builder = SummaryBuilder::default();
+    for r in sorted {
+        builder.push(r);
     }
-    w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
-}
-
-/// Reads `runs.csv` back (for `helictl merge`).
-pub fn from_csv(text: &str) -> anyhow::Result<Vec<RunRow>> {
-    let mut r = csv::Reader::from_reader(text.as_bytes());
-    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
-    let mut rows = Vec::new();
-    for rec in r.records() {
-        let rec = rec?;
-        let get = |name: &str| -> anyhow::Result<String> {
-            let i = header
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| anyhow::anyhow!("runs.csv has no column `{name}`"))?;
-            Ok(rec.get(i).unwrap_or("").to_string())
-        };
-        let mut row = RunRow {
-            run: get("run")?.parse()?,
-            seed: get("seed")?.parse()?,
-            controller: get("controller")?,
-            sampled: Vec::new(),
-            status: get("status")?,
-            success: get("success")? == "true",
-            metrics: BTreeMap::new(),
-        };
-        for (i, h) in header.iter().enumerate() {
-            let v = rec.get(i).unwrap_or("").to_string();
-            if let Some(name) = h.strip_prefix("sampled:") {
-                row.sampled.push((name.to_string(), v));
-            } else if !["run", "seed", "controller", "status", "success"].contains(&h.as_str())
-                && !v.is_empty()
-            {
-                row.metrics.insert(h.clone(), v);
-            }
-        }
-        rows.push(row);
-    }
-    Ok(rows)
-}
-
-/// Writes `runs.csv`, `summary.json` and the distribution figures into `dir` (new, empty,
-/// or holding a previous helictl output). Returns the summary.
-pub fn write_outputs(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summary> {
-    use crate::output::files::{prepare_run_directory, record_outputs, write_atomic};
-    prepare_run_directory(dir)?;
-    write_atomic(&dir.join("runs.csv"), &to_csv(rows)?)?;
-    let summary = summarize(rows);
-    write_atomic(
-        &dir.join("summary.json"),
+    let summary = builder.finish();
+    crate::output::files::write_new(
+        &tx.path().join("summary.json"),
         &serde_json::to_vec_pretty(&summary)?,
     )?;
-    let mut written: Vec<std::path::PathBuf> = vec!["runs.csv".into(), "summary.json".into()];
-    for png in crate::plot::montecarlo_figures(rows, &dir.join("figures"))? {
-        if let Ok(rel) = png.strip_prefix(dir) {
-            written.push(rel.to_path_buf());
-            written.push(rel.with_extension("svg"));
-        }
-    }
-    record_outputs(dir, &written)?;
+    crate::plot::montecarlo_figures(&builder, &tx.path().join("figures"))?;
+    tx.commit()?;
     Ok(summary)
-}
-
-/// Reruns the `k` worst runs (the proposed controller stopped, or used most of a barrier)
-/// with full time series, figures and report into `dir/worst/run-<i>/`.
-pub fn keep_worst(
-    dir: &std::path::Path,
-    base: &Scenario,
-    spec: &MonteCarloSpec,
-    seed: u64,
-    rows: &[RunRow],
-    k: usize,
-) -> anyhow::Result<Vec<u64>> {
-    // The worst runs of the proposed controller (of the baseline when it flew alone).
-    let primary = if rows.iter().any(|r| r.controller == "blf") {
-        "blf"
-    } else {
-        "backstepping"
-    };
-    let mut candidates: Vec<(bool, f64, u64)> = rows
-        .iter()
-        .filter(|r| r.controller == primary && r.status != "infeasible")
-        .map(|r| (r.status == "stopped", summary_value(r, "max_usage"), r.run))
-        .collect();
-    // Stopped first, then by usage (largest first), then by run index.
-    candidates.sort_by(|a, b| b.0.cmp(&a.0).then(b.1.total_cmp(&a.1)).then(a.2.cmp(&b.2)));
-    let mut kept = Vec::new();
-    let mut written = Vec::new();
-    for &(_, _, run) in candidates.iter().take(k) {
-        let Ok((scenario, _)) = spec.sample(base, seed, run) else {
-            continue;
-        };
-        let sub = std::path::Path::new("worst").join(format!("run-{run}"));
-        crate::experiment::run_comparison_to(&scenario, &dir.join(&sub))?;
-        crate::plot::plot_directory(&dir.join(&sub))?;
-        let manifest =
-            std::fs::read_to_string(dir.join(&sub).join(crate::output::files::MANIFEST))?;
-        written.extend(manifest.lines().map(|l| sub.join(l)));
-        written.push(sub.join(crate::output::files::MANIFEST));
-        kept.push(run);
-    }
-    crate::output::files::record_outputs(dir, &written)?;
-    Ok(kept)
-}
-
-/// Joins the `runs.csv` of several shard directories (refusing a run that appears twice).
-pub fn merge(dirs: &[std::path::PathBuf]) -> anyhow::Result<Vec<RunRow>> {
-    let mut rows = Vec::new();
-    for d in dirs {
-        let path = d.join("runs.csv");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
-        rows.extend(from_csv(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?);
-    }
-    rows.sort_by_key(|r| r.run);
-    let mut seen = std::collections::BTreeSet::new();
-    for r in &rows {
-        if !seen.insert((r.run, r.controller.clone())) {
-            anyhow::bail!(
-                "run {} ({}) appears in more than one shard",
-                r.run,
-                r.controller
-            );
-        }
-    }
-    Ok(rows)
 }

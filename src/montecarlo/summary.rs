@@ -88,7 +88,10 @@ pub fn worst_error_after_settling(row: &RunRow) -> f64 {
         .fold(f64::NAN, f64::max)
 }
 
-const METRICS: [&str; 6] = [
+/// The metrics whose distributions are summarised and drawn, with `worst_error_after_settling`
+/// as the first.
+pub const DISTRIBUTIONS: [&str; 7] = [
+    "max_abs_e1_after_settling_worst_axis_m",
     "max_usage",
     "peak_thrust_accel_n_s2",
     "peak_tail_thrust_n",
@@ -97,66 +100,128 @@ const METRICS: [&str; 6] = [
     "peak_torque_n_m",
 ];
 
-/// Summarises rows (any order).
-pub fn summarize(rows: &[RunRow]) -> Summary {
-    let mut by: BTreeMap<String, Vec<&RunRow>> = BTreeMap::new();
-    for r in rows {
-        by.entry(r.controller.clone()).or_default().push(r);
-    }
-    let mut controllers = BTreeMap::new();
-    for (name, rs) in &by {
-        let mut metrics = BTreeMap::new();
-        if let Some(p) = percentiles(rs.iter().map(|r| worst_error_after_settling(r)).collect()) {
-            metrics.insert("max_abs_e1_after_settling_worst_axis_m".to_string(), p);
+/// One controller's counts and the values of its [`DISTRIBUTIONS`], run by run.
+#[derive(Debug, Clone, Default)]
+pub struct ControllerTally {
+    runs: usize,
+    completed: usize,
+    infeasible: usize,
+    successes: usize,
+    stops: BTreeMap<String, usize>,
+    /// Per entry of [`DISTRIBUTIONS`], one value per run (NaN where undefined).
+    pub values: [Vec<f64>; 7],
+}
+
+/// The summary built row by row, keeping only what its statistics and figures need (seven
+/// numbers per run and controller). Rows must come grouped by run (as a Monte Carlo writes
+/// them); [`summarize`] sorts first.
+#[derive(Debug, Clone, Default)]
+pub struct SummaryBuilder {
+    /// Per controller, in the order first seen.
+    pub controllers: Vec<(String, ControllerTally)>,
+    runs: usize,
+    current: Option<(u64, Option<bool>, Option<bool>)>,
+    proposed_only: usize,
+    baseline_only: usize,
+}
+
+impl SummaryBuilder {
+    /// Takes in one row.
+    pub fn push(&mut self, r: &RunRow) {
+        if self.current.is_none_or(|(run, _, _)| run != r.run) {
+            self.settle();
+            self.current = Some((r.run, None, None));
+            self.runs += 1;
         }
-        for m in METRICS {
-            if let Some(p) = percentiles(rs.iter().map(|r| num(r, m)).collect()) {
-                metrics.insert(m.to_string(), p);
+        if let Some((_, p, b)) = self.current.as_mut() {
+            match r.controller.as_str() {
+                "blf" => *p = Some(r.success),
+                "backstepping" => *b = Some(r.success),
+                _ => {}
             }
         }
-        let mut stops = BTreeMap::new();
-        for r in rs.iter().filter(|r| r.status != "completed") {
+        let i = match self
+            .controllers
+            .iter()
+            .position(|(n, _)| *n == r.controller)
+        {
+            Some(i) => i,
+            None => {
+                self.controllers
+                    .push((r.controller.clone(), ControllerTally::default()));
+                self.controllers.len() - 1
+            }
+        };
+        let t = &mut self.controllers[i].1;
+        t.runs += 1;
+        t.completed += usize::from(r.status == "completed");
+        t.infeasible += usize::from(r.status == "infeasible");
+        t.successes += usize::from(r.success);
+        if r.status != "completed" {
             let kind = r
                 .metrics
                 .get("stop_kind")
                 .cloned()
                 .unwrap_or_else(|| r.status.clone());
-            *stops.entry(kind).or_insert(0) += 1;
+            *t.stops.entry(kind).or_insert(0) += 1;
         }
-        controllers.insert(
-            name.clone(),
-            ControllerSummary {
-                runs: rs.len(),
-                completed: rs.iter().filter(|r| r.status == "completed").count(),
-                infeasible: rs.iter().filter(|r| r.status == "infeasible").count(),
-                success_rate: rs.iter().filter(|r| r.success).count() as f64
-                    / rs.len().max(1) as f64,
-                stops,
-                metrics,
-            },
-        );
+        for (k, key) in DISTRIBUTIONS.iter().enumerate() {
+            t.values[k].push(if k == 0 {
+                worst_error_after_settling(r)
+            } else {
+                num(r, key)
+            });
+        }
     }
-    let success = |c: &str| -> BTreeMap<u64, bool> {
-        rows.iter()
-            .filter(|r| r.controller == c)
-            .map(|r| (r.run, r.success))
-            .collect()
-    };
-    let (p, b) = (success("blf"), success("backstepping"));
-    let both = !p.is_empty() && !b.is_empty();
-    let only = |x: &BTreeMap<u64, bool>, y: &BTreeMap<u64, bool>| {
-        both.then(|| {
-            x.iter()
-                .filter(|(i, s)| **s && !y.get(i).copied().unwrap_or(false))
-                .count()
-        })
-    };
-    let (proposed_only_successes, baseline_only_successes) = (only(&p, &b), only(&b, &p));
-    let runs: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.run).collect();
-    Summary {
-        runs: runs.len(),
-        controllers,
-        proposed_only_successes,
-        baseline_only_successes,
+
+    fn settle(&mut self) {
+        if let Some((_, p, b)) = self.current.take() {
+            self.proposed_only += usize::from(p == Some(true) && b != Some(true));
+            self.baseline_only += usize::from(b == Some(true) && p != Some(true));
+        }
     }
+
+    /// The summary of the rows taken in.
+    pub fn finish(&self) -> Summary {
+        let mut this = self.clone();
+        this.settle();
+        let mut controllers = BTreeMap::new();
+        for (name, t) in &this.controllers {
+            let mut metrics = BTreeMap::new();
+            for (key, v) in DISTRIBUTIONS.iter().zip(&t.values) {
+                if let Some(p) = percentiles(v.clone()) {
+                    metrics.insert(key.to_string(), p);
+                }
+            }
+            controllers.insert(
+                name.clone(),
+                ControllerSummary {
+                    runs: t.runs,
+                    completed: t.completed,
+                    infeasible: t.infeasible,
+                    success_rate: t.successes as f64 / t.runs.max(1) as f64,
+                    stops: t.stops.clone(),
+                    metrics,
+                },
+            );
+        }
+        let both = controllers.contains_key("blf") && controllers.contains_key("backstepping");
+        Summary {
+            runs: this.runs,
+            controllers,
+            proposed_only_successes: both.then_some(this.proposed_only),
+            baseline_only_successes: both.then_some(this.baseline_only),
+        }
+    }
+}
+
+/// Summarises rows (any order).
+pub fn summarize(rows: &[RunRow]) -> Summary {
+    let mut sorted: Vec<&RunRow> = rows.iter().collect();
+    sorted.sort_by_key(|r| r.run);
+    let mut b = SummaryBuilder::default();
+    for r in sorted {
+        b.push(r);
+    }
+    b.finish()
 }

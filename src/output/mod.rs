@@ -2,8 +2,12 @@
 //!
 //! * [`metrics`] — everything measured on a run, and the verdicts on the paper's claims;
 //! * [`timeseries`] — the CSV layout (SI units in every header);
-//! * [`files`] — atomic writes (temporary file + rename).
+//! * [`files`] — bounded reads, new files, single files replaced atomically;
+//! * [`transaction`] — output directories written as transactions (staging, lock, swap);
+//! * [`limits`] — bounds on the work and output a scenario asks for.
 
 pub mod files;
+pub mod limits;
 pub mod metrics;
 pub mod timeseries;
+pub mod transaction;

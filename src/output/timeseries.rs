@@ -113,56 +113,54 @@ pub fn to_csv(samples: &[LogSample]) -> Result<Vec<u8>, csv::Error> {
     w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
 }
 
-/// Writes a time series row by row to a temporary file, renamed into place by
-/// [`TimeseriesWriter::finish`]: a long run never holds its history in memory.
+/// Writes a time series row by row into a new file (inside a staging directory): a long
+/// run never holds its history in memory. Errors name the file.
 pub struct TimeseriesWriter {
     writer: csv::Writer<std::io::BufWriter<std::fs::File>>,
     values: Vec<f64>,
     text: ryu::Buffer,
-    tmp: std::path::PathBuf,
     path: std::path::PathBuf,
-    _in_flight: crate::output::files::InFlight,
 }
 
 impl TimeseriesWriter {
-    /// Starts `path` (directories created) with the header.
+    /// Starts `path` (new; directories created) with the header.
     pub fn create(path: &std::path::Path) -> anyhow::Result<Self> {
-        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)?;
-        }
-        let tmp = crate::output::files::temporary_sibling(path);
-        let in_flight = crate::output::files::InFlight::new(tmp.clone());
-        let file = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        let file = std::io::BufWriter::new(crate::output::files::create_new(path)?);
         let mut writer = csv::Writer::from_writer(file);
-        writer.write_record(header())?;
+        writer
+            .write_record(header())
+            .map_err(|e| write_error(path, e))?;
         Ok(Self {
             writer,
             values: Vec::with_capacity(96),
             text: ryu::Buffer::new(),
-            tmp,
             path: path.to_path_buf(),
-            _in_flight: in_flight,
         })
     }
 
     /// Appends one sample.
-    pub fn push(&mut self, s: &LogSample) -> csv::Result<()> {
+    pub fn push(&mut self, s: &LogSample) -> anyhow::Result<()> {
         fill_row(s, &mut self.values);
         write_numbers(&mut self.writer, &self.values, &mut self.text)
+            .map_err(|e| write_error(&self.path, e))
     }
 
-    /// Flushes and moves the file into place.
+    /// Flushes and syncs the file.
     pub fn finish(self) -> anyhow::Result<()> {
+        let path = self.path;
         let file = self
             .writer
             .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", self.path.display(), e.error()))?;
+            .map_err(|e| write_error(&path, e.into_error()))?;
         file.into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", self.path.display(), e.error()))?
-            .sync_all()?;
-        std::fs::rename(&self.tmp, &self.path)?;
-        Ok(())
+            .map_err(|e| write_error(&path, e.into_error()))?
+            .sync_all()
+            .map_err(|e| write_error(&path, e))
     }
+}
+
+fn write_error(path: &std::path::Path, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("cannot write {}: {e}", path.display())
 }
 
 #[cfg(test)]

@@ -395,9 +395,9 @@ fn draw_3d<DB: DrawingBackend>(
     let p = &run.proposed;
     let (x, y, z) = (p.col("x_m")?, p.col("y_m")?, p.col("z_m")?);
     let (xd, yd, zd) = (p.col("xd_m")?, p.col("yd_m")?, p.col("zd_m")?);
+    // Ranges from finite values only; no finite value at all: a unit box (an empty panel).
     let range = |a: &[f64], b: &[f64]| {
-        let lo = a.iter().chain(b).copied().fold(f64::INFINITY, f64::min);
-        let hi = a.iter().chain(b).copied().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = super::panels::extent(a.iter().chain(b).copied()).unwrap_or((0.0, 1.0));
         let pad = 0.05 * (hi - lo).max(1e-3);
         (lo - pad)..(hi + pad)
     };

@@ -2,7 +2,7 @@
 
 use super::panels::drawing_error;
 use super::{controller_color, render_png_svg, Drawable, LIMIT};
-use crate::montecarlo::{summary_value, RunRow};
+use crate::montecarlo::{SummaryBuilder, DISTRIBUTIONS};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -38,7 +38,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<(
         .copied()
         .fold(f64::NEG_INFINITY, f64::max)
         .max(h.limit.unwrap_or(f64::NEG_INFINITY));
-    let (lo, hi) = if lo.is_finite() && hi > lo {
+    let (lo, hi) = if lo.is_finite() && hi > lo && (hi - lo).is_finite() {
         (lo, hi)
     } else {
         (0.0, 1.0)
@@ -118,25 +118,17 @@ impl Drawable for Hist<'_> {
     }
 }
 
-/// Histograms of the worst position error after settling and of the largest barrier usage,
-/// per controller, as PNG and SVG in `dir`.
-pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    // The controllers present, in the order of their first row.
-    let mut names: Vec<&str> = Vec::new();
-    for r in rows {
-        if !names.contains(&r.controller.as_str()) {
-            names.push(&r.controller);
-        }
-    }
-    let by = |c: &str, f: &dyn Fn(&RunRow) -> f64| -> Vec<f64> {
-        rows.iter().filter(|r| r.controller == c).map(f).collect()
-    };
-    let series = |f: &dyn Fn(&RunRow) -> f64| -> Vec<Series> {
-        names
+/// Draws the distribution figures of a Monte Carlo study into `dir` (new files): the
+/// worst-axis error after settling and the barrier usage as histograms, the key metrics as
+/// box plots, one series per controller. Returns the PNG paths.
+pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<PathBuf>> {
+    let series = |key: &str| -> Vec<Series> {
+        let k = DISTRIBUTIONS.iter().position(|d| *d == key).unwrap_or(0);
+        summary
+            .controllers
             .iter()
             .enumerate()
-            .map(|(i, c)| (c.to_string(), controller_color(c, i), by(c, f)))
+            .map(|(i, (c, t))| (c.clone(), controller_color(c, i), t.values[k].clone()))
             .collect()
     };
     let figures = [
@@ -146,7 +138,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
                 title: "Monte Carlo — worst-axis max |e1| after the settling time",
                 x_label: "max |e1| after settling [m]",
                 limit: None,
-                series: series(&crate::montecarlo::worst_error_after_settling),
+                series: series(DISTRIBUTIONS[0]),
             },
         ),
         (
@@ -155,7 +147,7 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
                 title: "Monte Carlo — largest barrier usage |e|/kb of each run",
                 x_label: "max |e|/kb [-]",
                 limit: Some(1.0),
-                series: series(&|r| summary_value(r, "max_usage")),
+                series: series("max_usage"),
             },
         ),
     ];
@@ -169,18 +161,10 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
         panels: BOX_METRICS
             .iter()
             .map(|(key, label)| {
-                let values = |c: &str| -> Vec<f64> {
-                    rows.iter()
-                        .filter(|r| r.controller == c)
-                        .map(|r| box_value(r, key))
-                        .filter(|v| v.is_finite())
-                        .collect()
-                };
-                let per_controller = names
-                    .iter()
-                    .enumerate()
-                    .map(|(i, c)| (c.to_string(), controller_color(c, i), values(c)))
-                    .collect();
+                let mut per_controller = series(key);
+                for s in &mut per_controller {
+                    s.2.retain(|v| v.is_finite());
+                }
                 (*label, per_controller)
             })
             .collect(),
@@ -191,23 +175,15 @@ pub fn montecarlo_figures(rows: &[RunRow], dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// Key metrics for the box plots: (column, axis label).
+/// Key metrics for the box plots: (entry of [`DISTRIBUTIONS`], axis label).
 const BOX_METRICS: [(&str, &str); 6] = [
-    ("worst_error_after_settling", "max |e1| after settling [m]"),
+    (DISTRIBUTIONS[0], "max |e1| after settling [m]"),
     ("max_usage", "max |e|/kb [-]"),
     ("peak_thrust_accel_n_s2", "peak |T_M2| [N/s²]"),
     ("peak_tail_thrust_n", "peak |T_T| [N]"),
     ("peak_flapping_rad_0", "peak |a| [rad]"),
     ("peak_flapping_rad_1", "peak |b| [rad]"),
 ];
-
-fn box_value(r: &RunRow, key: &str) -> f64 {
-    if key == "worst_error_after_settling" {
-        crate::montecarlo::worst_error_after_settling(r)
-    } else {
-        summary_value(r, key)
-    }
-}
 
 /// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.
 struct Boxes {
@@ -233,7 +209,7 @@ impl Drawable for Boxes {
             let all: Vec<f64> = series.iter().flat_map(|s| s.2.iter()).copied().collect();
             let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let (lo, hi) = if lo.is_finite() && hi > lo {
+            let (lo, hi) = if lo.is_finite() && hi > lo && (hi - lo).is_finite() {
                 (lo, hi)
             } else {
                 (0.0, 1.0)

@@ -48,6 +48,9 @@ pub const LIMIT: plotters::style::RGBColor = plotters::style::RGBColor(214, 39, 
 
 static FONT: Once = Once::new();
 
+/// Largest metrics.json read back, bytes.
+const MAX_JSON_BYTES: u64 = 64 << 20;
+
 /// Something drawable on any plotters backend.
 pub(crate) trait Drawable {
     /// Draws into `root`; returns the number of curves drawn.
@@ -57,35 +60,34 @@ pub(crate) trait Drawable {
     ) -> anyhow::Result<usize>;
 }
 
-/// Draws `figure` as `png` (through a temporary file and a rename) and as SVG text, which
-/// is written to `svg` atomically and returned with the curve count.
+/// Draws `figure` as `png` and as SVG text, which is written to `svg` and returned with the
+/// curve count. Both files are new (inside a staging directory).
 pub(crate) fn render_png_svg(
     figure: &impl Drawable,
     size: (u32, u32),
     png: &std::path::Path,
     svg: &std::path::Path,
 ) -> anyhow::Result<(String, usize)> {
-    use crate::output::files::{temporary_sibling, write_atomic, InFlight};
     use anyhow::Context;
     use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
     register_font();
-    let tmp = temporary_sibling(png);
-    let _in_flight = InFlight::new(tmp.clone());
+    if let Some(dir) = png.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
     let curves = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        let root = BitMapBackend::new(png, size).into_drawing_area();
         let n = figure.draw_on(&root)?;
-        root.present().map_err(panels::drawing_error)?;
+        root.present()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png.display()))?;
         n
     };
-    std::fs::rename(&tmp, png).with_context(|| format!("cannot write {}", png.display()))?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         figure.draw_on(&root)?;
         root.present().map_err(panels::drawing_error)?;
     }
-    write_atomic(svg, text.as_bytes())
-        .with_context(|| format!("cannot write {}", svg.display()))?;
+    crate::output::files::write_new(svg, text.as_bytes())?;
     Ok((text, curves))
 }
 
@@ -117,10 +119,10 @@ impl RunDirectory {
     /// Reads `dir` as written by `helictl run`.
     pub fn load(dir: &std::path::Path) -> anyhow::Result<Self> {
         use anyhow::Context;
-        let metrics: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.join("metrics.json"))
-                .with_context(|| format!("cannot read {}", dir.join("metrics.json").display()))?,
-        )
+        let metrics: serde_json::Value = serde_json::from_str(&crate::output::files::read_bounded(
+            &dir.join("metrics.json"),
+            MAX_JSON_BYTES,
+        )?)
         .context("metrics.json is not valid JSON")?;
         let name = |i: usize| {
             metrics["controllers"][i]["controller"]
@@ -137,8 +139,10 @@ impl RunDirectory {
             sampled,
             proposed: RunTable::load(&dir.join(&p).join("timeseries.csv"), &p)?,
             baseline: RunTable::load(&dir.join(&b).join("timeseries.csv"), &b)?,
-            scenario_toml: std::fs::read_to_string(dir.join("scenario.toml"))
-                .with_context(|| format!("cannot read {}", dir.join("scenario.toml").display()))?,
+            scenario_toml: crate::output::files::read_bounded(
+                &dir.join("scenario.toml"),
+                crate::output::files::MAX_SCENARIO_BYTES,
+            )?,
             metrics,
         })
     }
@@ -153,19 +157,35 @@ impl RunDirectory {
     }
 }
 
-/// Draws every figure into `DIR/figures/` and writes `DIR/report.html`.
-pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf>> {
+/// Draws every figure into `DIR/figures/` and writes `DIR/report.html`, where `DIR` is a
+/// run being written (a staging directory, [`crate::output::transaction`]). Returns the
+/// PNG paths.
+pub fn plot_into(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf>> {
     let run = RunDirectory::load(dir)?;
     let figures = render_figures(&run, &dir.join("figures"))?;
     write_report(&run, &figures, &dir.join("report.html"))?;
-    let mut written: Vec<std::path::PathBuf> = vec!["report.html".into()];
-    for f in &figures {
-        for p in [&f.png, &f.svg] {
-            if let Ok(relative) = p.strip_prefix(dir) {
-                written.push(relative.to_path_buf());
-            }
-        }
-    }
-    crate::output::files::record_outputs(dir, &written)?;
-    Ok(figures.iter().map(|f| f.png.clone()).collect())
+    Ok(figures.into_iter().map(|f| f.png).collect())
+}
+
+/// Redraws the figures and report of the saved run `dir` as a transaction: its other files
+/// are kept, and an interrupted or failed redraw leaves `dir` as it was. Returns the PNG
+/// paths.
+pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    use crate::output::transaction::{OutputDir, Previous};
+    let tx = OutputDir::begin(dir)?;
+    let Previous::Result(files) = tx.previous().clone() else {
+        anyhow::bail!("{} holds no run written by helictl run", dir.display());
+    };
+    let inputs: Vec<std::path::PathBuf> = files
+        .into_iter()
+        .filter(|f| !f.starts_with("figures") && f != std::path::Path::new("report.html"))
+        .collect();
+    tx.carry(&inputs)?;
+    let pngs = plot_into(tx.path())?;
+    let pngs = pngs
+        .iter()
+        .filter_map(|p| p.strip_prefix(tx.path()).ok().map(|r| dir.join(r)))
+        .collect();
+    tx.commit()?;
+    Ok(pngs)
 }

@@ -91,7 +91,11 @@ impl Panel {
     }
 }
 
-fn extent(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+/// Largest magnitude an axis reaches (a range of any finite values stays finite).
+const SPAN: f64 = 1e300;
+
+/// The range of the finite `values`, if there is any.
+pub(crate) fn extent(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let mut r: Option<(f64, f64)> = None;
     for v in values.filter(|v| v.is_finite()) {
         r = Some(match r {
@@ -149,7 +153,8 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Pan
             .filter(move |(x, _)| in_range(**x))
             .map(|(_, y)| *y)
     });
-    let (mut y0, mut y1) = extent(ys).unwrap_or((-1.0, 1.0));
+    let finite = extent(ys);
+    let (mut y0, mut y1) = finite.map_or((-1.0, 1.0), |(a, b)| (a.max(-SPAN), b.min(SPAN)));
     let pad = if y1 > y0 {
         0.06 * (y1 - y0)
     } else {
@@ -157,6 +162,7 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Pan
     };
     y0 -= pad;
     y1 += pad;
+    let (x0, x1) = (x0.max(-SPAN), x1.min(SPAN));
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 20))
@@ -216,6 +222,18 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Pan
                 .label(label.clone())
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], super::LIMIT));
         }
+    }
+    if finite.is_none() {
+        let (cx, cy) = (x0 + 0.5 * (x1 - x0), 0.5 * (y0 + y1));
+        chart
+            .draw_series([Text::new(
+                "no finite values to draw",
+                (cx, cy),
+                ("sans-serif", 18)
+                    .into_font()
+                    .color(&RGBColor(120, 120, 120)),
+            )])
+            .map_err(drawing_error)?;
     }
     chart
         .configure_series_labels()

@@ -1,7 +1,6 @@
 //! `DIR/report.html`: one self-contained page (figures inlined as SVG, no network).
 
 use super::{Figure, RunDirectory};
-use crate::output::files::write_atomic;
 use anyhow::Result;
 use serde_json::Value;
 use std::fmt::Write;
@@ -181,6 +180,6 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         "<h2>Scenario</h2>\n<pre>{}</pre>\n</body></html>",
         escape(&run.scenario_toml)
     );
-    write_atomic(path, h.as_bytes())?;
+    crate::output::files::write_new(path, h.as_bytes())?;
     Ok(())
 }

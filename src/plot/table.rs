@@ -15,14 +15,17 @@ pub struct RunTable {
 impl RunTable {
     /// Reads a CSV written by [`crate::output::timeseries::to_csv`].
     pub fn load(path: &Path, controller: &str) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        Self::parse(&text, controller).with_context(|| format!("{}", path.display()))
+        let file = crate::output::files::open_bounded(path, crate::output::files::MAX_TABLE_BYTES)?;
+        Self::read(file, controller).with_context(|| format!("{}", path.display()))
     }
 
     /// Parses CSV text.
     pub fn parse(text: &str, controller: &str) -> Result<Self> {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
+        Self::read(text.as_bytes(), controller)
+    }
+
+    fn read(input: impl std::io::Read, controller: &str) -> Result<Self> {
+        let mut r = csv::Reader::from_reader(input);
         let names: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
         let mut columns = vec![Vec::new(); names.len()];
         for (k, rec) in r.records().enumerate() {

@@ -44,6 +44,24 @@ impl Checker<'_> {
         }
     }
 
+    fn within(
+        &self,
+        path: &str,
+        v: f64,
+        lo: f64,
+        hi: f64,
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.fail(
+                path,
+                format!("must be within [{lo:e}, {hi:e}] {unit}, got {v:e}"),
+            ))
+        }
+    }
+
     fn non_negative(&self, path: &str, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
@@ -547,25 +565,54 @@ fn wind(
     let turbulence = match &w.turbulence {
         None => None,
         Some(t) => {
+            use crate::disturbance::dryden::limits as dl;
             let altitude_m = match t.altitude_m {
-                Some(h) => c.positive("wind.turbulence.altitude_m", h)?,
-                None => (w.ground_z_m - z0_m).max(3.048),
+                Some(h) => c.within(
+                    "wind.turbulence.altitude_m",
+                    h,
+                    dl::ALTITUDE_M[0],
+                    dl::ALTITUDE_M[1],
+                    "m",
+                )?,
+                None => (w.ground_z_m - z0_m).clamp(3.048, dl::ALTITUDE_M[1]),
             };
             let transport_speed_m_s = match t.transport_speed_m_s {
-                Some(v) => c.positive("wind.turbulence.transport_speed_m_s", v)?,
-                None => mean.speed_at(altitude_m).max(1.0),
+                Some(v) => c.within(
+                    "wind.turbulence.transport_speed_m_s",
+                    v,
+                    dl::TRANSPORT_SPEED_M_S[0],
+                    dl::TRANSPORT_SPEED_M_S[1],
+                    "m/s",
+                )?,
+                None => mean
+                    .speed_at(altitude_m)
+                    .clamp(1.0, dl::TRANSPORT_SPEED_M_S[1]),
             };
-            let interval = c.positive("wind.turbulence.sample_interval_s", t.sample_interval_s)?;
-            Some(
-                DrydenTurbulence {
-                    severity: t.severity,
-                    altitude_m,
-                    transport_speed_m_s,
-                    seed: t.seed,
-                    sample_interval_s: interval,
-                }
-                .generate(horizon_s),
-            )
+            let interval = c.within(
+                "wind.turbulence.sample_interval_s",
+                t.sample_interval_s,
+                dl::SAMPLE_INTERVAL_S[0],
+                dl::SAMPLE_INTERVAL_S[1],
+                "s",
+            )?;
+            let dryden = DrydenTurbulence {
+                severity: t.severity,
+                altitude_m,
+                transport_speed_m_s,
+                seed: t.seed,
+                sample_interval_s: interval,
+            };
+            let samples = dryden.samples_for(horizon_s);
+            if samples > dl::MAX_SAMPLES {
+                return Err(c.fail(
+                    "wind.turbulence.sample_interval_s",
+                    format!(
+                        "the turbulence series over simulation.horizon_s = {horizon_s:e} s at {interval:e} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
+                        dl::MAX_SAMPLES
+                    ),
+                ));
+            }
+            Some(dryden.generate(horizon_s))
         }
     };
     Ok(Wind {

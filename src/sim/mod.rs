@@ -19,7 +19,7 @@ mod stop;
 
 pub use closed_loop::{ClosedLoop, ClosedLoopState, CLOSED_LOOP_STATES};
 pub use run::{
-    simulate, simulate_reference, simulate_reference_with, simulate_with, Integrator, LogSample,
-    RunResult, SimulationSettings,
+    simulate, simulate_reference, simulate_reference_with, simulate_with, Flow, Integrator,
+    LogSample, RunResult, SimulationSettings, Sink,
 };
 pub use stop::{RunStatus, StopCause};

@@ -60,6 +60,13 @@ pub struct SimulationSettings {
     pub integrator: Integrator,
 }
 
+/// What a sink answers after each logged sample: go on, or stop the run there (its output
+/// failed, say); a run stopped so ends with [`StopCause::Aborted`].
+pub type Flow = core::ops::ControlFlow<()>;
+
+/// Where a run hands its logged samples.
+pub type Sink<'a> = dyn FnMut(&LogSample) -> Flow + 'a;
+
 /// One logged instant.
 #[derive(Debug, Clone, Copy)]
 pub struct LogSample {
@@ -156,7 +163,7 @@ pub fn simulate_reference(
 /// taken once, up front (up to a million; a longer log grows as it goes).
 fn keeping_the_log(
     settings: &SimulationSettings,
-    run: impl FnOnce(&mut dyn FnMut(&LogSample)) -> RunResult,
+    run: impl FnOnce(&mut Sink) -> RunResult,
 ) -> RunResult {
     let expected = settings.horizon_s / settings.output_interval_s.max(f64::MIN_POSITIVE) + 2.0;
     let capacity = if expected.is_finite() {
@@ -165,7 +172,10 @@ fn keeping_the_log(
         0
     };
     let mut samples = Vec::with_capacity(capacity);
-    let mut result = run(&mut |s| samples.push(*s));
+    let mut result = run(&mut |s| {
+        samples.push(*s);
+        Flow::Continue(())
+    });
     result.samples = samples;
     result
 }
@@ -182,7 +192,7 @@ pub fn simulate_with(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,
-    sink: &mut dyn FnMut(&LogSample),
+    sink: &mut Sink,
 ) -> RunResult {
     if let Some(controller) = cl.controller.as_backstepping() {
         let run = super::lanes::LaneRun {
@@ -209,7 +219,7 @@ pub fn simulate_reference_with(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,
-    sink: &mut dyn FnMut(&LogSample),
+    sink: &mut Sink,
 ) -> RunResult {
     simulate_on(cl, initial, settings, sink, false)
 }
@@ -220,7 +230,7 @@ fn simulate_on(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,
-    sink: &mut dyn FnMut(&LogSample),
+    sink: &mut Sink,
     lane_kernel: bool,
 ) -> RunResult {
     let mut result = RunResult {
@@ -295,7 +305,7 @@ fn run_rk4(
     period: Option<u32>,
     delay: u32,
     result: &mut RunResult,
-    sink: &mut dyn FnMut(&LogSample),
+    sink: &mut Sink,
 ) {
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
@@ -360,7 +370,14 @@ fn run_rk4(
         }
         if k % log_every == 0 {
             match log_sample(cl, t, &y, hold.as_ref(), offset.as_ref()) {
-                Ok(s) => sink(&s),
+                Ok(s) if sink(&s).is_break() => {
+                    result.status = RunStatus::Stopped {
+                        t_s: t,
+                        cause: StopCause::Aborted,
+                    };
+                    break;
+                }
+                Ok(_) => {}
                 Err(cause) => {
                     result.status = RunStatus::Stopped { t_s: t, cause };
                     break;
@@ -398,7 +415,7 @@ fn run_dop853(
     max_steps: u32,
     one_lane: Option<super::lanes::OneLane>,
     result: &mut RunResult,
-    sink: &mut dyn FnMut(&LogSample),
+    sink: &mut Sink,
 ) {
     // One integration over the horizon that lands exactly on every output time (no dense
     // output, no restarts: the last derivative and the step size carry over).
@@ -449,7 +466,14 @@ fn run_dop853(
             }
         }
         match log_sample(cl, t, solver.state(), None, bias.as_ref()) {
-            Ok(s) => sink(&s),
+            Ok(s) if sink(&s).is_break() => {
+                result.status = RunStatus::Stopped {
+                    t_s: t,
+                    cause: StopCause::Aborted,
+                };
+                return;
+            }
+            Ok(_) => {}
             Err(cause) => {
                 result.status = RunStatus::Stopped { t_s: t, cause };
                 return;

@@ -23,6 +23,8 @@ pub enum StopCause {
     },
     /// The adaptive integrator could not continue (step size underflow, too many steps).
     Integrator(String),
+    /// The run's sink asked to stop (its output failed).
+    Aborted,
 }
 
 impl fmt::Display for StopCause {
@@ -35,6 +37,7 @@ impl fmt::Display for StopCause {
             }
             StopCause::NotFinite { what } => write!(f, "{what} became NaN or infinite"),
             StopCause::Integrator(msg) => write!(f, "integrator failure: {msg}"),
+            StopCause::Aborted => write!(f, "aborted by its output"),
         }
     }
 }
@@ -55,6 +58,7 @@ impl StopCause {
             StopCause::NonPositiveThrust { .. } => "thrust",
             StopCause::NotFinite { .. } => "nan",
             StopCause::Integrator(_) => "integrator",
+            StopCause::Aborted => "aborted",
         }
     }
 }

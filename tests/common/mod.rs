@@ -99,3 +99,33 @@ pub fn written_run(name: &str, simulation_overrides: &str) -> std::path::PathBuf
     helictl::plot::plot_directory(&dir).expect("plot");
     dir
 }
+
+/// Asserts that the trees `a` and `b` hold the same files with the same bytes.
+#[allow(dead_code)]
+pub fn assert_same_tree(a: &std::path::Path, b: &std::path::Path) {
+    fn files(root: &std::path::Path) -> Vec<std::path::PathBuf> {
+        let mut out = Vec::new();
+        let mut todo = vec![root.to_path_buf()];
+        while let Some(d) = todo.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    todo.push(p);
+                } else {
+                    out.push(p.strip_prefix(root).unwrap().to_path_buf());
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+    let (fa, fb) = (files(a), files(b));
+    assert_eq!(fa, fb, "the same files");
+    for f in &fa {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{} differs",
+            f.display()
+        );
+    }
+}

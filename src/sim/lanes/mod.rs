@@ -22,8 +22,8 @@ pub use table::TimeTable;
 
 use super::rk4::rk4_step_between;
 use super::run::{log_sample, logged as logged_sample};
-use super::{ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus};
-use super::{SimulationSettings, StopCause};
+use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
+use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
@@ -470,7 +470,7 @@ pub fn simulate_lanes<const N: usize>(
     runs: &[LaneRun; N],
     settings: &SimulationSettings,
     shared: Shared,
-    sinks: &mut [&mut dyn FnMut(&LogSample); N],
+    sinks: &mut [&mut Sink; N],
 ) -> [RunResult; N] {
     simulate_lanes_counted(runs, settings, shared, sinks).0
 }
@@ -482,7 +482,7 @@ pub fn simulate_lanes_counted<const N: usize>(
     runs: &[LaneRun; N],
     settings: &SimulationSettings,
     shared: Shared,
-    sinks: &mut [&mut dyn FnMut(&LogSample); N],
+    sinks: &mut [&mut Sink; N],
 ) -> ([RunResult; N], [u64; N]) {
     let mut redone = [0u64; N];
     let mut results: [RunResult; N] = core::array::from_fn(|i| RunResult {
@@ -602,7 +602,10 @@ pub fn simulate_lanes_counted<const N: usize>(
                         signals_t,
                         i,
                     );
-                    sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated));
+                    if sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated)).is_break()
+                    {
+                        stop(&mut results, &mut alive, i, t, StopCause::Aborted);
+                    }
                     continue;
                 }
                 let hold_i = held.then_some(&hold[i]);
@@ -612,7 +615,10 @@ pub fn simulate_lanes_counted<const N: usize>(
                     .closed_loop
                     .remember_time_sample(t, reference, disturbance);
                 match log_sample(runs[i].closed_loop, t, &lane_of(&y, i), hold_i, None) {
-                    Ok(s) => sinks[i](&s),
+                    Ok(s) if sinks[i](&s).is_break() => {
+                        stop(&mut results, &mut alive, i, t, StopCause::Aborted)
+                    }
+                    Ok(_) => {}
                     Err(cause) => stop(&mut results, &mut alive, i, t, cause),
                 }
             }

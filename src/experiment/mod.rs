@@ -2,13 +2,18 @@
 //! metrics, verdicts and the files of `helictl run`.
 
 use crate::control::{Backstepping, Controller};
-use crate::output::files::{prepare_run_directory, record_outputs, write_atomic};
 use crate::output::metrics::{self, MetricsAccumulator, RunMetrics, Verdict};
-use crate::output::timeseries::{self, TimeseriesWriter};
+use crate::output::timeseries::TimeseriesWriter;
 use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
-use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, RunResult};
-use serde::Serialize;
+use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, Flow, RunResult};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+mod files;
+mod table;
+
+pub use files::{run_to, sampled_directory, write_outputs, write_outputs_into};
+pub use table::summary_table;
 
 /// One controller's run and its metrics.
 #[derive(Debug, Clone)]
@@ -36,7 +41,7 @@ pub struct Comparison {
     pub sampled: Option<SampledComparison>,
     /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
     pub warnings: Vec<String>,
-    /// The time series went straight to files (`run_comparison_to`); the runs' `samples`
+    /// The time series went straight to files (`run_comparison_into`); the runs' `samples`
     /// are empty.
     pub streamed: bool,
 }
@@ -124,6 +129,7 @@ fn run_streamed(
     controller: &Backstepping,
     csv: Option<&Path>,
     keep: bool,
+    failed: &AtomicBool,
 ) -> anyhow::Result<Streamed> {
     let mut acc = MetricsAccumulator::new(
         &scenario.controller.gains,
@@ -131,7 +137,7 @@ fn run_streamed(
         &scenario.metrics,
     );
     let mut writer = csv.map(TimeseriesWriter::create).transpose()?;
-    let mut write_error: Option<csv::Error> = None;
+    let mut write_error: Option<anyhow::Error> = None;
     let mut samples = Vec::new();
     let mut positions = Vec::new();
     let mut result = simulate_with(
@@ -142,17 +148,27 @@ fn run_streamed(
             acc.push(s);
             if let Some(w) = writer.as_mut() {
                 if let Err(e) = w.push(s) {
-                    write_error.get_or_insert(e);
+                    write_error = Some(e);
+                    failed.store(true, Ordering::Relaxed);
                 }
             }
             if keep {
                 samples.push(*s);
             }
             positions.push((s.t_s, [s.state[0], s.state[1], s.state[2]]));
+            // The first failed write, here or in a run beside this one, stops the run.
+            if failed.load(Ordering::Relaxed) {
+                Flow::Break(())
+            } else {
+                Flow::Continue(())
+            }
         },
     );
     if let Some(e) = write_error {
-        return Err(e.into());
+        return Err(e);
+    }
+    if failed.load(Ordering::Relaxed) {
+        anyhow::bail!("stopped: a run beside it failed to write its output");
     }
     if let Some(w) = writer {
         w.finish()?;
@@ -225,12 +241,13 @@ pub fn run_metrics_lanes(
         )
     });
     let results = {
-        let mut pushes = accs
-            .each_mut()
-            .map(|acc| move |s: &crate::sim::LogSample| acc.push(s));
-        let mut sinks = pushes
-            .each_mut()
-            .map(|p| p as &mut dyn FnMut(&crate::sim::LogSample));
+        let mut pushes = accs.each_mut().map(|acc| {
+            move |s: &crate::sim::LogSample| {
+                acc.push(s);
+                Flow::Continue(())
+            }
+        });
+        let mut sinks = pushes.each_mut().map(|p| p as &mut crate::sim::Sink);
         lanes::simulate_lanes(&runs, &settings, shared, &mut sinks)
     };
     let metrics: Vec<RunMetrics> = results
@@ -251,7 +268,10 @@ fn metrics_into(
         &closed_loop(scenario, controller),
         &scenario.initial,
         &scenario.simulation,
-        &mut |s| acc.push(s),
+        &mut |s| {
+            acc.push(s);
+            Flow::Continue(())
+        },
     );
     acc.finish(&result.controller, &result.status, result.rhs_evaluations)
 }
@@ -269,12 +289,13 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
 
 /// Like [`run_comparison`], but the time series stream into `DIR/<controller>/timeseries.csv`
 /// as the runs go (memory does not grow with the horizon); then writes the other files of
-/// [`write_outputs`].
-pub fn run_comparison_to(scenario: &Scenario, dir: &Path) -> anyhow::Result<Comparison> {
+/// [`write_outputs_into`]. `dir` is a directory being written (new files only: a staging
+/// directory of [`crate::output::transaction::OutputDir`]); [`run_to`] is the whole
+/// transaction. The first failed write stops every run.
+pub fn run_comparison_into(scenario: &Scenario, dir: &Path) -> anyhow::Result<Comparison> {
     let feasibility = check_feasibility(scenario)?;
-    prepare_run_directory(dir)?;
     let comparison = compare(scenario, feasibility, Some(dir))?;
-    write_outputs(dir, &comparison)?;
+    write_outputs_into(dir, &comparison)?;
     Ok(comparison)
 }
 
@@ -296,14 +317,16 @@ fn compare(
         csv(baseline.name().to_string()),
     );
     let s_csv = csv(sampled_directory(proposed.name()));
+    let failed = AtomicBool::new(false);
     let (p, b, sampled) = std::thread::scope(|s| {
-        let baseline_run = s.spawn(|| run_streamed(scenario, &baseline, b_csv.as_deref(), keep));
+        let baseline_run =
+            s.spawn(|| run_streamed(scenario, &baseline, b_csv.as_deref(), keep, &failed));
         let sampled_run = s.spawn(|| {
             sampled_scenario
                 .as_ref()
-                .map(|sc| run_streamed(sc, &proposed, s_csv.as_deref(), keep))
+                .map(|sc| run_streamed(sc, &proposed, s_csv.as_deref(), keep, &failed))
         });
-        let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep);
+        let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep, &failed);
         (p, baseline_run.join(), sampled_run.join())
     });
     let joined = |r: std::thread::Result<anyhow::Result<Streamed>>| {
@@ -409,193 +432,4 @@ fn warnings(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
         }
     }
     w
-}
-
-#[derive(Serialize)]
-struct MetricsFile<'a> {
-    scenario: &'a str,
-    helictl_version: &'a str,
-    settings: &'a crate::scenario::MetricsSettings,
-    controllers: Vec<&'a RunMetrics>,
-    verdicts: &'a [Verdict],
-    warnings: &'a [String],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sampled_comparison: Option<SampledFile<'a>>,
-}
-
-#[derive(Serialize)]
-struct SampledFile<'a> {
-    directory: String,
-    controller_rate_hz: f64,
-    max_position_difference_m: f64,
-    max_position_difference_after_settling_m: f64,
-    metrics: &'a RunMetrics,
-}
-
-/// Directory name of the sampled comparison run.
-pub fn sampled_directory(controller: &str) -> String {
-    format!("{controller}-sampled")
-}
-
-/// Writes `DIR/<controller>/timeseries.csv`, `DIR/metrics.json` and `DIR/scenario.toml`.
-///
-/// `DIR` must be new, empty, or hold a previous helictl run (whose files are removed
-/// first); the files written are listed in `DIR/.helictl-manifest`.
-pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
-    if !comparison.streamed {
-        prepare_run_directory(dir)?;
-    }
-    let mut written: Vec<std::path::PathBuf> = Vec::new();
-    let mut series: Vec<(String, &RunResult)> = vec![
-        (
-            comparison.proposed.result.controller.clone(),
-            &comparison.proposed.result,
-        ),
-        (
-            comparison.baseline.result.controller.clone(),
-            &comparison.baseline.result,
-        ),
-    ];
-    if let Some(s) = &comparison.sampled {
-        series.push((sampled_directory(&s.run.result.controller), &s.run.result));
-    }
-    for (name, run) in series {
-        let relative = Path::new(&name).join("timeseries.csv");
-        if !comparison.streamed {
-            write_atomic(&dir.join(&relative), &timeseries::to_csv(&run.samples)?)?;
-        }
-        written.push(relative);
-    }
-    let file = MetricsFile {
-        scenario: &comparison.scenario.name,
-        helictl_version: env!("CARGO_PKG_VERSION"),
-        settings: &comparison.scenario.metrics,
-        controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
-        verdicts: &comparison.verdicts,
-        warnings: &comparison.warnings,
-        sampled_comparison: comparison.sampled.as_ref().map(|s| SampledFile {
-            directory: sampled_directory(&s.run.result.controller),
-            controller_rate_hz: s.controller_rate_hz,
-            max_position_difference_m: s.max_position_difference_m,
-            max_position_difference_after_settling_m: s.max_position_difference_after_settling_m,
-            metrics: &s.run.metrics,
-        }),
-    };
-    let json = serde_json::to_vec_pretty(&file)?;
-    write_atomic(&dir.join("metrics.json"), &json)?;
-    write_atomic(
-        &dir.join("scenario.toml"),
-        comparison.scenario.source.as_bytes(),
-    )?;
-    written.push("metrics.json".into());
-    written.push("scenario.toml".into());
-    record_outputs(dir, &written)?;
-    Ok(())
-}
-
-/// The metrics table and verdicts, as printed by `helictl run`.
-pub fn summary_table(c: &Comparison) -> String {
-    use std::fmt::Write;
-    let (p, b) = (&c.proposed.metrics, &c.baseline.metrics);
-    let mut s = String::new();
-    for w in &c.warnings {
-        let _ = writeln!(s, "WARNING: {w}");
-    }
-    if !c.warnings.is_empty() {
-        s.push('\n');
-    }
-    let _ = writeln!(
-        s,
-        "{:<44} {:>14} {:>14}",
-        "metric", p.controller, b.controller
-    );
-    let row3 = |s: &mut String, name: &str, unit: &str, f: &dyn Fn(&RunMetrics) -> [f64; 3]| {
-        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            let label = format!("{name} {axis} [{unit}]");
-            let _ = writeln!(s, "{label:<44} {:>14.4e} {:>14.4e}", f(p)[i], f(b)[i]);
-        }
-    };
-    let row = |s: &mut String, name: &str, f: &dyn Fn(&RunMetrics) -> String| {
-        let _ = writeln!(s, "{name:<44} {:>14} {:>14}", f(p), f(b));
-    };
-    row(&mut s, "status", &|m| m.status.clone());
-    row(&mut s, "time to ‖e1‖∞ < tolerance [s]", &|m| {
-        m.time_to_tolerance_s
-            .map_or("never".into(), |t| format!("{t:.2}"))
-    });
-    row3(&mut s, "max |e1| after settling", "m", &|m| {
-        m.max_abs_e1_after_settling_m
-    });
-    row3(&mut s, "RMSE of e1", "m", &|m| m.rmse_e1_m);
-    row3(&mut s, "position overshoot", "m", &|m| m.overshoot_m);
-    row3(&mut s, "peak velocity error |x2|", "m/s", &|m| {
-        m.peak_velocity_error_m_s
-    });
-    row(&mut s, "max usage |e|/kb (all errors)", &|m| {
-        format!("{:.3}", m.max_usage)
-    });
-    row(&mut s, "peak |φ|, |θ| [deg]", &|m| {
-        format!(
-            "{:.1}, {:.1}",
-            m.peak_attitude_rad[0].to_degrees(),
-            m.peak_attitude_rad[1].to_degrees()
-        )
-    });
-    row(&mut s, "T_M range [N]", &|m| {
-        format!("{:.1}..{:.1}", m.thrust_range_n[0], m.thrust_range_n[1])
-    });
-    row(&mut s, "peak |T_T| [N]", &|m| {
-        format!("{:.3}", m.peak_tail_thrust_n)
-    });
-    row(&mut s, "peak |a|, |b| [rad]", &|m| {
-        format!(
-            "{:.4}, {:.4}",
-            m.peak_flapping_rad[0], m.peak_flapping_rad[1]
-        )
-    });
-    row(
-        &mut s,
-        "observer RMS error d1 [m/s²] after settling",
-        &|m| format!("{:.2e}", m.force_observer_rms_error_m_s2),
-    );
-    row(
-        &mut s,
-        "observer RMS error d2 [N·m] after settling",
-        &|m| format!("{:.2e}", m.moment_observer_rms_error_n_m),
-    );
-    s.push_str("\nbarrier usage max |e|/kb per constrained error (proposed / baseline):\n");
-    for (bp, bb) in p.barriers.iter().zip(&b.barriers) {
-        let flag = if bb.max_usage >= 1.0 {
-            "  baseline crosses"
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            s,
-            "  {:<6} kb = {:<6} {:>7.3} {:>7.3}{flag}",
-            bp.error, bp.bound, bp.max_usage, bb.max_usage
-        );
-    }
-    if let Some(sc) = &c.sampled {
-        let _ = writeln!(
-            s,
-            "\nsampled-data {} at {} Hz vs continuous: max position difference {:.3e} m, after settling {:.3e} m ({})",
-            sc.run.metrics.controller,
-            sc.controller_rate_hz,
-            sc.max_position_difference_m,
-            sc.max_position_difference_after_settling_m,
-            sc.run.metrics.status
-        );
-    }
-    s.push_str("\nverdicts on the paper's claims:\n");
-    for v in &c.verdicts {
-        let _ = writeln!(
-            s,
-            "  [{}] {} — {}",
-            if v.holds { "holds" } else { "FAILS" },
-            v.claim,
-            v.evidence
-        );
-    }
-    s
 }
