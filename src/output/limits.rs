@@ -27,7 +27,8 @@ const ROW_BYTES: f64 = 1800.0;
 /// What one run of a scenario asks for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
-    /// Integration steps (RK4: horizon / step; Dop853: its step budget, `max_steps`, at most).
+    /// Integration steps (RK4: horizon / step; Dop853: its step budget `max_steps`, and at
+    /// least one step per logged row).
     pub steps: f64,
     /// Logged rows.
     pub rows: f64,
@@ -39,7 +40,7 @@ pub fn estimate(scenario: &Scenario) -> Estimate {
     let rows = (s.horizon_s / s.output_interval_s).ceil() + 1.0;
     let steps = match s.integrator {
         Integrator::Rk4 { step_s, .. } => (s.horizon_s / step_s).ceil(),
-        Integrator::Dop853 { max_steps, .. } => f64::from(max_steps) + rows,
+        Integrator::Dop853 { max_steps, .. } => f64::from(max_steps).max(rows),
     };
     Estimate { steps, rows }
 }
@@ -51,6 +52,15 @@ fn refuse(what: String, keys: &str) -> anyhow::Error {
 /// Checks one run's steps and rows.
 fn check_one(scenario: &Scenario) -> Result<Estimate> {
     let e = estimate(scenario);
+    if e.rows > MAX_ROWS_PER_RUN {
+        return Err(refuse(
+            format!(
+                "a run would log {:.3e} rows, more than the {MAX_ROWS_PER_RUN:e} allowed",
+                e.rows
+            ),
+            "simulation.horizon_s × simulation.output_rate_hz",
+        ));
+    }
     if e.steps > MAX_STEPS_PER_RUN {
         let keys = match scenario.simulation.integrator {
             Integrator::Rk4 { .. } => "simulation.horizon_s / simulation.step_s",
@@ -62,15 +72,6 @@ fn check_one(scenario: &Scenario) -> Result<Estimate> {
                 e.steps
             ),
             keys,
-        ));
-    }
-    if e.rows > MAX_ROWS_PER_RUN {
-        return Err(refuse(
-            format!(
-                "a run would log {:.3e} rows, more than the {MAX_ROWS_PER_RUN:e} allowed",
-                e.rows
-            ),
-            "simulation.horizon_s × simulation.output_rate_hz",
         ));
     }
     Ok(e)

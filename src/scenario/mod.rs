@@ -11,7 +11,7 @@ pub mod keys;
 pub mod raw;
 mod validate;
 
-pub use error::ScenarioError;
+pub use error::{short, ScenarioError};
 pub use feasibility::{check_feasibility, error_label, Feasibility, FeasibilityEntry};
 pub use keys::Override;
 

@@ -1,5 +1,6 @@
 //! Range checks: raw scenario → [`Scenario`]. Every error names the path, value and rule.
 
+use super::error::short;
 use super::error::{locate, ScenarioError};
 use super::raw::{RawIntegrator, RawReference, RawScenario, RawSensors, RawWind};
 use super::{ControllerSpec, MetricsSettings, Scenario};
@@ -57,7 +58,12 @@ impl Checker<'_> {
         } else {
             Err(self.fail(
                 path,
-                format!("must be within [{lo:e}, {hi:e}] {unit}, got {v:e}"),
+                format!(
+                    "must be within [{}, {}] {unit}, got {}",
+                    short(lo),
+                    short(hi),
+                    short(v)
+                ),
             ))
         }
     }
@@ -607,7 +613,9 @@ fn wind(
                 return Err(c.fail(
                     "wind.turbulence.sample_interval_s",
                     format!(
-                        "the turbulence series over simulation.horizon_s = {horizon_s:e} s at {interval:e} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
+                        "the turbulence series over simulation.horizon_s = {} s at {} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
+                        short(horizon_s),
+                        short(interval),
                         dl::MAX_SAMPLES
                     ),
                 ));
