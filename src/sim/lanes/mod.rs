@@ -587,6 +587,9 @@ pub fn simulate_lanes_counted<const N: usize>(
             held = true;
         }
         if logged {
+            // Sinks that ask to stop, handled after the loop (a stop inside it slows the
+            // whole loop's code by several per cent).
+            let mut broke: Mask<N> = [false; N];
             for i in 0..N {
                 if !alive[i] {
                     continue;
@@ -602,10 +605,8 @@ pub fn simulate_lanes_counted<const N: usize>(
                         signals_t,
                         i,
                     );
-                    if sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated)).is_break()
-                    {
-                        stop(&mut results, &mut alive, i, t, StopCause::Aborted);
-                    }
+                    broke[i] = sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated))
+                        .is_break();
                     continue;
                 }
                 let hold_i = held.then_some(&hold[i]);
@@ -615,12 +616,12 @@ pub fn simulate_lanes_counted<const N: usize>(
                     .closed_loop
                     .remember_time_sample(t, reference, disturbance);
                 match log_sample(runs[i].closed_loop, t, &lane_of(&y, i), hold_i, None) {
-                    Ok(s) if sinks[i](&s).is_break() => {
-                        stop(&mut results, &mut alive, i, t, StopCause::Aborted)
-                    }
-                    Ok(_) => {}
+                    Ok(s) => broke[i] = sinks[i](&s).is_break(),
                     Err(cause) => stop(&mut results, &mut alive, i, t, cause),
                 }
+            }
+            for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
+                stop(&mut results, &mut alive, i, t, StopCause::Aborted);
             }
         }
         if k == n_steps || !alive.iter().any(|a| *a) {
