@@ -201,6 +201,48 @@ proptest! {
     }
 }
 
+/// A `runs.csv` as a Monte Carlo writes it (three short runs, both controllers).
+fn runs_csv() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        use helictl::montecarlo::{self, MonteCarloSpec, Shard};
+        let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+            .unwrap()
+            .replace(
+                "controller_rate_hz = 1000.0",
+                "controller_rate_hz = 1000.0\nhorizon_s = 0.2",
+            );
+        let base = Scenario::from_toml(&text).unwrap();
+        let spec = MonteCarloSpec::from_toml(&base.source).unwrap();
+        let rows = montecarlo::run(&base, &spec, 3, 1, Shard::WHOLE, 1, &|| {}).unwrap();
+        String::from_utf8(montecarlo::to_csv(&rows).unwrap()).unwrap()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// A `runs.csv` reads back to rows that write the same bytes; a mutated one is an error
+    /// naming its line, or rows that read back to themselves (what merge and resume rely on).
+    #[test]
+    fn runs_csv_round_trips_and_mutations_never_panic(ops in proptest::collection::vec((any::<u8>(), any::<usize>(), chars()), 0..6)) {
+        use helictl::montecarlo::{from_csv, to_csv};
+        let base = runs_csv();
+        let rows = from_csv(base).unwrap();
+        prop_assert_eq!(to_csv(&rows).unwrap(), base.as_bytes());
+        let text = mutate(base, &ops);
+        match from_csv(&text) {
+            Ok(rows) => {
+                if let Ok(bytes) = to_csv(&rows) {
+                    let again = from_csv(std::str::from_utf8(&bytes).unwrap()).unwrap();
+                    prop_assert_eq!(again, rows);
+                }
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
+
 /// A random term: a frequency from a short list (so that terms share frequencies), a phase
 /// that is zero half the time.
 fn sinusoid() -> impl Strategy<Value = helictl::disturbance::Sinusoid> {
