@@ -8,6 +8,8 @@
 
 use std::process::Command;
 
+// The child is reaped by wait4(2), which clippy does not see.
+#[allow(clippy::zombie_processes)]
 fn peak_kib_of(mut cmd: Command) -> (i64, std::process::ExitStatus, f64) {
     use std::os::unix::process::ExitStatusExt;
     let started = std::time::Instant::now();

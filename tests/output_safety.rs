@@ -167,18 +167,22 @@ fn a_single_file_output_refuses_what_is_not_a_regular_file() {
         .success());
     std::os::unix::fs::symlink(v.join("precious.txt"), dir.join("link.csv")).unwrap();
     let input = std::fs::canonicalize("data/hover_doublet_inputs.csv").unwrap();
-    for target in ["fifo", "link.csv", "victim", "/dev/null"] {
-        let o = run(
+    let replay_to = |target: &str| {
+        let x0 = "0,0,-10,0,0,0,0,0,0,0,0,0";
+        run(
             &[
                 "replay",
                 input.to_str().unwrap(),
                 "--x0",
-                "0,0,-10,0,0,0,0,0,0,0,0,0",
+                x0,
                 "--out",
                 target,
             ],
             &dir,
-        );
+        )
+    };
+    for target in ["fifo", "link.csv", "victim", "/dev/null"] {
+        let o = replay_to(target);
         assert_eq!(o.status.code(), Some(1), "{target}: {}", text(&o.stderr));
         assert!(text(&o.stderr).contains("not a regular file"), "{target}");
     }
@@ -188,17 +192,7 @@ fn a_single_file_output_refuses_what_is_not_a_regular_file() {
         .is_fifo_like());
     assert_victim_intact(&v);
     // `-` is standard output.
-    let o = run(
-        &[
-            "replay",
-            input.to_str().unwrap(),
-            "--x0",
-            "0,0,-10,0,0,0,0,0,0,0,0,0",
-            "--out",
-            "-",
-        ],
-        &dir,
-    );
+    let o = replay_to("-");
     assert!(o.status.success());
     assert_eq!(text(&o.stdout).lines().count(), 252);
     // An input that is not a regular file is refused, not read until memory runs out.
@@ -305,7 +299,7 @@ fn an_interrupted_rerun_leaves_the_previous_result_at_every_instant() {
 fn a_second_writer_is_refused_while_the_first_writes() {
     let dir = common::scratch_dir("concurrent");
     let first = helictl()
-        .args(["run", "--set", "simulation.horizon_s=60", "--out", "out"])
+        .args(["run", "--set", "simulation.horizon_s=120", "--out", "out"])
         .current_dir(&dir)
         .stdout(Stdio::null())
         .spawn()

@@ -283,7 +283,8 @@ fn merge_refuses_damaged_shards() {
     let parts = shards(&dir, &base, &spec);
     let csv = parts[1].join("runs.csv");
     let original = std::fs::read_to_string(&csv).unwrap();
-    let damage: [(&str, Box<dyn Fn(&str) -> String>); 4] = [
+    type Damage = Box<dyn Fn(&str) -> String>;
+    let damage: [(&str, Damage); 4] = [
         ("truncated", Box::new(|t| t[..t.len() - 40].to_string())),
         (
             "a row dropped",

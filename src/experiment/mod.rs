@@ -118,6 +118,11 @@ pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunRe
     )
 }
 
+/// A run stopped because a run beside it failed to write its output.
+#[derive(Debug, thiserror::Error)]
+#[error("stopped: a run beside it failed to write its output")]
+struct StoppedBeside;
+
 /// One run streamed through the metrics, optionally into a CSV file and optionally kept.
 struct Streamed {
     run: ControllerRun,
@@ -168,7 +173,7 @@ fn run_streamed(
         return Err(e);
     }
     if failed.load(Ordering::Relaxed) {
-        anyhow::bail!("stopped: a run beside it failed to write its output");
+        return Err(StoppedBeside.into());
     }
     if let Some(w) = writer {
         w.finish()?;
@@ -329,15 +334,30 @@ fn compare(
         let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep, &failed);
         (p, baseline_run.join(), sampled_run.join())
     });
-    let joined = |r: std::thread::Result<anyhow::Result<Streamed>>| {
-        r.unwrap_or_else(|_| Err(anyhow::anyhow!("a simulation thread panicked")))
+    let panicked = || anyhow::anyhow!("a simulation thread panicked");
+    let b = b.unwrap_or_else(|_| Err(panicked()));
+    let sampled = sampled.unwrap_or_else(|_| Some(Err(panicked())));
+    // The write that failed first is the cause; the runs it stopped only say so.
+    let cause = {
+        let errors = [p.as_ref().err(), b.as_ref().err()]
+            .into_iter()
+            .chain(sampled.as_ref().map(|r| r.as_ref().err()))
+            .flatten();
+        let mut first = None;
+        for e in errors {
+            if !e.is::<StoppedBeside>() {
+                first = Some(format!("{e:#}"));
+                break;
+            }
+            first.get_or_insert_with(|| format!("{e:#}"));
+        }
+        first
     };
-    let (p, b) = (p?, joined(b)?);
-    let sampled = match sampled {
-        Ok(Some(r)) => Some(r?),
-        Ok(None) => None,
-        Err(_) => anyhow::bail!("a simulation thread panicked"),
-    };
+    if let Some(e) = cause {
+        anyhow::bail!(e);
+    }
+    let (p, b) = (p?, b?);
+    let sampled = sampled.transpose()?;
     let settings = &scenario.metrics;
     let sampled = match (sampled, scenario.sampled_comparison) {
         (

@@ -272,6 +272,7 @@ fn carry_worst(shards: &[ShardDir], runs: &[u64], out: &Path) -> Result<()> {
         }
         for f in files {
             let (src, dst) = (s.dir.join(f), out.join(f));
+            crate::output::files::check_not_abandoned(&dst)?;
             if let Some(d) = dst.parent() {
                 std::fs::create_dir_all(d)?;
             }

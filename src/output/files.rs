@@ -55,8 +55,17 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Refuses to start a file once an interrupt abandons the outputs being written.
+pub fn check_not_abandoned(path: &Path) -> Result<()> {
+    if super::transaction::abandoned() {
+        bail!("not writing {}: interrupted", path.display());
+    }
+    Ok(())
+}
+
 /// Creates `path` (which must not exist; its directories are created) for writing.
 pub fn create_new(path: &Path) -> Result<std::fs::File> {
+    check_not_abandoned(path)?;
     if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }

@@ -8,6 +8,8 @@
 
 pub mod files;
 pub mod limits;
+mod lock;
 pub mod metrics;
+mod previous;
 pub mod timeseries;
 pub mod transaction;

@@ -11,118 +11,49 @@
 //! one. A transaction dropped without commit, or abandoned by an interrupt
 //! ([`abandon_all`]), removes its staging directory and leaves `DIR` as it was.
 
+use super::lock::DirLock;
+pub use super::previous::{inspect, Previous, MANIFEST};
+use super::previous::{list_files, MAX_ENTRIES};
 use anyhow::{bail, Context, Result};
 use std::fs;
 use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
-
-/// Name of the manifest listing the files of a result, relative to its directory.
-pub const MANIFEST: &str = ".helictl-manifest";
-
-/// Most entries a previous result may hold (the check of what it holds is bounded).
-const MAX_ENTRIES: usize = 200_000;
 
 /// Staging directories in flight and their locks; held while a commit swaps, so an
 /// interrupt removes either the new result before the swap or the old one after it.
 static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
 
+/// Set once the staging directories are being abandoned: no new file may be created.
+static ABANDONED: AtomicBool = AtomicBool::new(false);
+
 /// Removes every staging directory in flight and its lock (for a Ctrl-C / SIGTERM handler
-/// that then exits): the directories being written keep their previous result.
+/// that then exits): the directories being written keep their previous result. Writers
+/// still running create no new file from here on ([`abandoned`]).
 pub fn abandon_all() {
+    ABANDONED.store(true, Ordering::SeqCst);
     let active = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
     for (staging, lock) in active.iter() {
-        let _ = fs::remove_dir_all(staging);
+        remove_until_gone(staging);
         let _ = fs::remove_file(lock);
     }
 }
 
-/// The advisory lock of one output directory: a file beside it, locked, and removed on
-/// release.
-#[derive(Debug)]
-struct DirLock {
-    path: PathBuf,
-    _file: fs::File,
+/// True once [`abandon_all`] has begun.
+pub fn abandoned() -> bool {
+    ABANDONED.load(Ordering::SeqCst)
 }
 
-impl DirLock {
-    fn acquire(path: PathBuf, target: &Path) -> Result<Self> {
-        // A lock file removed by its holder between our open and our lock is a new round.
-        for _ in 0..16 {
-            let file = open_no_follow(&path)
-                .with_context(|| format!("cannot open the lock file {}", path.display()))?;
-            match file.try_lock() {
-                Ok(()) => {}
-                Err(fs::TryLockError::WouldBlock) => bail!(
-                    "another helictl is writing {} (it holds {}); wait for it to finish or choose another output",
-                    target.display(),
-                    path.display()
-                ),
-                Err(fs::TryLockError::Error(e)) => {
-                    return Err(e).with_context(|| format!("cannot lock {}", path.display()))
-                }
+/// Removes `dir`, again while a writer that was past its last check adds to it (bounded).
+fn remove_until_gone(dir: &Path) {
+    for _ in 0..100 {
+        match fs::remove_dir_all(dir) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                std::thread::sleep(std::time::Duration::from_millis(2));
             }
-            if same_file(&file, &path) {
-                return Ok(Self { path, _file: file });
-            }
+            _ => return,
         }
-        bail!("cannot lock {}: it keeps being replaced", path.display())
     }
-}
-
-impl Drop for DirLock {
-    fn drop(&mut self) {
-        // Removed while still locked: a waiter that opened it sees it is gone and retries.
-        let _ = fs::remove_file(&self.path);
-    }
-}
-
-#[cfg(unix)]
-fn open_no_follow(path: &Path) -> std::io::Result<fs::File> {
-    use std::os::unix::fs::OpenOptionsExt;
-    fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .mode(0o600)
-        .custom_flags(libc::O_NOFOLLOW)
-        .open(path)
-}
-
-#[cfg(not(unix))]
-fn open_no_follow(path: &Path) -> std::io::Result<fs::File> {
-    if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
-        return Err(std::io::Error::other("is a symbolic link"));
-    }
-    fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(path)
-}
-
-#[cfg(unix)]
-fn same_file(file: &fs::File, path: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (file.metadata(), fs::symlink_metadata(path)) {
-        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
-        _ => false,
-    }
-}
-
-#[cfg(not(unix))]
-fn same_file(_: &fs::File, path: &Path) -> bool {
-    path.exists()
-}
-
-/// What a target directory holds before a transaction.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Previous {
-    /// Nothing there (or an empty directory).
-    Nothing,
-    /// A previous helictl result with these files (relative, manifest order).
-    Result(Vec<PathBuf>),
 }
 
 /// A result being written into a staging directory beside its target.
@@ -157,6 +88,9 @@ impl OutputDir {
     /// it, and creates the staging directory.
     pub fn begin(target: &Path) -> Result<Self> {
         let (parent, name) = split_target(target)?;
+        // Held until the staging directory is registered: an interrupt waits for it, then
+        // removes both the lock file and the staging directory.
+        let mut active = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
         let lock = DirLock::acquire(parent.join(format!(".{name}.helictl-lock")), target)?;
         recover_stale(&parent, &name, target)?;
         let previous = inspect(target)?;
@@ -166,10 +100,8 @@ impl OutputDir {
             .tempdir_in(&parent)
             .with_context(|| format!("cannot create a staging directory in {}", parent.display()))?
             .keep();
-        ACTIVE
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .push((staging.clone(), lock.path.clone()));
+        active.push((staging.clone(), lock.path().to_path_buf()));
+        drop(active);
         Ok(Self {
             target: target.to_path_buf(),
             staging,
@@ -202,6 +134,7 @@ impl OutputDir {
         };
         for f in files.iter().filter(|f| listed.contains(f)) {
             let (from, to) = (self.target.join(f), self.staging.join(f));
+            super::files::check_not_abandoned(&to)?;
             if let Some(dir) = to.parent() {
                 fs::create_dir_all(dir)?;
             }
@@ -241,10 +174,12 @@ impl Drop for OutputDir {
         if !self.committed {
             let _ = fs::remove_dir_all(&self.staging);
         }
+        // The lock file goes while an interrupt waits, so that it finds either both the
+        // registration and the lock or neither.
         let mut active = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
         active.retain(|(s, _)| s != &self.staging);
-        drop(active);
         self.lock.take();
+        drop(active);
     }
 }
 
@@ -334,111 +269,6 @@ fn recover_stale(parent: &Path, name: &str, target: &Path) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// Checks that `target` is absent, an empty directory, or a previous helictl result that
-/// holds nothing but the regular files of its manifest (and their directories).
-pub fn inspect(target: &Path) -> Result<Previous> {
-    let meta = match fs::symlink_metadata(target) {
-        Ok(m) => m,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Previous::Nothing),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", target.display())),
-    };
-    if meta.file_type().is_symlink() {
-        bail!(
-            "{} is a symbolic link; name the directory itself as the output",
-            target.display()
-        );
-    }
-    if !meta.is_dir() {
-        bail!("{} exists and is not a directory", target.display());
-    }
-    let found = list_entries(target)?;
-    if found.is_empty() {
-        return Ok(Previous::Nothing);
-    }
-    let manifest = target.join(MANIFEST);
-    let listed = match fs::symlink_metadata(&manifest) {
-        Ok(m) if m.is_file() => super::files::read_bounded(&manifest, 64 << 20)?
-            .lines()
-            .map(PathBuf::from)
-            .filter(|p| is_safe_relative(p))
-            .collect::<Vec<_>>(),
-        _ => bail!(
-            "{} already holds files that helictl did not write; choose a new output directory or empty it",
-            target.display()
-        ),
-    };
-    for (path, kind) in &found {
-        let ok = match kind {
-            EntryKind::Directory => listed.iter().any(|l| l.starts_with(path)),
-            EntryKind::File => path == Path::new(MANIFEST) || listed.contains(path),
-            EntryKind::Other(_) => false,
-        };
-        if !ok {
-            let what = match kind {
-                EntryKind::Other(what) => *what,
-                _ => "a file",
-            };
-            bail!(
-                "{} holds {what} that helictl did not write: {}; remove it or choose a new output directory",
-                target.display(),
-                target.join(path).display()
-            );
-        }
-    }
-    Ok(Previous::Result(listed))
-}
-
-fn is_safe_relative(p: &Path) -> bool {
-    !p.as_os_str().is_empty() && p.components().all(|c| matches!(c, Component::Normal(_)))
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum EntryKind {
-    Directory,
-    File,
-    Other(&'static str),
-}
-
-/// Every entry below `dir` (relative), without following any link; bounded.
-fn list_entries(dir: &Path) -> Result<Vec<(PathBuf, EntryKind)>> {
-    let mut out = Vec::new();
-    let mut pending = vec![PathBuf::new()];
-    while let Some(rel) = pending.pop() {
-        let entries = fs::read_dir(dir.join(&rel))
-            .with_context(|| format!("cannot read {}", dir.join(&rel).display()))?;
-        for entry in entries {
-            let entry = entry?;
-            let path = rel.join(entry.file_name());
-            let t = entry.file_type()?;
-            let kind = if t.is_symlink() {
-                EntryKind::Other("a symbolic link")
-            } else if t.is_dir() {
-                pending.push(path.clone());
-                EntryKind::Directory
-            } else if t.is_file() {
-                EntryKind::File
-            } else {
-                EntryKind::Other("a special file (FIFO, socket or device)")
-            };
-            out.push((path, kind));
-            if out.len() > MAX_ENTRIES {
-                bail!("{} holds more than {MAX_ENTRIES} entries", dir.display());
-            }
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    Ok(out)
-}
-
-/// The regular files below `dir`, relative and sorted (the manifest).
-fn list_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    Ok(list_entries(dir)?
-        .into_iter()
-        .filter(|(p, k)| *k == EntryKind::File && p != Path::new(MANIFEST))
-        .map(|(p, _)| p)
-        .collect())
 }
 
 #[cfg(test)]

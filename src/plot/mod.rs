@@ -71,6 +71,7 @@ pub(crate) fn render_png_svg(
     use anyhow::Context;
     use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
     register_font();
+    crate::output::files::check_not_abandoned(png)?;
     if let Some(dir) = png.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
