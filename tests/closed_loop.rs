@@ -56,7 +56,7 @@ fn paper_scenario_claims_and_the_baseline_crossing() {
         "baseline crossings: {crossed:?}"
     );
     assert!(
-        c.verdicts[0].holds && c.verdicts[1].holds,
+        c.verdicts[0].holds() && c.verdicts[1].holds(),
         "{:?}",
         c.verdicts
     );

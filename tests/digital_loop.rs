@@ -178,30 +178,53 @@ fn rate_limits_bound_the_change_of_the_logged_inputs_per_sample() {
     assert_eq!(err.path, "actuators", "{err}");
 }
 
-/// A barrier reached between two logged samples leaves the logged usage below 1: the
-/// verdict must then say that the run stopped, and why.
+/// A barrier reached between two logged samples: the run reports its usage at the stop
+/// (≥ 1, not the last logged one), and the verdict fails naming the stop.
 #[test]
 fn the_barrier_verdict_of_a_stopped_run_names_the_stop() {
+    use helictl::output::verdicts::Judgement;
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
+    let m = &c.proposed.metrics;
+    let stopped = m.barriers.iter().find(|b| b.error == "e4[z]").unwrap();
+    assert!(
+        stopped.max_usage >= 1.0,
+        "usage at the stop: {}",
+        stopped.max_usage
+    );
+    assert!(m.max_usage >= 1.0);
+    assert_eq!(stopped.first_crossing_s, m.stop_time_s);
     let v = &c.verdicts[1];
     assert_eq!(v.claim, "every constrained error stays inside its barrier");
-    assert!(!v.holds);
+    assert_eq!(v.verdict, Judgement::Fails);
     assert!(
-        v.evidence.starts_with("the run stopped at t = ") && v.evidence.contains("e4[z]"),
+        v.evidence.starts_with("the blf run stopped at t = ") && v.evidence.contains("e4[z]"),
         "{}",
         v.evidence
     );
 }
 
-/// Peaks of a run that stopped after 1 ms are not smaller than the baseline's 1.2 s of
-/// flight in any sense that supports the paper's claim.
+/// Peaks of a run that stopped after 1 ms say nothing against the baseline's 1.2 s of
+/// flight: the comparisons are not judged, and say why.
 #[test]
 fn comparison_verdicts_need_the_same_span() {
+    use helictl::output::verdicts::Judgement;
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
     for v in &c.verdicts[2..] {
-        assert!(!v.holds, "{}: {}", v.claim, v.evidence);
-        assert!(v.evidence.contains("not comparable"), "{}", v.evidence);
+        assert_eq!(
+            v.verdict,
+            Judgement::NotJudged,
+            "{}: {}",
+            v.claim,
+            v.evidence
+        );
+        assert!(
+            v.evidence.contains("the blf run stopped at t = 0.0010 s"),
+            "{}",
+            v.evidence
+        );
     }
+    // The accuracy claim needs samples after the settling time: not judged either.
+    assert_eq!(c.verdicts[0].verdict, Judgement::NotJudged);
 }

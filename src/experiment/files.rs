@@ -3,9 +3,10 @@
 
 use super::{Comparison, RunResult};
 use crate::output::files::write_new;
-use crate::output::metrics::{RunMetrics, Verdict};
+use crate::output::metrics::RunMetrics;
 use crate::output::timeseries;
 use crate::output::transaction::OutputDir;
+use crate::output::verdicts::Verdict;
 use serde::Serialize;
 use std::path::Path;
 
@@ -17,6 +18,7 @@ struct MetricsFile<'a> {
     controllers: Vec<&'a RunMetrics>,
     verdicts: &'a [Verdict],
     warnings: &'a [String],
+    position_difference_proposed_minus_baseline: &'a super::PositionDifference,
     #[serde(skip_serializing_if = "Option::is_none")]
     sampled_comparison: Option<SampledFile<'a>>,
 }
@@ -26,7 +28,7 @@ struct SampledFile<'a> {
     directory: String,
     controller_rate_hz: f64,
     max_position_difference_m: f64,
-    max_position_difference_after_settling_m: f64,
+    max_position_difference_after_settling_m: Option<f64>,
     metrics: &'a RunMetrics,
 }
 
@@ -90,6 +92,7 @@ pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result
         controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
         verdicts: &comparison.verdicts,
         warnings: &comparison.warnings,
+        position_difference_proposed_minus_baseline: &comparison.position_difference,
         sampled_comparison: comparison.sampled.as_ref().map(|s| SampledFile {
             directory: sampled_directory(&s.run.result.controller),
             controller_rate_hz: s.controller_rate_hz,

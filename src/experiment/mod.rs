@@ -2,10 +2,12 @@
 //! metrics, verdicts and the files of `helictl run`.
 
 use crate::control::{Backstepping, Controller};
-use crate::output::metrics::{self, MetricsAccumulator, RunMetrics, Verdict};
+use crate::output::metrics::{MetricsAccumulator, RunMetrics};
 use crate::output::timeseries::TimeseriesWriter;
+use crate::output::verdicts::{self, Verdict};
 use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
 use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, Flow, RunResult};
+use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -39,6 +41,8 @@ pub struct Comparison {
     pub verdicts: Vec<Verdict>,
     /// The proposed controller as sampled data, when the scenario asks for it.
     pub sampled: Option<SampledComparison>,
+    /// P_proposed − P_baseline at their common logged samples.
+    pub position_difference: PositionDifference,
     /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
     pub warnings: Vec<String>,
     /// The time series went straight to files (`run_comparison_into`); the runs' `samples`
@@ -55,28 +59,56 @@ pub struct SampledComparison {
     pub run: ControllerRun,
     /// max over samples and axes of |P_sampled − P_continuous|, m.
     pub max_position_difference_m: f64,
-    /// The same after the settling time, m.
-    pub max_position_difference_after_settling_m: f64,
+    /// The same after the settling time, m; `None` when the runs share no sample there
+    /// (one stopped before it, or the horizon is shorter).
+    pub max_position_difference_after_settling_m: Option<f64>,
 }
 
-/// The sampled-minus-continuous position difference at common samples.
-fn position_difference(
-    a: &[(f64, [f64; 3])],
-    b: &[(f64, [f64; 3])],
-    settling_time_s: f64,
-) -> (f64, f64) {
-    let (mut all, mut after) = (0.0f64, 0.0f64);
-    for ((ta, pa), (tb, pb)) in a.iter().zip(b) {
-        if (ta - tb).abs() > 1e-9 {
-            break;
+/// |P_a − P_b| of two position logs at their common samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PositionDifference {
+    /// Largest |P_a − P_b| per axis, m.
+    pub max_m: [f64; 3],
+    /// When each axis reaches it, s.
+    pub at_s: [f64; 3],
+    /// Largest over the axes after the settling time, m (`None`: no common sample there).
+    pub max_after_settling_m: Option<f64>,
+    /// The last common sample, s.
+    pub compared_until_s: f64,
+}
+
+impl PositionDifference {
+    /// Of `a` − `b`, compared up to their first differing time.
+    pub fn of(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])], settling_time_s: f64) -> Self {
+        let mut d = Self {
+            max_m: [0.0; 3],
+            at_s: [0.0; 3],
+            max_after_settling_m: None,
+            compared_until_s: 0.0,
+        };
+        for ((ta, pa), (tb, pb)) in a.iter().zip(b) {
+            if (ta - tb).abs() > 1e-9 {
+                break;
+            }
+            d.compared_until_s = *ta;
+            for i in 0..3 {
+                let e = (pa[i] - pb[i]).abs();
+                if e > d.max_m[i] {
+                    (d.max_m[i], d.at_s[i]) = (e, *ta);
+                }
+                if *ta >= settling_time_s {
+                    let after = d.max_after_settling_m.get_or_insert(0.0);
+                    *after = after.max(e);
+                }
+            }
         }
-        let d = (0..3).map(|i| (pa[i] - pb[i]).abs()).fold(0.0, f64::max);
-        all = all.max(d);
-        if *ta >= settling_time_s {
-            after = after.max(d);
-        }
+        d
     }
-    (all, after)
+
+    /// Largest over the axes, m.
+    pub fn max(&self) -> f64 {
+        self.max_m.iter().copied().fold(0.0, f64::max)
+    }
 }
 
 /// The proposed controller of a scenario.
@@ -372,20 +404,35 @@ fn compare(
                 ..
             }),
         ) => {
-            let (all, after) =
-                position_difference(&run.positions, &p.positions, settings.settling_time_s);
+            let d = PositionDifference::of(&run.positions, &p.positions, settings.settling_time_s);
             Some(SampledComparison {
                 controller_rate_hz: 1.0 / (step_s * f64::from(n)),
                 run: run.run,
-                max_position_difference_m: all,
-                max_position_difference_after_settling_m: after,
+                max_position_difference_m: d.max(),
+                max_position_difference_after_settling_m: d.max_after_settling_m,
             })
         }
         _ => None,
     };
+    let position_difference =
+        PositionDifference::of(&p.positions, &b.positions, settings.settling_time_s);
     let (proposed, baseline) = (p.run, b.run);
-    let verdicts = metrics::verdicts(&proposed.metrics, &baseline.metrics, settings);
-    let warnings = warnings(&proposed, &baseline);
+    let verdicts = verdicts::verdicts(&proposed.metrics, &baseline.metrics, settings);
+    let mut warnings = warnings(&proposed, &baseline);
+    if let Some(sc) = &sampled {
+        if let (Some(t), Some(reason)) = (sc.run.metrics.stop_time_s, &sc.run.metrics.stop_reason) {
+            warnings.push(format!(
+                "the sampled-data {} run at {} Hz STOPPED at t = {t:.4} s: {reason}; its difference from the continuous run is measured up to the stop only{}",
+                sc.run.metrics.controller,
+                sc.controller_rate_hz,
+                if sc.max_position_difference_after_settling_m.is_none() {
+                    ", and not after the settling time"
+                } else {
+                    ""
+                }
+            ));
+        }
+    }
     Ok(Comparison {
         scenario: scenario.clone(),
         feasibility,
@@ -393,6 +440,7 @@ fn compare(
         baseline,
         verdicts,
         sampled,
+        position_difference,
         warnings,
         streamed: dir.is_some(),
     })

@@ -37,7 +37,12 @@ pub fn summary_table(c: &Comparison) -> String {
         m.max_abs_e1_after_settling_m
     });
     row3(&mut s, "RMSE of e1", "m", &|m| m.rmse_e1_m);
-    row3(&mut s, "position overshoot", "m", &|m| m.overshoot_m);
+    row3(&mut s, "transient position overshoot", "m", &|m| {
+        m.overshoot_m
+    });
+    row3(&mut s, "overshoot after settling (ripple)", "m", &|m| {
+        m.overshoot_after_settling_m
+    });
     row3(&mut s, "peak velocity error |x2|", "m/s", &|m| {
         m.peak_velocity_error_m_s
     });
@@ -89,23 +94,24 @@ pub fn summary_table(c: &Comparison) -> String {
     if let Some(sc) = &c.sampled {
         let _ = writeln!(
             s,
-            "\nsampled-data {} at {} Hz vs continuous: max position difference {:.3e} m, after settling {:.3e} m ({})",
+            "\nsampled-data {} at {} Hz vs continuous: max position difference {:.3e} m, after settling {} ({})",
             sc.run.metrics.controller,
             sc.controller_rate_hz,
             sc.max_position_difference_m,
-            sc.max_position_difference_after_settling_m,
+            sc.max_position_difference_after_settling_m
+                .map_or("not judged (no common sample after the settling time)".into(), |d| format!("{d:.3e} m")),
             sc.run.metrics.status
         );
     }
+    let d = &c.position_difference;
+    let _ = writeln!(
+        s,
+        "\nposition difference {} − {}: max |ΔP| x/y/z = {:.3}/{:.3}/{:.3} m at t = {:.2}/{:.2}/{:.2} s",
+        p.controller, b.controller, d.max_m[0], d.max_m[1], d.max_m[2], d.at_s[0], d.at_s[1], d.at_s[2]
+    );
     s.push_str("\nverdicts on the paper's claims:\n");
     for v in &c.verdicts {
-        let _ = writeln!(
-            s,
-            "  [{}] {} — {}",
-            if v.holds { "holds" } else { "FAILS" },
-            v.claim,
-            v.evidence
-        );
+        let _ = writeln!(s, "  [{}] {} — {}", v.verdict.label(), v.claim, v.evidence);
     }
     s
 }

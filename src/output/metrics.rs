@@ -1,9 +1,9 @@
 //! Metrics of one run and the verdicts on the paper's claims.
 
-use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind};
+use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind, ControlError};
 use crate::math::Vec3;
 use crate::scenario::MetricsSettings;
-use crate::sim::{LogSample, RunResult, RunStatus};
+use crate::sim::{LogSample, RunResult, RunStatus, StopCause};
 use serde::Serialize;
 
 /// One constrained error component's barrier record.
@@ -60,8 +60,12 @@ pub struct RunMetrics {
     pub rmse_e1_m: [f64; 3],
     /// RMS of e1 per axis after the settling time, m.
     pub rmse_e1_after_settling_m: [f64; 3],
-    /// Position overshoot per axis: max of −sign(e1(0))·e1(t), m.
+    /// Transient position overshoot per axis, as the paper's Fig. 8 reads it: the largest
+    /// excursion past the reference opposite to the initial error, max of −sign(e1(0))·e1(t)
+    /// over t ≤ the settling time, m.
     pub overshoot_m: [f64; 3],
+    /// The same after the settling time (the ripple about the reference), m.
+    pub overshoot_after_settling_m: [f64; 3],
     /// Velocity overshoot per axis: max of −sign(x2(0))·x2(t) beyond zero, m/s.
     pub velocity_overshoot_m_s: [f64; 3],
     /// max |x2| per axis, m/s.
@@ -97,6 +101,17 @@ pub struct RunMetrics {
 fn max_into(acc: &mut [f64], values: impl IntoIterator<Item = f64>) {
     for (a, v) in acc.iter_mut().zip(values) {
         *a = a.max(v);
+    }
+}
+
+/// The index (0..14, as [`crate::scenario::error_label`]) of constrained error `error`
+/// ("e1" … "e6") on `axis`.
+fn barrier_index(error: &str, axis: usize) -> Option<usize> {
+    let j: usize = error.strip_prefix('e')?.parse().ok()?;
+    match j {
+        1..=4 if axis < 3 => Some(3 * (j - 1) + axis),
+        5 | 6 => Some(7 + j),
+        _ => None,
     }
 }
 
@@ -196,6 +211,7 @@ impl MetricsAccumulator {
                 rmse_e1_m: [0.0; 3],
                 rmse_e1_after_settling_m: [0.0; 3],
                 overshoot_m: [0.0; 3],
+                overshoot_after_settling_m: [0.0; 3],
                 velocity_overshoot_m_s: [0.0; 3],
                 peak_velocity_error_m_s: [0.0; 3],
                 peak_attitude_rad: [0.0; 3],
@@ -252,9 +268,14 @@ impl MetricsAccumulator {
         } else if self.inside_since.is_none() {
             self.inside_since = Some(s.t_s);
         }
+        let overshoot = if s.t_s <= settings.settling_time_s {
+            &mut m.overshoot_m
+        } else {
+            &mut m.overshoot_after_settling_m
+        };
         for i in 0..3 {
             self.sum_sq[i] += e1[i] * e1[i];
-            m.overshoot_m[i] = m.overshoot_m[i].max(-self.e1_sign0[i] * e1[i]);
+            overshoot[i] = overshoot[i].max(-self.e1_sign0[i] * e1[i]);
             m.velocity_overshoot_m_s[i] =
                 m.velocity_overshoot_m_s[i].max(-self.x2_sign0[i] * tel.outputs.x2[i]);
         }
@@ -328,7 +349,12 @@ impl MetricsAccumulator {
     }
 
     /// The metrics of the samples pushed, for a run that ended with `status`.
-    pub fn finish(self, controller: &str, status: &RunStatus, rhs_evaluations: u64) -> RunMetrics {
+    pub fn finish(
+        mut self,
+        controller: &str,
+        status: &RunStatus,
+        rhs_evaluations: u64,
+    ) -> RunMetrics {
         let mut m = self.m;
         m.controller = controller.to_string();
         m.rhs_evaluations = rhs_evaluations;
@@ -340,7 +366,31 @@ impl MetricsAccumulator {
             m.stop_time_s = Some(*t_s);
             m.stop_kind = Some(cause.kind().to_string());
             m.stop_reason = Some(cause.to_string());
+            // A run stopped at a barrier reports the error it stopped at (usage ≥ 1).
+            if let StopCause::Controller(ControlError::BarrierReached {
+                error,
+                axis,
+                value,
+                bound,
+            }) = cause
+            {
+                if let Some(i) = barrier_index(error, *axis) {
+                    self.max_usage[i] = self.max_usage[i].max(value.abs() / bound);
+                    self.min_margin[i] = self.min_margin[i].min(bound - value.abs());
+                    self.first_crossing[i].get_or_insert(*t_s);
+                }
+            }
         }
+        m.barriers = (0..14)
+            .map(|i| BarrierRecord {
+                error: crate::scenario::error_label(i).0,
+                bound: self.bounds[i],
+                max_usage: self.max_usage[i],
+                min_margin: self.min_margin[i],
+                first_crossing_s: self.first_crossing[i],
+            })
+            .collect();
+        m.max_usage = self.max_usage.iter().copied().fold(0.0, f64::max);
         let Some(first_t) = self.first_t else {
             return m;
         };
@@ -366,16 +416,6 @@ impl MetricsAccumulator {
             None => Some(first_t),
             Some(_) => self.inside_since,
         };
-        m.barriers = (0..14)
-            .map(|i| BarrierRecord {
-                error: crate::scenario::error_label(i).0,
-                bound: self.bounds[i],
-                max_usage: self.max_usage[i],
-                min_margin: self.min_margin[i],
-                first_crossing_s: self.first_crossing[i],
-            })
-            .collect();
-        m.max_usage = self.max_usage.iter().copied().fold(0.0, f64::max);
         if let Some(gains) = &self.theorem1 {
             let kbar = theorem_constants(gains);
             m.theorem1 = Some(TheoremConditions {
@@ -389,127 +429,24 @@ impl MetricsAccumulator {
     }
 }
 
-/// A verdict on one of the paper's claims.
-#[derive(Debug, Clone, Serialize)]
-pub struct Verdict {
-    /// The claim, in the paper's words.
-    pub claim: String,
-    /// Whether it holds in this run.
-    pub holds: bool,
-    /// The number behind it.
-    pub evidence: String,
-}
+pub use super::verdicts::{verdicts, Judgement, Verdict};
 
-/// Verdicts on the claims of Section 5, from the proposed run and the baseline run.
-pub fn verdicts(
-    proposed: &RunMetrics,
-    baseline: &RunMetrics,
-    settings: &MetricsSettings,
-) -> Vec<Verdict> {
-    let completed = proposed.status == "completed";
-    let e_after = proposed
-        .max_abs_e1_after_settling_m
-        .iter()
-        .copied()
-        .fold(0.0, f64::max);
-    let mut v = vec![
-        Verdict {
-            claim: format!(
-                "position error below {} cm after the transient (t ≥ {} s)",
-                settings.tolerance_m * 100.0,
-                settings.settling_time_s
-            ),
-            holds: completed && e_after < settings.tolerance_m,
-            // (NaN when the run ends before the settling time: the claim cannot be judged.)
-            evidence: format!(
-                "max |e1| after {} s = {:.3e} m (x {:.3e}, y {:.3e}, z {:.3e}){}",
-                settings.settling_time_s,
-                e_after,
-                proposed.max_abs_e1_after_settling_m[0],
-                proposed.max_abs_e1_after_settling_m[1],
-                proposed.max_abs_e1_after_settling_m[2],
-                if completed {
-                    ""
-                } else {
-                    "; the run stopped early"
-                }
-            ),
-        },
-        Verdict {
-            claim: "every constrained error stays inside its barrier".into(),
-            holds: completed && proposed.max_usage < 1.0,
-            evidence: {
-                let top = proposed
-                    .barriers
-                    .iter()
-                    .max_by(|a, b| a.max_usage.total_cmp(&b.max_usage));
-                let logged = match top {
-                    Some(b) => format!(
-                        "largest logged usage |e|/kb = {:.3} ({}, kb = {}); baseline reaches {:.3}",
-                        b.max_usage, b.error, b.bound, baseline.max_usage
-                    ),
-                    None => "no samples".into(),
-                };
-                // A stop (e.g. a barrier reached between two logged samples) is the verdict.
-                match (&proposed.stop_time_s, &proposed.stop_reason) {
-                    (Some(t), Some(reason)) => {
-                        format!("the run stopped at t = {t:.4} s: {reason}; {logged}")
-                    }
-                    _ => logged,
-                }
-            },
-        },
-    ];
-    // Peaks compare only over the same span: a proposed run that stopped before the
-    // baseline's end has had less time to reach its peaks.
-    let comparable = completed || proposed.simulated_until_s >= baseline.simulated_until_s;
-    let span_note = if comparable {
-        String::new()
-    } else {
-        format!(
-            "; not comparable: the proposed run stopped at t = {:.4} s, the baseline flew to {:.4} s",
-            proposed.simulated_until_s, baseline.simulated_until_s
-        )
-    };
-    // Position overshoot: equal within 1 % (or 0.1 mm) counts as no difference.
-    let tie = |a: f64, b: f64| (a - b).abs() <= 1e-4_f64.max(0.01 * a.abs().max(b.abs()));
-    let smaller_position = (0..3).all(|i| proposed.overshoot_m[i] < baseline.overshoot_m[i]);
-    let all_tied = (0..3).all(|i| tie(proposed.overshoot_m[i], baseline.overshoot_m[i]));
-    v.push(Verdict {
-        claim: "smaller position overshoot than the baseline backstepping (Fig. 8)".into(),
-        holds: comparable && smaller_position && !all_tied,
-        evidence: format!(
-            "overshoot x/y/z: proposed {:.4}/{:.4}/{:.4} m, baseline {:.4}/{:.4}/{:.4} m{}{span_note}",
-            proposed.overshoot_m[0],
-            proposed.overshoot_m[1],
-            proposed.overshoot_m[2],
-            baseline.overshoot_m[0],
-            baseline.overshoot_m[1],
-            baseline.overshoot_m[2],
-            if all_tied {
-                " — no measurable difference"
-            } else {
-                ""
-            }
-        ),
-    });
-    let worst3 = |a: [f64; 3]| a.iter().copied().fold(0.0, f64::max);
-    let (pv, bv) = (
-        worst3(proposed.peak_velocity_error_m_s),
-        worst3(baseline.peak_velocity_error_m_s),
-    );
-    let (pa, ba) = (
-        proposed.peak_attitude_rad[0].max(proposed.peak_attitude_rad[1]),
-        baseline.peak_attitude_rad[0].max(baseline.peak_attitude_rad[1]),
-    );
-    v.push(Verdict {
-        claim: "smaller velocity and attitude excursions than the baseline (Figs. 9, 10)".into(),
-        holds: comparable && pv < bv && pa < ba,
-        evidence: format!(
-            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°{span_note}",
-            pa.to_degrees(),
-            ba.to_degrees()
-        ),
-    });
-    v
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn barrier_indices_follow_the_error_labels() {
+        for i in 0..14 {
+            let label = crate::scenario::error_label(i).0;
+            let (error, axis) = match label.split_once('[') {
+                Some((e, a)) => (
+                    e.to_string(),
+                    ["x]", "y]", "z]"].iter().position(|x| *x == a).unwrap(),
+                ),
+                None => (label.clone(), 0),
+            };
+            assert_eq!(super::barrier_index(&error, axis), Some(i), "{label}");
+        }
+        assert_eq!(super::barrier_index("e7", 0), None);
+        assert_eq!(super::barrier_index("e1", 3), None);
+    }
 }

@@ -1,6 +1,7 @@
 //! Run outputs: per-controller time series (CSV), metrics and verdicts (JSON and a table).
 //!
-//! * [`metrics`] — everything measured on a run, and the verdicts on the paper's claims;
+//! * [`metrics`] — everything measured on a run;
+//! * [`verdicts`] — holds, fails or not judged, on each of the paper's claims;
 //! * [`timeseries`] — the CSV layout (SI units in every header);
 //! * [`files`] — bounded reads, new files, single files replaced atomically;
 //! * [`transaction`] — output directories written as transactions (staging, lock, swap);
@@ -13,3 +14,4 @@ pub mod metrics;
 mod previous;
 pub mod timeseries;
 pub mod transaction;
+pub mod verdicts;

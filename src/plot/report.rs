@@ -79,7 +79,7 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:4px 8px;text-align:left}}\
          .warn{{background:#fff3e0;border-left:6px solid #e67814;padding:.6em 1em;margin:.5em 0}}\
          .stop{{background:#fdecea;border-left:6px solid #d62728;padding:.6em 1em;margin:.5em 0;font-weight:bold}}\
-         .holds{{color:#2c7a2c;font-weight:bold}}.fails{{color:#d62728;font-weight:bold}}\
+         .holds{{color:#2c7a2c;font-weight:bold}}.fails{{color:#d62728;font-weight:bold}}.unjudged{{color:#777;font-weight:bold}}\
          figure{{margin:2em 0}}figure svg{{max-width:100%;height:auto;border:1px solid #eee}}\
          pre{{background:#f6f6f6;padding:1em;overflow-x:auto}}</style></head><body>\n",
         escape(name)
@@ -110,16 +110,19 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         );
     }
 
-    h.push_str("<h2>Verdicts on the paper's claims</h2>\n<table><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>\n");
+    h.push_str("<h2>Verdicts on the paper's claims</h2>\n<table><tr><th>claim</th><th>verdict</th><th>evidence</th><th>judged on</th></tr>\n");
     for v in m["verdicts"].as_array().into_iter().flatten() {
-        let holds = v["holds"].as_bool().unwrap_or(false);
+        let (class, words) = match v["verdict"].as_str().unwrap_or("") {
+            "holds" => ("holds", "holds"),
+            "fails" => ("fails", "does not hold"),
+            _ => ("unjudged", "not judged"),
+        };
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td class=\"{}\">{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td class=\"{class}\">{words}</td><td>{}</td><td>{}</td></tr>",
             escape(v["claim"].as_str().unwrap_or("")),
-            if holds { "holds" } else { "fails" },
-            if holds { "holds" } else { "does not hold" },
-            escape(v["evidence"].as_str().unwrap_or(""))
+            escape(v["evidence"].as_str().unwrap_or("")),
+            escape(v["data"].as_str().unwrap_or(""))
         );
     }
     h.push_str("</table>\n<h2>Metrics</h2>\n<table><tr><th>metric</th>");
