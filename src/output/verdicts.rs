@@ -70,6 +70,11 @@ fn ended(m: &RunMetrics) -> String {
     }
 }
 
+/// The run has a sample at or after `t_s` (false for a NaN time).
+fn reaches(m: &RunMetrics, t_s: f64) -> bool {
+    m.simulated_until_s >= t_s
+}
+
 fn worst3(a: [f64; 3]) -> f64 {
     a.iter().copied().fold(f64::NAN, f64::max)
 }
@@ -86,7 +91,7 @@ fn accuracy(p: &RunMetrics, settings: &MetricsSettings) -> Verdict {
         p.controller, settings.settling_time_s
     );
     let e = p.max_abs_e1_after_settling_m;
-    let (verdict, evidence) = if !(p.simulated_until_s >= settings.settling_time_s) {
+    let (verdict, evidence) = if !reaches(p, settings.settling_time_s) {
         (
             Judgement::NotJudged,
             format!(
@@ -167,7 +172,7 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
     let claim = "smaller transient position overshoot than the baseline backstepping (Fig. 8)";
     let short = [p, b]
         .into_iter()
-        .find(|m| !(m.simulated_until_s >= settings.settling_time_s));
+        .find(|m| !reaches(m, settings.settling_time_s));
     if let Some(m) = short {
         return Verdict {
             claim: claim.into(),
