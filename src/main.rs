@@ -400,6 +400,10 @@ fn run(
 fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
     let scenario = load_scenario(Some(&path), set)?;
     let feasibility = check_feasibility(&scenario).context("scenario refused")?;
+    // What `montecarlo` will read: its table, every variation against the scenario.
+    let spec = MonteCarloSpec::from_toml(&scenario.source)
+        .and_then(|spec| spec.check(&scenario, &scenario.source).map(|()| spec))
+        .with_context(|| format!("invalid scenario {}", path.display()))?;
     say!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
     for e in &feasibility.entries {
         say!(
@@ -408,6 +412,12 @@ fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
             e.value,
             e.bound,
             e.usage()
+        );
+    }
+    if !spec.vary.is_empty() {
+        say!(
+            "[montecarlo]: {} variations, each valid at every value it can take",
+            spec.vary.len()
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -158,3 +158,142 @@ fn the_paper_scenario_is_feasible_with_the_known_initial_errors() {
     assert!(f.entries.iter().all(|e| e.usage() < 1.0));
     assert!((f.entries[3].value - (-1.7239111)).abs() < 1e-6);
 }
+
+/// One rule set per type: arrays take exactly their length, `[controller_model]` the rules
+/// of `[plant]`, and options without effect are refused.
+#[test]
+fn arrays_have_exact_lengths_and_both_models_one_rule_set() {
+    for (text, path, needle) in [
+        (
+            "[initial]\nposition_m = [2, 2, 1.5, 7]\n",
+            "initial.position_m",
+            "has 4 elements; it takes 3",
+        ),
+        (
+            "[controller.bounds]\nkb1_m = [10, 10, 10, -5]\n",
+            "controller.bounds.kb1_m",
+            "has 4 elements; it takes 3",
+        ),
+        ("[controller]\nk = [1, 2]\n", "controller.k", "6"),
+        (
+            "[controller_model]\nmass_kg = nan\n",
+            "controller_model.mass_kg",
+            "must be > 0",
+        ),
+        (
+            "[controller_model]\ninertia_kg_m2 = [0.18, -1.0, 0.2]\n",
+            "controller_model.inertia_kg_m2[1]",
+            "must be > 0",
+        ),
+        (
+            "[controller_model]\nx_t_m = inf\n",
+            "controller_model.x_t_m",
+            "must be > 0",
+        ),
+        ("[plant]\nmass_kg = 1e308\n", "plant.mass_kg", "overflows"),
+        (
+            "[simulation]\ncontroller_rate_hz = 100.0\n",
+            "simulation.controller_rate_hz",
+            "no effect",
+        ),
+    ] {
+        let e = Scenario::from_toml(text).unwrap_err();
+        assert_eq!(e.path, path, "{text}: {e}");
+        assert!(e.to_string().contains(needle), "{text}: {e}");
+        assert!(e.line.is_some() || path.ends_with(']'), "{text}: {e}");
+    }
+    // Numbers in messages are short.
+    let e = Scenario::from_toml("[plant]\nmass_kg = 1e308\n").unwrap_err();
+    assert!(
+        e.to_string().contains("1e308") && e.to_string().len() < 200,
+        "{e}"
+    );
+    // A duplicate key names itself.
+    let e = Scenario::from_toml("[plant]\nmass_kg = 8.0\nmass_kg = 9.0\n").unwrap_err();
+    assert!(e.to_string().contains("duplicate key `mass_kg`"), "{e}");
+    assert_eq!(e.line, Some(3));
+}
+
+/// `--set X.kind=…` replaces the tagged table: the other variant's keys go.
+#[test]
+fn setting_a_kind_drops_the_other_variant() {
+    use helictl::scenario::Override;
+    let o = |s: &str| Override::parse(s).unwrap();
+    let s = Scenario::from_toml_with(
+        PAPER_SCENARIO_TOML,
+        &[
+            o("reference.position_m=[2.0, 2.0, 1.5]"),
+            o("reference.kind=setpoint"),
+        ],
+    )
+    .unwrap();
+    assert!(matches!(
+        s.reference,
+        helictl::reference::ReferenceKind::Setpoint(_)
+    ));
+    // Without the setpoint's own key the error is that key, not the helix's.
+    let e =
+        Scenario::from_toml_with(PAPER_SCENARIO_TOML, &[o("reference.kind=setpoint")]).unwrap_err();
+    assert!(e.to_string().contains("position_m"), "{e}");
+    assert!(!e.to_string().contains("angular_rate"), "{e}");
+}
+
+/// Every `[[montecarlo.vary]]` is resolved and type-checked against the scenario before
+/// anything flies, by `check` and by `montecarlo`, naming the block and its line.
+#[test]
+fn montecarlo_variations_are_checked_at_load() {
+    use helictl::montecarlo::MonteCarloSpec;
+    let base_text = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
+    let base = Scenario::from_toml(&base_text).unwrap();
+    MonteCarloSpec::from_toml(&base_text)
+        .unwrap()
+        .check(&base, &base_text)
+        .unwrap();
+    for (vary, index, needle) in [
+        (
+            "key = \"plant.no_such_key\"\ndistribution = \"normal\"\nmean = 1.0\nsd = 0.1",
+            1,
+            "unknown field",
+        ),
+        (
+            "key = \"plant.force_model\"\ndistribution = \"uniform\"\nlow = 1.0\nhigh = 2.0",
+            1,
+            "plant.force_model",
+        ),
+        (
+            "key = \"simulation.integrator\"\ndistribution = \"choice\"\nvalues = [\"rk4\", 3]",
+            1,
+            "with the value 3",
+        ),
+    ] {
+        let text = format!(
+            "[[montecarlo.vary]]\nkey = \"plant.mass_kg\"\ndistribution = \"uniform\"\nlow = 7.0\nhigh = 9.0\n\n[[montecarlo.vary]]\n{vary}\n"
+        );
+        let s = Scenario::from_toml(&text).unwrap();
+        let e = MonteCarloSpec::from_toml(&text)
+            .unwrap()
+            .check(&s, &text)
+            .unwrap_err();
+        assert_eq!(e.path, format!("montecarlo.vary[{index}]"), "{e}");
+        assert_eq!(e.line, Some(7), "the block's own line: {e}");
+        assert!(e.to_string().contains(needle), "{vary}: {e}");
+        // `check` says so too, and `montecarlo` refuses before flying.
+        let dir = common::scratch_dir(&format!("vary-{}", needle.len()));
+        std::fs::write(dir.join("s.toml"), &text).unwrap();
+        for args in [
+            vec!["check", "s.toml"],
+            vec!["montecarlo", "s.toml", "--runs", "4", "--out", "mc"],
+        ] {
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_helictl"))
+                .args(&args)
+                .current_dir(&dir)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+            assert!(err.contains("montecarlo.vary[1]"), "{args:?}: {err}");
+        }
+        assert!(!dir.join("mc").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

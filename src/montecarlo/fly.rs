@@ -181,6 +181,7 @@ pub fn fly_into(
     progress: &(dyn Fn(u64) + Sync),
     stop: &AtomicBool,
 ) -> Result<Outcome> {
+    cfg.spec.check(cfg.base, &cfg.base.source)?;
     let sampled: Vec<String> = cfg.spec.vary.iter().map(|v| v.key.clone()).collect();
     let csv_path = dir.join("runs.csv");
     let file = std::io::BufWriter::new(create_new(&csv_path)?);

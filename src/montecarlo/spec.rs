@@ -38,6 +38,48 @@ pub enum Distribution {
     },
 }
 
+impl Distribution {
+    /// One draw (a uniform number first, then a standard normal for `normal`: the order of
+    /// the generator's outputs is part of what a seed reproduces).
+    fn draw(&self, rng: &mut ChaCha8Rng) -> toml::Value {
+        let u: f64 = rng.random();
+        match self {
+            Distribution::Uniform { low, high } => toml::Value::Float(low + (high - low) * u),
+            Distribution::LogUniform { low, high } => {
+                toml::Value::Float((low.ln() + (high.ln() - low.ln()) * u).exp())
+            }
+            Distribution::Normal { mean, sd } => {
+                let n: f64 = rng.sample(StandardNormal);
+                toml::Value::Float(mean + sd * n)
+            }
+            Distribution::Choice { values } => {
+                values[((u * values.len() as f64) as usize).min(values.len() - 1)].clone()
+            }
+        }
+    }
+
+    /// Values that stand for the distribution when a spec is checked: a range's ends, a
+    /// normal's mean, every choice (never empty).
+    fn representatives(&self) -> Vec<toml::Value> {
+        match self {
+            Distribution::Uniform { low, high } | Distribution::LogUniform { low, high } => {
+                vec![toml::Value::Float(*low), toml::Value::Float(*high)]
+            }
+            Distribution::Normal { mean, .. } => vec![toml::Value::Float(*mean)],
+            Distribution::Choice { values } => values.clone(),
+        }
+    }
+}
+
+/// The 1-based line of the `index`-th `[[montecarlo.vary]]` block of `text`.
+fn vary_line(text: &str, index: usize) -> Option<usize> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim_start().starts_with("[[montecarlo.vary]]"))
+        .nth(index)
+        .map(|(n, _)| n + 1)
+}
+
 /// One varied key.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variation {
@@ -175,27 +217,71 @@ impl MonteCarloSpec {
     ) -> Result<(Scenario, Vec<(String, String)>), (Vec<(String, String)>, ScenarioError)> {
         let s = run_seed(seed, index);
         let mut rng = ChaCha8Rng::seed_from_u64(s);
+        let values: Vec<toml::Value> = self
+            .vary
+            .iter()
+            .map(|v| v.distribution.draw(&mut rng))
+            .collect();
+        self.scenario_with(base, s, &values)
+    }
+
+    /// Checks every variation against `base` before anything flies: its key resolves to a
+    /// key of the scenario and every value it can take (a choice's values, a range's ends,
+    /// a normal's mean) makes a valid scenario. `text` is the scenario file, for the line of
+    /// the `[[montecarlo.vary]]` block an error names.
+    pub fn check(&self, base: &Scenario, text: &str) -> Result<(), ScenarioError> {
+        let nominal: Vec<toml::Value> = self
+            .vary
+            .iter()
+            .map(|v| v.distribution.representatives()[0].clone())
+            .collect();
+        for (i, v) in self.vary.iter().enumerate() {
+            // The variations before this one at their first value, this one at each of its
+            // values: an error is blamed on the first variation that makes it.
+            let first = MonteCarloSpec {
+                vary: self.vary[..=i].to_vec(),
+            };
+            for value in v.distribution.representatives() {
+                let mut values = nominal[..=i].to_vec();
+                values[i] = value.clone();
+                if let Err((_, e)) = first.scenario_with(base, 0, &values) {
+                    let inner = if e.path.is_empty() {
+                        e.message
+                    } else {
+                        format!("`{}`: {}", e.path, e.message)
+                    };
+                    return Err(ScenarioError {
+                        path: format!("montecarlo.vary[{i}]"),
+                        line: vary_line(text, i),
+                        message: format!(
+                            "key `{}` with the value {value}{}: {inner}",
+                            v.key,
+                            if v.relative { " (relative)" } else { "" }
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The scenario with the variations set to `values` (in order), and the run seed `s`
+    /// for its own random sources.
+    #[allow(clippy::type_complexity)]
+    fn scenario_with(
+        &self,
+        base: &Scenario,
+        s: u64,
+        values: &[toml::Value],
+    ) -> Result<(Scenario, Vec<(String, String)>), (Vec<(String, String)>, ScenarioError)> {
         let mut doc: toml::Value = match base.source.parse::<toml::Table>() {
             Ok(t) => toml::Value::Table(t),
             Err(e) => return Err((Vec::new(), fail(String::new(), e.message().to_string()))),
         };
         let fallback = paper_document();
         let mut drawn = Vec::new();
-        for v in &self.vary {
-            let u: f64 = rng.random();
-            let value = match &v.distribution {
-                Distribution::Uniform { low, high } => toml::Value::Float(low + (high - low) * u),
-                Distribution::LogUniform { low, high } => {
-                    toml::Value::Float((low.ln() + (high.ln() - low.ln()) * u).exp())
-                }
-                Distribution::Normal { mean, sd } => {
-                    let n: f64 = rng.sample(StandardNormal);
-                    toml::Value::Float(mean + sd * n)
-                }
-                Distribution::Choice { values } => {
-                    values[((u * values.len() as f64) as usize).min(values.len() - 1)].clone()
-                }
-            };
+        for (v, value) in self.vary.iter().zip(values) {
+            let value = value.clone();
             let path = parse_path(&v.key).unwrap_or_default();
             materialize(&mut doc, &fallback, &path);
             let value =

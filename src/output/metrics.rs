@@ -104,17 +104,6 @@ fn max_into(acc: &mut [f64], values: impl IntoIterator<Item = f64>) {
     }
 }
 
-/// The index (0..14, as [`crate::scenario::error_label`]) of constrained error `error`
-/// ("e1" … "e6") on `axis`.
-fn barrier_index(error: &str, axis: usize) -> Option<usize> {
-    let j: usize = error.strip_prefix('e')?.parse().ok()?;
-    match j {
-        1..=4 if axis < 3 => Some(3 * (j - 1) + axis),
-        5 | 6 => Some(7 + j),
-        _ => None,
-    }
-}
-
 fn sign(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -374,7 +363,7 @@ impl MetricsAccumulator {
                 bound,
             }) = cause
             {
-                if let Some(i) = barrier_index(error, *axis) {
+                if let Some(i) = crate::scenario::barrier_index(error, *axis) {
                     self.max_usage[i] = self.max_usage[i].max(value.abs() / bound);
                     self.min_margin[i] = self.min_margin[i].min(bound - value.abs());
                     self.first_crossing[i].get_or_insert(*t_s);
@@ -430,23 +419,3 @@ impl MetricsAccumulator {
 }
 
 pub use super::verdicts::{verdicts, Judgement, Verdict};
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn barrier_indices_follow_the_error_labels() {
-        for i in 0..14 {
-            let label = crate::scenario::error_label(i).0;
-            let (error, axis) = match label.split_once('[') {
-                Some((e, a)) => (
-                    e.to_string(),
-                    ["x]", "y]", "z]"].iter().position(|x| *x == a).unwrap(),
-                ),
-                None => (label.clone(), 0),
-            };
-            assert_eq!(super::barrier_index(&error, axis), Some(i), "{label}");
-        }
-        assert_eq!(super::barrier_index("e7", 0), None);
-        assert_eq!(super::barrier_index("e1", 3), None);
-    }
-}

@@ -58,6 +58,17 @@ pub fn error_label(index: usize) -> (String, String) {
     }
 }
 
+/// The index (0..14, as [`error_label`]) of constrained error `error` ("e1" … "e6") on
+/// `axis` (0 for e5, e6).
+pub fn barrier_index(error: &str, axis: usize) -> Option<usize> {
+    let j = NAMES.iter().position(|n| *n == error)?;
+    match j {
+        0..=3 if axis < 3 => Some(3 * j + axis),
+        4 | 5 if axis == 0 => Some(8 + j),
+        _ => None,
+    }
+}
+
 /// Computes e1(0)..e6(0) of the proposed controller and refuses an infeasible start.
 ///
 /// e_j(0) for j ≥ 2 depends on the bounds of the earlier steps (through α_{j−1}), so the
@@ -79,9 +90,16 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
             value,
             bound,
         }) => {
-            let j = NAMES.iter().position(|n| *n == error).unwrap_or(0);
-            let index = if j < 4 { 3 * j + axis } else { 8 + j };
-            let (name, path) = error_label(index);
+            let (name, path) = error_label(barrier_index(error, axis).unwrap_or(0));
+            if !value.is_finite() {
+                return Err(ScenarioError {
+                    path: String::new(),
+                    line: None,
+                    message: format!(
+                        "{name}(0) = {value}: the scenario's numbers overflow the model at t = 0; check the magnitudes in [plant], [controller_model], [initial] and [reference]"
+                    ),
+                });
+            }
             let error = ScenarioError {
                 line: super::error::locate(&scenario.source, &path),
                 path,
@@ -112,4 +130,24 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
         })
         .collect();
     Ok(Feasibility { entries })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn barrier_indices_follow_the_error_labels() {
+        for i in 0..14 {
+            let label = crate::scenario::error_label(i).0;
+            let (error, axis) = match label.split_once('[') {
+                Some((e, a)) => (
+                    e.to_string(),
+                    ["x]", "y]", "z]"].iter().position(|x| *x == a).unwrap(),
+                ),
+                None => (label.clone(), 0),
+            };
+            assert_eq!(super::barrier_index(&error, axis), Some(i), "{label}");
+        }
+        assert_eq!(super::barrier_index("e7", 0), None);
+        assert_eq!(super::barrier_index("e1", 3), None);
+    }
 }

@@ -123,7 +123,12 @@ pub(crate) fn blame(
     {
         Some(o) => {
             error.line = None;
-            error.message = format!("{} (set by --set {}={})", error.message, o.key, o.value);
+            // As TOML spells it, with a float in short form.
+            let value = match &o.value {
+                toml::Value::Float(f) if f.is_finite() => super::error::short(*f),
+                other => other.to_string(),
+            };
+            error.message = format!("{} (set by --set {}={value})", error.message, o.key);
         }
         None => error.line = text.and_then(|t| super::error::locate(t, &error.path)),
     }
@@ -186,10 +191,25 @@ pub fn with_overrides(text: &str, overrides: &[Override]) -> Result<String, Scen
         .map(toml::Value::Table)
         .map_err(|e| fail("", format!("invalid TOML: {}", e.message())))?;
     let fallback = paper_document();
-    for o in overrides {
+    // A tagged table's `kind` first: a new kind replaces the table (the old variant's keys,
+    // from the file or the defaults, do not belong to it); the other keys set it after.
+    let is_kind = |o: &&Override| o.key == "kind" || o.key.ends_with(".kind");
+    let ordered = overrides
+        .iter()
+        .filter(is_kind)
+        .chain(overrides.iter().filter(|o| !is_kind(o)));
+    for o in ordered {
         let path = parse_path(&o.key)
             .ok_or_else(|| fail(&o.key, format!("`{}` is not a dotted key path", o.key)))?;
         materialize(&mut doc, &fallback, &path);
+        if is_kind(&o) && path.len() > 1 && get(&doc, &path) != Some(&o.value) {
+            set(
+                &mut doc,
+                &path[..path.len() - 1],
+                toml::Value::Table(toml::Table::new()),
+            )
+            .map_err(|e| fail(&o.key, format!("cannot set it: {e}")))?;
+        }
         set(&mut doc, &path, o.value.clone())
             .map_err(|e| fail(&o.key, format!("cannot set it: {e}")))?;
     }

@@ -12,7 +12,9 @@ pub mod raw;
 mod validate;
 
 pub use error::{short, ScenarioError};
-pub use feasibility::{check_feasibility, error_label, Feasibility, FeasibilityEntry};
+pub use feasibility::{
+    barrier_index, check_feasibility, error_label, Feasibility, FeasibilityEntry,
+};
 pub use keys::Override;
 
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};

@@ -380,12 +380,22 @@ fn line_of_offset(text: &str, offset: usize) -> usize {
 
 /// Parses TOML text into [`RawScenario`]; errors name the dotted path and line.
 pub fn parse(text: &str) -> Result<RawScenario, ScenarioError> {
-    let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError {
-        path: String::new(),
-        line: e.span().map(|s| line_of_offset(text, s.start)),
-        message: format!("invalid TOML: {}", e.message()),
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        // The text the error points at (a duplicate key names itself), kept short.
+        let near = e
+            .span()
+            .and_then(|s| text.get(s))
+            .map(|t| t.trim())
+            .filter(|t| !t.is_empty() && t.len() <= 60 && !t.contains('\n'))
+            .map(|t| format!(" `{t}`"))
+            .unwrap_or_default();
+        ScenarioError {
+            path: String::new(),
+            line: e.span().map(|s| line_of_offset(text, s.start)),
+            message: format!("invalid TOML: {}{near}", e.message()),
+        }
     })?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let raw: RawScenario = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         ScenarioError {
@@ -396,5 +406,46 @@ pub fn parse(text: &str) -> Result<RawScenario, ScenarioError> {
             path: if path == "." { String::new() } else { path },
             message: inner.message().to_string(),
         }
-    })
+    })?;
+    exact_lengths(text, &raw)?;
+    Ok(raw)
+}
+
+/// Refuses an array longer than its key takes (serde fills `[f64; 3]` from the first three
+/// elements and drops the rest): every array of the file is compared, path by path, with
+/// the same array of the scenario as read back.
+fn exact_lengths(text: &str, raw: &RawScenario) -> Result<(), ScenarioError> {
+    let (Ok(user), Ok(back)) = (text.parse::<toml::Table>(), toml::Table::try_from(raw)) else {
+        return Ok(());
+    };
+    fn walk(user: &toml::Value, back: &toml::Value, path: &str) -> Option<(String, usize, usize)> {
+        match (user, back) {
+            (toml::Value::Table(u), toml::Value::Table(b)) => u.iter().find_map(|(k, v)| {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                b.get(k).and_then(|bv| walk(v, bv, &p))
+            }),
+            (toml::Value::Array(u), toml::Value::Array(b)) => {
+                if u.len() != b.len() {
+                    return Some((path.to_string(), u.len(), b.len()));
+                }
+                u.iter()
+                    .zip(b)
+                    .enumerate()
+                    .find_map(|(i, (x, y))| walk(x, y, &format!("{path}[{i}]")))
+            }
+            _ => None,
+        }
+    }
+    match walk(&toml::Value::Table(user), &toml::Value::Table(back), "") {
+        Some((path, got, takes)) => Err(ScenarioError {
+            line: super::error::locate(text, &path),
+            path,
+            message: format!("has {got} elements; it takes {takes}"),
+        }),
+        None => Ok(()),
+    }
 }

@@ -118,17 +118,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
     let c = Checker { text };
 
     let p = raw.plant;
-    c.positive("plant.mass_kg", p.mass_kg)?;
-    c.each("plant.inertia_kg_m2", &p.inertia_kg_m2, Checker::positive)?;
-    c.positive("plant.c_ma_n_m_per_rad", p.c_ma_n_m_per_rad)?;
-    c.positive("plant.c_mb_n_m_per_rad", p.c_mb_n_m_per_rad)?;
-    c.non_negative("plant.c_mq_m_per_sqrt_n", p.c_mq_m_per_sqrt_n)?;
-    c.finite("plant.d_mq_n_m", p.d_mq_n_m)?;
-    c.finite("plant.x_m_m", p.x_m_m)?;
-    c.finite("plant.z_m_m", p.z_m_m)?;
-    c.positive("plant.x_t_m", p.x_t_m)?;
-    c.finite("plant.z_t_m", p.z_t_m)?;
-    c.positive("plant.gravity_m_s2", p.gravity_m_s2)?;
+    helicopter_params(&c, "plant", &p)?;
 
     let i = &raw.initial;
     c.each("initial.position_m", &i.position_m, Checker::finite)?;
@@ -244,6 +234,12 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
     let output_rate_hz = c.positive("simulation.output_rate_hz", s.output_rate_hz)?;
     let integrator = match s.integrator {
         RawIntegrator::Dop853 => {
+            if s.controller_rate_hz.is_some() {
+                return Err(c.fail(
+                    "simulation.controller_rate_hz",
+                    "has no effect with integrator = \"dop853\" (continuous-time control): set integrator = \"rk4\" for sampled-data control, or remove it".into(),
+                ));
+            }
             let rtol = c.positive("simulation.rtol", s.rtol)?;
             if rtol < 1e-14 {
                 return Err(c.fail(
@@ -412,17 +408,35 @@ fn controller_model(
     let model: HelicopterParams = table
         .try_into()
         .map_err(|e: toml::de::Error| c.fail("controller_model", e.message().to_string()))?;
-    c.positive("controller_model.mass_kg", model.mass_kg)?;
-    c.each(
-        "controller_model.inertia_kg_m2",
-        &model.inertia_kg_m2,
-        Checker::positive,
-    )?;
-    c.positive("controller_model.c_ma_n_m_per_rad", model.c_ma_n_m_per_rad)?;
-    c.positive("controller_model.c_mb_n_m_per_rad", model.c_mb_n_m_per_rad)?;
-    c.positive("controller_model.x_t_m", model.x_t_m)?;
-    c.positive("controller_model.gravity_m_s2", model.gravity_m_s2)?;
+    helicopter_params(c, "controller_model", &model)?;
     Ok(model)
+}
+
+/// The one rule set of Table 1's parameters, for `[plant]` and `[controller_model]` alike.
+fn helicopter_params(c: &Checker, table: &str, p: &HelicopterParams) -> Result<(), ScenarioError> {
+    let key = |k: &str| format!("{table}.{k}");
+    c.positive(&key("mass_kg"), p.mass_kg)?;
+    if !(p.mass_kg * p.gravity_m_s2).is_finite() {
+        return Err(c.fail(
+            &key("mass_kg"),
+            format!(
+                "m·g = {} × {} overflows double precision",
+                short(p.mass_kg),
+                short(p.gravity_m_s2)
+            ),
+        ));
+    }
+    c.each(&key("inertia_kg_m2"), &p.inertia_kg_m2, Checker::positive)?;
+    c.positive(&key("c_ma_n_m_per_rad"), p.c_ma_n_m_per_rad)?;
+    c.positive(&key("c_mb_n_m_per_rad"), p.c_mb_n_m_per_rad)?;
+    c.non_negative(&key("c_mq_m_per_sqrt_n"), p.c_mq_m_per_sqrt_n)?;
+    c.finite(&key("d_mq_n_m"), p.d_mq_n_m)?;
+    c.finite(&key("x_m_m"), p.x_m_m)?;
+    c.finite(&key("z_m_m"), p.z_m_m)?;
+    c.positive(&key("x_t_m"), p.x_t_m)?;
+    c.finite(&key("z_t_m"), p.z_t_m)?;
+    c.positive(&key("gravity_m_s2"), p.gravity_m_s2)?;
+    Ok(())
 }
 
 fn range(c: &Checker, path: &str, r: Option<[f64; 2]>) -> Result<(), ScenarioError> {
