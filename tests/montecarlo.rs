@@ -218,3 +218,32 @@ fn the_cli_writes_runs_summary_figures_and_the_worst_runs() {
     assert_eq!(worst.len(), 1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A batch of runs whose controllers differ in what the kernel holds once per batch (the
+/// baseline's barrier kind, varied) is split: each run's row is its row alone.
+#[test]
+fn mixed_batches_give_each_run_its_own_row() {
+    use helictl::experiment::{baseline_controller, run_metrics};
+    let text = "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 1000.0\nhorizon_s = 1.0\n\n[[montecarlo.vary]]\nkey = \"controller.baseline\"\ndistribution = \"choice\"\nvalues = [\"quadratic\", \"unit\"]\n";
+    let base = Scenario::from_toml(text).unwrap();
+    let spec = MonteCarloSpec::from_toml(text).unwrap();
+    let rows = montecarlo::run_controllers(
+        &base,
+        &spec,
+        8,
+        4,
+        Shard::WHOLE,
+        1,
+        montecarlo::Controllers::Baseline,
+        &|| {},
+    )
+    .unwrap();
+    let kinds: std::collections::BTreeSet<String> =
+        rows.iter().map(|r| r.sampled[0].1.clone()).collect();
+    assert_eq!(kinds.len(), 2, "both kinds drawn: {kinds:?}");
+    for r in &rows {
+        let (s, _) = spec.sample(&base, 4, r.run).unwrap();
+        let alone = montecarlo::flatten(&run_metrics(&s, &baseline_controller(&s)));
+        assert_eq!(r.metrics, alone, "run {} ({})", r.run, r.sampled[0].1);
+    }
+}

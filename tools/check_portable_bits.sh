@@ -15,14 +15,22 @@ RUSTFLAGS="-C target-cpu=x86-64" CARGO_TARGET_DIR=target/portable \
   cargo build --release --quiet --bin helictl
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+repo=$(pwd)
 for build in native portable; do
-  if [ "$build" = native ]; then bin=target/release/helictl; else bin=target/portable/release/helictl; fi
-  for s in paper digital-100hz-mass-error gusty-hover; do
-    "$bin" run "scenarios/$s.toml" --no-plots --out "$work/$build/$s" >/dev/null
-  done
-  "$bin" montecarlo scenarios/montecarlo-paper.toml --runs 8 --seed 3 --threads 2 \
-    --out "$work/$build/montecarlo" >/dev/null
-  rm -rf "$work/$build/montecarlo/figures"
+  if [ "$build" = native ]; then bin=target/release; else bin=target/portable/release; fi
+  mkdir -p "$work/$build"
+  # The same command line for both (metrics.json records it): `helictl` from PATH, in a
+  # directory of its own, writing relative outputs.
+  (
+    cd "$work/$build"
+    export PATH="$repo/$bin:$PATH"
+    for s in paper digital-100hz-mass-error gusty-hover; do
+      helictl run "$repo/scenarios/$s.toml" --no-plots --out "$s" >/dev/null
+    done
+    helictl montecarlo "$repo/scenarios/montecarlo-paper.toml" --runs 8 --seed 3 --threads 2 \
+      --out montecarlo >/dev/null
+    rm -rf montecarlo/figures
+  )
 done
 diff -r "$work/native" "$work/portable"
 echo "native and baseline x86-64 builds wrote the same bytes"

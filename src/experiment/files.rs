@@ -13,7 +13,7 @@ use std::path::Path;
 #[derive(Serialize)]
 struct MetricsFile<'a> {
     scenario: &'a str,
-    helictl_version: &'a str,
+    provenance: crate::output::provenance::Provenance,
     settings: &'a crate::scenario::MetricsSettings,
     controllers: Vec<&'a RunMetrics>,
     verdicts: &'a [Verdict],
@@ -64,7 +64,9 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
 }
 
 /// Writes `DIR/<controller>/timeseries.csv` (unless they were streamed there),
-/// `DIR/metrics.json` and `DIR/scenario.toml` into `dir`, a directory being written.
+/// `DIR/metrics.json` (with what made it), `DIR/scenario.toml` (the file as given, overrides
+/// applied) and `DIR/scenario.resolved.toml` (every key, defaults filled in) into `dir`, a
+/// directory being written.
 pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
     let mut series: Vec<(String, &RunResult)> = vec![
         (
@@ -87,7 +89,7 @@ pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result
     }
     let file = MetricsFile {
         scenario: &comparison.scenario.name,
-        helictl_version: env!("CARGO_PKG_VERSION"),
+        provenance: crate::output::provenance::Provenance::of_this_process(),
         settings: &comparison.scenario.metrics,
         controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
         verdicts: &comparison.verdicts,
@@ -108,6 +110,10 @@ pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result
     write_new(
         &dir.join("scenario.toml"),
         comparison.scenario.source.as_bytes(),
+    )?;
+    write_new(
+        &dir.join("scenario.resolved.toml"),
+        comparison.scenario.resolved_toml()?.as_bytes(),
     )?;
     Ok(())
 }

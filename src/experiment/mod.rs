@@ -260,7 +260,7 @@ pub fn run_metrics_lanes(
         initial: &scenarios[i].initial,
     });
     let same_settings = scenarios.iter().all(|s| s.simulation == settings);
-    if !same_settings || !runs.iter().all(|r| lanes::eligible(r, &settings)) {
+    if !same_settings || !lanes::batchable(&runs, &settings) {
         return None;
     }
     let shared = lanes::Shared {

@@ -84,12 +84,13 @@ pub fn resume_to(
             previous.display()
         );
     }
-    if study.helictl_version != env!("CARGO_PKG_VERSION") {
+    use crate::output::provenance::{GIT_COMMIT, VERSION};
+    if (study.helictl_version.as_str(), study.git_commit.as_str()) != (VERSION, GIT_COMMIT) {
         bail!(
-            "{} was flown by helictl {}; this is {}",
+            "{} was flown by helictl {} (commit {}); this is {VERSION} (commit {GIT_COMMIT}): resume it with that build",
             previous.display(),
             study.helictl_version,
-            env!("CARGO_PKG_VERSION")
+            study.git_commit
         );
     }
     let text = crate::output::files::read_bounded(
@@ -298,7 +299,8 @@ pub fn fly_into(
         .and_then(|f| f.sync_all())
         .with_context(|| format!("cannot write {}", csv_path.display()))?;
     let study = Study {
-        helictl_version: env!("CARGO_PKG_VERSION").to_string(),
+        helictl_version: crate::output::provenance::VERSION.to_string(),
+        git_commit: crate::output::provenance::GIT_COMMIT.to_string(),
         scenario_sha256: super::rows::sha256_hex(cfg.base.source.as_bytes()),
         seed: cfg.seed,
         runs: cfg.runs,

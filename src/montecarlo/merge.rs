@@ -49,7 +49,7 @@ fn check_shards(dirs: &[PathBuf], partial: bool) -> Result<(Vec<ShardDir>, Vec<u
     for s in &shards {
         if !s.study.same_study(&reference) {
             bail!(
-                "{} is of another study than {} (scenario, seed, runs, controllers, keep or helictl version differ)",
+                "{} is of another study than {} (scenario, seed, runs, controllers, keep, helictl version or commit differ)",
                 s.dir.display(),
                 first.dir.display()
             );

@@ -311,7 +311,14 @@ impl MonteCarloSpec {
                 } else {
                     value
                 };
-            drawn.push((v.key.clone(), value.to_string()));
+            // As written in the file; a string plain, without its TOML quotes.
+            drawn.push((
+                v.key.clone(),
+                match &value {
+                    toml::Value::String(s) => s.clone(),
+                    other => other.to_string(),
+                },
+            ));
             if let Err(e) = set(&mut doc, &path, value) {
                 return Err((drawn, fail(v.key.clone(), e)));
             }

@@ -15,6 +15,8 @@ const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 pub struct Study {
     /// helictl's version that flew it.
     pub helictl_version: String,
+    /// The git commit that helictl was built from (`unknown` outside a checkout).
+    pub git_commit: String,
     /// SHA-256 of the scenario as flown (`scenario.toml` beside it, overrides applied).
     pub scenario_sha256: String,
     /// The study's seed.
@@ -52,6 +54,7 @@ impl Study {
     pub fn same_study(&self, other: &Study) -> bool {
         (
             &self.helictl_version,
+            &self.git_commit,
             &self.scenario_sha256,
             self.seed,
             self.runs,
@@ -59,6 +62,7 @@ impl Study {
             self.keep,
         ) == (
             &other.helictl_version,
+            &other.git_commit,
             &other.scenario_sha256,
             other.seed,
             other.runs,

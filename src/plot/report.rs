@@ -89,7 +89,7 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         h,
         "<p>Proposed BLF controller vs baseline backstepping (Li, Huang, Liu &amp; Li, \
          Aerospace 2023, Section 5). helictl {}.</p>",
-        escape(m["helictl_version"].as_str().unwrap_or("?"))
+        escape(m["provenance"]["helictl_version"].as_str().unwrap_or("?"))
     );
     for c in &controllers {
         if let Some(reason) = c["stop_reason"].as_str() {

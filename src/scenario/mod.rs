@@ -105,6 +105,17 @@ impl Scenario {
         }
     }
 
+    /// The scenario with every key written out (the defaults filled in): what it flies,
+    /// as TOML that reads back to the same scenario.
+    pub fn resolved_toml(&self) -> Result<String, ScenarioError> {
+        let raw = raw::parse(&self.source)?;
+        toml::to_string(&raw).map_err(|e| ScenarioError {
+            path: String::new(),
+            line: None,
+            message: format!("cannot write the resolved scenario: {e}"),
+        })
+    }
+
     /// The paper's scenario.
     pub fn paper() -> Self {
         match Self::from_toml(PAPER_SCENARIO_TOML) {

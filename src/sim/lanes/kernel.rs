@@ -103,8 +103,12 @@ pub struct ControllerLanes<const N: usize> {
 }
 
 impl<const N: usize> ControllerLanes<N> {
-    /// From one controller per lane (all with the same barrier kind).
+    /// From one controller per lane (all with the same barrier kind: [`super::batchable`]).
     pub fn new(c: &[&Backstepping; N]) -> Self {
+        debug_assert!(
+            c.iter().all(|x| x.barrier == c[0].barrier),
+            "a batch of mixed barrier kinds"
+        );
         let g = |f: &dyn Fn(&Backstepping) -> f64| Lanes::from_fn(|i| f(c[i]));
         let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3<N> {
             [0, 1, 2].map(|k| Lanes::from_fn(|i| f(c[i])[k]))

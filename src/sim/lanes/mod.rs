@@ -56,6 +56,16 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     ) && kernel_takes(run)
 }
 
+/// Whether `runs` can fly as one batch: each [`eligible`], and what the kernel holds once
+/// per batch (the barrier kind of Eq. (11)–(36)'s weights) the same for all. The one rule
+/// that splits a set of runs into batches.
+pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
+    runs.iter().all(|r| eligible(r, settings))
+        && runs
+            .iter()
+            .all(|r| r.controller.barrier == runs[0].controller.barrier)
+}
+
 /// Whether the lane kernel evaluates `run`'s closed loop: a [`Backstepping`] controller with
 /// Eq. (28) corrected, ideal sensors and actuators, the simplified force model and no wind.
 pub fn kernel_takes(run: &LaneRun) -> bool {
