@@ -142,3 +142,17 @@ fn a_replay_that_tumbles_stops_and_keeps_its_states() {
     assert!(reason.contains("singular attitude"), "{reason}");
     assert!(t < 5.0 && r.states.len() > 2 && r.states.len() < 101);
 }
+
+/// Errors give the true line, blank lines and comments counted; a non-positive main-rotor
+/// thrust is refused.
+#[test]
+fn input_errors_give_true_lines_and_refuse_non_positive_thrust() {
+    use helictl::sim::replay::parse_inputs;
+    let text = "# inputs\nt_s,T_M_N,T_T_N,a_rad,b_rad\n\n0.0,78.5,0,0,0\n\n\n0.1,x,0,0,0\n";
+    let e = parse_inputs(text).unwrap_err();
+    assert_eq!(e.line, 7, "{}", e.message);
+    let text = "t_s,T_M_N,T_T_N,a_rad,b_rad\n\n0.0,-1.0,0,0,0\n";
+    let e = parse_inputs(text).unwrap_err();
+    assert_eq!(e.line, 3);
+    assert!(e.message.contains("must be > 0"), "{}", e.message);
+}

@@ -53,6 +53,26 @@ const OPTIONAL: [&str; 6] = [
     "d1x_m_s2", "d1y_m_s2", "d1z_m_s2", "d2x_N_m", "d2y_N_m", "d2z_N_m",
 ];
 
+/// The 1-based line of the record that starts at byte `offset` of `text` (the reader puts
+/// it before the blank and comment lines it skips).
+fn line_at(text: &str, offset: u64) -> u64 {
+    let bytes = text.as_bytes();
+    let mut at = (offset as usize).min(bytes.len());
+    loop {
+        while at < bytes.len() && bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        if bytes.get(at) != Some(&b'#') {
+            break;
+        }
+        at = bytes[at..]
+            .iter()
+            .position(|b| *b == b'\n')
+            .map_or(bytes.len(), |n| at + n + 1);
+    }
+    bytes[..at].iter().filter(|b| **b == b'\n').count() as u64 + 1
+}
+
 /// Parses an input CSV.
 pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
     let mut reader = csv::ReaderBuilder::new()
@@ -103,10 +123,11 @@ pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
     let mut rows: Vec<InputRow> = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| InputError {
-            line: e.position().map_or(0, |p| p.line()),
+            line: e.position().map_or(0, |p| line_at(text, p.byte())),
             message: format!("malformed row: {e}"),
         })?;
-        let line = record.position().map_or(0, |p| p.line());
+        // From the byte offset: the reader's own line count skips blank lines.
+        let line = record.position().map_or(0, |p| line_at(text, p.byte()));
         let mut values = [0.0; 11];
         for (slot, &col) in columns.iter().enumerate() {
             if col == usize::MAX {
@@ -129,6 +150,12 @@ pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
                 return Err(InputError {
                     line,
                     message: format!("`{name}` = {field} is not finite"),
+                });
+            }
+            if slot == 1 && v <= 0.0 {
+                return Err(InputError {
+                    line,
+                    message: format!("`{name}` = {field}: the main-rotor thrust must be > 0"),
                 });
             }
             values[slot] = v;
