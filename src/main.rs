@@ -82,11 +82,19 @@ enum Command {
         /// A directory written by `helictl run`.
         dir: PathBuf,
     },
-    /// Validate a scenario and check that every barrier is feasible at t = 0, without
-    /// simulating.
+    /// Validate a scenario (its [montecarlo] table too) and check that every barrier is
+    /// feasible at t = 0 as the run's first controller evaluation sees it (sensor bias and
+    /// all), without simulating. An infeasible start names every infeasible barrier.
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        /// Print a [controller.bounds] block that makes the start feasible, each infeasible
+        /// bound raised to --margin × |e(0)|, and the gains Theorem 1 then needs at t = 0.
+        #[arg(long)]
+        suggest_bounds: bool,
+        /// Margin of --suggest-bounds (> 1).
+        #[arg(long, default_value_t = helictl::scenario::SUGGESTED_MARGIN, requires = "suggest_bounds")]
+        margin: f64,
         /// Override a scenario key, KEY=VALUE (repeatable), e.g. --set plant.mass_kg=8.8
         /// --set controller.k[0]=0.01 --set simulation.integrator=rk4. VALUE is a TOML
         /// value (numbers, arrays, quoted strings) or else a bare string.
@@ -423,6 +431,52 @@ fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn suggest(path: PathBuf, set: &[String], margin: f64) -> Result<ExitCode> {
+    let scenario = load_scenario(Some(&path), set)?;
+    let start = helictl::scenario::start(&scenario, margin).context("scenario refused")?;
+    if start.infeasible.is_empty() {
+        say!(
+            "every barrier of `{}` is feasible at t = 0; no bound to raise",
+            scenario.name
+        );
+    } else {
+        say!("infeasible at t = 0 (each with the bounds before it raised):");
+        for e in &start.infeasible {
+            say!(
+                "  {:<6} |e(0)| = {:.6}  kb = {}  ({})",
+                e.name,
+                e.value.abs(),
+                e.bound,
+                e.bound_path
+            );
+        }
+        let b = &start.bounds;
+        say!("\n# feasible at t = 0 with margin {margin}: paste into the scenario");
+        say!("[controller.bounds]");
+        say!("kb1_m = {:?}", b.kb1_m);
+        say!("kb2_m_s = {:?}", b.kb2_m_s);
+        say!("kb3_m_s2 = {:?}", b.kb3_m_s2);
+        say!("kb4_m_s3 = {:?}", b.kb4_m_s3);
+        say!("kb5_rad = {:?}", b.kb5_rad);
+        say!("kb6_rad_s = {:?}", b.kb6_rad_s);
+    }
+    let errors: Vec<f64> = start.entries.iter().map(|e| e.value).collect();
+    let errors: [f64; 14] = errors.try_into().unwrap_or([f64::NAN; 14]);
+    let need = helictl::output::metrics::theorem1_need(&start.bounds.to_array(), &errors);
+    let k = scenario.controller.gains.k;
+    say!("\nTheorem 1 at t = 0 with these bounds needs k_j ≥ 1/(kb_j² − e_j(0)²):");
+    for j in 0..6 {
+        say!(
+            "  k{} ≥ {:.4e}  (the scenario has {}{})",
+            j + 1,
+            need[j],
+            k[j],
+            if k[j] >= need[j] { "" } else { ": too small" }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn integrator_of(arg: IntegratorArg, rtol: f64, atol: f64, substeps: u32) -> ReplayIntegrator {
     match arg {
         IntegratorArg::Dop853 => ReplayIntegrator::Dop853 { rtol, atol },
@@ -546,7 +600,18 @@ fn main() -> ExitCode {
             );
             ExitCode::SUCCESS
         }),
-        Command::Check { scenario, set } => check(scenario, &set),
+        Command::Check {
+            scenario,
+            set,
+            suggest_bounds,
+            margin,
+        } => {
+            if suggest_bounds {
+                suggest(scenario, &set, margin)
+            } else {
+                check(scenario, &set)
+            }
+        }
         Command::Scenario {
             action: ScenarioAction::Show,
         } => {

@@ -583,36 +583,50 @@ fn a_closed_or_full_stdout_loses_nothing() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `helictl plot` of a run whose series have no row, or only non-finite ones, finishes
+/// and draws empty panels with a note (it looped at 100 % CPU on the ranges).
 #[test]
 fn runs_with_no_finite_row_draw_empty_figures_instead_of_hanging() {
     let dir = common::scratch_dir("no-rows");
-    std::fs::write(
-        dir.join("pitch.toml"),
-        "[sensors]\nattitude_bias_rad = [0.0, 1.5707963267948966, 0.0]\n",
-    )
-    .unwrap();
-    let mut child = helictl()
-        .args(["run", "pitch.toml", "--out", "out"])
-        .current_dir(&dir)
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > Duration::from_secs(60) {
-            let _ = child.kill();
-            panic!("helictl run hung on a run with no finite rows");
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    assert!(short_run(&dir, "out").status.success());
+    let header = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.lines().next().unwrap().to_string()
     };
-    assert_eq!(status.code(), Some(3), "both runs stop at t = 0");
-    assert!(dir.join("out/figures/fig02_trajectory_3d.png").exists());
-    let svg = std::fs::read_to_string(dir.join("out/figures/fig03_position_error.svg")).unwrap();
-    assert!(svg.contains("no finite values to draw"));
-    let o = run(&["plot", "out"], &dir);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    for (case, body) in [("no row", None), ("only NaN", Some("NaN"))] {
+        for c in ["blf", "backstepping"] {
+            let path = dir.join("out").join(c).join("timeseries.csv");
+            let h = header(&path);
+            let mut text = format!("{h}\n");
+            if let Some(v) = body {
+                let row = vec![v; h.split(',').count()].join(",");
+                text.push_str(&format!("{row}\n{row}\n"));
+            }
+            std::fs::write(&path, text).unwrap();
+        }
+        let mut child = helictl()
+            .args(["plot", "out"])
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if start.elapsed() > Duration::from_secs(120) {
+                let _ = child.kill();
+                panic!("{case}: helictl plot hung");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert!(status.success(), "{case}");
+        let svg =
+            std::fs::read_to_string(dir.join("out/figures/fig03_position_error.svg")).unwrap();
+        assert!(svg.contains("no finite values to draw"), "{case}");
+        assert!(dir.join("out/figures/fig02_trajectory_3d.png").exists());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

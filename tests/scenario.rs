@@ -297,3 +297,66 @@ fn montecarlo_variations_are_checked_at_load() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `check` is the run at t = 0: with a sensor bias it judges what the controller reads,
+/// and it agrees with the run's first evaluation either way.
+#[test]
+fn feasibility_is_the_runs_first_evaluation() {
+    use helictl::experiment::{proposed_controller, run_controller};
+    use helictl::sim::RunStatus;
+    for bias in [0.05, 0.12, 0.2, 0.3, 0.4] {
+        let text = format!("[sensors]\nattitude_bias_rad = [0.0, 0.0, {bias}]\n");
+        let s = Scenario::from_toml(&text).unwrap();
+        let mut short = s.clone();
+        short.simulation.horizon_s = 0.01;
+        let run = run_controller(&short, &proposed_controller(&short));
+        let stopped_at_start = matches!(&run.status, RunStatus::Stopped { t_s, cause }
+            if *t_s == 0.0 && cause.kind() == "barrier");
+        let refused = check_feasibility(&s).is_err();
+        assert_eq!(refused, stopped_at_start, "bias {bias}: {:?}", run.status);
+    }
+    // ψ(0) = −0.1 read as +0.2 puts e5(0) = 0.3 beyond kb5 = 0.25.
+    let s = Scenario::from_toml("[sensors]\nattitude_bias_rad = [0.0, 0.0, 0.4]\n").unwrap();
+    let e = check_feasibility(&s).unwrap_err();
+    assert!(e.to_string().contains("|e5(0)| = 0.300000"), "{e}");
+}
+
+/// Every infeasible barrier at once, and bounds that make the start feasible.
+#[test]
+fn an_infeasible_start_names_every_barrier_and_suggests_bounds() {
+    let text = PAPER_SCENARIO_TOML.replacen("yaw_offset_rad = 0.0", "yaw_offset_rad = 0.3", 1);
+    assert_ne!(text, PAPER_SCENARIO_TOML);
+    let s = Scenario::from_toml(&text).unwrap();
+    let e = check_feasibility(&s).unwrap_err();
+    assert_eq!(e.path, "controller.bounds.kb5_rad");
+    for needle in ["|e5(0)|", "|e6(0)|", "kb6_rad_s >"] {
+        assert!(e.to_string().contains(needle), "{needle}: {e}");
+    }
+    let start = helictl::scenario::start(&s, 1.3).unwrap();
+    assert_eq!(start.infeasible.len(), 2);
+    assert!((start.bounds.kb5_rad - 1.3 * start.infeasible[0].value.abs()).abs() < 1e-12);
+    let mut fixed = s.clone();
+    fixed.controller.gains.bounds = start.bounds;
+    let f = check_feasibility(&fixed).unwrap();
+    assert!(f.entries.iter().all(|e| e.usage() < 1.0));
+    assert!(
+        helictl::scenario::start(&s, 1.0).is_err(),
+        "a margin must exceed 1"
+    );
+    // The CLI prints the block.
+    let dir = common::scratch_dir("suggest");
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_helictl"))
+        .args(["check", "s.toml", "--suggest-bounds", "--margin", "1.5"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        out.contains("[controller.bounds]") && out.contains("kb5_rad = 0.6"),
+        "{out}"
+    );
+    assert!(out.contains("Theorem 1 at t = 0"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

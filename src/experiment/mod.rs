@@ -113,10 +113,7 @@ impl PositionDifference {
 
 /// The proposed controller of a scenario.
 pub fn proposed_controller(scenario: &Scenario) -> Backstepping {
-    Backstepping {
-        eq28: scenario.controller.eq28,
-        ..Backstepping::proposed(scenario.controller.model, scenario.controller.gains)
-    }
+    scenario.proposed_controller()
 }
 
 /// The baseline controller of a scenario.
@@ -129,16 +126,7 @@ pub fn baseline_controller(scenario: &Scenario) -> Backstepping {
 
 /// `controller` wired to the scenario's plant, reference and disturbances.
 pub fn closed_loop<'a>(scenario: &'a Scenario, controller: &'a dyn Controller) -> ClosedLoop<'a> {
-    let mut cl = ClosedLoop::new(
-        scenario.plant,
-        controller,
-        &scenario.reference,
-        &scenario.disturbance,
-    );
-    cl.actuator_model = scenario.controller.model;
-    cl.actuators = scenario.actuators;
-    cl.sensors = scenario.sensors;
-    cl
+    scenario.closed_loop(controller)
 }
 
 /// Simulates `controller` on the scenario's plant, reference and disturbances.

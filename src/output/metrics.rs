@@ -104,6 +104,29 @@ fn max_into(acc: &mut [f64], values: impl IntoIterator<Item = f64>) {
     }
 }
 
+/// Theorem 1's state-dependent conditions: the smallest k_j with k_j ≥ 1/(kb_ji² − e_ji²)
+/// for every component i of step j, given the 14 `bounds` and `errors` (infinite at or
+/// beyond a barrier).
+pub fn theorem1_need(bounds: &[f64; 14], errors: &[f64; 14]) -> [f64; 6] {
+    core::array::from_fn(|j| {
+        let idx: &[usize] = match j {
+            0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
+            4 => &[12][..],
+            _ => &[13][..],
+        };
+        idx.iter()
+            .map(|&i| {
+                let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
+                if gap > 0.0 {
+                    1.0 / gap
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0, f64::max)
+    })
+}
+
 fn sign(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -299,23 +322,8 @@ impl MetricsAccumulator {
         }
         // Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
         if let Some(gains) = &self.theorem1 {
-            for j in 0..6 {
-                let idx: &[usize] = match j {
-                    0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
-                    4 => &[12][..],
-                    _ => &[13][..],
-                };
-                let need = idx
-                    .iter()
-                    .map(|&i| {
-                        let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
-                        if gap > 0.0 {
-                            1.0 / gap
-                        } else {
-                            f64::INFINITY
-                        }
-                    })
-                    .fold(0.0, f64::max);
+            let need = theorem1_need(bounds, &errors);
+            for (j, need) in need.iter().enumerate() {
                 let margin = gains.k[j] - need;
                 self.theorem_margin[j] = self.theorem_margin[j].min(margin);
                 if margin >= 0.0 {

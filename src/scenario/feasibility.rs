@@ -1,8 +1,9 @@
 //! Feasibility of the barriers at t = 0: |e_ji(0)| < kb_ji for every constrained error.
 
 use super::{Scenario, ScenarioError};
-use crate::control::{Backstepping, ControlError, Controller};
-use crate::reference::Reference;
+use crate::control::{BarrierBounds, ControlError};
+use crate::sim::digital::SensorNoise;
+use crate::sim::{Integrator, StopCause};
 
 /// One constrained error at t = 0.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,67 +70,171 @@ pub fn barrier_index(error: &str, axis: usize) -> Option<usize> {
     }
 }
 
-/// Computes e1(0)..e6(0) of the proposed controller and refuses an infeasible start.
-///
-/// e_j(0) for j ≥ 2 depends on the bounds of the earlier steps (through α_{j−1}), so the
-/// first error at or beyond its bound is the one reported.
-pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioError> {
-    let controller = Backstepping::proposed(scenario.controller.model, scenario.controller.gains);
-    let reference = scenario.reference.sample(0.0);
-    let m = &scenario.initial;
-    let model_error = |e: ControlError| ScenarioError {
+/// What the proposed controller sees at t = 0 with `bounds`: the run's own first controller
+/// evaluation (its initial filter states, the sensors' bias and, for sampled data, the first
+/// noise draw). `Err` is the cause the run would stop with there.
+fn errors_at_start(scenario: &Scenario, bounds: &BarrierBounds) -> Result<[f64; 14], StopCause> {
+    let mut controller = scenario.proposed_controller();
+    controller.gains.bounds = *bounds;
+    let cl = scenario.closed_loop(&controller);
+    let y0 = cl.initial_state(0.0, &scenario.initial)?;
+    let sampled = matches!(
+        scenario.simulation.integrator,
+        Integrator::Rk4 {
+            controller_period_steps: Some(_),
+            ..
+        }
+    );
+    let offset = scenario.sensors.map(|s| {
+        if sampled {
+            SensorNoise::new(&s).next_offset()
+        } else {
+            s.bias
+        }
+    });
+    let e = cl.evaluate_with(0.0, &y0, None, offset.as_ref())?;
+    Ok(e.evaluation.telemetry.errors.to_array())
+}
+
+/// The start of a scenario: e(0) of every constrained error, every barrier that is
+/// infeasible there, and bounds that make it feasible.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// e(0) against the bounds below, in the order e1x … e4z, e5, e6.
+    pub entries: Vec<FeasibilityEntry>,
+    /// The infeasible barriers, in the order the controller meets them: e(0) with the
+    /// bounds before it raised, against the scenario's bound.
+    pub infeasible: Vec<FeasibilityEntry>,
+    /// The scenario's bounds with each infeasible one raised to `margin` × |e(0)|.
+    pub bounds: BarrierBounds,
+}
+
+/// Evaluates the start of `scenario` as its run does, raising each infeasible bound to
+/// `margin` × |e(0)| (margin > 1) to reach the next: e_j(0) for j ≥ 2 depends on the
+/// bounds of the earlier steps (through α_{j−1}).
+pub fn start(scenario: &Scenario, margin: f64) -> Result<Start, ScenarioError> {
+    let fail = |message: String| ScenarioError {
         path: "initial".to_string(),
         line: None,
-        message: format!("the controller cannot start from this state: {e}"),
+        message,
     };
-    let state = match controller.initial_state(0.0, m, &reference) {
-        Ok(s) => s,
-        Err(ControlError::BarrierReached {
-            error,
-            axis,
-            value,
-            bound,
-        }) => {
-            let (name, path) = error_label(barrier_index(error, axis).unwrap_or(0));
-            if !value.is_finite() {
-                return Err(ScenarioError {
-                    path: String::new(),
-                    line: None,
-                    message: format!(
-                        "{name}(0) = {value}: the scenario's numbers overflow the model at t = 0; check the magnitudes in [plant], [controller_model], [initial] and [reference]"
-                    ),
+    if !(margin > 1.0 && margin.is_finite()) {
+        return Err(fail(format!("the margin must be > 1, got {margin}")));
+    }
+    let original = scenario.controller.gains.bounds.to_array();
+    let mut bounds = original;
+    let mut infeasible = Vec::new();
+    for _ in 0..=14 {
+        match errors_at_start(scenario, &from_array(&bounds)) {
+            Ok(values) => {
+                let entries = (0..14).map(|i| entry(i, values[i], bounds[i])).collect();
+                return Ok(Start {
+                    entries,
+                    infeasible,
+                    bounds: from_array(&bounds),
                 });
             }
-            let error = ScenarioError {
-                line: super::error::locate(&scenario.source, &path),
-                path,
-                message: format!(
-                    "infeasible barrier at t = 0: |{name}(0)| = {:.6} ≥ kb = {bound}; the bound must exceed {:.6}",
-                    value.abs(),
-                    value.abs()
-                ),
-            };
-            return Err(super::keys::blame(&scenario.overrides, error, None));
-        }
-        Err(e) => return Err(model_error(e)),
-    };
-    let eval = controller
-        .evaluate(0.0, m, &reference, &state, None)
-        .map_err(model_error)?;
-    let values = eval.telemetry.errors.to_array();
-    let bounds = scenario.controller.gains.bounds.to_array();
-    let entries = (0..14)
-        .map(|i| {
-            let (name, bound_path) = error_label(i);
-            FeasibilityEntry {
-                name,
-                bound_path,
-                value: values[i],
-                bound: bounds[i],
+            Err(StopCause::Controller(ControlError::BarrierReached {
+                error, axis, value, ..
+            })) => {
+                let i = barrier_index(error, axis).unwrap_or(0);
+                if !value.is_finite() {
+                    return Err(ScenarioError {
+                        path: String::new(),
+                        line: None,
+                        message: format!(
+                            "{}(0) = {value}: the scenario's numbers overflow the model at t = 0; check the magnitudes in [plant], [controller_model], [initial] and [reference]",
+                            error_label(i).0
+                        ),
+                    });
+                }
+                if bounds[i] != original[i] {
+                    return Err(fail(format!(
+                        "{} stays infeasible at t = 0 after its bound was raised",
+                        error_label(i).0
+                    )));
+                }
+                infeasible.push(entry(i, value, original[i]));
+                bounds[i] = value.abs() * margin;
             }
+            Err(cause) => {
+                return Err(fail(format!(
+                    "the controller cannot start from this state: {cause}"
+                )))
+            }
+        }
+    }
+    Err(fail("the barriers stay infeasible at t = 0".into()))
+}
+
+fn entry(i: usize, value: f64, bound: f64) -> FeasibilityEntry {
+    let (name, bound_path) = error_label(i);
+    FeasibilityEntry {
+        name,
+        bound_path,
+        value,
+        bound,
+    }
+}
+
+fn from_array(a: &[f64; 14]) -> BarrierBounds {
+    let v = |j: usize| [a[3 * j], a[3 * j + 1], a[3 * j + 2]];
+    BarrierBounds {
+        kb1_m: v(0),
+        kb2_m_s: v(1),
+        kb3_m_s2: v(2),
+        kb4_m_s3: v(3),
+        kb5_rad: a[12],
+        kb6_rad_s: a[13],
+    }
+}
+
+/// e1(0)..e6(0) of the proposed controller as its run's first evaluation computes them, or
+/// the refusal of an infeasible start naming every infeasible barrier (the first one's
+/// bound as the key) and the smallest bound each needs.
+pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioError> {
+    let s = start(scenario, SUGGESTED_MARGIN)?;
+    let Some(first) = s.infeasible.first() else {
+        return Ok(Feasibility { entries: s.entries });
+    };
+    let all: Vec<String> = s
+        .infeasible
+        .iter()
+        .map(|e| {
+            format!(
+                "|{}(0)| = {} ≥ kb = {} (needs {} > {})",
+                e.name,
+                short6(e.value.abs()),
+                e.bound,
+                e.bound_path,
+                short6(e.value.abs())
+            )
         })
         .collect();
-    Ok(Feasibility { entries })
+    let error = ScenarioError {
+        line: super::error::locate(&scenario.source, &first.bound_path),
+        path: first.bound_path.clone(),
+        message: format!(
+            "infeasible barrier{} at t = 0: {}{}",
+            if all.len() > 1 { "s" } else { "" },
+            all.join("; "),
+            if all.len() > 1 {
+                format!(" (each later one with the bounds before it raised to {SUGGESTED_MARGIN} × |e(0)|; `helictl check --suggest-bounds` prints them)")
+            } else {
+                String::new()
+            }
+        ),
+    };
+    Err(super::keys::blame(&scenario.overrides, error, None))
+}
+
+/// The margin by which `--suggest-bounds` raises a bound above |e(0)| by default, and with
+/// which a refusal evaluates the barriers after an infeasible one.
+pub const SUGGESTED_MARGIN: f64 = 1.3;
+
+/// Six decimals, as the feasibility messages have always printed e(0).
+fn short6(v: f64) -> String {
+    format!("{v:.6}")
 }
 
 #[cfg(test)]

@@ -13,7 +13,8 @@ mod validate;
 
 pub use error::{short, ScenarioError};
 pub use feasibility::{
-    barrier_index, check_feasibility, error_label, Feasibility, FeasibilityEntry,
+    barrier_index, check_feasibility, error_label, start, Feasibility, FeasibilityEntry, Start,
+    SUGGESTED_MARGIN,
 };
 pub use keys::Override;
 
@@ -103,6 +104,28 @@ impl Scenario {
             }),
             Err(e) => Err(keys::blame(overrides, e, Some(text))),
         }
+    }
+
+    /// The proposed (BLF) controller of the scenario: its gains, model and Eq. (28) form.
+    pub fn proposed_controller(&self) -> crate::control::Backstepping {
+        crate::control::Backstepping {
+            eq28: self.controller.eq28,
+            ..crate::control::Backstepping::proposed(self.controller.model, self.controller.gains)
+        }
+    }
+
+    /// `controller` wired to the scenario's plant, reference, disturbances, actuators and
+    /// sensors: the closed loop every run of the scenario flies.
+    pub fn closed_loop<'a>(
+        &'a self,
+        controller: &'a dyn crate::control::Controller,
+    ) -> crate::sim::ClosedLoop<'a> {
+        let mut cl =
+            crate::sim::ClosedLoop::new(self.plant, controller, &self.reference, &self.disturbance);
+        cl.actuator_model = self.controller.model;
+        cl.actuators = self.actuators;
+        cl.sensors = self.sensors;
+        cl
     }
 
     /// The scenario with every key written out (the defaults filled in): what it flies,
