@@ -188,9 +188,19 @@ fn progress_bar(n: u64) -> indicatif::ProgressBar {
 /// Flies (or resumes) the study; the output directory and what it gave.
 fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, PathBuf)> {
     if let Some(dir) = &args.resume {
+        if args.threads > limits::MAX_THREADS {
+            bail!(
+                "--threads {} is more than the {} allowed",
+                args.threads,
+                limits::MAX_THREADS
+            );
+        }
         let out = args.out.clone().unwrap_or_else(|| dir.clone());
         let study = helictl::montecarlo::read_study(dir)?;
-        let todo = study.shard()?.range(study.runs).count() as u64;
+        let todo = {
+            let r = study.shard()?.range(study.runs);
+            r.end - r.start
+        };
         let bar = progress_bar(todo.saturating_sub(study.completed_runs));
         let outcome =
             helictl::montecarlo::resume_to(dir, &out, args.threads, &|k| bar.inc(k), &STOP);
@@ -212,13 +222,24 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, Pat
         ControllersArg::Blf => Controllers::Proposed,
         ControllersArg::Backstepping => Controllers::Baseline,
     };
-    let flown = shard.range(runs.min(limits::MAX_RUNS)).count() as u64;
+    let flown = {
+        let r = shard.range(runs.min(limits::MAX_RUNS));
+        r.end - r.start
+    };
     let per_run = if controllers == Controllers::Both {
         2
     } else {
         1
     };
-    limits::check_montecarlo(&base, runs, flown, per_run, args.keep, args.allow_large)?;
+    limits::check_montecarlo(
+        &base,
+        runs,
+        flown,
+        per_run,
+        args.keep,
+        args.threads,
+        args.allow_large,
+    )?;
     let cfg = StudyConfig {
         base: &base,
         spec: &spec,

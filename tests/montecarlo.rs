@@ -247,3 +247,38 @@ fn mixed_batches_give_each_run_its_own_row() {
         assert_eq!(r.metrics, alone, "run {} ({})", r.run, r.sampled[0].1);
     }
 }
+
+/// Shards partition the runs in order, for any sizes (no overflow of runs × K).
+#[test]
+fn shards_partition_the_runs_without_overflow() {
+    for (runs, count) in [(100u64, 7u64), (5, 8), (u64::MAX, 3), (u64::MAX, u64::MAX)] {
+        let mut next = 0u64;
+        for index in [1, 2, count.min(3), count]
+            .into_iter()
+            .filter(|k| *k <= count)
+        {
+            let r = Shard { index, count }.range(runs);
+            assert!(
+                r.start <= r.end && r.end <= runs,
+                "{runs} {index}/{count}: {r:?}"
+            );
+            if index == 1 {
+                assert_eq!(r.start, 0);
+            }
+            if index == count {
+                assert_eq!(r.end, runs);
+            }
+            next = next.max(r.end);
+        }
+        if count <= 8 {
+            let total: u64 = (1..=count)
+                .map(|k| {
+                    let r = Shard { index: k, count }.range(runs);
+                    r.end - r.start
+                })
+                .sum();
+            assert_eq!(total, runs);
+        }
+        let _ = next;
+    }
+}

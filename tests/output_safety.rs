@@ -487,6 +487,19 @@ fn hostile_sizes_are_refused_before_any_work() {
         ),
         (
             vec![
+                "montecarlo",
+                mc,
+                "--runs",
+                "10",
+                "--threads",
+                "100000",
+                "--out",
+                "m",
+            ],
+            "--threads",
+        ),
+        (
+            vec![
                 "replay", input, "--x0", x0, "--rtol", "1e-300", "--out", "s.csv",
             ],
             "--rtol",

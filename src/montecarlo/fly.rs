@@ -225,6 +225,7 @@ pub fn fly_into(
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         t => t,
     }
+    .min(crate::output::limits::MAX_THREADS)
     .min(batches.max(1) as usize);
     let failed = AtomicBool::new(false);
     let halt = || stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed);

@@ -79,9 +79,9 @@ impl Shard {
 
     /// The run indices of this shard among `runs`.
     pub fn range(&self, runs: u64) -> std::ops::Range<u64> {
-        let lo = runs * (self.index - 1) / self.count;
-        let hi = runs * self.index / self.count;
-        lo..hi
+        // In u128: runs × index does not overflow for any u64 values.
+        let at = |k: u64| (u128::from(runs) * u128::from(k) / u128::from(self.count.max(1))) as u64;
+        at(self.index.saturating_sub(1))..at(self.index)
     }
 }
 

@@ -19,6 +19,8 @@ pub const MAX_STUDY_STEPS: f64 = 1e12;
 pub const MAX_RUNS: u64 = 100_000_000;
 /// Worst runs a Monte Carlo may keep with full outputs.
 pub const MAX_KEEP: usize = 1000;
+/// Worker threads a Monte Carlo may ask for.
+pub const MAX_THREADS: usize = 1024;
 /// Integration steps a replay may take.
 pub const MAX_REPLAY_STEPS: f64 = 1e9;
 /// Bytes of one time-series row, about (shortest decimals of ~95 columns).
@@ -99,13 +101,14 @@ pub fn check_run(scenario: &Scenario, runs: usize, allow_large: bool) -> Result<
 }
 
 /// Checks a Monte Carlo job: `runs` of the study (`flown` of them by this job), each with
-/// `controllers` controller runs, keeping `keep` worst runs.
+/// `controllers` controller runs, keeping `keep` worst runs, on `threads` threads.
 pub fn check_montecarlo(
     scenario: &Scenario,
     runs: u64,
     flown: u64,
     controllers: usize,
     keep: usize,
+    threads: usize,
     allow_large: bool,
 ) -> Result<()> {
     if runs == 0 {
@@ -113,6 +116,9 @@ pub fn check_montecarlo(
     }
     if runs > MAX_RUNS {
         bail!("--runs {runs} is more than the {MAX_RUNS} runs a study may have");
+    }
+    if threads > MAX_THREADS {
+        bail!("--threads {threads} is more than the {MAX_THREADS} allowed");
     }
     if keep > MAX_KEEP {
         bail!("--keep {keep} is more than the {MAX_KEEP} runs that may be kept");
