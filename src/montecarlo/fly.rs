@@ -133,13 +133,19 @@ fn same_directory(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// The rows of the partial study in `dir`, checked against its study.
-fn previous_rows(dir: &Path, study: &Study, cfg: &StudyConfig) -> Result<Vec<RunRow>> {
+/// Hands the rows of the partial study in `dir` to `take` one by one (none is kept),
+/// checked against its study.
+fn previous_rows(
+    dir: &Path,
+    study: &Study,
+    cfg: &StudyConfig,
+    take: &mut dyn FnMut(&RunRow) -> Result<()>,
+) -> Result<()> {
     let path = dir.join("runs.csv");
     let mut r = csv::Reader::from_reader(open_bounded(&path, MAX_TABLE_BYTES)?);
     let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
     let first = cfg.shard.range(cfg.runs).start;
-    let mut rows = Vec::new();
+    let mut rows = 0u64;
     for rec in r.records() {
         let rec = rec.with_context(|| format!("{}", path.display()))?;
         let line = rec.position().map_or(0, |p| p.line());
@@ -152,17 +158,17 @@ fn previous_rows(dir: &Path, study: &Study, cfg: &StudyConfig) -> Result<Vec<Run
                 row.run
             );
         }
-        rows.push(row);
+        take(&row)?;
+        rows += 1;
     }
-    if rows.len() as u64 != study.rows {
+    if rows != study.rows {
         bail!(
-            "{}: {} rows where its summary records {}",
+            "{}: {rows} rows where its summary records {}",
             path.display(),
-            rows.len(),
             study.rows
         );
     }
-    Ok(rows)
+    Ok(())
 }
 
 /// Shared between the workers and the writer: the next batch to take, and how many are
@@ -192,9 +198,9 @@ pub fn fly_into(
     let range = cfg.shard.range(cfg.runs);
     let mut done_runs = 0u64;
     if let Some((previous, study)) = resume {
-        for row in previous_rows(previous, study, cfg)? {
-            take(&row, &mut writer, &mut summary, &mut worst)?;
-        }
+        previous_rows(previous, study, cfg, &mut |row| {
+            take(row, &mut writer, &mut summary, &mut worst)
+        })?;
         if writer.digest_so_far()? != study.runs_csv_sha256 {
             bail!(
                 "{}: runs.csv does not match the checksum its summary records",
