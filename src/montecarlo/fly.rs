@@ -3,7 +3,7 @@
 //! statistics need, and an interrupt leaves the complete rows as a partial study that
 //! `--resume` finishes into the bytes one uninterrupted job writes.
 
-use super::rows::{row_of_record, RowWriter};
+use super::rows::{for_each_row, RowWriter};
 use super::study::{read_study, Study, SummaryFile};
 use super::summary::SummaryBuilder;
 use super::worst::WorstRuns;
@@ -142,25 +142,14 @@ fn previous_rows(
     take: &mut dyn FnMut(&RunRow) -> Result<()>,
 ) -> Result<()> {
     let path = dir.join("runs.csv");
-    let mut r = csv::Reader::from_reader(open_bounded(&path, MAX_TABLE_BYTES)?);
-    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
     let first = cfg.shard.range(cfg.runs).start;
-    let mut rows = 0u64;
-    for rec in r.records() {
-        let rec = rec.with_context(|| format!("{}", path.display()))?;
-        let line = rec.position().map_or(0, |p| p.line());
-        let row = row_of_record(&header, &rec)
-            .with_context(|| format!("{} line {line}", path.display()))?;
-        if row.run < first || row.run >= first + study.completed_runs {
-            bail!(
-                "{} line {line}: run {} is not among the study's completed runs",
-                path.display(),
-                row.run
-            );
-        }
-        take(&row)?;
-        rows += 1;
-    }
+    let (_, rows) = for_each_row(
+        open_bounded(&path, MAX_TABLE_BYTES)?,
+        &path,
+        first..first + study.completed_runs,
+        "the study's completed runs",
+        take,
+    )?;
     if rows != study.rows {
         bail!(
             "{}: {rows} rows where its summary records {}",
@@ -300,11 +289,7 @@ pub fn fly_into(
     }
     let completed_runs = (done_runs + written_batches * LANES as u64).min(range.end - range.start);
     let complete = completed_runs == range.end - range.start;
-    let (file, rows, digest) = writer.finish()?;
-    file.into_inner()
-        .map_err(|e| e.into_error())
-        .and_then(|f| f.sync_all())
-        .with_context(|| format!("cannot write {}", csv_path.display()))?;
+    let (rows, digest) = writer.finish_file(&csv_path)?;
     let study = Study {
         helictl_version: crate::output::provenance::VERSION.to_string(),
         git_commit: crate::output::provenance::GIT_COMMIT.to_string(),

@@ -2,7 +2,7 @@
 //! for byte (`worst/` included), after checking that they are of one study, complete,
 //! undamaged and not overlapping.
 
-use super::rows::{row_of_record, RowWriter};
+use super::rows::{for_each_row, RowWriter};
 use super::study::{read_study, Study};
 use super::summary::SummaryBuilder;
 use super::worst::{worst_directory, WorstRuns};
@@ -150,11 +150,7 @@ pub fn merge_to(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Merged> {
     let Some(writer) = writer else {
         bail!("nothing to merge");
     };
-    let (file, rows, digest) = writer.finish()?;
-    file.into_inner()
-        .map_err(|e| e.into_error())
-        .and_then(|f| f.sync_all())
-        .context("cannot write runs.csv")?;
+    let (rows, digest) = writer.finish_file(&tx.path().join("runs.csv"))?;
     let complete = missing_shards.is_empty() && shards.iter().all(|s| s.study.complete);
     let study = Study {
         shard: Shard::WHOLE.to_string(),
@@ -187,42 +183,38 @@ fn copy_rows(
 ) -> Result<Vec<String>> {
     let path = s.dir.join("runs.csv");
     let mut hashing = super::rows::Hashing::new(std::io::sink());
-    let mut reader = csv::Reader::from_reader(TeeRead {
+    let input = TeeRead {
         inner: open_bounded(&path, MAX_TABLE_BYTES)?,
         copy: &mut hashing,
-    });
-    let header: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
-    let sampled: Vec<String> = header
-        .iter()
-        .filter_map(|h| h.strip_prefix("sampled:").map(str::to_string))
-        .collect();
-    if writer.is_none() {
+    };
+    let create = |sampled: &[String]| -> Result<RowWriter<_>> {
         let file =
             std::io::BufWriter::new(crate::output::files::create_new(&out.join("runs.csv"))?);
-        *writer = Some(RowWriter::new(file, &sampled)?);
+        Ok(RowWriter::new(file, sampled)?)
+    };
+    let shard = format!("shard {}", s.study.shard);
+    let (sampled, rows) = for_each_row(
+        input,
+        &path,
+        s.shard.range(s.study.runs),
+        &shard,
+        &mut |row| {
+            // Every row carries every sampled column of its header.
+            if writer.is_none() {
+                let keys: Vec<String> = row.sampled.iter().map(|(k, _)| k.clone()).collect();
+                *writer = Some(create(&keys)?);
+            }
+            if let Some(w) = writer.as_mut() {
+                w.push(row)?;
+            }
+            summary.push(row);
+            worst.push(row);
+            Ok(())
+        },
+    )?;
+    if writer.is_none() {
+        *writer = Some(create(&sampled)?);
     }
-    let w = writer.as_mut().expect("created above");
-    let range = s.shard.range(s.study.runs);
-    let mut rows = 0u64;
-    for rec in reader.records() {
-        let rec = rec.with_context(|| format!("{}", path.display()))?;
-        let line = rec.position().map_or(0, |p| p.line());
-        let row = row_of_record(&header, &rec)
-            .with_context(|| format!("{} line {line}", path.display()))?;
-        if !range.contains(&row.run) {
-            bail!(
-                "{} line {line}: run {} is outside shard {}",
-                path.display(),
-                row.run,
-                s.study.shard
-            );
-        }
-        w.push(&row)?;
-        summary.push(&row);
-        worst.push(&row);
-        rows += 1;
-    }
-    drop(reader);
     let (_, digest) = hashing.finish();
     if rows != s.study.rows || digest != s.study.runs_csv_sha256 {
         bail!(

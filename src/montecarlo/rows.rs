@@ -215,6 +215,55 @@ impl<W: Write> RowWriter<W> {
     }
 }
 
+impl RowWriter<std::io::BufWriter<std::fs::File>> {
+    /// [`RowWriter::finish`] of a file at `path`, synced: the row count and the SHA-256.
+    pub fn finish_file(self, path: &std::path::Path) -> anyhow::Result<(u64, String)> {
+        use anyhow::Context;
+        let (file, rows, digest) = self.finish()?;
+        file.into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok((rows, digest))
+    }
+}
+
+/// Reads the rows of a `runs.csv` (`input`, read from `path`) one at a time into `take`,
+/// refusing a row whose run is outside `runs` (`what` names that range in the error).
+/// Returns the header's sampled keys and the row count; errors name the file and the line.
+pub fn for_each_row(
+    input: impl std::io::Read,
+    path: &std::path::Path,
+    runs: std::ops::Range<u64>,
+    what: &str,
+    take: &mut dyn FnMut(&RunRow) -> anyhow::Result<()>,
+) -> anyhow::Result<(Vec<String>, u64)> {
+    use anyhow::Context;
+    let mut reader = csv::Reader::from_reader(input);
+    let header: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
+    let sampled = header
+        .iter()
+        .filter_map(|h| h.strip_prefix("sampled:").map(str::to_string))
+        .collect();
+    let mut rows = 0u64;
+    for rec in reader.records() {
+        let rec = rec.with_context(|| format!("{}", path.display()))?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let row = row_of_record(&header, &rec)
+            .with_context(|| format!("{} line {line}", path.display()))?;
+        if !runs.contains(&row.run) {
+            anyhow::bail!(
+                "{} line {line}: run {} is outside {what}",
+                path.display(),
+                row.run
+            );
+        }
+        take(&row)?;
+        rows += 1;
+    }
+    Ok((sampled, rows))
+}
+
 /// `runs.csv` text of `rows`, which vary `sampled` (the study's keys, in order).
 pub fn to_csv_with(rows: &[RunRow], sampled: &[String]) -> anyhow::Result<Vec<u8>> {
     let mut w = RowWriter::new(Vec::new(), sampled)?;
@@ -274,13 +323,16 @@ pub fn row_of_record(header: &[String], rec: &csv::StringRecord) -> anyhow::Resu
 
 /// Reads `runs.csv` text back; errors name the line.
 pub fn from_csv(text: &str) -> anyhow::Result<Vec<RunRow>> {
-    let mut r = csv::Reader::from_reader(text.as_bytes());
-    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
     let mut rows = Vec::new();
-    for rec in r.records() {
-        let rec = rec?;
-        let line = rec.position().map_or(0, |p| p.line());
-        rows.push(row_of_record(&header, &rec).map_err(|e| anyhow::anyhow!("line {line}: {e}"))?);
-    }
+    for_each_row(
+        text.as_bytes(),
+        std::path::Path::new("runs.csv"),
+        0..u64::MAX,
+        "the runs a study can have",
+        &mut |row| {
+            rows.push(row.clone());
+            Ok(())
+        },
+    )?;
     Ok(rows)
 }
