@@ -34,9 +34,11 @@ fn singular_attitude_stops_the_run() {
 
 #[test]
 fn an_overflowing_state_is_a_nan_stop_not_a_panic() {
+    let from = "x = [{ amplitude = 1.5, angular_rate_rad_s = 0.5, phase_rad = 0.0 }]";
+    assert!(helictl::scenario::PAPER_SCENARIO_TOML.contains(from));
     let text = helictl::scenario::PAPER_SCENARIO_TOML
         .replace(
-            "x = [{ amplitude = 1.5, angular_rate_rad_s = 0.5 }]",
+            from,
             "x = [{ amplitude = 1e300, angular_rate_rad_s = 0.5, phase_rad = 1.0 }]",
         )
         .replace("integrator = \"dop853\"", "integrator = \"rk4\"")

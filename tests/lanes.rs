@@ -5,7 +5,7 @@ use helictl::experiment::{baseline_controller, closed_loop, proposed_controller}
 use helictl::montecarlo::MonteCarloSpec;
 use helictl::scenario::Scenario;
 use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, Shared, TimeTable, LANES};
-use helictl::sim::{simulate, simulate_reference, LogSample, RunStatus};
+use helictl::sim::{simulate, simulate_reference, simulate_reference_with, LogSample, RunStatus};
 
 fn draws(horizon_s: f64) -> Vec<Scenario> {
     draws_at(horizon_s, 1000.0)
@@ -99,7 +99,14 @@ fn compare_with(
         &mut [&mut sa, &mut sb, &mut sc, &mut sd],
     );
     for i in 0..LANES {
-        let scalar = simulate_reference(&loops[i], &scenarios[i].initial, settings);
+        // Every point, rows of the log or not.
+        let mut points = Vec::new();
+        let mut scalar =
+            simulate_reference_with(&loops[i], &scenarios[i].initial, settings, &mut |s| {
+                points.push(*s);
+                helictl::sim::Flow::Continue(())
+            });
+        scalar.samples = points;
         assert_eq!(results[i].status, scalar.status, "lane {i}");
         // A run that flies through never leaves the lanes; one that stops is redone by the
         // scalar path in the step it stops in at most.

@@ -76,7 +76,7 @@ fn sampled_paper_scenario() -> Scenario {
 /// x..r (the replay's state header without t_s), then T_M and T_M1.
 fn state_columns() -> Vec<&'static str> {
     let mut c = helictl::sim::replay::STATE_HEADER[1..].to_vec();
-    c.extend(["T_M_N", "T_M1_N_s"]);
+    c.extend(["T_M_N", "T_M1_N_per_s"]);
     c
 }
 
@@ -113,7 +113,7 @@ fn helictl_matches_the_independent_numpy_implementation() {
                 close_within(name, sample.state[i], row[*name], row[*name].abs());
             }
             let command = sample.evaluated.evaluation.command;
-            let t_m2 = "T_M2_N_s2";
+            let t_m2 = "T_M2_N_per_s2";
             close_within(t_m2, command.thrust_accel_n_s2, row[t_m2], range(t_m2));
             for (i, name) in ["tau_x_n_m", "tau_y_n_m", "tau_z_n_m"].iter().enumerate() {
                 close_within(name, command.torque_n_m[i], row[*name], range(name));

@@ -37,6 +37,17 @@ fn a_partial_file_changes_only_what_it_names() {
     );
 }
 
+/// A `[reference]` table without `kind` is the default helix with what it names changed.
+#[test]
+fn a_partial_reference_table_keeps_the_default_kind() {
+    let s = Scenario::from_toml("[reference]\nradius_m = 5.0\n").unwrap();
+    let helix = Scenario::from_toml("[reference]\nkind = \"helix\"\nradius_m = 5.0\n").unwrap();
+    assert_eq!(s.reference, helix.reference);
+    assert_ne!(s.reference, Scenario::paper().reference);
+    let e = Scenario::from_toml("[reference]\nradius_m = 5.0\nyaw_rad = 1.0\n").unwrap_err();
+    assert!(e.to_string().contains("yaw_rad"), "{e}");
+}
+
 #[test]
 fn overrides_equal_the_edited_file() {
     use helictl::scenario::Override;

@@ -250,7 +250,7 @@ def simulate(blf, horizon, step, every):
 
 HEADER = [
     "t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "phi_rad", "theta_rad",
-    "psi_rad", "p_rad_s", "q_rad_s", "r_rad_s", "T_M_N", "T_M1_N_s", "T_M2_N_s2",
+    "psi_rad", "p_rad_s", "q_rad_s", "r_rad_s", "T_M_N", "T_M1_N_per_s", "T_M2_N_per_s2",
     "tau_x_n_m", "tau_y_n_m", "tau_z_n_m",
 ]
 

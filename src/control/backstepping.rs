@@ -293,6 +293,38 @@ impl Backstepping {
         ds
     }
 
+    /// x1..x6, the attitude, Steps 1–6 and the command in force: with `applied` (a held
+    /// stage) x1..x6 suffice (no F, G, no law, no inverse) and the command is `applied`.
+    fn cascade_at(
+        &self,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        applied: Option<&ExtendedInput>,
+    ) -> Result<(LinearizedOutputs, Attitude, Cascade, ExtendedInput), ControlError> {
+        let mut s = *state;
+        match applied {
+            Some(a) => {
+                let attitude = Attitude::checked(&measurement.plant.attitude_rad)?;
+                let x = LinearizedOutputs::with_attitude(
+                    &self.params,
+                    &measurement.plant,
+                    &measurement.thrust,
+                    reference,
+                    &attitude,
+                );
+                let c = self.cascade(measurement, &x, None, &mut s, false)?;
+                Ok((x, attitude, c, *a))
+            }
+            None => {
+                let lin = self.linearize(measurement, reference)?;
+                let c = self.cascade(measurement, &lin.outputs, Some(&lin), &mut s, false)?;
+                let command = lin.inverse(&c.u1, c.u2)?;
+                Ok((lin.outputs, lin.attitude, c, command))
+            }
+        }
+    }
+
     fn telemetry(&self, x: &LinearizedOutputs, c: &Cascade) -> Telemetry {
         Telemetry {
             outputs: *x,
@@ -311,9 +343,7 @@ impl Controller for Backstepping {
     fn lyapunov(&self, telemetry: &Telemetry) -> Option<f64> {
         let bounds = self.gains.bounds.to_array();
         let errors = telemetry.errors.to_array();
-        let barrier: f64 = (0..14)
-            .map(|i| self.barrier.lyapunov(errors[i], bounds[i]))
-            .sum();
+        let barrier = self.barrier.lyapunov_sum(&errors, &bounds);
         let g = &telemetry.filter_errors;
         let filters = 0.5
             * (g[0].norm_squared()
@@ -352,6 +382,9 @@ impl Controller for Backstepping {
         Ok(state)
     }
 
+    /// A held evaluation (`applied` given) computes no new command: its `command` is the
+    /// applied input, as in [`Controller::stage`] (the real controller runs the law at its
+    /// samples only).
     fn evaluate(
         &self,
         _t_s: f64,
@@ -360,23 +393,15 @@ impl Controller for Backstepping {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError> {
-        let mut s = *state;
-        let lin = self.linearize(measurement, reference)?;
-        let c = self.cascade(measurement, &lin.outputs, Some(&lin), &mut s, false)?;
-        let command = lin.inverse(&c.u1, c.u2)?;
+        let (outputs, _, c, command) = self.cascade_at(measurement, reference, state, applied)?;
         Ok(Evaluation {
             command,
-            state_derivative: self.state_derivative(
-                &lin.outputs,
-                &c,
-                measurement,
-                applied.unwrap_or(&command),
-            ),
-            telemetry: self.telemetry(&lin.outputs, &c),
+            state_derivative: self.state_derivative(&outputs, &c, measurement, &command),
+            telemetry: self.telemetry(&outputs, &c),
         })
     }
 
-    /// Without telemetry; a held stage (`applied` given) skips the law and its inverse.
+    /// Without telemetry.
     fn stage(
         &self,
         _t_s: f64,
@@ -385,28 +410,8 @@ impl Controller for Backstepping {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Stage, ControlError> {
-        let mut s = *state;
-        let (outputs, attitude, c, command) = match applied {
-            // Held: x1..x6 suffice (no F, G, no law, no inverse).
-            Some(a) => {
-                let attitude = Attitude::checked(&measurement.plant.attitude_rad)?;
-                let x = LinearizedOutputs::with_attitude(
-                    &self.params,
-                    &measurement.plant,
-                    &measurement.thrust,
-                    reference,
-                    &attitude,
-                );
-                let c = self.cascade(measurement, &x, None, &mut s, false)?;
-                (x, attitude, c, *a)
-            }
-            None => {
-                let lin = self.linearize(measurement, reference)?;
-                let c = self.cascade(measurement, &lin.outputs, Some(&lin), &mut s, false)?;
-                let command = lin.inverse(&c.u1, c.u2)?;
-                (lin.outputs, lin.attitude, c, command)
-            }
-        };
+        let (outputs, attitude, c, command) =
+            self.cascade_at(measurement, reference, state, applied)?;
         Ok(Stage {
             command,
             state_derivative: self.state_derivative(&outputs, &c, measurement, &command),

@@ -61,6 +61,30 @@ impl BarrierKind {
         }
     }
 
+    /// Σ V(e_i) over `errors` and their `bounds`: for the BLF one logarithm of the product
+    /// Π kb²/(kb² − e²) (each factor ≥ 1 and below kb²/ulp, so 14 of them stay finite)
+    /// instead of one per term.
+    pub fn lyapunov_sum(self, errors: &[f64], bounds: &[f64]) -> f64 {
+        match self {
+            BarrierKind::Logarithmic => {
+                let mut product = 1.0;
+                for (e, kb) in errors.iter().zip(bounds) {
+                    let (e2, kb2) = (e * e, kb * kb);
+                    if e2 >= kb2 {
+                        return f64::INFINITY;
+                    }
+                    product *= kb2 / (kb2 - e2);
+                }
+                0.5 * ln(product)
+            }
+            _ => errors
+                .iter()
+                .zip(bounds)
+                .map(|(e, kb)| self.lyapunov(*e, *kb))
+                .sum(),
+        }
+    }
+
     /// The Lyapunov term V(e) whose derivative is e C(e) ė.
     pub fn lyapunov(self, error: f64, bound: f64) -> f64 {
         let (e2, kb2) = (error * error, bound * bound);

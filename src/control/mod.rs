@@ -189,7 +189,9 @@ impl core::fmt::Display for ControlError {
 /// One evaluation of a controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluation {
-    /// The extended input [T_M2; τ] the controller asks for now.
+    /// The extended input [T_M2; τ] the controller asks for now. A held evaluation
+    /// (`applied` given) may skip the law and return the applied input, as the paper's
+    /// controllers do: between samples a sampled-data controller computes nothing new.
     pub command: ExtendedInput,
     /// Time derivative of the controller states (with the applied input, see
     /// [`Controller::evaluate`]).

@@ -171,16 +171,18 @@ fn run_streamed(
         &scenario.simulation,
         &mut |s| {
             acc.push(s);
-            if let Some(w) = writer.as_mut() {
-                if let Err(e) = w.push(s) {
-                    write_error = Some(e);
-                    failed.store(true, Ordering::Relaxed);
+            if s.row {
+                if let Some(w) = writer.as_mut() {
+                    if let Err(e) = w.push(s) {
+                        write_error = Some(e);
+                        failed.store(true, Ordering::Relaxed);
+                    }
                 }
+                if keep {
+                    samples.push(*s);
+                }
+                positions.push((s.t_s, [s.state[0], s.state[1], s.state[2]]));
             }
-            if keep {
-                samples.push(*s);
-            }
-            positions.push((s.t_s, [s.state[0], s.state[1], s.state[2]]));
             // The first failed write, here or in a run beside this one, stops the run.
             if failed.load(Ordering::Relaxed) {
                 Flow::Break(())

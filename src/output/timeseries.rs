@@ -15,7 +15,7 @@ pub fn header() -> Vec<String> {
     };
     h.extend(STATE_HEADER[1..].iter().map(|n| n.to_string()));
     h.push("T_M_N".into());
-    h.push("T_M1_N_s".into());
+    h.push("T_M1_N_per_s".into());
     for name in ["xd_m", "yd_m", "zd_m", "psid_rad"] {
         h.push(name.into());
     }
@@ -41,7 +41,7 @@ pub fn header() -> Vec<String> {
     v3(&mut h, "d1hat", "m_s2");
     v3(&mut h, "d2", "N_m");
     v3(&mut h, "d2hat", "N_m");
-    h.push("T_M2_N_s2".into());
+    h.push("T_M2_N_per_s2".into());
     v3(&mut h, "tau", "N_m");
     for name in ["T_T_N", "a_rad", "b_rad", "lyapunov"] {
         h.push(name.into());

@@ -19,7 +19,8 @@ pub struct RawScenario {
     pub plant: HelicopterParams,
     /// `[initial]`.
     pub initial: RawInitial,
-    /// `[reference]`.
+    /// `[reference]` (without `kind`: the default reference's kind, the paper's helix).
+    #[serde(deserialize_with = "reference_of_default_kind")]
     pub reference: RawReference,
     /// `[disturbance]`.
     pub disturbance: RawDisturbance,
@@ -142,6 +143,25 @@ impl Default for RawReference {
             yaw_angular_rate_rad_s: helix_yaw_rate(),
         }
     }
+}
+
+/// `[reference]`, its `kind` taken from the default reference when the table leaves it out
+/// (a partial table changes only what it names, as every other table does).
+fn reference_of_default_kind<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<RawReference, D::Error> {
+    use serde::de::Error;
+    let mut table = toml::Table::deserialize(d)?;
+    if !table.contains_key("kind") {
+        let default = toml::Table::try_from(RawReference::default()).map_err(D::Error::custom)?;
+        if let Some(kind) = default.get("kind") {
+            table.insert("kind".into(), kind.clone());
+        }
+    }
+    // An internally tagged enum keeps no path inside itself: the error names the table.
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| D::Error::custom(e.message()))
 }
 
 /// Sinusoid lists per axis.

@@ -141,22 +141,6 @@ impl<'a> ClosedLoop<'a> {
         self.time_cache.borrow()
     }
 
-    /// Remembers (`reference`, `disturbance`) as the time sample at `t_s`, for a caller that
-    /// computed them exactly as the closed loop does (the lane path, which shares them between
-    /// runs): the next evaluation at `t_s` takes them instead of recomputing them.
-    pub(crate) fn remember_time_sample(
-        &self,
-        t_s: f64,
-        reference: ReferenceSample,
-        disturbance: (Vec3, Vec3),
-    ) {
-        *self.time_cache.borrow_mut() = TimeSample {
-            t_s,
-            reference,
-            disturbance,
-        };
-    }
-
     /// The disturbances it flies through.
     pub fn disturbance(&self) -> &'a Environment {
         self.disturbance

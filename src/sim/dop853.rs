@@ -217,7 +217,19 @@ impl<const N: usize> Dop853<N> {
     pub fn advance_to<E>(
         &mut self,
         t_end_s: f64,
+        f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    ) -> Result<(), Dop853Error<E>> {
+        self.advance_observing(t_end_s, f, |_, _| Ok(()))
+    }
+
+    /// [`Dop853::advance_to`], handing every accepted point before `t_end_s` to `accepted`
+    /// (the point at `t_end_s` is the caller's own); its error stops the integration there,
+    /// as a failure of the right-hand side at that time.
+    pub fn advance_observing<E>(
+        &mut self,
+        t_end_s: f64,
         mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+        mut accepted: impl FnMut(f64, &SVector<f64, N>) -> Result<(), E>,
     ) -> Result<(), Dop853Error<E>> {
         let mut eval = |t: f64, y: &SVector<f64, N>, stats: &mut Dop853Stats| {
             stats.evaluations += 1;
@@ -293,6 +305,12 @@ impl<const N: usize> Dop853<N> {
                         self.h_s = if last { h_new.max(proposed) } else { h_new };
                         if last {
                             return Ok(());
+                        }
+                        if let Err(error) = accepted(self.t_s, &self.y) {
+                            return Err(Dop853Error::Rhs {
+                                t_s: self.t_s,
+                                error,
+                            });
                         }
                     } else {
                         self.stats.rejected_steps += 1;

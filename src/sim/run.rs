@@ -60,18 +60,23 @@ pub struct SimulationSettings {
     pub integrator: Integrator,
 }
 
-/// What a sink answers after each logged sample: go on, or stop the run there (its output
+/// What a sink answers after each sample: go on, or stop the run there (its output
 /// failed, say); a run stopped so ends with [`StopCause::Aborted`].
 pub type Flow = core::ops::ControlFlow<()>;
 
-/// Where a run hands its logged samples.
+/// Where a run hands its samples: every point the integrator accepts (each RK4 step, each
+/// controller sample, each accepted Dop853 step), in time order. Those with
+/// [`LogSample::row`] are the log (the time series at the output rate); metrics read all.
 pub type Sink<'a> = dyn FnMut(&LogSample) -> Flow + 'a;
 
-/// One logged instant.
+/// One instant of a run.
 #[derive(Debug, Clone, Copy)]
 pub struct LogSample {
     /// Time, s.
     pub t_s: f64,
+    /// A row of the log (a point of the output grid); `false` at the integrator's other
+    /// points, which metrics read and the time series leaves out.
+    pub row: bool,
     /// The closed-loop state.
     pub state: ClosedLoopState,
     /// Everything the right-hand side computed there.
@@ -101,18 +106,20 @@ pub(super) fn log_sample(
     y: &ClosedLoopState,
     hold: Option<&ExtendedInput>,
     sensor_offset: Option<&crate::model::PlantState>,
+    row: bool,
 ) -> Result<LogSample, StopCause> {
     let evaluated = cl.evaluate_with(t_s, y, hold, sensor_offset)?;
-    Ok(logged(cl, t_s, y, evaluated))
+    Ok(logged(cl, t_s, y, evaluated, row))
 }
 
-/// The logged sample of `evaluated` (what `ClosedLoop::evaluate_with` gives at (`t_s`, `y`)):
+/// The sample of `evaluated` (what `ClosedLoop::evaluate_with` gives at (`t_s`, `y`)):
 /// with V of Eq. (37).
 pub(super) fn logged(
     cl: &ClosedLoop,
     t_s: f64,
     y: &ClosedLoopState,
     evaluated: Evaluated,
+    row: bool,
 ) -> LogSample {
     let tel = &evaluated.evaluation.telemetry;
     let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
@@ -121,6 +128,7 @@ pub(super) fn logged(
         + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
     LogSample {
         t_s,
+        row,
         state: *y,
         evaluated,
         lyapunov,
@@ -158,9 +166,9 @@ pub fn simulate_reference(
     })
 }
 
-/// `run` with a sink that keeps every sample in `RunResult::samples`.
-/// Runs `run`, keeping every sample it logs; room for the samples `settings` asks for is
-/// taken once, up front (up to a million; a longer log grows as it goes).
+/// Runs `run`, keeping the rows of its log in `RunResult::samples`; room for the rows
+/// `settings` asks for is taken once, up front (up to a million; a longer log grows as it
+/// goes).
 fn keeping_the_log(
     settings: &SimulationSettings,
     run: impl FnOnce(&mut Sink) -> RunResult,
@@ -173,7 +181,9 @@ fn keeping_the_log(
     };
     let mut samples = Vec::with_capacity(capacity);
     let mut result = run(&mut |s| {
-        samples.push(*s);
+        if s.row {
+            samples.push(*s);
+        }
         Flow::Continue(())
     });
     result.samples = samples;
@@ -320,75 +330,72 @@ fn run_rk4(
     let mut evaluations = 0u64;
     for k in 0..=n_steps {
         let t = k as f64 * h;
-        // The derivative at (t, y) when a controller sample computed it (it is the first
-        // RK4 stage: the command it holds is the one just computed).
-        let mut k1: Option<ClosedLoopState> = None;
-        if let Some(p) = period {
-            if k % u64::from(p) == 0 {
-                if let Some(n) = noise.as_mut() {
-                    offset = Some(n.next_offset());
-                }
-                evaluations += 1;
-                match cl.derivative(t, &y, None, offset.as_ref()) {
-                    Ok((derivative, command)) => {
-                        let slot = samples_taken % pending.len();
-                        pending[slot] = command;
-                        let due = samples_taken.saturating_sub(delay) % pending.len();
-                        let mut next = pending[due];
-                        let mut slewed = false;
-                        if let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) {
-                            // Rate limits per sample on (T_T, a, b): hold the moment of the
-                            // slewed inputs at this sample's T_M.
-                            let thrust = y[crate::model::PlantState::DIM];
-                            if let Ok(cmd) = rotor_inputs_for_torque(
-                                &cl.actuator_model,
-                                thrust,
-                                &next.torque_n_m,
-                            ) {
-                                let moved = limits.slew(
-                                    &previous_rotor.unwrap_or(cmd),
-                                    &cmd,
-                                    h * f64::from(p),
-                                );
-                                slewed = moved != cmd;
-                                previous_rotor = Some(moved);
-                                next.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
-                            }
-                        }
-                        hold = Some(next);
-                        samples_taken += 1;
-                        if delay == 0 && !slewed {
-                            k1 = Some(derivative);
-                        }
-                    }
-                    Err(cause) => {
-                        result.status = RunStatus::Stopped { t_s: t, cause };
-                        break;
-                    }
-                }
+        // The closed loop at (t, y) as the plant flies it: the sample for the sink and the
+        // first RK4 stage of the step from here.
+        let mut here: Option<Evaluated> = None;
+        if let Some(p) = period.filter(|p| k % u64::from(*p) == 0) {
+            if let Some(n) = noise.as_mut() {
+                offset = Some(n.next_offset());
             }
-        }
-        if k % log_every == 0 {
-            match log_sample(cl, t, &y, hold.as_ref(), offset.as_ref()) {
-                Ok(s) if sink(&s).is_break() => {
-                    result.status = RunStatus::Stopped {
-                        t_s: t,
-                        cause: StopCause::Aborted,
-                    };
-                    break;
+            evaluations += 1;
+            match cl.evaluate_with(t, &y, None, offset.as_ref()) {
+                Ok(evaluated) => {
+                    let slot = samples_taken % pending.len();
+                    pending[slot] = evaluated.evaluation.command;
+                    let due = samples_taken.saturating_sub(delay) % pending.len();
+                    let mut next = pending[due];
+                    let mut slewed = false;
+                    if let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) {
+                        // Rate limits per sample on (T_T, a, b): hold the moment of the
+                        // slewed inputs at this sample's T_M.
+                        let thrust = y[crate::model::PlantState::DIM];
+                        if let Ok(cmd) =
+                            rotor_inputs_for_torque(&cl.actuator_model, thrust, &next.torque_n_m)
+                        {
+                            let moved =
+                                limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, h * f64::from(p));
+                            slewed = moved != cmd;
+                            previous_rotor = Some(moved);
+                            next.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
+                        }
+                    }
+                    hold = Some(next);
+                    samples_taken += 1;
+                    if delay == 0 && !slewed {
+                        here = Some(evaluated);
+                    }
                 }
-                Ok(_) => {}
                 Err(cause) => {
                     result.status = RunStatus::Stopped { t_s: t, cause };
                     break;
                 }
             }
         }
+        let here = match here {
+            Some(evaluated) => evaluated,
+            None => {
+                evaluations += 1;
+                match cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref()) {
+                    Ok(evaluated) => evaluated,
+                    Err(cause) => {
+                        result.status = RunStatus::Stopped { t_s: t, cause };
+                        break;
+                    }
+                }
+            }
+        };
+        if sink(&logged(cl, t, &y, here, k % log_every == 0)).is_break() {
+            result.status = RunStatus::Stopped {
+                t_s: t,
+                cause: StopCause::Aborted,
+            };
+            break;
+        }
         if k == n_steps {
             break;
         }
         let t_next = (k + 1) as f64 * h;
-        let step = rk4_step_between(t, t_next, &y, k1.as_ref(), |t, y| {
+        let step = rk4_step_between(t, t_next, &y, Some(&here.derivative), |t, y| {
             evaluations += 1;
             cl.derivative(t, y, hold.as_ref(), offset.as_ref())
                 .map(|(derivative, _)| derivative)
@@ -435,10 +442,21 @@ fn run_dop853(
     for k in 0..=n_out {
         let t = (k as f64 * dt).min(settings.horizon_s);
         if k > 0 {
-            let advanced = solver.advance_to(t, |t, y| match &one_lane {
-                Some(lane) => lane.derivative(t, y),
-                None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
-            });
+            let advanced = solver.advance_observing(
+                t,
+                |t, y| match &one_lane {
+                    Some(lane) => lane.derivative(t, y),
+                    None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
+                },
+                // Every accepted step between output times, for the metrics.
+                |t, y| {
+                    let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;
+                    match sink(&sample) {
+                        Flow::Continue(()) => Ok(()),
+                        Flow::Break(()) => Err(StopCause::Aborted),
+                    }
+                },
+            );
             let stats = solver.stats();
             result.rhs_evaluations = stats.evaluations;
             result.steps = stats.accepted_steps;
@@ -465,7 +483,7 @@ fn run_dop853(
                 return;
             }
         }
-        match log_sample(cl, t, solver.state(), None, bias.as_ref()) {
+        match log_sample(cl, t, solver.state(), None, bias.as_ref(), true) {
             Ok(s) if sink(&s).is_break() => {
                 result.status = RunStatus::Stopped {
                     t_s: t,

@@ -322,7 +322,7 @@ fn main_rotor_torque<const N: usize>(r: &RotorLanes<N>, thrust: Lanes<N>) -> Lan
 
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when `None`); lanes
 /// flagged in `failed` failed a check of the scalar path (their values are meaningless).
-/// With no `hold`, also what a logged sample reads into `telemetry`.
+/// Also what a sample of the run reads into `telemetry` (held or not).
 #[inline(never)]
 pub fn derivative<const N: usize>(
     model: &LaneModel<N>,
@@ -585,7 +585,7 @@ pub fn derivative<const N: usize>(
     );
     dy[12] = tm1;
     dy[13] = command.thrust_accel_n_s2;
-    if hold.is_none() {
+    {
         telemetry.put(|| LaneTelemetry {
             outputs: [x1, x2, x3, x4],
             yaw_outputs: [x5, x6],

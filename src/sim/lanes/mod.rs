@@ -21,7 +21,7 @@ pub use lane::LANES;
 pub use table::TimeTable;
 
 use super::rk4::rk4_step_between;
-use super::run::{log_sample, logged as logged_sample};
+use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Backstepping, Eq28Form, Measurement};
@@ -526,7 +526,6 @@ pub fn simulate_lanes_counted<const N: usize>(
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
     let mut hold: [ExtendedInput; N] = [ExtendedInput::default(); N];
-    let mut held = false;
     let stop = |results: &mut [RunResult; N],
                 alive: &mut [bool; N],
                 i: usize,
@@ -558,81 +557,67 @@ pub fn simulate_lanes_counted<const N: usize>(
         }
         let t = k as f64 * h;
         let sampled = k % u64::from(period) == 0;
-        let logged = k % log_every == 0;
-        // Lanes whose logged sample comes from the kernel's evaluation at this sample.
-        let mut from_kernel: Mask<N> = [false; N];
-        if sampled {
-            let mut failed: Mask<N> = [false; N];
-            let command = evaluate(
-                &model,
-                signals_t,
-                &y,
-                None,
-                &mut failed,
-                &mut k1,
-                logged.then_some(&mut telemetry),
-            );
-            for i in 0..N {
-                if !alive[i] {
-                    continue;
-                }
-                results[i].rhs_evaluations += 1;
-                if !failed[i] {
-                    hold[i] = command_of(&command, i);
-                    from_kernel[i] = logged;
-                    continue;
-                }
+        let row = k % log_every == 0;
+        // The closed loop at (t, y) as the plant flies it: the command at a sample, each
+        // lane's sample for its sink, and the first RK4 stage of the step from here.
+        let mut failed: Mask<N> = [false; N];
+        let hold_lanes = kernel::input_of(&hold);
+        let command = evaluate(
+            &model,
+            signals_t,
+            &y,
+            (!sampled).then_some(&hold_lanes),
+            &mut failed,
+            &mut k1,
+            Some(&mut telemetry),
+        );
+        // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
+        // loop's code by several per cent).
+        let mut broke: Mask<N> = [false; N];
+        for i in 0..N {
+            if !alive[i] {
+                continue;
+            }
+            results[i].rhs_evaluations += 1;
+            let cl = runs[i].closed_loop;
+            let y_i = lane_of(&y, i);
+            let evaluated = if failed[i] {
+                // The scalar path names the cause (or finds none).
                 redone[i] += 1;
-                match runs[i]
-                    .closed_loop
-                    .derivative(t, &lane_of(&y, i), None, None)
-                {
-                    Ok((d, c)) => {
-                        hold[i] = c;
-                        set_lane(&mut k1, i, &d);
+                let hold_i = (!sampled).then_some(&hold[i]);
+                match cl.evaluate_with(t, &y_i, hold_i, None) {
+                    Ok(evaluated) => {
+                        set_lane(&mut k1, i, &evaluated.derivative);
+                        evaluated
                     }
-                    Err(cause) => stop(&mut results, &mut alive, i, t, cause),
+                    Err(cause) => {
+                        stop(&mut results, &mut alive, i, t, cause);
+                        continue;
+                    }
                 }
+            } else {
+                let applied = if sampled {
+                    command_of(&command, i)
+                } else {
+                    hold[i]
+                };
+                evaluated_of_lane(
+                    &runs[i],
+                    &telemetry,
+                    &k1,
+                    &applied,
+                    y_i[super::closed_loop::THRUST],
+                    signals_t,
+                    i,
+                )
+            };
+            if sampled {
+                hold[i] = evaluated.applied;
             }
-            held = true;
+            broke[i] = sinks[i](&logged_sample(cl, t, &y_i, evaluated, row)).is_break();
         }
-        if logged {
-            // Sinks that ask to stop, handled after the loop (a stop inside it slows the
-            // whole loop's code by several per cent).
-            let mut broke: Mask<N> = [false; N];
-            for i in 0..N {
-                if !alive[i] {
-                    continue;
-                }
-                if from_kernel[i] {
-                    let y_i = lane_of(&y, i);
-                    let evaluated = evaluated_of_lane(
-                        &runs[i],
-                        &telemetry,
-                        &k1,
-                        &hold[i],
-                        y_i[super::closed_loop::THRUST],
-                        signals_t,
-                        i,
-                    );
-                    broke[i] = sinks[i](&logged_sample(runs[i].closed_loop, t, &y_i, evaluated))
-                        .is_break();
-                    continue;
-                }
-                let hold_i = held.then_some(&hold[i]);
-                // The time signals the step computed at t: the log need not recompute them.
-                let (reference, disturbance) = sample_of_lane(signals_t, i);
-                runs[i]
-                    .closed_loop
-                    .remember_time_sample(t, reference, disturbance);
-                match log_sample(runs[i].closed_loop, t, &lane_of(&y, i), hold_i, None) {
-                    Ok(s) => broke[i] = sinks[i](&s).is_break(),
-                    Err(cause) => stop(&mut results, &mut alive, i, t, cause),
-                }
-            }
-            for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
-                stop(&mut results, &mut alive, i, t, StopCause::Aborted);
-            }
+        for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
+            stop(&mut results, &mut alive, i, t, StopCause::Aborted);
         }
         if k == n_steps || !alive.iter().any(|a| *a) {
             break;
@@ -641,12 +626,10 @@ pub fn simulate_lanes_counted<const N: usize>(
         let t_next = (k + 1) as f64 * h;
         let hh = t_next - t;
         let mid = t + 0.5 * hh;
+        // Step 0 is a sample: from here on every lane holds a command.
         let hold_lanes = kernel::input_of(&hold);
-        let hold_arg = held.then_some(&hold_lanes);
+        let hold_arg = Some(&hold_lanes);
         let mut failed: Mask<N> = [false; N];
-        if !sampled {
-            evaluate(&model, signals_t, &y, hold_arg, &mut failed, &mut k1, None);
-        }
         // The three held stages of RK4.
         let held_stage = |signals: &LaneTimeSignals<N>,
                           at: &LaneState<N>,
@@ -675,7 +658,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 continue;
             }
             if !failed[i] {
-                results[i].rhs_evaluations += if sampled { 3 } else { 4 };
+                results[i].rhs_evaluations += 3;
                 results[i].steps += 1;
                 continue;
             }
@@ -683,8 +666,8 @@ pub fn simulate_lanes_counted<const N: usize>(
             redone[i] += 1;
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&stage, i);
-            let k1_i = sampled.then(|| lane_of(&k1, i));
-            let hold_i = held.then_some(hold[i]);
+            let k1_i = Some(lane_of(&k1, i));
+            let hold_i = Some(hold[i]);
             let mut evaluations = 0u64;
             let step = rk4_step_between(t, t_next, &y_i, k1_i.as_ref(), |t, y| {
                 evaluations += 1;
