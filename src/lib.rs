@@ -53,3 +53,5 @@ pub mod plot;
 pub mod scenario;
 #[cfg(feature = "std")]
 pub mod sim;
+#[cfg(feature = "std")]
+pub mod streams;

@@ -214,6 +214,9 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, Pat
     let overrides = parse_overrides(&args.set)?;
     let base = Scenario::from_toml_with(&text, &overrides)
         .with_context(|| format!("invalid scenario {}", path.display()))?;
+    for note in &base.notes {
+        tell!("WARNING: {note}");
+    }
     let spec = MonteCarloSpec::from_toml(&base.source)
         .with_context(|| format!("invalid scenario {}", path.display()))?;
     let shard = Shard::parse(&args.shard).context("--shard")?;
@@ -434,6 +437,9 @@ fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
         .and_then(|spec| spec.check(&scenario, &scenario.source).map(|()| spec))
         .with_context(|| format!("invalid scenario {}", path.display()))?;
     say!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
+    for note in &scenario.notes {
+        say!("  WARNING: {note}");
+    }
     for e in &feasibility.entries {
         say!(
             "  {:<6} e(0) = {:>11.5}   kb = {:<8} usage = {:.3}",

@@ -186,7 +186,13 @@ fn the_barrier_verdict_of_a_stopped_run_names_the_stop() {
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
     let m = &c.proposed.metrics;
-    let stopped = m.barriers.iter().find(|b| b.error == "e4[z]").unwrap();
+    assert_eq!(m.stop_kind.as_deref(), Some("barrier"));
+    let reason = m.stop_reason.as_deref().unwrap_or_default();
+    let stopped = m
+        .barriers
+        .iter()
+        .find(|b| reason.contains(&format!("|{}|", b.error)))
+        .unwrap_or_else(|| panic!("no barrier named in {reason}"));
     assert!(
         stopped.max_usage >= 1.0,
         "usage at the stop: {}",
@@ -198,19 +204,23 @@ fn the_barrier_verdict_of_a_stopped_run_names_the_stop() {
     assert_eq!(v.claim, "every constrained error stays inside its barrier");
     assert_eq!(v.verdict, Judgement::Fails);
     assert!(
-        v.evidence.starts_with("the blf run stopped at t = ") && v.evidence.contains("e4[z]"),
+        v.evidence.starts_with("the blf run stopped at t = ")
+            && v.evidence.contains(&stopped.error),
         "{}",
         v.evidence
     );
 }
 
-/// Peaks of a run that stopped after 1 ms say nothing against the baseline's 1.2 s of
+/// Peaks of a run that stopped within milliseconds say nothing against the baseline's 1.2 s of
 /// flight: the comparisons are not judged, and say why.
 #[test]
 fn comparison_verdicts_need_the_same_span() {
     use helictl::output::verdicts::Judgement;
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
+    let stop_s = c.proposed.metrics.stop_time_s.expect("the BLF run stops");
+    assert!(stop_s < 0.01, "stops within the first samples: {stop_s}");
+    let stopped_at = format!("the blf run stopped at t = {stop_s:.4} s");
     for v in &c.verdicts[2..] {
         assert_eq!(
             v.verdict,
@@ -219,11 +229,7 @@ fn comparison_verdicts_need_the_same_span() {
             v.claim,
             v.evidence
         );
-        assert!(
-            v.evidence.contains("the blf run stopped at t = 0.0010 s"),
-            "{}",
-            v.evidence
-        );
+        assert!(v.evidence.contains(&stopped_at), "{}", v.evidence);
     }
     // The accuracy claim needs samples after the settling time: not judged either.
     assert_eq!(c.verdicts[0].verdict, Judgement::NotJudged);

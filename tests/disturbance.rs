@@ -19,7 +19,7 @@ fn autocorrelation(x: &[f64], lag: usize) -> f64 {
 #[test]
 fn dryden_statistics_match_mil_f_8785c() {
     let model = DrydenTurbulence {
-        severity: Severity::Moderate,
+        w20_m_s: Severity::Moderate.w20_m_s(5.0),
         altitude_m: 30.0,
         transport_speed_m_s: 5.0,
         seed: 7,
@@ -60,7 +60,7 @@ fn dryden_statistics_match_mil_f_8785c() {
 #[test]
 fn dryden_is_deterministic_per_seed() {
     let m = DrydenTurbulence {
-        severity: Severity::Light,
+        w20_m_s: Severity::Light.w20_m_s(5.0),
         altitude_m: 15.0,
         transport_speed_m_s: 3.0,
         seed: 42,
@@ -75,9 +75,9 @@ fn dryden_is_deterministic_per_seed() {
 
 #[test]
 fn severe_is_three_times_light() {
-    let at = |severity| {
+    let at = |severity: Severity| {
         DrydenTurbulence {
-            severity,
+            w20_m_s: severity.w20_m_s(5.0),
             altitude_m: 20.0,
             transport_speed_m_s: 5.0,
             seed: 0,
@@ -90,6 +90,41 @@ fn severe_is_three_times_light() {
         at(Severity::Light) * 3.0,
         epsilon = 1e-12
     );
+}
+
+/// `from-mean-wind` takes W20 from the scenario's mean wind (σ_w = 0.1 W20: 0.5 m/s on a
+/// 5 m/s wind), and a named severity far from the mean wind is flagged, naming the key.
+#[test]
+fn turbulence_intensity_follows_the_mean_wind_or_says_it_does_not() {
+    let with = |severity: &str, speed: f64| {
+        helictl::scenario::Scenario::from_toml(&format!(
+            "[wind]\nspeed_20ft_m_s = {speed}\n[wind.turbulence]\nseverity = \"{severity}\"\n"
+        ))
+        .unwrap()
+    };
+    let from_mean = with("from-mean-wind", 5.0);
+    assert!(from_mean.notes.is_empty(), "{:?}", from_mean.notes);
+    assert_eq!(Severity::FromMeanWind.w20_m_s(5.0), 5.0);
+    let sigma_w = DrydenTurbulence {
+        w20_m_s: 5.0,
+        altitude_m: 20.0,
+        transport_speed_m_s: 5.0,
+        seed: 0,
+        sample_interval_s: 0.01,
+    }
+    .intensities_m_s()[2];
+    assert_relative_eq!(sigma_w, 0.5, max_relative = 1e-12);
+    let moderate = with("moderate", 5.0);
+    assert_eq!(moderate.notes.len(), 1);
+    assert!(
+        moderate.notes[0].contains("wind.turbulence.severity")
+            && moderate.notes[0].contains("3.09×"),
+        "{}",
+        moderate.notes[0]
+    );
+    // Light is W20 = 15 kt = 7.7 m/s: within 2× of a 5 m/s wind, no note.
+    assert!(with("light", 5.0).notes.is_empty());
+    assert_eq!(with("light", 0.0).notes.len(), 1);
 }
 
 /// The 1 − cos gust: zero before, half at mid-ramp, v_m at the end of the ramp and after.

@@ -17,14 +17,13 @@
 //! and linearly interpolated in time.
 
 use crate::math::Vec3;
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_distr::StandardNormal;
 
 const FT: f64 = 0.3048;
 const KNOT: f64 = 0.514_444;
 
-/// Turbulence level: W20 = 15, 30 or 45 knots.
+/// Turbulence level: W20 = 15, 30 or 45 knots, or the scenario's own mean wind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Severity {
@@ -34,15 +33,20 @@ pub enum Severity {
     Moderate,
     /// W20 = 45 kt.
     Severe,
+    /// W20 = the mean wind at 20 ft (`wind.speed_20ft_m_s`): the intensity the
+    /// specification's low-altitude model gives for that wind.
+    FromMeanWind,
 }
 
 impl Severity {
-    /// Wind speed at 20 ft that sets the intensities, m/s.
-    pub fn w20_m_s(self) -> f64 {
-        KNOT * match self {
-            Severity::Light => 15.0,
-            Severity::Moderate => 30.0,
-            Severity::Severe => 45.0,
+    /// Wind speed at 20 ft that sets the intensities, m/s, given the scenario's mean wind
+    /// at 20 ft.
+    pub fn w20_m_s(self, mean_wind_20ft_m_s: f64) -> f64 {
+        match self {
+            Severity::Light => 15.0 * KNOT,
+            Severity::Moderate => 30.0 * KNOT,
+            Severity::Severe => 45.0 * KNOT,
+            Severity::FromMeanWind => mean_wind_20ft_m_s,
         }
     }
 }
@@ -50,8 +54,9 @@ impl Severity {
 /// The turbulence model and its random draw.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DrydenTurbulence {
-    /// Level.
-    pub severity: Severity,
+    /// W20, the wind speed at 20 ft that sets the intensities (σ_w = 0.1 W20), m/s: a
+    /// [`Severity`]'s.
+    pub w20_m_s: f64,
     /// Altitude above ground the scales are taken at, m (clamped to 10..1000 ft).
     pub altitude_m: f64,
     /// Speed V at which the field is swept past the vehicle, m/s.
@@ -95,7 +100,7 @@ impl DrydenTurbulence {
     /// (σ_u, σ_v, σ_w), m/s.
     pub fn intensities_m_s(&self) -> Vec3 {
         let h = self.altitude_ft();
-        let sigma_w = 0.1 * self.severity.w20_m_s();
+        let sigma_w = 0.1 * self.w20_m_s;
         let sigma_uv = sigma_w / (0.177 + 0.000823 * h).powf(0.4);
         Vec3::new(sigma_uv, sigma_uv, sigma_w)
     }
@@ -124,7 +129,7 @@ impl DrydenTurbulence {
         let v = self.transport_speed_m_s;
         let sigma = self.intensities_m_s();
         let scale = self.scales_m();
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut rng = crate::streams::stream(self.seed, crate::streams::Source::Turbulence);
         let mut normal = move || -> f64 { rng.sample(StandardNormal) };
 
         // u: exact first-order Gauss–Markov, correlation time L_u / V.

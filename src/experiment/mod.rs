@@ -408,7 +408,8 @@ fn compare(
         PositionDifference::of(&p.positions, &b.positions, settings.settling_time_s);
     let (proposed, baseline) = (p.run, b.run);
     let verdicts = verdicts::verdicts(&proposed.metrics, &baseline.metrics, settings);
-    let mut warnings = warnings(&proposed, &baseline);
+    let mut warnings = scenario.notes.clone();
+    warnings.extend(warnings_of(&proposed, &baseline));
     if let Some(sc) = &sampled {
         if let (Some(t), Some(reason)) = (sc.run.metrics.stop_time_s, &sc.run.metrics.stop_reason) {
             warnings.push(format!(
@@ -436,7 +437,7 @@ fn compare(
     })
 }
 
-fn warnings(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
+fn warnings_of(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
     let mut w = Vec::new();
     for run in [proposed, baseline] {
         if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {

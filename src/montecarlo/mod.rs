@@ -7,7 +7,8 @@
 //! distribution (`uniform`, `normal`, `log-uniform`, or `choice` among values). With
 //! `relative = true` the draw multiplies the scenario's value (parameter mismatch: ±10 % is
 //! `uniform` on [0.9, 1.1]). Run i draws from a ChaCha8 generator seeded by (seed, i) alone;
-//! its turbulence and sensor seeds derive from the same pair.
+//! its turbulence and sensor seeds derive from the same pair, and each source draws from its
+//! own stream of its seed ([`crate::streams`]): none is correlated with another.
 
 mod fly;
 mod merge;

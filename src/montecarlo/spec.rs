@@ -3,7 +3,7 @@
 use crate::scenario::keys::{get, materialize, paper_document, parse_path, set};
 use crate::scenario::{Scenario, ScenarioError};
 use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_distr::StandardNormal;
 use serde::Deserialize;
 
@@ -216,7 +216,7 @@ impl MonteCarloSpec {
         index: u64,
     ) -> Result<(Scenario, Vec<(String, String)>), (Vec<(String, String)>, ScenarioError)> {
         let s = run_seed(seed, index);
-        let mut rng = ChaCha8Rng::seed_from_u64(s);
+        let mut rng = crate::streams::stream(s, crate::streams::Source::Variations);
         let values: Vec<toml::Value> = self
             .vary
             .iter()

@@ -80,6 +80,9 @@ pub struct Scenario {
     pub source: String,
     /// The `--set` overrides applied to the file ([`Scenario::from_toml_with`]).
     pub overrides: Vec<Override>,
+    /// What is valid but questionable in the scenario, in words, naming the key (a
+    /// turbulence intensity far from the mean wind's, say); printed as warnings.
+    pub notes: Vec<String>,
 }
 
 impl Scenario {

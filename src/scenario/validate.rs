@@ -6,7 +6,8 @@ use super::raw::{RawIntegrator, RawReference, RawScenario, RawSensors, RawWind};
 use super::{ControllerSpec, MetricsSettings, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{
-    Drag, DrydenTurbulence, Environment, MeanWind, Shear, Sinusoid, SinusoidalDisturbance, Wind,
+    Drag, DrydenTurbulence, Environment, MeanWind, Severity, Shear, Sinusoid,
+    SinusoidalDisturbance, Wind,
 };
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
@@ -323,6 +324,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         }
     };
 
+    let mut notes = Vec::new();
     let wind = match &raw.wind {
         None => None,
         Some(w) => Some(wind(
@@ -331,6 +333,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             p.mass_kg,
             initial.plant.position_m[2],
             horizon_s,
+            &mut notes,
         )?),
     };
     let disturbance = Environment {
@@ -345,6 +348,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         tolerance_m: c.positive("metrics.tolerance_m", m.tolerance_m)?,
     };
     Ok(Scenario {
+        notes,
         overrides: Vec::new(),
         name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
         plant: p,
@@ -549,6 +553,7 @@ fn wind(
     mass_kg: f64,
     z0_m: f64,
     horizon_s: f64,
+    notes: &mut Vec<String>,
 ) -> Result<Wind, ScenarioError> {
     c.non_negative("wind.speed_20ft_m_s", w.speed_20ft_m_s)?;
     c.finite("wind.direction_rad", w.direction_rad)?;
@@ -615,8 +620,27 @@ fn wind(
                 dl::SAMPLE_INTERVAL_S[1],
                 "s",
             )?;
+            let w20_m_s = t.severity.w20_m_s(w.speed_20ft_m_s);
+            let ratio = w20_m_s / w.speed_20ft_m_s;
+            if t.severity != Severity::FromMeanWind && !(0.5..=2.0).contains(&ratio) {
+                let name = toml::Value::try_from(t.severity)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default();
+                let against = if ratio.is_finite() {
+                    format!(
+                        "{ratio:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
+                        short(w.speed_20ft_m_s)
+                    )
+                } else {
+                    "while the mean wind at 20 ft (wind.speed_20ft_m_s) is 0".into()
+                };
+                notes.push(format!(
+                    "wind.turbulence.severity = \"{name}\" sets the intensity of W20 = {w20_m_s:.2} m/s, {against}; severity = \"from-mean-wind\" takes the mean wind's"
+                ));
+            }
             let dryden = DrydenTurbulence {
-                severity: t.severity,
+                w20_m_s,
                 altitude_m,
                 transport_speed_m_s,
                 seed: t.seed,

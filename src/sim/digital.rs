@@ -13,7 +13,7 @@
 use crate::math::Vec3;
 use crate::model::{PlantState, RotorInputs};
 use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_distr::StandardNormal;
 
 /// Limits on the inputs the plant receives.
@@ -126,7 +126,7 @@ impl SensorNoise {
     /// A fresh generator.
     pub fn new(model: &SensorModel) -> Self {
         Self {
-            rng: ChaCha8Rng::seed_from_u64(model.seed),
+            rng: crate::streams::stream(model.seed, crate::streams::Source::SensorNoise),
             model: *model,
         }
     }
