@@ -24,7 +24,7 @@ pub use sinusoid::{
     SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, TermView, Wave,
     STACK_FREQUENCIES,
 };
-pub use wind::{MeanWind, Shear, Wind};
+pub use wind::{AirSample, MeanWind, Shear, Wind};
 
 use crate::math::Vec3;
 use crate::model::{Attitude, PlantState};
@@ -65,6 +65,14 @@ impl Environment {
     /// and attitude).
     pub fn evaluate(&self, t_s: f64, state: &PlantState) -> (Vec3, Vec3) {
         self.add_state_dependent(t_s, state, self.time_dependent(t_s))
+    }
+
+    /// The air at `t_s` around the plant in `state` (still air without a wind).
+    pub fn air_at(&self, t_s: f64, state: &PlantState) -> AirSample {
+        match &self.wind {
+            Some(w) => w.air_at(t_s, &state.position_m, &state.velocity_m_s),
+            None => AirSample::still(&state.position_m, &state.velocity_m_s),
+        }
     }
 
     /// The part of (d1, d2) that depends on time alone (sinusoids, steps).

@@ -78,20 +78,62 @@ pub struct Wind {
     pub drag: Drag,
 }
 
+/// The air a vehicle flies through at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AirSample {
+    /// Total wind (mean, gust and turbulence), earth axes (z down), m/s.
+    pub wind_m_s: Vec3,
+    /// Turbulence (u, v, w): along the mean wind, across it, vertical (up), m/s.
+    pub turbulence_uvw_m_s: Vec3,
+    /// Air-relative speed |V − wind|, m/s.
+    pub airspeed_m_s: f64,
+    /// Altitude above ground, ground_z − z (z down); without a `[wind]`, −z, m.
+    pub altitude_m: f64,
+}
+
+impl AirSample {
+    /// Still air, the ground at z = 0.
+    pub fn still(position_m: &Vec3, velocity_m_s: &Vec3) -> Self {
+        Self {
+            wind_m_s: Vec3::zeros(),
+            turbulence_uvw_m_s: Vec3::zeros(),
+            airspeed_m_s: velocity_m_s.norm(),
+            altitude_m: -position_m[2],
+        }
+    }
+}
+
 impl Wind {
     /// Air velocity at `t_s` and `position_m` (earth frame), m/s.
     pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3) -> Vec3 {
+        self.velocity_and_turbulence(t_s, position_m).0
+    }
+
+    /// The air at `t_s` for a vehicle at `position_m` moving at `velocity_m_s`.
+    pub fn air_at(&self, t_s: f64, position_m: &Vec3, velocity_m_s: &Vec3) -> AirSample {
+        let (wind_m_s, turbulence_uvw_m_s) = self.velocity_and_turbulence(t_s, position_m);
+        AirSample {
+            wind_m_s,
+            turbulence_uvw_m_s,
+            airspeed_m_s: (velocity_m_s - wind_m_s).norm(),
+            altitude_m: self.mean.ground_z_m - position_m[2],
+        }
+    }
+
+    /// The total air velocity and the turbulence (u, v, w) in it.
+    fn velocity_and_turbulence(&self, t_s: f64, position_m: &Vec3) -> (Vec3, Vec3) {
         let h = self.mean.ground_z_m - position_m[2];
         let along = self.mean.direction();
         let mut v = along * self.mean.speed_at(h);
         if let Some(g) = &self.gust {
             v += g.velocity_m_s(t_s);
         }
+        let mut uvw = Vec3::zeros();
         if let Some(turb) = &self.turbulence {
-            let uvw = turb.at(t_s);
+            uvw = turb.at(t_s);
             let cross = Vec3::new(-along[1], along[0], 0.0);
             v += along * uvw[0] + cross * uvw[1] - Vec3::z() * uvw[2];
         }
-        v
+        (v, uvw)
     }
 }

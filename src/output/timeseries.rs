@@ -46,12 +46,22 @@ pub fn header() -> Vec<String> {
     for name in ["T_T_N", "a_rad", "b_rad", "lyapunov"] {
         h.push(name.into());
     }
+    v3(&mut h, "wind", "m_s");
+    for name in [
+        "turbu_m_s",
+        "turbv_m_s",
+        "turbw_m_s",
+        "airspeed_m_s",
+        "altitude_m",
+    ] {
+        h.push(name.into());
+    }
     h
 }
 
 /// One row, in the order of [`header`].
 pub fn row(s: &LogSample) -> Vec<f64> {
-    let mut r = Vec::with_capacity(96);
+    let mut r = Vec::with_capacity(104);
     fill_row(s, &mut r);
     r
 }
@@ -87,6 +97,10 @@ pub fn fill_row(s: &LogSample, r: &mut Vec<f64>) {
     r.push(e.rotor.flap_a_rad);
     r.push(e.rotor.flap_b_rad);
     r.push(s.lyapunov);
+    r.extend_from_slice(s.air.wind_m_s.as_slice());
+    r.extend_from_slice(s.air.turbulence_uvw_m_s.as_slice());
+    r.push(s.air.airspeed_m_s);
+    r.push(s.air.altitude_m);
 }
 
 /// Writes one record of numbers as shortest round-trip decimals (ryu; no allocation).

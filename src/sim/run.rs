@@ -83,6 +83,8 @@ pub struct LogSample {
     pub evaluated: Evaluated,
     /// V(t) of Eq. (37), with the observer terms from the true disturbances.
     pub lyapunov: f64,
+    /// The air around the plant: wind, turbulence, airspeed, altitude.
+    pub air: crate::disturbance::AirSample,
 }
 
 /// The outcome of one run.
@@ -126,9 +128,12 @@ pub(super) fn logged(
     let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
     let lyapunov = cl.controller.lyapunov(tel).unwrap_or(f64::NAN)
         + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
+    let plant =
+        crate::model::PlantState::from_slice(&y.as_slice()[..crate::model::PlantState::DIM]);
     LogSample {
         t_s,
         row,
+        air: cl.disturbance().air_at(t_s, &plant),
         state: *y,
         evaluated,
         lyapunov,

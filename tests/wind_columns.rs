@@ -1,0 +1,77 @@
+//! The wind a run flies through is in its time series: total wind, turbulence, airspeed and
+//! altitude, consistent with the state and the scenario.
+
+use helictl::experiment::{proposed_controller, run_controller};
+use helictl::output::timeseries::{header, row};
+use helictl::scenario::Scenario;
+
+fn column(name: &str) -> usize {
+    header()
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn wind_turbulence_airspeed_and_altitude_are_logged() {
+    let s = Scenario::from_toml(
+        "[simulation]\nhorizon_s = 2.0\n[wind]\nspeed_20ft_m_s = 5.0\nground_z_m = 20.0\nshear = { kind = \"none\" }\n[wind.turbulence]\nseverity = \"from-mean-wind\"\nseed = 3\n",
+    )
+    .unwrap();
+    let run = run_controller(&s, &proposed_controller(&s));
+    let (vx, vy, vz, z) = (
+        column("vx_m_s"),
+        column("vy_m_s"),
+        column("vz_m_s"),
+        column("z_m"),
+    );
+    let (wx, wy, wz) = (
+        column("windx_m_s"),
+        column("windy_m_s"),
+        column("windz_m_s"),
+    );
+    let (tu, tv, tw) = (
+        column("turbu_m_s"),
+        column("turbv_m_s"),
+        column("turbw_m_s"),
+    );
+    let (airspeed, altitude) = (column("airspeed_m_s"), column("altitude_m"));
+    let mut turbulence_seen = false;
+    for sample in &run.samples {
+        let r = row(sample);
+        assert_eq!(r.len(), header().len());
+        // No shear, direction +x: the wind is the mean wind plus the turbulence, with w up.
+        assert!((r[wx] - (5.0 + r[tu])).abs() < 1e-12, "t = {}", r[0]);
+        assert!((r[wy] - r[tv]).abs() < 1e-12);
+        assert!((r[wz] + r[tw]).abs() < 1e-12);
+        let rel = [r[vx] - r[wx], r[vy] - r[wy], r[vz] - r[wz]];
+        let speed = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+        assert!((r[airspeed] - speed).abs() < 1e-12);
+        assert!((r[altitude] - (20.0 - r[z])).abs() < 1e-12);
+        turbulence_seen |= r[tu] != 0.0 && r[tw] != 0.0;
+    }
+    assert!(turbulence_seen);
+}
+
+#[test]
+fn still_air_logs_no_wind_and_the_ground_speed() {
+    let s = Scenario::from_toml("[simulation]\nhorizon_s = 0.5\n").unwrap();
+    let run = run_controller(&s, &proposed_controller(&s));
+    let (vx, vy, vz) = (column("vx_m_s"), column("vy_m_s"), column("vz_m_s"));
+    for sample in &run.samples {
+        let r = row(sample);
+        for name in [
+            "windx_m_s",
+            "windy_m_s",
+            "windz_m_s",
+            "turbu_m_s",
+            "turbv_m_s",
+            "turbw_m_s",
+        ] {
+            assert_eq!(r[column(name)], 0.0, "{name}");
+        }
+        let speed = (r[vx] * r[vx] + r[vy] * r[vy] + r[vz] * r[vz]).sqrt();
+        assert!((r[column("airspeed_m_s")] - speed).abs() < 1e-12);
+        assert_eq!(r[column("altitude_m")], -r[column("z_m")]);
+    }
+}
