@@ -141,10 +141,31 @@ fn a_sampled_comparison_adds_its_run_figure_and_numbers() {
 }
 
 #[test]
-fn without_a_sampled_comparison_there_is_no_fig13() {
+fn without_a_sampled_comparison_or_wind_there_is_no_fig13_or_fig14() {
     let dir = common::written_run("no-sampled", "horizon_s = 3.0");
-    assert!(!dir
-        .join(format!("figures/{}.png", helictl::plot::SAMPLED_FIGURE))
-        .exists());
+    for id in [helictl::plot::SAMPLED_FIGURE, helictl::plot::WIND_FIGURE] {
+        assert!(!dir.join(format!("figures/{id}.png")).exists(), "{id}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A scenario with wind draws the air it flew through, in the figures and the report.
+#[test]
+fn a_scenario_with_wind_draws_its_wind() {
+    let scenario = helictl::scenario::Scenario::from_toml(
+        "[simulation]\nhorizon_s = 3.0\n[wind]\nspeed_20ft_m_s = 5.0\n[wind.turbulence]\nseverity = \"from-mean-wind\"\n",
+    )
+    .unwrap();
+    let comparison = helictl::experiment::run_comparison(&scenario).unwrap();
+    let dir = common::scratch_dir("wind-figure");
+    helictl::experiment::write_outputs(&dir, &comparison).unwrap();
+    helictl::plot::plot_directory(&dir).unwrap();
+    let id = helictl::plot::WIND_FIGURE;
+    let svg = std::fs::read_to_string(dir.join(format!("figures/{id}.svg"))).unwrap();
+    assert!(svg.contains("z points down") && svg.contains("airspeed"));
+    // Wind x, turbulence u and both airspeed and altitude panels in the proposed colour.
+    assert_eq!(curves(&svg, PROPOSED), 4);
+    let report = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert_eq!(report.matches("<svg").count(), FIGURES.len() + 1);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -46,14 +46,14 @@ pub struct Figure {
     pub curves: usize,
 }
 
-enum Content {
+pub(super) enum Content {
     Grid { panels: Vec<Panel>, cols: usize },
     Trajectory3d,
 }
 
-struct Spec {
-    title: String,
-    content: Content,
+pub(super) struct Spec {
+    pub(super) title: String,
+    pub(super) content: Content,
 }
 
 fn stop_note(run: &RunDirectory, i: usize) -> String {
@@ -98,6 +98,15 @@ fn shade(c: RGBColor, k: usize) -> RGBColor {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// What a label of an earth-axis component adds: which way z points.
+fn pointing(axis: &str) -> &'static str {
+    if axis.starts_with('z') {
+        " (z down)"
+    } else {
+        ""
+    }
+}
+
 fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     let (p, b) = (&run.proposed, &run.baseline);
     let (pn, bn) = (p.controller.as_str(), b.controller.as_str());
@@ -133,12 +142,11 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     for a in AXES {
         let e = col(p, &format!("e1{a}_m"))?;
         panels.push(with(
-            Panel::over_time(format!("position error {a}"), format!("e1{a} [m]")).line(
-                pn,
-                tp,
-                e.clone(),
-                PROPOSED,
-            ),
+            Panel::over_time(
+                format!("position error {a}"),
+                format!("e1{a} [m]{}", pointing(a)),
+            )
+            .line(pn, tp, e.clone(), PROPOSED),
             &mp,
         ));
         let mut zoom = Panel::over_time(
@@ -214,7 +222,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         let mut panels = Vec::new();
         for a in AXES {
             panels.push(with(
-                Panel::over_time(format!("{d}{a}"), format!("{d}{a} [{unit}]"))
+                Panel::over_time(format!("{d}{a}"), format!("{d}{a} [{unit}]{}", pointing(a)))
                     .dashed(
                         format!("{d} (true)"),
                         tp,
@@ -243,10 +251,13 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     let mut panels = Vec::new();
     for (name, desired) in [("x_m", "xd_m"), ("y_m", "yd_m"), ("z_m", "zd_m")] {
         panels.push(with(
-            Panel::over_time(name.trim_end_matches("_m"), format!("{} [m]", &name[..1]))
-                .dashed("desired", tp, col(p, desired)?, DESIRED)
-                .line(pn, tp, col(p, name)?, PROPOSED)
-                .line(bn, tb, col(b, name)?, BASELINE),
+            Panel::over_time(
+                name.trim_end_matches("_m"),
+                format!("{} [m]{}", &name[..1], pointing(name)),
+            )
+            .dashed("desired", tp, col(p, desired)?, DESIRED)
+            .line(pn, tp, col(p, name)?, PROPOSED)
+            .line(bn, tb, col(b, name)?, BASELINE),
             &mpb,
         ));
     }
@@ -259,7 +270,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         let v = format!("v{a}_m_s");
         let desired = diff(p.col(&v)?, p.col(&format!("x2{a}_m_s"))?);
         panels.push(with(
-            Panel::over_time(format!("v{a}"), format!("v{a} [m/s]"))
+            Panel::over_time(format!("v{a}"), format!("v{a} [m/s]{}", pointing(a)))
                 .dashed("desired", tp, desired, DESIRED)
                 .line(pn, tp, col(p, &v)?, PROPOSED)
                 .line(bn, tb, col(b, &v)?, BASELINE),
@@ -419,6 +430,18 @@ fn draw_3d<DB: DrawingBackend>(
         .light_grid_style(RGBColor(225, 225, 225))
         .draw()
         .map_err(drawing_error)?;
+    // Axis names at the far end of each axis (chart coordinates are (x, z, y)).
+    let (rx, rz, ry) = (range(x, xd), range(z, zd), range(y, yd));
+    let font = ("sans-serif", 18).into_font();
+    for (text, at) in [
+        ("x [m]", (rx.end, rz.start, ry.start)),
+        ("y [m]", (rx.start, rz.start, ry.end)),
+        ("z [m] (down)", (rx.start, rz.end, ry.start)),
+    ] {
+        chart
+            .draw_series(std::iter::once(Text::new(text, at, font.clone())))
+            .map_err(drawing_error)?;
+    }
     let stride = (x.len() / 1500).max(1);
     let pts = |a: &[f64], b: &[f64], c: &[f64]| -> Vec<(f64, f64, f64)> {
         (0..a.len())
@@ -429,7 +452,7 @@ fn draw_3d<DB: DrawingBackend>(
     chart
         .draw_series(LineSeries::new(pts(xd, yd, zd), DESIRED.stroke_width(2)))
         .map_err(drawing_error)?
-        .label("desired P_d (x, y horizontal; z vertical, all in m)")
+        .label("desired P_d (x, y horizontal; z vertical, pointing down; all in m)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], DESIRED.stroke_width(3)));
     chart
         .draw_series(LineSeries::new(pts(x, y, z), PROPOSED.stroke_width(2)))
@@ -465,8 +488,17 @@ fn draw<DB: DrawingBackend>(
 pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut figures = Vec::new();
-    let ids = FIGURES.iter().chain(std::iter::once(&SAMPLED_FIGURE));
-    for (id, spec) in ids.zip(specs(run)?) {
+    let with_wind = super::wind::has_wind(run);
+    let ids = FIGURES
+        .iter()
+        .copied()
+        .chain(run.sampled.is_some().then_some(SAMPLED_FIGURE))
+        .chain(with_wind.then_some(super::wind::WIND_FIGURE));
+    let mut specs = specs(run)?;
+    if with_wind {
+        specs.push(super::wind::wind_spec(run)?);
+    }
+    for (id, spec) in ids.zip(specs) {
         let png = dir.join(format!("{id}.png"));
         let svg = dir.join(format!("{id}.svg"));
         let (svg_text, curves) = render_png_svg(&(&spec, run), SIZE, &png, &svg)?;

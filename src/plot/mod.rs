@@ -10,11 +10,13 @@ mod histogram;
 mod panels;
 mod report;
 mod table;
+mod wind;
 
 pub use figures::{render_figures, Figure, FIGURES, SAMPLED_FIGURE};
 pub use histogram::montecarlo_figures;
 pub use report::write_report;
 pub use table::RunTable;
+pub use wind::WIND_FIGURE;
 
 use std::sync::Once;
 
