@@ -561,12 +561,12 @@ pub fn simulate_lanes_counted<const N: usize>(
         // The closed loop at (t, y) as the plant flies it: the command at a sample, each
         // lane's sample for its sink, and the first RK4 stage of the step from here.
         let mut failed: Mask<N> = [false; N];
-        let hold_lanes = kernel::input_of(&hold);
+        let held_lanes = (!sampled).then(|| kernel::input_of(&hold));
         let command = evaluate(
             &model,
             signals_t,
             &y,
-            (!sampled).then_some(&hold_lanes),
+            held_lanes.as_ref(),
             &mut failed,
             &mut k1,
             Some(&mut telemetry),
