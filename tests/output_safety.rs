@@ -530,7 +530,7 @@ fn hostile_sizes_are_refused_before_any_work() {
         std::fs::write(
             &file,
             format!(
-                "[wind]\nspeed_20ft_m_s = 5.0\n[wind.turbulence]\nseverity = \"light\"\n{line}\n"
+                "[wind]\nspeed_20ft_m_s = 5.0\n[wind.turbulence]\nseverity = \"light\"\nmodel = \"series\"\n{line}\n"
             ),
         )
         .unwrap();
@@ -540,7 +540,7 @@ fn hostile_sizes_are_refused_before_any_work() {
     }
     std::fs::write(
         dir.join("long.toml"),
-        "[simulation]\nhorizon_s = 1e9\n[wind]\nspeed_20ft_m_s = 5.0\n[wind.turbulence]\nseverity = \"light\"\n",
+        "[simulation]\nhorizon_s = 1e9\n[wind]\nspeed_20ft_m_s = 5.0\n[wind.turbulence]\nseverity = \"light\"\nmodel = \"series\"\n",
     )
     .unwrap();
     let o = run(&["check", "long.toml"], &dir);

@@ -19,10 +19,12 @@ amplitude_m_s = [4.0, 0.0, 0.0]
 returns = false
 [wind.turbulence]
 severity = "moderate"
+model = "series"
 seed = 1
 altitude_m = 15.0
 transport_speed_m_s = 5.0
 sample_interval_s = 0.01
+min_airspeed_m_s = 1.0
 [wind.drag]
 density_kg_m3 = 1.225
 drag_coefficient = 1.0

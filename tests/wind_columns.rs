@@ -75,3 +75,45 @@ fn still_air_logs_no_wind_and_the_ground_speed() {
         assert_eq!(r[column("altitude_m")], -r[column("z_m")]);
     }
 }
+
+/// In-loop turbulence flies with the run: continuous-time RK4 and Dop853 meet the same
+/// noise, each at its own trajectory's altitude and airspeed, so their logged turbulence
+/// agrees to what their trajectories differ by; and a run is the same bits twice.
+#[test]
+fn in_loop_turbulence_is_the_same_for_either_integrator_and_deterministic() {
+    let text = |integrator: &str| {
+        format!(
+            "[simulation]\nhorizon_s = 5.0\nintegrator = \"{integrator}\"\n[wind]\nspeed_20ft_m_s = 7.7\nground_z_m = 20.0\n[wind.turbulence]\nseverity = \"light\"\nseed = 4\n"
+        )
+    };
+    let turbulence = |integrator: &str| -> Vec<[f64; 3]> {
+        let s = Scenario::from_toml(&text(integrator)).unwrap();
+        let run = run_controller(&s, &proposed_controller(&s));
+        assert_eq!(run.samples.len(), 501, "{integrator}: {:?}", run.status);
+        let cols = [
+            column("turbu_m_s"),
+            column("turbv_m_s"),
+            column("turbw_m_s"),
+        ];
+        run.samples
+            .iter()
+            .map(|x| {
+                let r = row(x);
+                cols.map(|c| r[c])
+            })
+            .collect()
+    };
+    let (rk4, dop853) = (turbulence("rk4"), turbulence("dop853"));
+    assert_eq!(rk4, turbulence("rk4"));
+    let sigma = rk4.iter().map(|r| r[0] * r[0]).sum::<f64>() / rk4.len() as f64;
+    assert!(
+        sigma.sqrt() > 0.05,
+        "turbulence present: σ_u ≈ {}",
+        sigma.sqrt()
+    );
+    for (a, b) in rk4.iter().zip(&dop853) {
+        for i in 0..3 {
+            assert!((a[i] - b[i]).abs() < 1e-3 * sigma.sqrt(), "{a:?} vs {b:?}");
+        }
+    }
+}

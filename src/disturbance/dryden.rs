@@ -92,24 +92,35 @@ impl TurbulenceSeries {
     }
 }
 
-impl DrydenTurbulence {
-    fn altitude_ft(&self) -> f64 {
-        (self.altitude_m / FT).clamp(10.0, 1000.0)
-    }
+/// The altitude of the low-altitude model, ft: clamped to its 10–1000 ft.
+fn model_altitude_ft(altitude_m: f64) -> f64 {
+    (altitude_m / FT).clamp(10.0, 1000.0)
+}
 
+/// (σ_u, σ_v, σ_w) at `altitude_m` for the wind `w20_m_s` at 20 ft, m/s.
+pub fn intensities_m_s(w20_m_s: f64, altitude_m: f64) -> Vec3 {
+    let h = model_altitude_ft(altitude_m);
+    let sigma_w = 0.1 * w20_m_s;
+    let sigma_uv = sigma_w / (0.177 + 0.000823 * h).powf(0.4);
+    Vec3::new(sigma_uv, sigma_uv, sigma_w)
+}
+
+/// (L_u, L_v, L_w) at `altitude_m`, m.
+pub fn scales_m(altitude_m: f64) -> Vec3 {
+    let h = model_altitude_ft(altitude_m);
+    let l_uv = h / (0.177 + 0.000823 * h).powf(1.2);
+    Vec3::new(l_uv, l_uv, h) * FT
+}
+
+impl DrydenTurbulence {
     /// (σ_u, σ_v, σ_w), m/s.
     pub fn intensities_m_s(&self) -> Vec3 {
-        let h = self.altitude_ft();
-        let sigma_w = 0.1 * self.w20_m_s;
-        let sigma_uv = sigma_w / (0.177 + 0.000823 * h).powf(0.4);
-        Vec3::new(sigma_uv, sigma_uv, sigma_w)
+        intensities_m_s(self.w20_m_s, self.altitude_m)
     }
 
     /// (L_u, L_v, L_w), m.
     pub fn scales_m(&self) -> Vec3 {
-        let h = self.altitude_ft();
-        let l_uv = h / (0.177 + 0.000823 * h).powf(1.2);
-        Vec3::new(l_uv, l_uv, h) * FT
+        scales_m(self.altitude_m)
     }
 
     /// Samples [`generate`](Self::generate) draws for `duration_s` (the series and the run-in

@@ -13,18 +13,20 @@
 
 mod drag;
 pub mod dryden;
+mod dryden_field;
 mod gust;
 mod sinusoid;
 mod wind;
 
 pub use drag::Drag;
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
+pub use dryden_field::{DrydenField, DrydenFieldSpec};
 pub use gust::DiscreteGust;
 pub use sinusoid::{
     SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, TermView, Wave,
     STACK_FREQUENCIES,
 };
-pub use wind::{AirSample, MeanWind, Shear, Wind};
+pub use wind::{AirSample, MeanWind, Shear, Turbulence, Wind};
 
 use crate::math::Vec3;
 use crate::model::{Attitude, PlantState};
@@ -62,15 +64,24 @@ impl Environment {
     }
 
     /// (d1, d2) at `t_s` for the plant in `state` (the wind force depends on its velocity
-    /// and attitude).
+    /// and attitude), with the turbulence that needs no flight ([`Wind::series_turbulence`]).
     pub fn evaluate(&self, t_s: f64, state: &PlantState) -> (Vec3, Vec3) {
-        self.add_state_dependent(t_s, state, self.time_dependent(t_s))
+        let uvw = self.series_turbulence(t_s);
+        self.add_state_dependent(t_s, state, self.time_dependent(t_s), &uvw)
     }
 
-    /// The air at `t_s` around the plant in `state` (still air without a wind).
-    pub fn air_at(&self, t_s: f64, state: &PlantState) -> AirSample {
+    /// [`Wind::series_turbulence`], or none without a wind.
+    pub fn series_turbulence(&self, t_s: f64) -> Vec3 {
+        self.wind
+            .as_ref()
+            .map_or_else(Vec3::zeros, |w| w.series_turbulence(t_s))
+    }
+
+    /// The air at `t_s` around the plant in `state` with the turbulence `uvw` (still air
+    /// without a wind).
+    pub fn air_at(&self, t_s: f64, state: &PlantState, uvw: &Vec3) -> AirSample {
         match &self.wind {
-            Some(w) => w.air_at(t_s, &state.position_m, &state.velocity_m_s),
+            Some(w) => w.air_at(t_s, &state.position_m, &state.velocity_m_s, uvw),
             None => AirSample::still(&state.position_m, &state.velocity_m_s),
         }
     }
@@ -84,16 +95,18 @@ impl Environment {
         with_steps(&self.steps, t_s, sinusoids)
     }
 
-    /// `time_part` plus the state-dependent part (wind through drag).
+    /// `time_part` plus the state-dependent part (wind through drag, with the turbulence
+    /// `uvw`).
     pub fn add_state_dependent(
         &self,
         t_s: f64,
         state: &PlantState,
         time_part: (Vec3, Vec3),
+        uvw: &Vec3,
     ) -> (Vec3, Vec3) {
         let (mut d1, mut d2) = time_part;
         if let Some(w) = &self.wind {
-            let air = w.velocity_m_s(t_s, &state.position_m);
+            let air = w.velocity_m_s(t_s, &state.position_m, uvw);
             let att = Attitude::new(&state.attitude_rad);
             let (f, m) = w
                 .drag

@@ -5,7 +5,7 @@
 //! W(h) = W20 + (dW/dh)(h − 20 ft). The mean wind blows horizontally toward `direction_rad`
 //! (0 = +x, π/2 = +y). Turbulence (u, v, w) is along-wind, cross-wind and up.
 
-use super::{DiscreteGust, Drag, TurbulenceSeries};
+use super::{DiscreteGust, Drag, DrydenFieldSpec, TurbulenceSeries};
 use crate::math::Vec3;
 
 const TWENTY_FT_M: f64 = 6.096;
@@ -65,6 +65,16 @@ impl MeanWind {
     }
 }
 
+/// Dryden turbulence: following the flight, or a series drawn before it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Turbulence {
+    /// Filters advanced with the run at the vehicle's altitude and airspeed
+    /// ([`super::DrydenField`], owned by the run's closed loop).
+    InLoop(DrydenFieldSpec),
+    /// A series drawn once before the run at one altitude and transport speed, read by time.
+    Series(TurbulenceSeries),
+}
+
 /// Wind and the drag through which it acts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wind {
@@ -72,8 +82,8 @@ pub struct Wind {
     pub mean: MeanWind,
     /// Discrete gust.
     pub gust: Option<DiscreteGust>,
-    /// Drawn turbulence.
-    pub turbulence: Option<TurbulenceSeries>,
+    /// Turbulence.
+    pub turbulence: Option<Turbulence>,
     /// Drag model.
     pub drag: Drag,
 }
@@ -104,36 +114,48 @@ impl AirSample {
 }
 
 impl Wind {
-    /// Air velocity at `t_s` and `position_m` (earth frame), m/s.
-    pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3) -> Vec3 {
-        self.velocity_and_turbulence(t_s, position_m).0
-    }
-
-    /// The air at `t_s` for a vehicle at `position_m` moving at `velocity_m_s`.
-    pub fn air_at(&self, t_s: f64, position_m: &Vec3, velocity_m_s: &Vec3) -> AirSample {
-        let (wind_m_s, turbulence_uvw_m_s) = self.velocity_and_turbulence(t_s, position_m);
-        AirSample {
-            wind_m_s,
-            turbulence_uvw_m_s,
-            airspeed_m_s: (velocity_m_s - wind_m_s).norm(),
-            altitude_m: self.mean.ground_z_m - position_m[2],
+    /// The turbulence (u, v, w) at `t_s` that needs no flight: a drawn series', else none
+    /// (in-loop turbulence comes from the run, [`crate::sim::ClosedLoop`]).
+    pub fn series_turbulence(&self, t_s: f64) -> Vec3 {
+        match &self.turbulence {
+            Some(Turbulence::Series(series)) => series.at(t_s),
+            _ => Vec3::zeros(),
         }
     }
 
-    /// The total air velocity and the turbulence (u, v, w) in it.
-    fn velocity_and_turbulence(&self, t_s: f64, position_m: &Vec3) -> (Vec3, Vec3) {
-        let h = self.mean.ground_z_m - position_m[2];
+    /// Air velocity (earth frame) at `t_s` and `position_m` with the turbulence `uvw`
+    /// (along the mean wind, across it, up), m/s.
+    pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3, uvw: &Vec3) -> Vec3 {
+        let h = self.altitude_m(position_m);
         let along = self.mean.direction();
         let mut v = along * self.mean.speed_at(h);
         if let Some(g) = &self.gust {
             v += g.velocity_m_s(t_s);
         }
-        let mut uvw = Vec3::zeros();
-        if let Some(turb) = &self.turbulence {
-            uvw = turb.at(t_s);
-            let cross = Vec3::new(-along[1], along[0], 0.0);
-            v += along * uvw[0] + cross * uvw[1] - Vec3::z() * uvw[2];
+        let cross = Vec3::new(-along[1], along[0], 0.0);
+        v + along * uvw[0] + cross * uvw[1] - Vec3::z() * uvw[2]
+    }
+
+    /// Altitude above ground of `position_m`, m.
+    pub fn altitude_m(&self, position_m: &Vec3) -> f64 {
+        self.mean.ground_z_m - position_m[2]
+    }
+
+    /// The air at `t_s` for a vehicle at `position_m` moving at `velocity_m_s`, with the
+    /// turbulence `uvw`.
+    pub fn air_at(
+        &self,
+        t_s: f64,
+        position_m: &Vec3,
+        velocity_m_s: &Vec3,
+        uvw: &Vec3,
+    ) -> AirSample {
+        let wind_m_s = self.velocity_m_s(t_s, position_m, uvw);
+        AirSample {
+            wind_m_s,
+            turbulence_uvw_m_s: *uvw,
+            airspeed_m_s: (velocity_m_s - wind_m_s).norm(),
+            altitude_m: self.altitude_m(position_m),
         }
-        (v, uvw)
     }
 }

@@ -2,12 +2,14 @@
 
 use super::error::short;
 use super::error::{locate, ScenarioError};
-use super::raw::{RawIntegrator, RawReference, RawScenario, RawSensors, RawWind};
+use super::raw::{
+    RawIntegrator, RawReference, RawScenario, RawSensors, RawTurbulence, RawWind, TurbulenceModel,
+};
 use super::{ControllerSpec, MetricsSettings, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{
-    Drag, DrydenTurbulence, Environment, MeanWind, Severity, Shear, Sinusoid,
-    SinusoidalDisturbance, Wind,
+    Drag, DrydenFieldSpec, DrydenTurbulence, Environment, MeanWind, Severity, Shear, Sinusoid,
+    SinusoidalDisturbance, Turbulence, Wind,
 };
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
@@ -325,6 +327,10 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
     };
 
     let mut notes = Vec::new();
+    // The RK4 step the in-loop turbulence grid must be a whole number of, when RK4 flies.
+    let grid_step_s = (matches!(s.integrator, RawIntegrator::Rk4)
+        || s.compare_sampled_hz.is_some())
+    .then_some(s.step_s);
     let wind = match &raw.wind {
         None => None,
         Some(w) => Some(wind(
@@ -333,6 +339,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             p.mass_kg,
             initial.plant.position_m[2],
             horizon_s,
+            grid_step_s,
             &mut notes,
         )?),
     };
@@ -553,6 +560,7 @@ fn wind(
     mass_kg: f64,
     z0_m: f64,
     horizon_s: f64,
+    grid_step_s: Option<f64>,
     notes: &mut Vec<String>,
 ) -> Result<Wind, ScenarioError> {
     c.non_negative("wind.speed_20ft_m_s", w.speed_20ft_m_s)?;
@@ -589,77 +597,16 @@ fn wind(
     };
     let turbulence = match &w.turbulence {
         None => None,
-        Some(t) => {
-            use crate::disturbance::dryden::limits as dl;
-            let altitude_m = match t.altitude_m {
-                Some(h) => c.within(
-                    "wind.turbulence.altitude_m",
-                    h,
-                    dl::ALTITUDE_M[0],
-                    dl::ALTITUDE_M[1],
-                    "m",
-                )?,
-                None => (w.ground_z_m - z0_m).clamp(3.048, dl::ALTITUDE_M[1]),
-            };
-            let transport_speed_m_s = match t.transport_speed_m_s {
-                Some(v) => c.within(
-                    "wind.turbulence.transport_speed_m_s",
-                    v,
-                    dl::TRANSPORT_SPEED_M_S[0],
-                    dl::TRANSPORT_SPEED_M_S[1],
-                    "m/s",
-                )?,
-                None => mean
-                    .speed_at(altitude_m)
-                    .clamp(1.0, dl::TRANSPORT_SPEED_M_S[1]),
-            };
-            let interval = c.within(
-                "wind.turbulence.sample_interval_s",
-                t.sample_interval_s,
-                dl::SAMPLE_INTERVAL_S[0],
-                dl::SAMPLE_INTERVAL_S[1],
-                "s",
-            )?;
-            let w20_m_s = t.severity.w20_m_s(w.speed_20ft_m_s);
-            let ratio = w20_m_s / w.speed_20ft_m_s;
-            if t.severity != Severity::FromMeanWind && !(0.5..=2.0).contains(&ratio) {
-                let name = toml::Value::try_from(t.severity)
-                    .ok()
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default();
-                let against = if ratio.is_finite() {
-                    format!(
-                        "{ratio:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
-                        short(w.speed_20ft_m_s)
-                    )
-                } else {
-                    "while the mean wind at 20 ft (wind.speed_20ft_m_s) is 0".into()
-                };
-                notes.push(format!(
-                    "wind.turbulence.severity = \"{name}\" sets the intensity of W20 = {w20_m_s:.2} m/s, {against}; severity = \"from-mean-wind\" takes the mean wind's"
-                ));
-            }
-            let dryden = DrydenTurbulence {
-                w20_m_s,
-                altitude_m,
-                transport_speed_m_s,
-                seed: t.seed,
-                sample_interval_s: interval,
-            };
-            let samples = dryden.samples_for(horizon_s);
-            if samples > dl::MAX_SAMPLES {
-                return Err(c.fail(
-                    "wind.turbulence.sample_interval_s",
-                    format!(
-                        "the turbulence series over simulation.horizon_s = {} s at {} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
-                        short(horizon_s),
-                        short(interval),
-                        dl::MAX_SAMPLES
-                    ),
-                ));
-            }
-            Some(dryden.generate(horizon_s))
-        }
+        Some(t) => Some(turbulence(
+            c,
+            w,
+            t,
+            &mean,
+            z0_m,
+            horizon_s,
+            grid_step_s,
+            notes,
+        )?),
     };
     Ok(Wind {
         mean,
@@ -667,6 +614,141 @@ fn wind(
         turbulence,
         drag: Drag { mass_kg, ..*d },
     })
+}
+
+/// `[wind.turbulence]` → [`Turbulence`]: in the loop (the default), or a series drawn over
+/// the horizon. `grid_step_s`: the RK4 step the in-loop grid must be a whole number of.
+#[allow(clippy::too_many_arguments)]
+fn turbulence(
+    c: &Checker,
+    w: &RawWind,
+    t: &RawTurbulence,
+    mean: &MeanWind,
+    z0_m: f64,
+    horizon_s: f64,
+    grid_step_s: Option<f64>,
+    notes: &mut Vec<String>,
+) -> Result<Turbulence, ScenarioError> {
+    use crate::disturbance::dryden::limits as dl;
+    let interval = c.within(
+        "wind.turbulence.sample_interval_s",
+        t.sample_interval_s,
+        dl::SAMPLE_INTERVAL_S[0],
+        dl::SAMPLE_INTERVAL_S[1],
+        "s",
+    )?;
+    let w20_m_s = t.severity.w20_m_s(w.speed_20ft_m_s);
+    intensity_note(t.severity, w20_m_s, w.speed_20ft_m_s, notes);
+    let start_altitude_m = w.ground_z_m - z0_m;
+    if !(3.048..=304.8).contains(&start_altitude_m) && t.altitude_m.is_none() {
+        notes.push(format!(
+            "wind.turbulence: the flight starts {} m above ground (wind.ground_z_m − initial z), outside the low-altitude model's 10–1000 ft (3.05–305 m); σ and L are taken at the nearest end of that range",
+            short(start_altitude_m)
+        ));
+    }
+    if t.model == TurbulenceModel::InLoop {
+        for (key, value) in [
+            ("wind.turbulence.altitude_m", t.altitude_m),
+            ("wind.turbulence.transport_speed_m_s", t.transport_speed_m_s),
+        ] {
+            if value.is_some() {
+                return Err(c.fail(
+                    key,
+                    "has no effect with model = \"in-loop\" (the turbulence takes the altitude and airspeed of the flight): remove it, or set model = \"series\"".into(),
+                ));
+            }
+        }
+        if let Some(step_s) = grid_step_s {
+            let n = interval / step_s;
+            if (n - n.round()).abs() > 1e-9 || n.round() < 1.0 {
+                return Err(c.fail(
+                    "wind.turbulence.sample_interval_s",
+                    format!(
+                        "{} s must be a whole number of RK4 steps (simulation.step_s = {} s): the steps land on the noise grid",
+                        short(interval),
+                        short(step_s)
+                    ),
+                ));
+            }
+        }
+        return Ok(Turbulence::InLoop(DrydenFieldSpec {
+            w20_m_s,
+            seed: t.seed,
+            interval_s: interval,
+            min_airspeed_m_s: c.within(
+                "wind.turbulence.min_airspeed_m_s",
+                t.min_airspeed_m_s,
+                dl::TRANSPORT_SPEED_M_S[0],
+                dl::TRANSPORT_SPEED_M_S[1],
+                "m/s",
+            )?,
+        }));
+    }
+    let altitude_m = match t.altitude_m {
+        Some(h) => c.within(
+            "wind.turbulence.altitude_m",
+            h,
+            dl::ALTITUDE_M[0],
+            dl::ALTITUDE_M[1],
+            "m",
+        )?,
+        None => (w.ground_z_m - z0_m).clamp(3.048, dl::ALTITUDE_M[1]),
+    };
+    let transport_speed_m_s = match t.transport_speed_m_s {
+        Some(v) => c.within(
+            "wind.turbulence.transport_speed_m_s",
+            v,
+            dl::TRANSPORT_SPEED_M_S[0],
+            dl::TRANSPORT_SPEED_M_S[1],
+            "m/s",
+        )?,
+        None => mean
+            .speed_at(altitude_m)
+            .clamp(1.0, dl::TRANSPORT_SPEED_M_S[1]),
+    };
+    let dryden = DrydenTurbulence {
+        w20_m_s,
+        altitude_m,
+        transport_speed_m_s,
+        seed: t.seed,
+        sample_interval_s: interval,
+    };
+    let samples = dryden.samples_for(horizon_s);
+    if samples > dl::MAX_SAMPLES {
+        return Err(c.fail(
+            "wind.turbulence.sample_interval_s",
+            format!(
+                "the turbulence series over simulation.horizon_s = {} s at {} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
+                short(horizon_s),
+                short(interval),
+                dl::MAX_SAMPLES
+            ),
+        ));
+    }
+    Ok(Turbulence::Series(dryden.generate(horizon_s)))
+}
+
+/// A named severity whose W20 is more than 2× from the mean wind's: a note naming the key.
+fn intensity_note(severity: Severity, w20_m_s: f64, mean_w20_m_s: f64, notes: &mut Vec<String>) {
+    let ratio = w20_m_s / mean_w20_m_s;
+    if severity == Severity::FromMeanWind || (0.5..=2.0).contains(&ratio) {
+        return;
+    }
+    let name = toml::Value::try_from(severity)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default();
+    let against = if ratio.is_finite() {
+        format!(
+            "{ratio:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
+            short(mean_w20_m_s)
+        )
+    } else {
+        "while the mean wind at 20 ft (wind.speed_20ft_m_s) is 0".into()
+    };
+    notes.push(format!(
+        "wind.turbulence.severity = \"{name}\" sets the intensity of W20 = {w20_m_s:.2} m/s, {against}; severity = \"from-mean-wind\" takes the mean wind's"
+    ));
 }
 
 /// RK4 settings: the log interval and the controller period must be whole numbers of steps.

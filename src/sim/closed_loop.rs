@@ -7,7 +7,9 @@
 use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
 use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
-use crate::disturbance::{Environment, TimeDisturbance};
+use crate::disturbance::{
+    DrydenField, DrydenFieldSpec, Environment, TimeDisturbance, Turbulence, Wind,
+};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_derivative};
@@ -67,6 +69,9 @@ pub struct ClosedLoop<'a> {
     /// Borrowed only by a [`Point`], which lives within one right-hand-side call: the
     /// `borrow_mut` in `at_time` never meets a live borrow.
     time_cache: RefCell<TimeSample>,
+    /// The in-loop turbulence of this run (started by [`ClosedLoop::initial_state`],
+    /// advanced by [`ClosedLoop::reached`]); `None` unless the wind has one.
+    turbulence: RefCell<Option<DrydenField>>,
 }
 
 /// The reference and the time-dependent disturbances at one time.
@@ -122,6 +127,48 @@ impl<'a> ClosedLoop<'a> {
                 reference: ReferenceSample::default(),
                 disturbance: (Vec3::zeros(), Vec3::zeros()),
             }),
+            turbulence: RefCell::new(None),
+        }
+    }
+
+    fn in_loop_turbulence(&self) -> Option<(&'a Wind, DrydenFieldSpec)> {
+        let wind = self.disturbance.wind.as_ref()?;
+        match &wind.turbulence {
+            Some(Turbulence::InLoop(spec)) => Some((wind, *spec)),
+            _ => None,
+        }
+    }
+
+    /// The turbulence (u, v, w) at `t_s`: the in-loop field's, or the drawn series', m/s.
+    pub fn turbulence_uvw(&self, t_s: f64) -> Vec3 {
+        match &*self.turbulence.borrow() {
+            Some(field) => field.at(t_s),
+            None => self.disturbance.series_turbulence(t_s),
+        }
+    }
+
+    /// Time of the next grid point of the in-loop turbulence, if there is one, s.
+    pub fn next_turbulence_grid_s(&self) -> Option<f64> {
+        self.turbulence
+            .borrow()
+            .as_ref()
+            .map(DrydenField::next_grid_s)
+    }
+
+    /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
+    /// interval whose grid point it passed (within a millionth of an interval).
+    pub fn reached(&self, t_s: f64, y: &ClosedLoopState) {
+        let Some((wind, spec)) = self.in_loop_turbulence() else {
+            return;
+        };
+        let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
+        let mut field = self.turbulence.borrow_mut();
+        let Some(f) = field.as_mut() else {
+            return;
+        };
+        while t_s >= f.next_grid_s() - 1e-6 * spec.interval_s {
+            let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
+            f.reach_grid_point(air.altitude_m, air.airspeed_m_s);
         }
     }
 
@@ -163,6 +210,14 @@ impl<'a> ClosedLoop<'a> {
             .controller
             .initial_state(t_s, measurement, &reference)
             .map_err(StopCause::Controller)?;
+        if let Some((wind, spec)) = self.in_loop_turbulence() {
+            // The filters start from their stationary distribution; the airspeed in their
+            // time constants is taken against the wind without turbulence.
+            let p = &measurement.plant;
+            let air = wind.air_at(t_s, &p.position_m, &p.velocity_m_s, &Vec3::zeros());
+            *self.turbulence.borrow_mut() =
+                Some(DrydenField::start(spec, air.altitude_m, air.airspeed_m_s));
+        }
         Ok(pack(measurement, &c))
     }
 
@@ -352,9 +407,10 @@ impl<'a> ClosedLoop<'a> {
         attitude: Option<&Attitude>,
     ) -> (ClosedLoopState, Vec3, Vec3) {
         let m = &point.truth;
+        let uvw = self.turbulence_uvw(point.t_s);
         let (d1, d2) =
             self.disturbance
-                .add_state_dependent(point.t_s, &m.plant, point.time.disturbance);
+                .add_state_dependent(point.t_s, &m.plant, point.time.disturbance, &uvw);
         let dp = match attitude {
             Some(att) => {
                 plant_derivative_with(&self.plant, &m.plant, att, &actuation.rotor, &d1, &d2)

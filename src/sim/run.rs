@@ -133,7 +133,9 @@ pub(super) fn logged(
     LogSample {
         t_s,
         row,
-        air: cl.disturbance().air_at(t_s, &plant),
+        air: cl
+            .disturbance()
+            .air_at(t_s, &plant, &cl.turbulence_uvw(t_s)),
         state: *y,
         evaluated,
         lyapunov,
@@ -406,7 +408,10 @@ fn run_rk4(
                 .map(|(derivative, _)| derivative)
         });
         match step {
-            Ok(next) => y = next,
+            Ok(next) => {
+                y = next;
+                cl.reached(t_next, &y);
+            }
             Err(cause) => {
                 result.status = RunStatus::Stopped { t_s: t, cause };
                 break;
@@ -447,43 +452,38 @@ fn run_dop853(
     for k in 0..=n_out {
         let t = (k as f64 * dt).min(settings.horizon_s);
         if k > 0 {
-            let advanced = solver.advance_observing(
-                t,
-                |t, y| match &one_lane {
-                    Some(lane) => lane.derivative(t, y),
-                    None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
-                },
-                // Every accepted step between output times, for the metrics.
-                |t, y| {
-                    let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;
-                    match sink(&sample) {
-                        Flow::Continue(()) => Ok(()),
-                        Flow::Break(()) => Err(StopCause::Aborted),
+            // To `target`; at a grid point (not a row) the landing point is a metrics point.
+            let mut leg = |target: f64, grid: bool| -> Result<(), (f64, StopCause)> {
+                advance_dop853(
+                    cl,
+                    &mut solver,
+                    target,
+                    one_lane.as_ref(),
+                    &bias,
+                    sink,
+                    result,
+                )?;
+                let y = *solver.state();
+                if grid {
+                    let sample = log_sample(cl, target, &y, None, bias.as_ref(), false)
+                        .map_err(|cause| (target, cause))?;
+                    if sink(&sample).is_break() {
+                        return Err((target, StopCause::Aborted));
                     }
-                },
-            );
-            let stats = solver.stats();
-            result.rhs_evaluations = stats.evaluations;
-            result.steps = stats.accepted_steps;
-            if let Err(e) = advanced {
-                let (t_s, cause) = match e {
-                    Dop853Error::Rhs { t_s, error } => (t_s, error),
-                    Dop853Error::StepSizeUnderflow { t_s } => (
-                        t_s,
-                        StopCause::Integrator(format!(
-                            "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead{})",
-                            closest_barrier(cl, t_s, solver.state())
-                                .map(|b| format!("; closest barrier: {b}"))
-                                .unwrap_or_default()
-                        )),
-                    ),
-                    Dop853Error::MaxSteps { t_s, max_steps } => (
-                        t_s,
-                        StopCause::Integrator(format!(
-                            "Stopped at t = {t_s}. Need more than {max_steps} steps (simulation.max_steps)."
-                        )),
-                    ),
-                };
+                }
+                cl.reached(target, &y);
+                Ok(())
+            };
+            // In-loop turbulence: land on every grid point of its noise before `t` (the
+            // metrics read each; one within a billionth of the log interval is `t` itself).
+            let mut flown = Ok(());
+            while let Some(grid) = cl.next_turbulence_grid_s().filter(|g| *g < t - 1e-9 * dt) {
+                flown = leg(grid, true);
+                if flown.is_err() {
+                    break;
+                }
+            }
+            if let Err((t_s, cause)) = flown.and_then(|()| leg(t, false)) {
                 result.status = RunStatus::Stopped { t_s, cause };
                 return;
             }
@@ -502,5 +502,57 @@ fn run_dop853(
                 return;
             }
         }
+    }
+}
+
+/// Advances `solver` to `target`, handing every accepted point before it to `sink` (not
+/// rows); the failure, with its time.
+#[allow(clippy::too_many_arguments)]
+fn advance_dop853(
+    cl: &ClosedLoop,
+    solver: &mut Dop853<{ super::CLOSED_LOOP_STATES }>,
+    target: f64,
+    one_lane: Option<&super::lanes::OneLane>,
+    bias: &Option<crate::model::PlantState>,
+    sink: &mut Sink,
+    result: &mut RunResult,
+) -> Result<(), (f64, StopCause)> {
+    let mut point = |t: f64, y: &ClosedLoopState| -> Result<(), StopCause> {
+        let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;
+        match sink(&sample) {
+            Flow::Continue(()) => Ok(()),
+            Flow::Break(()) => Err(StopCause::Aborted),
+        }
+    };
+    let advanced = solver.advance_observing(
+        target,
+        |t, y| match one_lane {
+            Some(lane) => lane.derivative(t, y),
+            None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
+        },
+        // Every accepted step before the target, for the metrics.
+        &mut point,
+    );
+    let stats = solver.stats();
+    result.rhs_evaluations = stats.evaluations;
+    result.steps = stats.accepted_steps;
+    match advanced {
+        Ok(()) => Ok(()),
+        Err(Dop853Error::Rhs { t_s, error }) => Err((t_s, error)),
+        Err(Dop853Error::StepSizeUnderflow { t_s }) => Err((
+            t_s,
+            StopCause::Integrator(format!(
+                "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead{})",
+                closest_barrier(cl, t_s, solver.state())
+                    .map(|b| format!("; closest barrier: {b}"))
+                    .unwrap_or_default()
+            )),
+        )),
+        Err(Dop853Error::MaxSteps { t_s, max_steps }) => Err((
+            t_s,
+            StopCause::Integrator(format!(
+                "Stopped at t = {t_s}. Need more than {max_steps} steps (simulation.max_steps)."
+            )),
+        )),
     }
 }
