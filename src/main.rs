@@ -667,6 +667,12 @@ fn main() -> ExitCode {
             })
         }
     };
+    if result.is_err() && transaction::abandoned() {
+        // An interrupt abandoned the output and this failure is its consequence: the
+        // handler owns the exit (its message, code 130); give it a moment, then exit so.
+        std::thread::sleep(std::time::Duration::from_secs(2));
+        return ExitCode::from(130);
+    }
     match result {
         Ok(code) => code,
         Err(e) if verbose => {
