@@ -8,26 +8,87 @@ use helictl::disturbance::{DrydenField, DrydenFieldSpec};
 
 const DT: f64 = 0.05;
 
-fn spec(seed: u64) -> DrydenFieldSpec {
+fn spec(seed: u64, interval_s: f64) -> DrydenFieldSpec {
     DrydenFieldSpec {
         w20_m_s: 7.7,
         seed,
-        interval_s: DT,
+        interval_s,
         min_airspeed_m_s: 1.0,
     }
 }
 
-/// (u, v, w) at the grid points of a flight at `altitude(t)` and `airspeed_m_s`.
-fn record(n: usize, altitude: impl Fn(f64) -> f64, airspeed_m_s: f64, seed: u64) -> Vec<[f64; 3]> {
-    let mut field = DrydenField::start(spec(seed), altitude(0.0), airspeed_m_s);
+/// (u, v, w) at the grid points (interval `dt`) of a flight at `altitude(t)` and
+/// `airspeed_m_s`.
+fn record_at(
+    dt: f64,
+    n: usize,
+    altitude: impl Fn(f64) -> f64,
+    airspeed_m_s: f64,
+    seed: u64,
+) -> Vec<[f64; 3]> {
+    let mut field = DrydenField::start(spec(seed, dt), altitude(0.0), airspeed_m_s);
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
-        let t = k as f64 * DT;
+        let t = k as f64 * dt;
         let uvw = field.at(t);
         out.push([uvw[0], uvw[1], uvw[2]]);
-        field.reach_grid_point(altitude(t + DT), airspeed_m_s);
+        field.reach_grid_point(altitude(t + dt), airspeed_m_s);
     }
     out
+}
+
+fn record(n: usize, altitude: impl Fn(f64) -> f64, airspeed_m_s: f64, seed: u64) -> Vec<[f64; 3]> {
+    record_at(DT, n, altitude, airspeed_m_s, seed)
+}
+
+/// The two-sided power spectral density of `x` (interval `dt`) at `omega` rad/s, averaged
+/// over segments of `segment` samples (periodograms by direct summation).
+fn psd(x: &[f64], dt: f64, segment: usize, omega: f64) -> f64 {
+    let segments = x.len() / segment;
+    let mut total = 0.0;
+    for s in 0..segments {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (k, v) in x[s * segment..(s + 1) * segment].iter().enumerate() {
+            let phase = omega * k as f64 * dt;
+            re += v * phase.cos();
+            im -= v * phase.sin();
+        }
+        total += (re * re + im * im) * dt / segment as f64;
+    }
+    total / segments as f64
+}
+
+/// The spectra are the Dryden forms (two-sided, R(τ) = (1/2π)∫S e^{iωτ}dω):
+/// S_u = 2bσ²/(1 + b²ω²) and S_w = bσ²(1 + 3b²ω²)/(1 + b²ω²)², b = L/V, within 1 dB at
+/// ω = 0.3/b, 1/b and 3/b, at two altitudes (400 segments of 40 b each).
+#[test]
+fn spectra_match_the_dryden_forms() {
+    let airspeed_m_s = 12.0;
+    for altitude_m in [10.0, 100.0] {
+        let sigma = intensities_m_s(7.7, altitude_m);
+        let b = scales_m(altitude_m) / airspeed_m_s;
+        for axis in [0usize, 2] {
+            let dt = b[axis] / 20.0;
+            let segment = 800;
+            let series = record_at(dt, 400 * segment, |_| altitude_m, airspeed_m_s, 21);
+            let x: Vec<f64> = series.iter().map(|s| s[axis]).collect();
+            for f in [0.3, 1.0, 3.0] {
+                let omega = f / b[axis];
+                let bw = b[axis] * omega;
+                let expected = if axis == 0 {
+                    2.0 * b[axis] * sigma[0] * sigma[0] / (1.0 + bw * bw)
+                } else {
+                    b[axis] * sigma[2] * sigma[2] * (1.0 + 3.0 * bw * bw)
+                        / ((1.0 + bw * bw) * (1.0 + bw * bw))
+                };
+                let db = 10.0 * (psd(&x, dt, segment, omega) / expected).log10();
+                assert!(
+                    db.abs() < 1.0,
+                    "h = {altitude_m} m, axis {axis}, ω b = {f}: {db:+.2} dB"
+                );
+            }
+        }
+    }
 }
 
 fn autocovariance(x: &[f64], lag: usize) -> f64 {
@@ -101,7 +162,7 @@ fn statistics_follow_the_altitude_in_a_climb() {
 /// Between grid points the turbulence is linear in time, and continuous across them.
 #[test]
 fn the_turbulence_is_continuous_and_linear_between_grid_points() {
-    let mut field = DrydenField::start(spec(3), 20.0, 5.0);
+    let mut field = DrydenField::start(spec(3, DT), 20.0, 5.0);
     let before = field.at(DT);
     let mid = field.at(0.5 * DT);
     assert_relative_eq!(mid, (field.at(0.0) + before) * 0.5, epsilon = 1e-12);
