@@ -284,5 +284,31 @@ fn montecarlo(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, core, runs, numpy_baseline, montecarlo);
+/// What turbulence costs a run: the paper helix for 10 s, sampled-data RK4 at 1 kHz (the
+/// scalar path, as every windy run), in a 5 m/s mean wind without turbulence, with the
+/// series drawn before the run, and with the filters in the loop. Divide by the run's
+/// 40,000 evaluations for the cost per evaluation.
+fn turbulence(c: &mut Criterion) {
+    let mut g = c.benchmark_group("helix 10 s in wind, RK4 1 kHz sampled (scalar path)");
+    g.sample_size(10);
+    let base = "[simulation]\nhorizon_s = 10.0\nintegrator = \"rk4\"\nstep_s = 0.001\ncontroller_rate_hz = 1000.0\n[wind]\nspeed_20ft_m_s = 5.0\nground_z_m = 20.0\n";
+    for (name, turbulence) in [
+        ("mean wind only", ""),
+        (
+            "Dryden light, series",
+            "[wind.turbulence]\nseverity = \"light\"\nmodel = \"series\"\n",
+        ),
+        (
+            "Dryden light, in the loop",
+            "[wind.turbulence]\nseverity = \"light\"\n",
+        ),
+    ] {
+        let s = Scenario::from_toml(&format!("{base}{turbulence}")).expect("valid");
+        let controller = proposed_controller(&s);
+        g.bench_function(name, |b| b.iter(|| run_controller(&s, &controller)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, core, runs, numpy_baseline, montecarlo, turbulence);
 criterion_main!(benches);
