@@ -92,6 +92,21 @@ impl TurbulenceSeries {
     }
 }
 
+/// One RK4 step of `dt` of the v, w shaping filter x1' = x2, x2' = (n − x1 − 2b x2)/b²
+/// with the noise `n` held (the series and the in-loop field both step with it).
+pub(super) fn filter_step(x: [f64; 2], b: f64, n: f64, dt: f64) -> [f64; 2] {
+    let f = |x: [f64; 2]| [x[1], (n - x[0] - 2.0 * b * x[1]) / (b * b)];
+    let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + k[0] * s, x[1] + k[1] * s];
+    let k1 = f(x);
+    let k2 = f(add(x, k1, dt / 2.0));
+    let k3 = f(add(x, k2, dt / 2.0));
+    let k4 = f(add(x, k3, dt));
+    [
+        x[0] + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        x[1] + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+    ]
+}
+
 /// The altitude of the low-altitude model, ft: clamped to its 10–1000 ft.
 fn model_altitude_ft(altitude_m: f64) -> f64 {
     (altitude_m / FT).clamp(10.0, 1000.0)
@@ -157,19 +172,7 @@ impl DrydenTurbulence {
         // run in for 5 correlation times).
         let mut states = [[0.0f64; 2]; 2];
         let noise_sd = (std::f64::consts::PI / dt).sqrt();
-        let step = |x: [f64; 2], b: f64, input: f64| -> [f64; 2] {
-            let f = |x: [f64; 2]| [x[1], (input - x[0] - 2.0 * b * x[1]) / (b * b)];
-            let h = dt;
-            let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + k[0] * s, x[1] + k[1] * s];
-            let k1 = f(x);
-            let k2 = f(add(x, k1, h / 2.0));
-            let k3 = f(add(x, k2, h / 2.0));
-            let k4 = f(add(x, k3, h));
-            [
-                x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-                x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            ]
-        };
+        let step = |x: [f64; 2], b: f64, input: f64| filter_step(x, b, input, dt);
         let warmup = (5.0 * filters[0].0.max(filters[1].0) / dt).ceil() as usize;
         for _ in 0..warmup {
             for (j, (b, _)) in filters.iter().enumerate() {

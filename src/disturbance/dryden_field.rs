@@ -20,7 +20,7 @@
 //! x2 ~ N(0, π/(4b³)), independent (the solution of A P + P Aᵀ + B π Bᵀ = 0; then
 //! var ŷ = (b/π)(P11 + 3b² P22) = 1; `docs/derivation.md`).
 
-use super::dryden::{intensities_m_s, scales_m};
+use super::dryden::{filter_step, intensities_m_s, scales_m};
 use crate::math::Vec3;
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
@@ -57,20 +57,6 @@ pub struct DrydenField {
 /// The normalized v or w output ŷ = √(b/π)(x1 + √3 b x2).
 fn output(x: &[f64; 2], b: f64) -> f64 {
     (b / core::f64::consts::PI).sqrt() * (x[0] + 3f64.sqrt() * b * x[1])
-}
-
-/// One RK4 step of Δ of x1' = x2, x2' = (n − x1 − 2b x2)/b² with `n` held.
-fn filter_step(x: [f64; 2], b: f64, n: f64, dt: f64) -> [f64; 2] {
-    let f = |x: [f64; 2]| [x[1], (n - x[0] - 2.0 * b * x[1]) / (b * b)];
-    let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + k[0] * s, x[1] + k[1] * s];
-    let k1 = f(x);
-    let k2 = f(add(x, k1, dt / 2.0));
-    let k3 = f(add(x, k2, dt / 2.0));
-    let k4 = f(add(x, k3, dt));
-    [
-        x[0] + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-        x[1] + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-    ]
 }
 
 impl DrydenField {
