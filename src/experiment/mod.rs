@@ -285,7 +285,7 @@ pub fn run_metrics_lanes(
     metrics.try_into().ok()
 }
 
-/// Simulates `controller`, streaming every logged sample into `acc`.
+/// Simulates `controller`, streaming every point the integrator accepts into `acc`.
 fn metrics_into(
     scenario: &Scenario,
     controller: &dyn Controller,

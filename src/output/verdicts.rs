@@ -87,7 +87,7 @@ fn accuracy(p: &RunMetrics, settings: &MetricsSettings) -> Verdict {
         settings.settling_time_s
     );
     let data = format!(
-        "logged samples of the {} run at t ≥ {} s",
+        "every integrator point of the {} run at t ≥ {} s",
         p.controller, settings.settling_time_s
     );
     let e = p.max_abs_e1_after_settling_m;
@@ -157,7 +157,7 @@ fn constraints(p: &RunMetrics, b: &RunMetrics) -> Verdict {
         verdict,
         evidence,
         data: format!(
-            "|e|/kb of the 14 constrained errors of the {} run at every logged sample and at its stop",
+            "|e|/kb of the 14 constrained errors of the {} run at every integrator point and at its stop",
             p.controller
         ),
     }

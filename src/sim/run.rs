@@ -197,7 +197,7 @@ fn keeping_the_log(
     result
 }
 
-/// Simulates the closed loop, handing each logged sample to `sink` instead of keeping it
+/// Simulates the closed loop, handing every accepted point to `sink` instead of keeping it
 /// (`RunResult::samples` stays empty): memory does not grow with the horizon.
 ///
 /// A run of the paper's controllers that the lane kernel takes ([`super::lanes`]) evaluates

@@ -5,10 +5,10 @@
 //! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
 //! together in `kernel.rs`. The time-only signals are computed once per time for what the
 //! lanes share (the reference, when they follow one; the sines and cosines of their
-//! disturbance frequencies) and per lane for the rest (the disturbance sums). What is not
-//! the hot path stays scalar, per lane: every logged sample (`evaluate_with`, so the log and
-//! the metrics are the scalar ones) and every step in which a lane fails one of the scalar
-//! path's checks (that lane's step is redone by the scalar code, which stops it
+//! disturbance frequencies) and per lane for the rest (the disturbance sums). Every point's
+//! sample is built per lane from the kernel's telemetry there (`evaluated_of_lane`, bit for
+//! bit what `evaluate_with` gives, so the log and the metrics are the scalar ones); every
+//! step in which a lane fails one of the scalar path's checks stays scalar (that lane's step is redone by the scalar code, which stops it
 //! with the scalar cause and time, or carries it on). [`eligible`] says which runs it takes;
 //! Monte Carlo uses it for those and the scalar loop for the rest.
 
@@ -474,7 +474,7 @@ fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<
 }
 
 /// Simulates the `LANES` runs over `settings` (every run [`eligible`]; `settings` shared),
-/// handing lane i's logged samples to `sinks[i]`. The results equal `simulate_with`'s for
+/// handing lane i's samples (every point, rows marked) to `sinks[i]`. The results equal `simulate_with`'s for
 /// each run, bit for bit, whatever `shared` offers.
 pub fn simulate_lanes<const N: usize>(
     runs: &[LaneRun; N],
