@@ -268,3 +268,35 @@ fn rotor_maps_round_trip() {
         epsilon = 1e-15
     );
 }
+
+/// F and G as matrices (what the Python package's `linearize` hands out) are Eq. (6):
+/// F + G [T_M2; τ] equals `forward` at points of a simulated trajectory, and G's columns are
+/// the responses to unit inputs.
+#[test]
+fn drift_and_gain_matrices_are_eq6() {
+    let p = HelicopterParams::default();
+    for (t, y) in trajectory(&p) {
+        let (plant, thrust) = split(&y);
+        let lin = Linearization::new(&p, &plant, &thrust, &Helix::paper().sample(t)).unwrap();
+        let (input, _, _) = inputs(t);
+        let v = nalgebra::Vector4::new(
+            input.thrust_accel_n_s2,
+            input.torque_n_m[0],
+            input.torque_n_m[1],
+            input.torque_n_m[2],
+        );
+        let u = lin.drift() + lin.gain() * v;
+        let (u1, u2) = lin.forward(&input);
+        let expected = [u1[0], u1[1], u1[2], u2];
+        for i in 0..4 {
+            let scale = expected[i].abs().max(1.0);
+            assert!(
+                (u[i] - expected[i]).abs() < 1e-12 * scale,
+                "t = {t}: u[{i}] = {} from F + G v, {} from forward",
+                u[i],
+                expected[i]
+            );
+        }
+        assert_eq!(lin.gain()[(3, 0)], 0.0, "T_M2 does not reach u2");
+    }
+}

@@ -153,6 +153,12 @@ pub enum ControlError {
         /// The bound kb_ji.
         bound: f64,
     },
+    /// A controller defined outside this crate failed; `what` says how (a Python controller
+    /// that raised, say: the Python package reports the exception itself beside the stop).
+    External {
+        /// What failed, in words.
+        what: &'static str,
+    },
 }
 
 impl From<ModelError> for ControlError {
@@ -182,6 +188,7 @@ impl core::fmt::Display for ControlError {
                     value.abs()
                 )
             }
+            ControlError::External { what } => write!(f, "the controller failed: {what}"),
         }
     }
 }

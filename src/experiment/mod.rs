@@ -143,6 +143,58 @@ pub fn run_controller(scenario: &Scenario, controller: &dyn Controller) -> RunRe
 #[error("stopped: a run beside it failed to write its output")]
 struct StoppedBeside;
 
+/// What stops the runs of one comparison: a failed write in any of them, or the caller.
+#[derive(Clone, Copy)]
+struct Halt<'a> {
+    failed: &'a AtomicBool,
+    stop: &'a AtomicBool,
+}
+
+impl Halt<'_> {
+    fn now(&self) -> bool {
+        self.failed.load(Ordering::Relaxed) || self.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// The metrics accumulator of `controller` on `scenario`: the BLF family's (with Theorem 1
+/// and its barrier kind's Lyapunov terms) for a [`Backstepping`], any controller's otherwise.
+fn accumulator_for(scenario: &Scenario, controller: &dyn Controller) -> MetricsAccumulator {
+    match controller.as_backstepping() {
+        Some(b) => {
+            MetricsAccumulator::new(&scenario.controller.gains, b.barrier, &scenario.metrics)
+        }
+        None => MetricsAccumulator::for_any_controller(
+            &scenario.controller.gains.bounds,
+            &scenario.metrics,
+        ),
+    }
+}
+
+/// One run of `controller` on the scenario with its log kept in memory and its metrics
+/// (those of [`run_metrics`] for a [`Backstepping`], of [`run_metrics_of`] otherwise). When
+/// `stop` becomes true the run ends at once with an error: nothing is returned of it.
+pub fn run_kept(
+    scenario: &Scenario,
+    controller: &dyn Controller,
+    stop: &AtomicBool,
+) -> anyhow::Result<ControllerRun> {
+    let failed = AtomicBool::new(false);
+    let halt = Halt {
+        failed: &failed,
+        stop,
+    };
+    match run_streamed(scenario, controller, None, true, halt) {
+        Ok(s) => Ok(s.run),
+        Err(_) if stop.load(Ordering::Relaxed) => Err(Interrupted.into()),
+        Err(e) => Err(e),
+    }
+}
+
+/// The runs were asked to stop before they were complete.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted: the runs were asked to stop")]
+pub struct Interrupted;
+
 /// One run streamed through the metrics, optionally into a CSV file and optionally kept.
 struct Streamed {
     run: ControllerRun,
@@ -151,16 +203,12 @@ struct Streamed {
 
 fn run_streamed(
     scenario: &Scenario,
-    controller: &Backstepping,
+    controller: &dyn Controller,
     csv: Option<&Path>,
     keep: bool,
-    failed: &AtomicBool,
+    halt: Halt,
 ) -> anyhow::Result<Streamed> {
-    let mut acc = MetricsAccumulator::new(
-        &scenario.controller.gains,
-        controller.barrier,
-        &scenario.metrics,
-    );
+    let mut acc = accumulator_for(scenario, controller);
     let mut writer = csv.map(TimeseriesWriter::create).transpose()?;
     let mut write_error: Option<anyhow::Error> = None;
     let mut samples = Vec::new();
@@ -175,7 +223,7 @@ fn run_streamed(
                 if let Some(w) = writer.as_mut() {
                     if let Err(e) = w.push(s) {
                         write_error = Some(e);
-                        failed.store(true, Ordering::Relaxed);
+                        halt.failed.store(true, Ordering::Relaxed);
                     }
                 }
                 if keep {
@@ -183,8 +231,9 @@ fn run_streamed(
                 }
                 positions.push((s.t_s, [s.state[0], s.state[1], s.state[2]]));
             }
-            // The first failed write, here or in a run beside this one, stops the run.
-            if failed.load(Ordering::Relaxed) {
+            // The first failed write, here or in a run beside this one, or a stop request,
+            // stops the run.
+            if halt.now() {
                 Flow::Break(())
             } else {
                 Flow::Continue(())
@@ -194,7 +243,7 @@ fn run_streamed(
     if let Some(e) = write_error {
         return Err(e);
     }
-    if failed.load(Ordering::Relaxed) {
+    if halt.now() {
         return Err(StoppedBeside.into());
     }
     if let Some(w) = writer {
@@ -307,11 +356,18 @@ fn metrics_into(
 /// logs in memory.
 pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> {
     let feasibility = check_feasibility(scenario)?;
-    compare(scenario, feasibility, None).map_err(|e| ScenarioError {
+    compare(scenario, feasibility, None, &AtomicBool::new(false)).map_err(|e| ScenarioError {
         path: String::new(),
         line: None,
         message: e.to_string(),
     })
+}
+
+/// [`run_comparison`] that ends early when `stop` becomes true, with [`Interrupted`] (the
+/// Python package's Ctrl-C). A scenario that cannot start is a [`ScenarioError`].
+pub fn run_comparison_until(scenario: &Scenario, stop: &AtomicBool) -> anyhow::Result<Comparison> {
+    let feasibility = check_feasibility(scenario)?;
+    compare(scenario, feasibility, None, stop)
 }
 
 /// Like [`run_comparison`], but the time series stream into `DIR/<controller>/timeseries.csv`
@@ -321,7 +377,7 @@ pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> 
 /// transaction. The first failed write stops every run.
 pub fn run_comparison_into(scenario: &Scenario, dir: &Path) -> anyhow::Result<Comparison> {
     let feasibility = check_feasibility(scenario)?;
-    let comparison = compare(scenario, feasibility, Some(dir))?;
+    let comparison = compare(scenario, feasibility, Some(dir), &AtomicBool::new(false))?;
     write_outputs_into(dir, &comparison)?;
     Ok(comparison)
 }
@@ -330,6 +386,7 @@ fn compare(
     scenario: &Scenario,
     feasibility: Feasibility,
     dir: Option<&Path>,
+    stop: &AtomicBool,
 ) -> anyhow::Result<Comparison> {
     let proposed = proposed_controller(scenario);
     let baseline = baseline_controller(scenario);
@@ -345,15 +402,19 @@ fn compare(
     );
     let s_csv = csv(sampled_directory(proposed.name()));
     let failed = AtomicBool::new(false);
+    let halt = Halt {
+        failed: &failed,
+        stop,
+    };
     let (p, b, sampled) = std::thread::scope(|s| {
         let baseline_run =
-            s.spawn(|| run_streamed(scenario, &baseline, b_csv.as_deref(), keep, &failed));
+            s.spawn(|| run_streamed(scenario, &baseline, b_csv.as_deref(), keep, halt));
         let sampled_run = s.spawn(|| {
             sampled_scenario
                 .as_ref()
-                .map(|sc| run_streamed(sc, &proposed, s_csv.as_deref(), keep, &failed))
+                .map(|sc| run_streamed(sc, &proposed, s_csv.as_deref(), keep, halt))
         });
-        let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep, &failed);
+        let p = run_streamed(scenario, &proposed, p_csv.as_deref(), keep, halt);
         (p, baseline_run.join(), sampled_run.join())
     });
     let panicked = || anyhow::anyhow!("a simulation thread panicked");
@@ -375,8 +436,13 @@ fn compare(
         }
         first
     };
-    if let Some(e) = cause {
-        anyhow::bail!(e);
+    match cause {
+        // No write failed: the runs stopped because they were asked to.
+        Some(_) if stop.load(Ordering::Relaxed) && !failed.load(Ordering::Relaxed) => {
+            return Err(Interrupted.into())
+        }
+        Some(e) => anyhow::bail!(e),
+        None => {}
     }
     let (p, b) = (p?, b?);
     let sampled = sampled.transpose()?;

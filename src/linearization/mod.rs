@@ -213,6 +213,31 @@ impl Linearization {
         }
     }
 
+    /// F of Eq. (6), `[F1; F2]`: [u1; u2] when T_M2 = 0 and τ = 0.
+    pub fn drift(&self) -> nalgebra::Vector4<f64> {
+        nalgebra::Vector4::new(
+            self.drift_u1[0],
+            self.drift_u1[1],
+            self.drift_u1[2],
+            self.drift_u2,
+        )
+    }
+
+    /// G of Eq. (6): [u1; u2] = F + G [T_M2; τ]. Its first column is −R e3 / m (from T_M2),
+    /// the others −(T_M/m) R β1 J⁻¹ over h3 J⁻¹ (from τ); [`Self::forward`] applies it.
+    pub fn gain(&self) -> nalgebra::Matrix4<f64> {
+        let r_e3 = self.rotation.column(2) / self.mass_kg;
+        let mut g = nalgebra::Matrix4::zeros();
+        for i in 0..3 {
+            g[(i, 0)] = -r_e3[i];
+            for k in 0..3 {
+                g[(i, k + 1)] = -self.torque_to_x4[(i, k)];
+            }
+            g[(3, i + 1)] = self.torque_to_x6[i];
+        }
+        g
+    }
+
     /// `[u1; u2] = F + G [T_M2; τ]`, Eq. (6).
     pub fn forward(&self, input: &ExtendedInput) -> (Vec3, f64) {
         let r_e3 = self.rotation.column(2).into_owned();

@@ -43,10 +43,12 @@ impl fmt::Display for StopCause {
 }
 
 impl StopCause {
-    /// A short machine-readable kind: `barrier`, `singular_attitude`, `thrust`, `nan`, `integrator`.
+    /// A short machine-readable kind: `barrier`, `controller`, `singular_attitude`, `thrust`,
+    /// `flapping`, `nan`, `integrator`, `aborted`.
     pub fn kind(&self) -> &'static str {
         match self {
             StopCause::Controller(ControlError::BarrierReached { .. }) => "barrier",
+            StopCause::Controller(ControlError::External { .. }) => "controller",
             StopCause::Controller(ControlError::Model(m)) | StopCause::Model(m) => match m {
                 ModelError::SingularPitch { .. } | ModelError::SingularRoll { .. } => {
                     "singular_attitude"

@@ -1,0 +1,235 @@
+"""helictl from Python: the Rust engine of the helictl command line, as a package.
+
+Scenarios (``Scenario``), runs whose logs are pandas DataFrames (``run``), controllers
+written in Python flown on the same plant, scenario and metrics as the paper's
+(``run(..., controllers={"mine": obj})``), Monte Carlo studies (``montecarlo``, ``merge``)
+and Eq. (5)-(6) at one state (``linearize``). The numbers are the command line's, bit for
+bit: the same code computes them.
+
+>>> import helictl
+>>> runs = helictl.run(helictl.Scenario.paper())        # doctest: +SKIP
+>>> runs["blf"].timeseries[["t_s", "x_m", "xd_m"]]      # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import pandas as _pd
+
+from . import _helictl
+from ._helictl import Scenario, ScenarioError, __version__, linearize
+
+__all__ = [
+    "Run",
+    "Runs",
+    "Scenario",
+    "ScenarioError",
+    "bundled_scenario",
+    "bundled_scenarios",
+    "linearize",
+    "measurement_names",
+    "merge",
+    "montecarlo",
+    "reference_names",
+    "run",
+    "__version__",
+]
+
+_SCENARIOS = Path(__file__).resolve().parent / "scenarios"
+
+
+def bundled_scenarios() -> List[str]:
+    """The names of the scenarios shipped with the package (``"paper"``, ...)."""
+    return sorted(p.stem for p in _SCENARIOS.glob("*.toml"))
+
+
+def bundled_scenario(name: str) -> str:
+    """The path of the bundled scenario ``name`` (``"montecarlo-paper"``, ``"paper"``, ...)."""
+    path = _SCENARIOS / f"{name}.toml"
+    if not path.is_file():
+        raise KeyError(
+            f"no bundled scenario {name!r}; there are: {', '.join(bundled_scenarios())}"
+        )
+    return str(path)
+
+
+def measurement_names() -> List[str]:
+    """The keys of the ``measurement`` dict a Python controller reads (the CSV's names)."""
+    return list(_helictl.measurement_names())
+
+
+def reference_names() -> List[str]:
+    """The keys of the ``reference`` dict: P_d and its derivatives to the 4th, psi_d to the 2nd."""
+    return list(_helictl.reference_names())
+
+
+@dataclass
+class Run:
+    """One controller's run.
+
+    ``timeseries`` has exactly the columns of ``DIR/<name>/timeseries.csv``; ``metrics`` is
+    the run's entry of ``metrics.json``; ``status`` is ``"completed"`` or ``"stopped"``;
+    ``stop`` is ``None`` or ``{"time_s", "kind", "reason", "exception"}``, where
+    ``exception`` is the exception a Python controller raised (else ``None``).
+    """
+
+    name: str
+    timeseries: _pd.DataFrame
+    metrics: Dict[str, Any]
+    status: str
+    stop: Optional[Dict[str, Any]] = None
+
+    def __repr__(self) -> str:
+        end = "" if self.stop is None else f" at t = {self.stop['time_s']:.4f} s: {self.stop['reason']}"
+        return f"Run({self.name!r}, {self.status}{end}, {len(self.timeseries)} rows)"
+
+
+class Runs(dict):
+    """``{name: Run}`` in flight order, with what the comparison concluded.
+
+    ``verdicts`` (the paper's claims: holds / fails / not judged) and
+    ``position_difference`` are those of ``metrics.json`` when the scenario's own pair flew
+    (``controllers=None``), else ``None``; ``warnings`` are the scenario's and the runs'.
+    """
+
+    verdicts: Optional[List[Dict[str, Any]]]
+    warnings: List[str]
+    position_difference: Optional[Dict[str, Any]]
+
+
+def _frame(columns: Mapping[str, Any]) -> _pd.DataFrame:
+    # The arrays own the Rust buffers; the frame takes them without another copy where
+    # pandas can (one float64 block per column).
+    return _pd.DataFrame(dict(columns), copy=False)
+
+
+def _run_of(d: Mapping[str, Any]) -> Run:
+    stop = d["stop"]
+    if stop is not None:
+        stop = dict(stop)
+        exc = stop.get("exception")
+        if exc is not None:
+            stop["reason"] = f"{stop['reason']}: {type(exc).__name__}: {exc}"
+    return Run(
+        name=d["name"],
+        timeseries=_frame(d["columns"]),
+        metrics=json.loads(d["metrics"]),
+        status=d["status"],
+        stop=stop,
+    )
+
+
+ScenarioLike = Union[Scenario, str, Path]
+
+
+def run(
+    scenario: ScenarioLike,
+    controllers: Optional[Mapping[str, Any]] = None,
+    *,
+    allow_large: bool = False,
+) -> Runs:
+    """Flies ``scenario`` (a ``Scenario`` or a scenario file's path) and returns its runs.
+
+    ``controllers=None`` flies the scenario's own runs, as ``helictl run`` does: ``"blf"``,
+    ``"backstepping"`` and, when the scenario asks for one, ``"blf-sampled"``. Otherwise
+    ``{name: controller}``, where a controller is ``"blf"`` or ``"backstepping"`` (built in)
+    or a Python object with ``initial_state() -> list[float]`` (at most 16 states) and
+    ``evaluate(t, measurement, reference, state) -> (command, state_derivative)``;
+    ``command`` is ``[T_M2, tau_x, tau_y, tau_z]`` (N/s^2, N*m), ``measurement`` and
+    ``reference`` are dicts keyed by ``measurement_names()`` and ``reference_names()``. An
+    exception in ``evaluate`` stops that run; it is the run's ``stop["exception"]``.
+
+    The interpreter is released while built-in controllers fly; Ctrl-C stops the runs and
+    raises ``KeyboardInterrupt``. Runs past the command line's size limits are refused
+    unless ``allow_large``.
+    """
+    if controllers is not None and not isinstance(controllers, Mapping):
+        raise TypeError("controllers is a dict {name: controller} or None")
+    out = _helictl.run_scenario(
+        scenario if isinstance(scenario, Scenario) else str(scenario),
+        None if controllers is None else dict(controllers),
+        allow_large,
+    )
+    runs = Runs((d["name"], _run_of(d)) for d in out["runs"])
+    runs.verdicts = None if out["verdicts"] is None else json.loads(out["verdicts"])
+    runs.warnings = list(out["warnings"])
+    pd_json = out["position_difference"]
+    runs.position_difference = None if pd_json is None else json.loads(pd_json)
+    return runs
+
+
+# Each number must read back with the bits its shortest decimal holds: pandas 3 does so by
+# default (and deprecates the option), older pandas with float_precision="round_trip".
+READ_CSV_EXACT: Dict[str, Any] = (
+    {} if int(_pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+)
+
+
+def _runs_frame(data: bytes) -> _pd.DataFrame:
+    return _pd.read_csv(io.BytesIO(data), **READ_CSV_EXACT)
+
+
+def _with_overrides(scenario: ScenarioLike, overrides: Optional[Mapping[str, Any]]) -> Scenario:
+    s = scenario.copy() if isinstance(scenario, Scenario) else Scenario.load(str(scenario))
+    for key, value in (overrides or {}).items():
+        s.set(key, value)
+    return s
+
+
+def montecarlo(
+    scenario: ScenarioLike,
+    runs: int,
+    seed: int = 0,
+    controllers: Optional[Union[str, Sequence[str]]] = None,
+    threads: Optional[int] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    shard: Sequence[int] = (1, 1),
+    out: Optional[Union[str, Path]] = None,
+    keep: int = 0,
+    allow_large: bool = False,
+) -> _pd.DataFrame:
+    """The rows of ``runs.csv`` of a Monte Carlo study of ``scenario``'s ``[montecarlo]`` table.
+
+    Flown by the command line's code (``helictl montecarlo``): the same rows for the same
+    scenario, seed and runs on any thread count or shard split. ``controllers``: ``None``
+    (both), ``"blf"``, ``"backstepping"`` or a list of those; ``threads``: ``None`` for all
+    cores; ``overrides``: ``{key: value}`` set on the scenario first (as ``--set``);
+    ``shard=(k, n)``: this job's k-th of n blocks of runs; ``out``: also write the whole study
+    directory there (``summary.json``, figures, ``worst/`` with ``keep``), which ``merge``
+    and ``helictl montecarlo --resume`` take. The interpreter is released while flying;
+    Ctrl-C stops the study and raises ``KeyboardInterrupt``.
+    """
+    if controllers is None:
+        which = "both"
+    elif isinstance(controllers, str):
+        which = controllers
+    else:
+        names = sorted(set(controllers))
+        which = {("backstepping", "blf"): "both", ("blf",): "blf", ("backstepping",): "backstepping"}.get(
+            tuple(names), ",".join(names)
+        )
+    k, n = shard
+    data = _helictl.montecarlo_study(
+        _with_overrides(scenario, overrides),
+        runs,
+        seed,
+        which,
+        0 if threads is None else threads,
+        (k, n),
+        None if out is None else str(out),
+        keep,
+        allow_large,
+    )
+    return _runs_frame(data)
+
+
+def merge(dirs: Sequence[Union[str, Path]], out: Union[str, Path], partial: bool = False) -> _pd.DataFrame:
+    """Merges the shard directories ``dirs`` into ``out`` (``helictl merge``): the same bytes
+    one job writes. Returns the merged ``runs.csv`` rows."""
+    return _runs_frame(_helictl.merge([str(d) for d in dirs], str(out), partial))

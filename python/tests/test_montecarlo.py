@@ -1,0 +1,101 @@
+"""helictl.montecarlo and merge: the command line's studies, the same rows and bytes."""
+
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import pandas as pd
+import pytest
+
+import helictl
+
+RUNS = 10
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return helictl.Scenario.load(helictl.bundled_scenario("montecarlo-paper")).set(
+        "simulation.horizon_s", 3.0
+    )
+
+
+def test_rows_are_the_command_lines(scenario, helictl_bin, tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(scenario.to_toml())
+    out = tmp_path / "cli"
+    subprocess.run(
+        [str(helictl_bin), "montecarlo", str(path), "--runs", str(RUNS), "--seed", "7",
+         "--out", str(out)],
+        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    rows = helictl.montecarlo(scenario, RUNS, seed=7)
+    cli = pd.read_csv(out / "runs.csv", **helictl.READ_CSV_EXACT)
+    pd.testing.assert_frame_equal(rows, cli)
+    assert len(rows) == 2 * RUNS
+    assert set(rows["controller"]) == {"blf", "backstepping"}
+    assert "sampled:initial.position_m[0]" in rows.columns
+
+
+def test_the_same_rows_on_any_thread_count_and_with_overrides(scenario):
+    one = helictl.montecarlo(scenario, RUNS, seed=3, threads=1, controllers="blf")
+    two = helictl.montecarlo(scenario, RUNS, seed=3, threads=2, controllers=["blf"])
+    pd.testing.assert_frame_equal(one, two)
+    assert set(one["controller"]) == {"blf"}
+    longer = helictl.montecarlo(scenario, 2, seed=3, controllers="blf",
+                                overrides={"simulation.horizon_s": 4.0})
+    assert (longer["simulated_until_s"] == 4.0).all()
+    assert scenario.to_toml(resolved=True).count("horizon_s = 3.0") == 1
+
+
+def test_shards_merge_into_the_bytes_of_one_job(scenario, tmp_path):
+    whole = tmp_path / "whole"
+    helictl.montecarlo(scenario, RUNS, seed=5, out=whole)
+    shards = [tmp_path / f"shard-{k}" for k in (1, 2, 3)]
+    for k, d in enumerate(shards, start=1):
+        helictl.montecarlo(scenario, RUNS, seed=5, shard=(k, 3), out=d)
+    merged = tmp_path / "merged"
+    rows = helictl.merge(shards, merged)
+    assert len(rows) == 2 * RUNS
+    for name in ["runs.csv", "summary.json"]:
+        assert (merged / name).read_bytes() == (whole / name).read_bytes(), name
+
+
+def test_bad_arguments_are_refused(scenario):
+    with pytest.raises(RuntimeError, match="--runs must be"):
+        helictl.montecarlo(scenario, 0)
+    with pytest.raises(RuntimeError, match="shard"):
+        helictl.montecarlo(scenario, 4, shard=(3, 2))
+    with pytest.raises(RuntimeError, match="controllers"):
+        helictl.montecarlo(scenario, 4, controllers="pid")
+
+
+def interrupt_in(seconds):
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_stops_a_study_and_commits_the_complete_runs(scenario, tmp_path):
+    out = tmp_path / "partial"
+    interrupt_in(1.0)
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt, match="--resume"):
+        helictl.montecarlo(scenario, 200_000, out=out, allow_large=True)
+    assert time.monotonic() - started < 60
+    study = json.loads((out / "summary.json").read_text())["study"]
+    assert not study["complete"]
+    assert 0 < study["completed_runs"] < 200_000
+    rows = pd.read_csv(out / "runs.csv", **helictl.READ_CSV_EXACT)
+    assert len(rows) == 2 * study["completed_runs"]
+
+
+def test_ctrl_c_stops_a_run():
+    long = helictl.Scenario.paper().set("simulation.horizon_s", 3600.0)
+    interrupt_in(0.5)
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        helictl.run(long, allow_large=True)
+    assert time.monotonic() - started < 30

@@ -1,0 +1,77 @@
+"""helictl.Scenario: loading, --set keys, errors that name key, line and rule, the check."""
+
+import pytest
+
+import helictl
+from conftest import REPO
+
+
+def test_paper_scenario_checks_feasible():
+    barriers = helictl.Scenario.paper().check()
+    assert list(barriers)[:3] == ["e1[x]", "e1[y]", "e1[z]"]
+    assert len(barriers) == 14
+    e1x = barriers["e1[x]"]
+    assert e1x["value"] == pytest.approx(-8.0) and e1x["bound"] == 10.0
+    assert e1x["key"] == "controller.bounds.kb1_m[0]"
+    assert all(b["usage"] < 1.0 for b in barriers.values())
+
+
+def test_every_scenario_of_the_repository_is_bundled():
+    shipped = sorted(p.stem for p in (REPO / "scenarios").glob("*.toml"))
+    assert helictl.bundled_scenarios() == shipped
+    for name in shipped:
+        s = helictl.Scenario.load(helictl.bundled_scenario(name))
+        assert s.to_toml() == (REPO / "scenarios" / f"{name}.toml").read_text()
+    with pytest.raises(KeyError, match="paper"):
+        helictl.bundled_scenario("no-such-scenario")
+
+
+def test_set_takes_the_command_lines_keys_and_chains():
+    s = helictl.Scenario.paper()
+    same = s.set("plant.mass_kg", 8.0).set("simulation.horizon_s", 5)
+    assert same is s
+    assert s.overrides == [("plant.mass_kg", "8.0"), ("simulation.horizon_s", "5")]
+    resolved = s.to_toml(resolved=True)
+    assert "mass_kg = 8.0" in resolved
+    back = helictl.Scenario.from_toml(resolved)
+    assert back.to_toml(resolved=True) == resolved
+
+
+def test_a_refused_value_names_key_and_rule_and_changes_nothing():
+    s = helictl.Scenario.paper().set("plant.mass_kg", 8.0)
+    with pytest.raises(helictl.ScenarioError) as info:
+        s.set("plant.mass_kg", -1.0)
+    assert info.value.key == "plant.mass_kg"
+    assert "must be > 0" in info.value.rule
+    assert isinstance(info.value, ValueError)
+    assert s.overrides == [("plant.mass_kg", "8.0")]
+
+
+def test_a_bad_file_names_the_line():
+    text = helictl.Scenario.paper().to_toml().replace("mass_kg = 8.0", "mass_kg = \"heavy\"", 1)
+    assert text != helictl.Scenario.paper().to_toml()
+    with pytest.raises(helictl.ScenarioError) as info:
+        helictl.Scenario.from_toml(text)
+    assert info.value.key == "plant.mass_kg"
+    line = next(i + 1 for i, t in enumerate(text.splitlines()) if "heavy" in t)
+    assert info.value.line == line
+
+
+def test_unknown_keys_and_infeasible_barriers_are_refused():
+    with pytest.raises(helictl.ScenarioError) as info:
+        helictl.Scenario.paper().set("plant.mass_lb", 3.0)
+    assert "mass_lb" in str(info.value)
+    s = helictl.Scenario.paper().set("controller.bounds.kb1_m", [5.0, 10.0, 10.0])
+    with pytest.raises(helictl.ScenarioError) as info:
+        s.check()
+    assert "e1" in str(info.value)
+    with pytest.raises(helictl.ScenarioError):
+        helictl.run(s)
+
+
+def test_values_of_every_toml_type_convert():
+    s = helictl.Scenario.paper()
+    s.set("simulation.integrator", "rk4")
+    s.set("initial.position_m", (1.0, 2, 1.5))
+    with pytest.raises(TypeError):
+        s.set("plant.mass_kg", object())
