@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import io
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
@@ -181,11 +182,18 @@ def _with_overrides(scenario: ScenarioLike, overrides: Optional[Mapping[str, Any
     return s
 
 
+def _which(kinds: Sequence[str]) -> str:
+    names = tuple(sorted(set(kinds)))
+    return {("backstepping", "blf"): "both", ("blf",): "blf", ("backstepping",): "backstepping"}.get(
+        names, ",".join(names)
+    )
+
+
 def montecarlo(
     scenario: ScenarioLike,
     runs: int,
     seed: int = 0,
-    controllers: Optional[Union[str, Sequence[str]]] = None,
+    controllers: Optional[Union[str, Sequence[str], Mapping[str, Any]]] = None,
     threads: Optional[int] = None,
     overrides: Optional[Mapping[str, Any]] = None,
     *,
@@ -198,35 +206,61 @@ def montecarlo(
 
     Flown by the command line's code (``helictl montecarlo``): the same rows for the same
     scenario, seed and runs on any thread count or shard split. ``controllers``: ``None``
-    (both), ``"blf"``, ``"backstepping"`` or a list of those; ``threads``: ``None`` for all
-    cores; ``overrides``: ``{key: value}`` set on the scenario first (as ``--set``);
-    ``shard=(k, n)``: this job's k-th of n blocks of runs; ``out``: also write the whole study
-    directory there (``summary.json``, figures, ``worst/`` with ``keep``), which ``merge``
-    and ``helictl montecarlo --resume`` take. The interpreter is released while flying;
-    Ctrl-C stops the study and raises ``KeyboardInterrupt``.
+    (both built-in), ``"blf"``, ``"backstepping"``, a list of those, or ``{name:
+    controller}`` as in ``run`` (built-in kinds and Python objects; every controller flies
+    the same draws, a run's rows in the dict's order). ``threads``: ``None`` for all cores;
+    ``overrides``: ``{key: value}`` set on the scenario first (as ``--set``);
+    ``shard=(k, n)``: this job's k-th of n blocks of runs; ``out``: also write the whole
+    study directory there (``summary.json``, figures, ``worst/`` with ``keep``), which
+    ``merge`` and ``helictl montecarlo --resume`` take (built-in controllers only). The
+    interpreter is released while flying; Ctrl-C stops the study and raises
+    ``KeyboardInterrupt``. A Python controller that raises stops that run (its row says
+    ``stopped``, stop kind ``controller``); the first such exception is issued as a
+    ``RuntimeWarning``.
     """
-    if controllers is None:
-        which = "both"
-    elif isinstance(controllers, str):
-        which = controllers
-    else:
-        names = sorted(set(controllers))
-        which = {("backstepping", "blf"): "both", ("blf",): "blf", ("backstepping",): "backstepping"}.get(
-            tuple(names), ",".join(names)
-        )
+    s = _with_overrides(scenario, overrides)
     k, n = shard
-    data = _helictl.montecarlo_study(
-        _with_overrides(scenario, overrides),
-        runs,
-        seed,
-        which,
-        0 if threads is None else threads,
-        (k, n),
-        None if out is None else str(out),
-        keep,
-        allow_large,
-    )
-    return _runs_frame(data)
+    cores = 0 if threads is None else threads
+    if controllers is None or isinstance(controllers, str):
+        builtins = {c: c for c in ([controllers] if controllers else ["blf", "backstepping"])}
+        objects: Dict[str, Any] = {}
+    elif isinstance(controllers, Mapping):
+        builtins = {name: c for name, c in controllers.items() if isinstance(c, str)}
+        objects = {name: c for name, c in controllers.items() if not isinstance(c, str)}
+    else:
+        builtins = {c: c for c in controllers}
+        objects = {}
+    if len(set(builtins.values())) != len(builtins):
+        raise ValueError("each built-in controller may fly once in a study")
+    if objects and out is not None:
+        raise ValueError("out= writes the command line's study, of built-in controllers only")
+    frames = []
+    if builtins:
+        data = _helictl.montecarlo_study(
+            s, runs, seed, _which(list(builtins.values())), cores, (k, n),
+            None if out is None else str(out), keep, allow_large,
+        )
+        rows = _runs_frame(data)
+        names = {kind: name for name, kind in builtins.items()}
+        rows["controller"] = rows["controller"].map(lambda c: names.get(c, c))
+        frames.append(rows)
+    if objects:
+        data, first = _helictl.montecarlo_python(s, runs, objects, seed, cores, (k, n), allow_large)
+        frames.append(_runs_frame(data))
+        if first is not None:
+            warnings.warn(
+                f"a Python controller raised in the study (its runs stopped); the first: "
+                f"{type(first).__name__}: {first}",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+    if len(frames) == 1:
+        return frames[0]
+    order = {name: i for i, name in enumerate(controllers)}
+    rows = _pd.concat(frames, ignore_index=True)
+    rank = rows["controller"].map(order)
+    return rows.assign(_rank=rank).sort_values(["run", "_rank"], kind="stable").drop(
+        columns="_rank").reset_index(drop=True)
 
 
 def merge(dirs: Sequence[Union[str, Path]], out: Union[str, Path], partial: bool = False) -> _pd.DataFrame:

@@ -20,6 +20,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// What a failed evaluation tells the closed loop; the exception itself is kept.
 const RAISED: ControlError = ControlError::External {
@@ -37,7 +39,22 @@ pub struct PyController {
     names: Names,
     /// The first exception, for the run's stop.
     error: RefCell<Option<PyErr>>,
+    /// A Monte Carlo's stop request and its first exception, shared by its runs.
+    study: Option<Study>,
 }
+
+/// What the runs of one Monte Carlo study share: Ctrl-C (their evaluations run on worker
+/// threads, where Python raises no KeyboardInterrupt) and the first exception any raised.
+#[derive(Clone, Default)]
+pub struct Study {
+    pub stop: Arc<AtomicBool>,
+    pub first_error: Arc<Mutex<Option<PyErr>>>,
+}
+
+/// Ends a study's run when its stop request came.
+const INTERRUPTED: ControlError = ControlError::External {
+    what: "interrupted (Ctrl-C)",
+};
 
 impl PyController {
     /// `object` as the controller `name`, with the controllers' model and bounds of the
@@ -79,6 +96,41 @@ impl PyController {
             bounds: scenario.controller.gains.bounds,
             names: Names::new(py),
             error: RefCell::new(None),
+            study: None,
+        })
+    }
+
+    /// One run of a Monte Carlo `study`: [`Self::new`] on the run's sampled scenario, with
+    /// the interpreter taken on this (worker) thread; if that fails, a controller that
+    /// stops at its first evaluation with the error.
+    pub fn for_study(
+        name: &str,
+        object: &Py<PyAny>,
+        scenario: &helictl::scenario::Scenario,
+        study: &Study,
+    ) -> Self {
+        Python::attach(|py| {
+            let mut c = match Self::new(py, name, object.bind(py), scenario) {
+                Ok(c) => c,
+                Err(e) => {
+                    let mut first = study.first_error.lock().unwrap_or_else(|p| p.into_inner());
+                    first.get_or_insert_with(|| e.clone_ref(py));
+                    drop(first);
+                    Self {
+                        name: name.to_string(),
+                        object: object.clone_ref(py),
+                        states: 0,
+                        initial: ControllerState::zeros(),
+                        model: scenario.controller.model,
+                        bounds: scenario.controller.gains.bounds,
+                        names: Names::new(py),
+                        error: RefCell::new(Some(e)),
+                        study: None,
+                    }
+                }
+            };
+            c.study = Some(study.clone());
+            c
         })
     }
 
@@ -88,6 +140,12 @@ impl PyController {
     }
 
     fn fail(&self, e: PyErr) -> ControlError {
+        if let Some(study) = &self.study {
+            let mut first = study.first_error.lock().unwrap_or_else(|p| p.into_inner());
+            if first.is_none() {
+                *first = Some(Python::attach(|py| e.clone_ref(py)));
+            }
+        }
         self.error.borrow_mut().get_or_insert(e);
         RAISED
     }
@@ -157,6 +215,11 @@ impl Controller for PyController {
     ) -> Result<Evaluation, ControlError> {
         if self.error.borrow().is_some() {
             return Err(RAISED);
+        }
+        if let Some(study) = &self.study {
+            if study.stop.load(Ordering::Relaxed) {
+                return Err(INTERRUPTED);
+            }
         }
         // x1..x6 of Eq. (5) for the barrier usage, with the controllers' model.
         let lin = Linearization::new(

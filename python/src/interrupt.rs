@@ -29,10 +29,19 @@ pub fn detached_or_interrupted<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
-    let stop = AtomicBool::new(false);
+    detached_on(py, &AtomicBool::new(false), work)
+}
+
+/// [`detached_or_interrupted`] with the caller's stop flag (one that outlives the call: an
+/// `Arc` shared with objects the work hands on).
+pub fn detached_on<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicBool,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<(T, Option<PyErr>)> {
     let finished = (Mutex::new(false), Condvar::new());
     std::thread::scope(|scope| {
-        let (stop, finished) = (&stop, &finished);
+        let finished = &finished;
         let handle = scope.spawn(move || {
             // Says "finished" when dropped: after the work, or as it unwinds.
             struct Done<'a>(&'a (Mutex<bool>, Condvar));

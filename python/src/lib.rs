@@ -27,6 +27,7 @@ fn _helictl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::timeseries_columns, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo_study, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo::montecarlo_python, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::merge, m)?)?;
     m.add_function(wrap_pyfunction!(linearize::linearize, m)?)?;
     m.add_function(wrap_pyfunction!(signals::measurement_names, m)?)?;

@@ -2,16 +2,19 @@
 //! code (`montecarlo::fly_to` / `fly_into`), so the rows, their bytes and their rate are the
 //! command line's.
 
+use crate::controller::{PyController, Study};
 use crate::errors::to_py;
-use crate::interrupt::detached_or_interrupted;
+use crate::interrupt::{detached_on, detached_or_interrupted};
+use helictl::control::Controller;
 use helictl::montecarlo::{
     fly_into, fly_to, merge_to, Controllers, MonteCarloSpec, Shard, StudyConfig,
 };
+use helictl::montecarlo::{run_with_until, to_csv_with, RunRow};
 use helictl::output::files::{read_bounded, MAX_TABLE_BYTES};
 use helictl::output::limits;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 
 /// Flies `runs` runs of the scenario's `[montecarlo]` study (this job's `shard` of them,
@@ -94,6 +97,88 @@ pub fn montecarlo_study<'py>(
         }));
     }
     Ok(PyBytes::new(py, &bytes))
+}
+
+/// The rows of `runs.csv` (its bytes) for controllers written in Python, `{name: object}`,
+/// on the draws of `montecarlo_study` (`montecarlo::run_with`: the same runs, seeds and
+/// sampled values), and the first exception any of them raised (or `None`). Each run asks
+/// its object for `initial_state()` again; evaluations take the interpreter on the worker
+/// threads in turn.
+#[pyfunction]
+#[pyo3(signature = (scenario, runs, controllers, seed = 0, threads = 0, shard = (1, 1), allow_large = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo_python<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    runs: u64,
+    controllers: &Bound<'py, PyDict>,
+    seed: u64,
+    threads: usize,
+    shard: (u64, u64),
+    allow_large: bool,
+) -> PyResult<(Bound<'py, PyBytes>, Option<PyErr>)> {
+    let scenario = crate::scenario::scenario_of(py, scenario)?;
+    let base = &scenario.scenario;
+    let spec = MonteCarloSpec::from_toml(&base.source)
+        .map_err(|e| crate::errors::scenario_error(py, &e))?;
+    spec.check(base, &base.source)
+        .map_err(|e| crate::errors::scenario_error(py, &e))?;
+    let shard = Shard::parse(&format!("{}/{}", shard.0, shard.1)).map_err(|e| to_py(py, e))?;
+    let flown = {
+        let r = shard.range(runs.min(limits::MAX_RUNS));
+        r.end - r.start
+    };
+    limits::check_montecarlo(
+        base,
+        runs,
+        flown,
+        controllers.len(),
+        0,
+        threads,
+        allow_large,
+    )
+    .map_err(|e| to_py(py, e))?;
+    let mut objects: Vec<(String, Py<PyAny>)> = Vec::new();
+    for (name, object) in controllers.iter() {
+        let name: String = name.extract()?;
+        // Checked once here, so that a malformed object raises before the study.
+        PyController::new(py, &name, &object, base)?;
+        objects.push((name, object.unbind()));
+    }
+    let study = Study::default();
+    let sampled: Vec<String> = spec.vary.iter().map(|v| v.key.clone()).collect();
+    let cfg = StudyConfig {
+        base,
+        spec: &spec,
+        runs,
+        seed,
+        shard,
+        threads,
+        controllers: Controllers::Both,
+        keep: 0,
+    };
+    let (flown, interrupt) = detached_on(py, &study.stop.clone(), |stop| {
+        let mut rows: Vec<RunRow> = Vec::new();
+        for (name, object) in &objects {
+            let make = |s: &helictl::scenario::Scenario| -> Box<dyn Controller> {
+                Box::new(PyController::for_study(name, object, s, &study))
+            };
+            rows.extend(run_with_until(&cfg, &make, &|| {}, stop)?);
+        }
+        // By run, then in the caller's order of controllers (a stable sort).
+        rows.sort_by_key(|r| r.run);
+        to_csv_with(&rows, &sampled)
+    })?;
+    if let Some(interrupt) = interrupt {
+        return Err(interrupt);
+    }
+    let bytes = flown.map_err(|e| to_py(py, e))?;
+    let first = study
+        .first_error
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .take();
+    Ok((PyBytes::new(py, &bytes), first))
 }
 
 /// Merges shard directories into `out` (`helictl merge`); with `partial`, missing shards

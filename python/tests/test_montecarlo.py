@@ -99,3 +99,45 @@ def test_ctrl_c_stops_a_run():
     with pytest.raises(KeyboardInterrupt):
         helictl.run(long, allow_large=True)
     assert time.monotonic() - started < 30
+
+
+class Hover:
+    """Holds the thrust and applies no torque; raises on request, to test the stop."""
+
+    def __init__(self, fail=False):
+        self.fail = fail
+
+    def initial_state(self):
+        return []
+
+    def evaluate(self, t, measurement, reference, state):
+        if self.fail and t > 0.2:
+            raise ArithmeticError("diverged")
+        return [0.0, 0.0, 0.0, 0.0], []
+
+
+def test_python_controllers_fly_the_same_draws_beside_the_blf(scenario):
+    both = helictl.montecarlo(scenario, 4, seed=2, controllers={"blf": "blf", "hover": Hover()})
+    assert list(both["controller"]) == ["blf", "hover"] * 4
+    assert list(both["run"]) == [0, 0, 1, 1, 2, 2, 3, 3]
+    sampled = [c for c in both.columns if c.startswith("sampled:")]
+    blf, hover = both[both.controller == "blf"], both[both.controller == "hover"]
+    assert (blf[sampled + ["seed"]].to_numpy() == hover[sampled + ["seed"]].to_numpy()).all()
+    alone = helictl.montecarlo(scenario, 4, seed=2, controllers="blf")
+    pd.testing.assert_frame_equal(blf.reset_index(drop=True), alone)
+    assert (hover["status"] == "completed").all()
+
+
+def test_a_python_controller_that_raises_stops_its_runs_and_warns(scenario):
+    with pytest.warns(RuntimeWarning, match="ArithmeticError: diverged"):
+        rows = helictl.montecarlo(scenario, 3, controllers={"bad": Hover(fail=True)}, threads=2)
+    assert (rows["status"] == "stopped").all()
+    assert (rows["stop_kind"] == "controller").all()
+
+
+def test_ctrl_c_stops_a_study_of_python_controllers(scenario):
+    interrupt_in(1.0)
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        helictl.montecarlo(scenario, 100_000, controllers={"hover": Hover()}, allow_large=True)
+    assert time.monotonic() - started < 60

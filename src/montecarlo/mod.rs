@@ -42,6 +42,7 @@ use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Which controllers each run flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -318,8 +319,34 @@ pub fn run_with(
     make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
-    let indices: Vec<u64> = shard.range(runs).collect();
-    in_parallel(&indices, threads, |&run| {
+    let cfg = StudyConfig {
+        base,
+        spec,
+        runs,
+        seed,
+        shard,
+        threads,
+        controllers: Controllers::Both,
+        keep: 0,
+    };
+    run_with_until(&cfg, make_controller, progress, &AtomicBool::new(false))
+}
+
+/// [`run_with`] of the study `cfg` (its `controllers` and `keep` are not used: the
+/// controller is `make_controller`'s) that starts no run once `stop` is true: the rows are
+/// then those of the runs started before, in order.
+pub fn run_with_until(
+    cfg: &StudyConfig,
+    make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> anyhow::Result<Vec<RunRow>> {
+    let (base, spec, seed) = (cfg.base, cfg.spec, cfg.seed);
+    let indices: Vec<u64> = cfg.shard.range(cfg.runs).collect();
+    let rows = in_parallel(&indices, cfg.threads, |&run| {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
         let s = run_seed(seed, run);
         let row = match spec.sample(base, seed, run) {
             Ok((scenario, sampled)) => {
@@ -332,8 +359,9 @@ pub fn run_with(
             }
         };
         progress();
-        row
-    })
+        Some(row)
+    })?;
+    Ok(rows.into_iter().flatten().collect())
 }
 
 /// Writes rows flown by the library ([`run`], [`run_with`]) as `runs.csv`, `summary.json`
