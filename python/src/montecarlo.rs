@@ -17,6 +17,45 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 
+/// What both kinds of study check first, as `helictl montecarlo` does: the scenario, its
+/// `[montecarlo]` table against it, the shard, and the limits on the work (`per_run`
+/// controller runs per run).
+struct Checked {
+    scenario: crate::scenario::PyScenario,
+    spec: MonteCarloSpec,
+    shard: Shard,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn checked(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    runs: u64,
+    shard: (u64, u64),
+    per_run: usize,
+    keep: usize,
+    threads: usize,
+    allow_large: bool,
+) -> PyResult<Checked> {
+    let scenario = crate::scenario::scenario_of(py, scenario)?;
+    let base = &scenario.scenario;
+    let spec = MonteCarloSpec::from_toml(&base.source)
+        .and_then(|spec| spec.check(base, &base.source).map(|()| spec))
+        .map_err(|e| crate::errors::scenario_error(py, &e))?;
+    let shard = Shard::parse(&format!("{}/{}", shard.0, shard.1)).map_err(|e| to_py(py, e))?;
+    let flown = {
+        let r = shard.range(runs.min(limits::MAX_RUNS));
+        r.end - r.start
+    };
+    limits::check_montecarlo(base, runs, flown, per_run, keep, threads, allow_large)
+        .map_err(|e| to_py(py, e))?;
+    Ok(Checked {
+        scenario,
+        spec,
+        shard,
+    })
+}
+
 /// Flies `runs` runs of the scenario's `[montecarlo]` study (this job's `shard` of them,
 /// `(index, count)`, 1-based) and returns the bytes of its `runs.csv`. With `out` the whole
 /// study directory is written there, as `helictl montecarlo --out` writes it (a transaction:
@@ -37,23 +76,23 @@ pub fn montecarlo_study<'py>(
     keep: usize,
     allow_large: bool,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let scenario = crate::scenario::scenario_of(py, scenario)?;
-    let base = &scenario.scenario;
-    let spec = MonteCarloSpec::from_toml(&base.source)
-        .map_err(|e| crate::errors::scenario_error(py, &e))?;
-    let shard = Shard::parse(&format!("{}/{}", shard.0, shard.1)).map_err(|e| to_py(py, e))?;
     let controllers = Controllers::parse(controllers).map_err(|e| to_py(py, e))?;
-    let flown = {
-        let r = shard.range(runs.min(limits::MAX_RUNS));
-        r.end - r.start
-    };
     let per_run = if controllers == Controllers::Both {
         2
     } else {
         1
     };
-    limits::check_montecarlo(base, runs, flown, per_run, keep, threads, allow_large)
-        .map_err(|e| to_py(py, e))?;
+    let c = checked(
+        py,
+        scenario,
+        runs,
+        shard,
+        per_run,
+        keep,
+        threads,
+        allow_large,
+    )?;
+    let (base, spec, shard) = (&c.scenario.scenario, c.spec, c.shard);
     let cfg = StudyConfig {
         base,
         spec: &spec,
@@ -117,27 +156,9 @@ pub fn montecarlo_python<'py>(
     shard: (u64, u64),
     allow_large: bool,
 ) -> PyResult<(Bound<'py, PyBytes>, Option<PyErr>)> {
-    let scenario = crate::scenario::scenario_of(py, scenario)?;
-    let base = &scenario.scenario;
-    let spec = MonteCarloSpec::from_toml(&base.source)
-        .map_err(|e| crate::errors::scenario_error(py, &e))?;
-    spec.check(base, &base.source)
-        .map_err(|e| crate::errors::scenario_error(py, &e))?;
-    let shard = Shard::parse(&format!("{}/{}", shard.0, shard.1)).map_err(|e| to_py(py, e))?;
-    let flown = {
-        let r = shard.range(runs.min(limits::MAX_RUNS));
-        r.end - r.start
-    };
-    limits::check_montecarlo(
-        base,
-        runs,
-        flown,
-        controllers.len(),
-        0,
-        threads,
-        allow_large,
-    )
-    .map_err(|e| to_py(py, e))?;
+    let per_run = controllers.len();
+    let c = checked(py, scenario, runs, shard, per_run, 0, threads, allow_large)?;
+    let (base, spec, shard) = (&c.scenario.scenario, c.spec, c.shard);
     let mut objects: Vec<(String, Py<PyAny>)> = Vec::new();
     for (name, object) in controllers.iter() {
         let name: String = name.extract()?;
