@@ -371,3 +371,28 @@ fn an_infeasible_start_names_every_barrier_and_suggests_bounds() {
     assert!(out.contains("Theorem 1 at t = 0"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The bundled figure eight: the reference is the lemniscate the file describes (P_d(0) at
+/// the centre, moving at (aω, aω) there), and the BLF controller flies it inside every
+/// barrier and to within the paper's 1 cm after the transient.
+#[test]
+fn the_figure_eight_flies_inside_its_barriers() {
+    use helictl::reference::{Reference, ReferenceKind};
+    let text = std::fs::read_to_string("scenarios/figure-eight.toml").unwrap();
+    let s = Scenario::from_toml(&text).unwrap();
+    let ReferenceKind::FigureEight(eight) = s.reference else {
+        panic!("figure-eight.toml flies {:?}", s.reference);
+    };
+    let r0 = eight.sample(0.0);
+    assert_eq!(r0.position[0].as_slice(), &[0.0, 0.0, 5.0]);
+    assert!((r0.position[1][0] - 1.0).abs() < 1e-15 && (r0.position[1][1] - 1.0).abs() < 1e-15);
+    let c = helictl::experiment::run_comparison(&s).unwrap();
+    let m = &c.proposed.metrics;
+    assert_eq!(m.status, "completed");
+    assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
+    assert!(
+        m.max_abs_e1_after_settling_m.iter().all(|e| *e < 0.01),
+        "{:?}",
+        m.max_abs_e1_after_settling_m
+    );
+}

@@ -430,12 +430,15 @@ fn draw_3d<DB: DrawingBackend>(
         .light_grid_style(RGBColor(225, 225, 225))
         .draw()
         .map_err(drawing_error)?;
-    // Axis names at the far end of each axis (chart coordinates are (x, z, y)).
+    // Axis names along the edge that carries each axis's tick labels (the x ticks run along
+    // y = max, the y ticks along x = max; chart coordinates are (x, z, y)), so that a name
+    // never sits at a corner shared by two axes; 62 % along, clear of the middle tick.
     let (rx, rz, ry) = (range(x, xd), range(z, zd), range(y, yd));
+    let mid = |r: &std::ops::Range<f64>| r.start + 0.62 * (r.end - r.start);
     let font = ("sans-serif", 18).into_font();
     for (text, at) in [
-        ("x [m]", (rx.end, rz.start, ry.start)),
-        ("y [m]", (rx.start, rz.start, ry.end)),
+        ("x [m]", (mid(&rx), rz.start, ry.end)),
+        ("y [m]", (rx.end, rz.start, mid(&ry))),
         ("z [m] (down)", (rx.start, rz.end, ry.start)),
     ] {
         chart

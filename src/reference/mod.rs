@@ -114,6 +114,52 @@ impl Reference for Setpoint {
     }
 }
 
+/// A figure eight at constant yaw: the lemniscate of Gerono,
+/// P_d = [c_x + a sin ωt, c_y + (a/2) sin 2ωt, z0 + v_z t], ψ_d = ψ_0. Each sine's k-th
+/// derivative is the sine advanced by kπ/2 times the rate to the k-th power, so the
+/// derivatives to the 4th are exact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FigureEight {
+    /// Centre (c_x, c_y) of the eight and z0, the height offset at t = 0, m.
+    pub center_m: [f64; 3],
+    /// Half-width a along x (the eight spans 2a in x and a in y), m.
+    pub amplitude_m: f64,
+    /// ω: one eight takes 2π/ω, rad/s.
+    pub angular_rate_rad_s: f64,
+    /// Rate v_z of the z coordinate, m/s (z points down).
+    pub climb_rate_m_s: f64,
+    /// Constant yaw ψ_0, rad.
+    pub yaw_rad: f64,
+}
+
+impl Reference for FigureEight {
+    fn sample(&self, t_s: f64) -> ReferenceSample {
+        let (a, w) = (self.amplitude_m, self.angular_rate_rad_s);
+        let (s1, c1) = sin_cos(w * t_s);
+        let (s2, c2) = sin_cos(2.0 * w * t_s);
+        // d^k/dt^k sin(ωt) cycles through ω^k (sin, cos, −sin, −cos).
+        let cycle = |k: usize, s: f64, c: f64| [s, c, -s, -c][k % 4];
+        let c0 = self.center_m;
+        let mut position = [Vec3::zeros(); 5];
+        let (mut wk, mut w2k) = (1.0, 1.0);
+        for (k, p) in position.iter_mut().enumerate() {
+            *p = Vec3::new(
+                a * wk * cycle(k, s1, c1),
+                0.5 * a * w2k * cycle(k, s2, c2),
+                0.0,
+            );
+            wk *= w;
+            w2k *= 2.0 * w;
+        }
+        position[0] += Vec3::new(c0[0], c0[1], c0[2] + self.climb_rate_m_s * t_s);
+        position[1][2] = self.climb_rate_m_s;
+        ReferenceSample {
+            position,
+            yaw: [self.yaw_rad, 0.0, 0.0],
+        }
+    }
+}
+
 /// One of the built-in references (what a scenario file can name).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ReferenceKind {
@@ -121,6 +167,8 @@ pub enum ReferenceKind {
     Helix(Helix),
     /// [`Setpoint`].
     Setpoint(Setpoint),
+    /// [`FigureEight`].
+    FigureEight(FigureEight),
 }
 
 impl Reference for ReferenceKind {
@@ -128,6 +176,7 @@ impl Reference for ReferenceKind {
         match self {
             ReferenceKind::Helix(h) => h.sample(t_s),
             ReferenceKind::Setpoint(s) => s.sample(t_s),
+            ReferenceKind::FigureEight(f) => f.sample(t_s),
         }
     }
 }
@@ -139,10 +188,55 @@ mod tests {
     /// Each analytic derivative matches a central difference of the one below it.
     #[test]
     fn helix_derivatives_match_finite_differences() {
-        let helix = Helix::paper();
+        derivatives_match_finite_differences(&Helix::paper());
+    }
+
+    fn eight() -> FigureEight {
+        FigureEight {
+            center_m: [1.0, -2.0, 5.0],
+            amplitude_m: 8.0,
+            angular_rate_rad_s: 0.3,
+            climb_rate_m_s: -0.05,
+            yaw_rad: 0.4,
+        }
+    }
+
+    #[test]
+    fn figure_eight_derivatives_match_finite_differences() {
+        derivatives_match_finite_differences(&eight());
+    }
+
+    /// The curve is the lemniscate of Gerono, a² y² = x² (a² − x²) about its centre
+    /// (x = a sin ωt, y = a sin ωt cos ωt), spanning ±a in x and ±a/2 in y.
+    #[test]
+    fn figure_eight_is_a_lemniscate_of_gerono() {
+        let f = eight();
+        let period = 2.0 * core::f64::consts::PI / f.angular_rate_rad_s;
+        let (mut max_x, mut max_y) = (0.0f64, 0.0f64);
+        for i in 0..=1000 {
+            let t = period * f64::from(i) / 1000.0;
+            let p = f.sample(t).position[0];
+            let (x, y) = (p[0] - f.center_m[0], p[1] - f.center_m[1]);
+            let a = f.amplitude_m;
+            assert!(
+                (y * y - x * x * (a * a - x * x) / (a * a)).abs() < 1e-9,
+                "t = {t}"
+            );
+            assert!((p[2] - f.center_m[2] - f.climb_rate_m_s * t).abs() < 1e-12);
+            (max_x, max_y) = (max_x.max(x.abs()), max_y.max(y.abs()));
+        }
+        assert!((max_x - 8.0).abs() < 1e-3 && (max_y - 4.0).abs() < 1e-3);
+        assert_eq!(f.sample(3.0).yaw, [0.4, 0.0, 0.0]);
+    }
+
+    fn derivatives_match_finite_differences(reference: &impl Reference) {
         let h = 1e-5;
         for &t in &[0.0, 1.3, 17.0, 42.5] {
-            let (m, p, n) = (helix.sample(t), helix.sample(t + h), helix.sample(t - h));
+            let (m, p, n) = (
+                reference.sample(t),
+                reference.sample(t + h),
+                reference.sample(t - h),
+            );
             for k in 0..4 {
                 let fd = (p.position[k] - n.position[k]) / (2.0 * h);
                 assert!((fd - m.position[k + 1]).norm() < 1e-6, "order {k} at t={t}");

@@ -102,6 +102,24 @@ pub enum RawReference {
         #[serde(default = "helix_yaw_rate")]
         yaw_angular_rate_rad_s: f64,
     },
+    /// A figure eight (lemniscate of Gerono) at constant yaw.
+    FigureEight {
+        /// (c_x, c_y, z0), m.
+        #[serde(default = "helix_center")]
+        center_m: [f64; 3],
+        /// a, m: the eight spans 2a in x, a in y.
+        #[serde(default = "helix_radius")]
+        amplitude_m: f64,
+        /// ω, rad/s: one eight per 2π/ω.
+        #[serde(default = "eight_rate")]
+        angular_rate_rad_s: f64,
+        /// v_z, m/s.
+        #[serde(default)]
+        climb_rate_m_s: f64,
+        /// ψ_0, rad.
+        #[serde(default)]
+        yaw_rad: f64,
+    },
     /// Hold a point.
     Setpoint {
         /// m.
@@ -120,6 +138,9 @@ fn helix_radius() -> f64 {
 }
 fn helix_rate() -> f64 {
     0.2
+}
+fn eight_rate() -> f64 {
+    0.1
 }
 fn helix_climb() -> f64 {
     0.1

@@ -14,7 +14,7 @@ use crate::disturbance::{
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
-use crate::reference::{Helix, ReferenceKind, Setpoint};
+use crate::reference::{FigureEight, Helix, ReferenceKind, Setpoint};
 use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::run::MAX_DELAY_SAMPLES;
 use crate::sim::{Integrator, SimulationSettings};
@@ -178,6 +178,19 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             yaw_amplitude_rad: c.finite("reference.yaw_amplitude_rad", yaw_amplitude_rad)?,
             yaw_angular_rate_rad_s: c
                 .finite("reference.yaw_angular_rate_rad_s", yaw_angular_rate_rad_s)?,
+        }),
+        RawReference::FigureEight {
+            center_m,
+            amplitude_m,
+            angular_rate_rad_s,
+            climb_rate_m_s,
+            yaw_rad,
+        } => ReferenceKind::FigureEight(FigureEight {
+            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+            amplitude_m: c.non_negative("reference.amplitude_m", amplitude_m)?,
+            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
         }),
         RawReference::Setpoint {
             position_m,
