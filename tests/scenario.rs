@@ -396,3 +396,49 @@ fn the_figure_eight_flies_inside_its_barriers() {
         m.max_abs_e1_after_settling_m
     );
 }
+
+/// The bundled waypoints: the reference meets each waypoint at its time, and the BLF
+/// controller flies it inside every barrier and to within 1 cm after the transient.
+#[test]
+fn the_waypoints_fly_inside_their_barriers() {
+    use helictl::reference::{Reference, ReferenceKind};
+    let text = std::fs::read_to_string("scenarios/waypoints.toml").unwrap();
+    let s = Scenario::from_toml(&text).unwrap();
+    let ReferenceKind::Waypoints(w) = s.reference else {
+        panic!("waypoints.toml flies {:?}", s.reference);
+    };
+    let raw: toml::Table = text.parse().unwrap();
+    let points = raw["reference"]["positions_m"].as_array().unwrap();
+    for (t, p) in w.times_s().iter().zip(points) {
+        let at = w.sample(*t).position[0];
+        for a in 0..3 {
+            let want = p[a].as_float().unwrap();
+            assert!((at[a] - want).abs() < 1e-9, "t = {t}: {} vs {want}", at[a]);
+        }
+    }
+    let c = helictl::experiment::run_comparison(&s).unwrap();
+    let m = &c.proposed.metrics;
+    assert_eq!(m.status, "completed");
+    assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
+    assert!(
+        m.max_abs_e1_after_settling_m.iter().all(|e| *e < 0.01),
+        "{:?}",
+        m.max_abs_e1_after_settling_m
+    );
+}
+
+/// Waypoint errors name the key: times that do not increase, and lists of unequal length.
+#[test]
+fn bad_waypoints_name_their_key() {
+    let base = "[reference]\nkind = \"waypoints\"\n";
+    let e = Scenario::from_toml(&format!(
+        "{base}times_s = [0.0, 5.0, 5.0]\npositions_m = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]\n"
+    ))
+    .unwrap_err();
+    assert_eq!(e.path, "reference.times_s[2]", "{e}");
+    let e = Scenario::from_toml(&format!(
+        "{base}times_s = [0.0, 5.0]\npositions_m = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]\nyaw_rad = [0.0]\n"
+    ))
+    .unwrap_err();
+    assert_eq!(e.path, "reference.yaw_rad", "{e}");
+}

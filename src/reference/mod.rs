@@ -6,6 +6,11 @@
 
 use crate::math::{sin_cos, Vec3};
 
+mod waypoints;
+#[cfg(feature = "std")]
+pub use waypoints::WaypointError;
+pub use waypoints::{Waypoints, MAX_SEGMENTS};
+
 /// The reference at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReferenceSample {
@@ -161,6 +166,10 @@ impl Reference for FigureEight {
 }
 
 /// One of the built-in references (what a scenario file can name).
+///
+/// [`Waypoints`] holds its polynomials inline (a few KiB): the core has no heap, and a
+/// reference is built once per run and read by reference, so its size costs nothing per step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ReferenceKind {
     /// [`Helix`].
@@ -169,6 +178,8 @@ pub enum ReferenceKind {
     Setpoint(Setpoint),
     /// [`FigureEight`].
     FigureEight(FigureEight),
+    /// [`Waypoints`].
+    Waypoints(Waypoints),
 }
 
 impl Reference for ReferenceKind {
@@ -177,6 +188,7 @@ impl Reference for ReferenceKind {
             ReferenceKind::Helix(h) => h.sample(t_s),
             ReferenceKind::Setpoint(s) => s.sample(t_s),
             ReferenceKind::FigureEight(f) => f.sample(t_s),
+            ReferenceKind::Waypoints(w) => w.sample(t_s),
         }
     }
 }

@@ -120,6 +120,16 @@ pub enum RawReference {
         #[serde(default)]
         yaw_rad: f64,
     },
+    /// Minimum-snap polynomials through timed waypoints.
+    Waypoints {
+        /// t of each waypoint, s (increasing).
+        times_s: Vec<f64>,
+        /// P of each waypoint, m.
+        positions_m: Vec<[f64; 3]>,
+        /// ψ of each waypoint, rad (empty: 0 at every one).
+        #[serde(default)]
+        yaw_rad: Vec<f64>,
+    },
     /// Hold a point.
     Setpoint {
         /// m.

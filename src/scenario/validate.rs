@@ -14,7 +14,7 @@ use crate::disturbance::{
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
-use crate::reference::{FigureEight, Helix, ReferenceKind, Setpoint};
+use crate::reference::{FigureEight, Helix, ReferenceKind, Setpoint, WaypointError, Waypoints};
 use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::run::MAX_DELAY_SAMPLES;
 use crate::sim::{Integrator, SimulationSettings};
@@ -77,6 +77,40 @@ impl Checker<'_> {
         } else {
             Err(self.fail(path, format!("must be ≥ 0, got {v}")))
         }
+    }
+
+    /// `[reference]` of kind `waypoints`: finite values, one yaw per waypoint (none: 0),
+    /// strictly increasing times, and the solved trajectory.
+    fn waypoints(
+        &self,
+        times_s: &[f64],
+        positions_m: &[[f64; 3]],
+        yaw_rad: Vec<f64>,
+    ) -> Result<Waypoints, ScenarioError> {
+        let yaw = if yaw_rad.is_empty() {
+            vec![0.0; times_s.len()]
+        } else {
+            yaw_rad
+        };
+        for (i, p) in positions_m.iter().enumerate() {
+            self.each(&format!("reference.positions_m[{i}]"), p, Self::finite)?;
+        }
+        for (i, y) in yaw.iter().enumerate() {
+            self.finite(&format!("reference.yaw_rad[{i}]"), *y)?;
+        }
+        Waypoints::new(times_s, positions_m, &yaw).map_err(|e| {
+            let key = match e {
+                WaypointError::Times(i) => format!("reference.times_s[{i}]"),
+                WaypointError::Lengths if positions_m.len() != times_s.len() => {
+                    "reference.positions_m".to_string()
+                }
+                WaypointError::Lengths => "reference.yaw_rad".to_string(),
+                WaypointError::Count(_) | WaypointError::Singular => {
+                    "reference.times_s".to_string()
+                }
+            };
+            self.fail(&key, e.to_string())
+        })
     }
 
     fn each<const N: usize>(
@@ -192,6 +226,11 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
             yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
         }),
+        RawReference::Waypoints {
+            times_s,
+            positions_m,
+            yaw_rad,
+        } => ReferenceKind::Waypoints(c.waypoints(&times_s, &positions_m, yaw_rad)?),
         RawReference::Setpoint {
             position_m,
             yaw_rad,

@@ -41,7 +41,9 @@ impl TimeTable {
         let steps = (settings.horizon_s / step_s).round() as u64;
         let helix = match reference {
             ReferenceKind::Helix(h) => Some(*h),
-            ReferenceKind::Setpoint(_) | ReferenceKind::FigureEight(_) => None,
+            ReferenceKind::Setpoint(_)
+            | ReferenceKind::FigureEight(_)
+            | ReferenceKind::Waypoints(_) => None,
         };
         let mut rates: Vec<f64> = Vec::new();
         let helix_rates = helix.map(|h| h.angular_rates()).unwrap_or_default();
