@@ -117,3 +117,36 @@ fn in_loop_turbulence_is_the_same_for_either_integrator_and_deterministic() {
         }
     }
 }
+
+/// A flight that leaves the Dryden model's 10–1000 ft while its turbulence follows it is
+/// warned about, with the time and altitude; one that stays inside is not.
+#[test]
+fn leaving_the_low_altitude_model_mid_flight_is_a_warning() {
+    let with_ground = |ground_z_m: f64| {
+        Scenario::from_toml(&format!(
+            "[simulation]\nhorizon_s = 8.0\n[wind]\nspeed_20ft_m_s = 1.0\nground_z_m = {ground_z_m}\nshear = {{ kind = \"none\" }}\n[wind.turbulence]\nseverity = \"from-mean-wind\"\nseed = 2\n"
+        ))
+        .unwrap()
+    };
+    // The start z = 1.5 m is 5.5 m above a ground at z = 7; the helix takes z to 5 and beyond
+    // (down), below 10 ft = 3.05 m above ground.
+    let low = helictl::experiment::run_comparison(&with_ground(7.0)).unwrap();
+    let (t, altitude) = low.proposed.left_turbulence_model.expect("left the model");
+    assert!(
+        t > 0.0 && altitude < 3.048 && altitude > 2.9,
+        "t = {t}, {altitude} m"
+    );
+    let said: Vec<&String> = low
+        .warnings
+        .iter()
+        .filter(|w| w.contains("outside the Dryden low-altitude model"))
+        .collect();
+    assert_eq!(said.len(), 2, "{:?}", low.warnings);
+    assert!(said[0].contains(&format!("t = {t:.3} s")), "{}", said[0]);
+    let high = helictl::experiment::run_comparison(&with_ground(40.0)).unwrap();
+    assert!(high.proposed.left_turbulence_model.is_none());
+    assert!(!high
+        .warnings
+        .iter()
+        .any(|w| w.contains("Dryden low-altitude")));
+}

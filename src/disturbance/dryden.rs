@@ -107,9 +107,18 @@ pub(super) fn filter_step(x: [f64; 2], b: f64, n: f64, dt: f64) -> [f64; 2] {
     ]
 }
 
+/// The altitudes the low-altitude model is specified for, ft.
+pub const MODEL_ALTITUDE_FT: [f64; 2] = [10.0, 1000.0];
+
+/// Whether `altitude_m` lies where the low-altitude model is specified (10–1000 ft); outside,
+/// σ and L are those of the nearer end.
+pub fn within_model(altitude_m: f64) -> bool {
+    (MODEL_ALTITUDE_FT[0]..=MODEL_ALTITUDE_FT[1]).contains(&(altitude_m / FT))
+}
+
 /// The altitude of the low-altitude model, ft: clamped to its 10–1000 ft.
 fn model_altitude_ft(altitude_m: f64) -> f64 {
-    (altitude_m / FT).clamp(10.0, 1000.0)
+    (altitude_m / FT).clamp(MODEL_ALTITUDE_FT[0], MODEL_ALTITUDE_FT[1])
 }
 
 /// (σ_u, σ_v, σ_w) at `altitude_m` for the wind `w20_m_s` at 20 ft, m/s.

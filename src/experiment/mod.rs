@@ -24,6 +24,10 @@ pub struct ControllerRun {
     pub result: RunResult,
     /// Its metrics.
     pub metrics: RunMetrics,
+    /// The first (t, altitude) in s and m at which the run flew outside the Dryden
+    /// low-altitude model's 10–1000 ft with its turbulence in the loop (σ and L then hold
+    /// the nearer end's values), if it did.
+    pub left_turbulence_model: Option<(f64, f64)>,
 }
 
 /// Proposed vs baseline on one scenario.
@@ -201,6 +205,27 @@ struct Streamed {
     positions: Vec<(f64, [f64; 3])>,
 }
 
+/// The first point (t, altitude) at which a run flew outside the Dryden low-altitude
+/// model's 10–1000 ft while its turbulence followed the flight, if it did.
+fn left_turbulence_model(
+    scenario: &Scenario,
+) -> impl FnMut(&crate::sim::LogSample) -> Option<(f64, f64)> {
+    let in_loop = scenario.disturbance.wind.as_ref().is_some_and(|w| {
+        matches!(
+            w.turbulence,
+            Some(crate::disturbance::Turbulence::InLoop(_))
+        )
+    });
+    let mut first = None;
+    move |s| {
+        if in_loop && first.is_none() && !crate::disturbance::dryden::within_model(s.air.altitude_m)
+        {
+            first = Some((s.t_s, s.air.altitude_m));
+        }
+        first
+    }
+}
+
 fn run_streamed(
     scenario: &Scenario,
     controller: &dyn Controller,
@@ -213,12 +238,15 @@ fn run_streamed(
     let mut write_error: Option<anyhow::Error> = None;
     let mut samples = Vec::new();
     let mut positions = Vec::new();
+    let mut outside = left_turbulence_model(scenario);
+    let mut left = None;
     let mut result = simulate_with(
         &closed_loop(scenario, controller),
         &scenario.initial,
         &scenario.simulation,
         &mut |s| {
             acc.push(s);
+            left = outside(s);
             if s.row {
                 if let Some(w) = writer.as_mut() {
                     if let Err(e) = w.push(s) {
@@ -252,7 +280,11 @@ fn run_streamed(
     result.samples = samples;
     let metrics = acc.finish(&result.controller, &result.status, result.rhs_evaluations);
     Ok(Streamed {
-        run: ControllerRun { result, metrics },
+        run: ControllerRun {
+            result,
+            metrics,
+            left_turbulence_model: left,
+        },
         positions,
     })
 }
@@ -505,6 +537,14 @@ fn compare(
 
 fn warnings_of(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
     let mut w = Vec::new();
+    for run in [proposed, baseline] {
+        if let Some((t, altitude)) = run.left_turbulence_model {
+            w.push(format!(
+                "the {} run flew {altitude:.3} m above ground at t = {t:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end",
+                run.metrics.controller
+            ));
+        }
+    }
     for run in [proposed, baseline] {
         if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
             w.push(format!(

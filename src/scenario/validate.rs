@@ -692,7 +692,7 @@ fn turbulence(
     let w20_m_s = t.severity.w20_m_s(w.speed_20ft_m_s);
     intensity_note(t.severity, w20_m_s, w.speed_20ft_m_s, notes);
     let start_altitude_m = w.ground_z_m - z0_m;
-    if !(3.048..=304.8).contains(&start_altitude_m) && t.altitude_m.is_none() {
+    if !crate::disturbance::dryden::within_model(start_altitude_m) && t.altitude_m.is_none() {
         notes.push(format!(
             "wind.turbulence: the flight starts {} m above ground (wind.ground_z_m − initial z), outside the low-altitude model's 10–1000 ft (3.05–305 m); σ and L are taken at the nearest end of that range",
             short(start_altitude_m)
