@@ -130,7 +130,7 @@ fn main() {
         }
     };
     row("", |m| m.controller.clone(), &runs);
-    row("status", |m| m.status.clone(), &runs);
+    row("status", |m| m.status.to_string(), &runs);
     for m in runs {
         if let (Some(t), Some(reason)) = (m.stop_time_s, &m.stop_reason) {
             println!("  {} stopped at t = {t:.3} s: {reason}", m.controller);

@@ -28,7 +28,7 @@ pub fn summary_table(c: &Comparison) -> String {
     let row = |s: &mut String, name: &str, f: &dyn Fn(&RunMetrics) -> String| {
         let _ = writeln!(s, "{name:<44} {:>14} {:>14}", f(p), f(b));
     };
-    row(&mut s, "status", &|m| m.status.clone());
+    row(&mut s, "status", &|m| m.status.to_string());
     row(&mut s, "time to ‖e1‖∞ < tolerance [s]", &|m| {
         m.time_to_tolerance_s
             .map_or("never".into(), |t| format!("{t:.2}"))

@@ -37,7 +37,7 @@ use crate::control::Controller;
 use crate::experiment::{
     baseline_controller, proposed_controller, run_metrics, run_metrics_lanes, run_metrics_of,
 };
-use crate::output::metrics::RunMetrics;
+use crate::output::metrics::{RunMetrics, Status};
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
 use rayon::prelude::*;
@@ -192,8 +192,8 @@ fn row_of(run: u64, seed: u64, sampled: Vec<(String, String)>, m: &RunMetrics) -
         seed,
         controller: m.controller.clone(),
         sampled,
-        success: m.status == "completed" && m.max_usage < 1.0,
-        status: m.status.clone(),
+        success: m.status == Status::Completed && m.max_usage < 1.0,
+        status: m.status,
         metrics: flatten(m),
     }
 }
@@ -211,7 +211,7 @@ fn infeasible_row(
         seed,
         controller: controller.to_string(),
         sampled,
-        status: "infeasible".into(),
+        status: Status::Infeasible,
         success: false,
         metrics: BTreeMap::from([("stop_reason".to_string(), e.to_string())]),
     }

@@ -1,7 +1,7 @@
 //! `runs.csv`: one row per run and controller, with a fixed header (known before the first
 //! run, so rows stream to the file as runs finish).
 
-use crate::output::metrics::{MetricsAccumulator, RunMetrics};
+use crate::output::metrics::{MetricsAccumulator, RunMetrics, Status};
 use crate::sim::RunStatus;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -18,8 +18,8 @@ pub struct RunRow {
     pub controller: String,
     /// Sampled values, by path, in the spec's order.
     pub sampled: Vec<(String, String)>,
-    /// `completed`, `stopped` or `infeasible`.
-    pub status: String,
+    /// Completed, stopped or infeasible.
+    pub status: Status,
     /// Completed with every barrier held (|e|/kb < 1 throughout).
     pub success: bool,
     /// Flattened metrics (name → value), empty when infeasible.
@@ -181,7 +181,7 @@ impl<W: Write> RowWriter<W> {
                 .map(|(_, v)| v.clone())
                 .unwrap_or_default()
         }));
-        rec.extend([r.status.clone(), r.success.to_string()]);
+        rec.extend([r.status.as_str().to_string(), r.success.to_string()]);
         rec.extend(
             metrics
                 .iter()
@@ -303,7 +303,12 @@ pub fn row_of_record(header: &[String], rec: &csv::StringRecord) -> anyhow::Resu
         seed: get("seed")?.parse()?,
         controller: get("controller")?,
         sampled: Vec::new(),
-        status: get("status")?,
+        status: {
+            let word = get("status")?;
+            Status::parse(&word).ok_or_else(|| {
+                anyhow::anyhow!("status is `{word}`, not completed, stopped or infeasible")
+            })?
+        },
         success: match get("success")?.as_str() {
             "true" => true,
             "false" => false,

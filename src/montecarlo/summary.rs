@@ -2,6 +2,7 @@
 //! merge of shards summarises exactly like one run).
 
 use super::RunRow;
+use crate::output::metrics::Status;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -154,15 +155,15 @@ impl SummaryBuilder {
         };
         let t = &mut self.controllers[i].1;
         t.runs += 1;
-        t.completed += usize::from(r.status == "completed");
-        t.infeasible += usize::from(r.status == "infeasible");
+        t.completed += usize::from(r.status == Status::Completed);
+        t.infeasible += usize::from(r.status == Status::Infeasible);
         t.successes += usize::from(r.success);
-        if r.status != "completed" {
+        if r.status != Status::Completed {
             let kind = r
                 .metrics
                 .get("stop_kind")
                 .cloned()
-                .unwrap_or_else(|| r.status.clone());
+                .unwrap_or_else(|| r.status.to_string());
             *t.stops.entry(kind).or_insert(0) += 1;
         }
         for (k, key) in DISTRIBUTIONS.iter().enumerate() {

@@ -3,6 +3,7 @@
 
 use super::fly::StudyConfig;
 use super::{summary_value, Controllers, RunRow};
+use crate::output::metrics::Status;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -32,10 +33,14 @@ impl WorstRuns {
 
     /// Takes in one row.
     pub fn push(&mut self, r: &RunRow) {
-        if self.k == 0 || r.controller != self.primary || r.status == "infeasible" {
+        if self.k == 0 || r.controller != self.primary || r.status == Status::Infeasible {
             return;
         }
-        let c = (r.status == "stopped", summary_value(r, "max_usage"), r.run);
+        let c = (
+            r.status == Status::Stopped,
+            summary_value(r, "max_usage"),
+            r.run,
+        );
         let at = self
             .best
             .partition_point(|b| order(b, &c) == std::cmp::Ordering::Less);

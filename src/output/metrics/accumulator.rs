@@ -3,7 +3,9 @@
 //! the log, so that the log rate changes no metric. Means are time means (trapezoidal), and
 //! crossing times are interpolated between the points either side.
 
-use super::{theorem1_need, theorem_constants, BarrierRecord, RunMetrics, TheoremConditions};
+use super::{
+    theorem1_need, theorem_constants, BarrierRecord, RunMetrics, Status, TheoremConditions,
+};
 use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind, ControlError};
 use crate::math::Vec3;
 use crate::scenario::MetricsSettings;
@@ -135,7 +137,7 @@ impl MetricsAccumulator {
             bounds: bounds.to_array(),
             m: RunMetrics {
                 controller: String::new(),
-                status: String::new(),
+                status: Status::Completed, // set by finish
                 stop_time_s: None,
                 stop_kind: None,
                 stop_reason: None,
@@ -333,8 +335,8 @@ impl MetricsAccumulator {
         self.m.controller = controller.to_string();
         self.m.rhs_evaluations = rhs_evaluations;
         self.m.status = match status {
-            RunStatus::Completed => "completed".into(),
-            RunStatus::Stopped { .. } => "stopped".into(),
+            RunStatus::Completed => Status::Completed,
+            RunStatus::Stopped { .. } => Status::Stopped,
         };
         if let RunStatus::Stopped { t_s, cause } = status {
             self.m.stop_time_s = Some(*t_s);

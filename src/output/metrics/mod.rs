@@ -42,7 +42,7 @@ pub struct RunMetrics {
     /// Controller name.
     pub controller: String,
     /// `completed` or `stopped`.
-    pub status: String,
+    pub status: Status,
     /// Stop time, s.
     pub stop_time_s: Option<f64>,
     /// Stop cause kind (`barrier`, `singular_attitude`, …).
@@ -152,6 +152,49 @@ pub fn compute(
 }
 
 pub use super::verdicts::{verdicts, Judgement, Verdict};
+
+/// How a run of one controller ended, as metrics.json and runs.csv write it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached the horizon.
+    #[default]
+    Completed,
+    /// Stopped early (the stop's time, kind and reason say why).
+    Stopped,
+    /// Never started: its draw or its barriers at t = 0 were refused (Monte Carlo).
+    Infeasible,
+}
+
+impl Status {
+    /// The word files hold: `completed`, `stopped`, `infeasible`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Completed => "completed",
+            Status::Stopped => "stopped",
+            Status::Infeasible => "infeasible",
+        }
+    }
+
+    /// From [`Self::as_str`]'s word.
+    pub fn parse(word: &str) -> Option<Self> {
+        [Status::Completed, Status::Stopped, Status::Infeasible]
+            .into_iter()
+            .find(|s| s.as_str() == word)
+    }
+}
+
+impl core::fmt::Display for Status {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl PartialEq<&str> for Status {
+    fn eq(&self, word: &&str) -> bool {
+        self.as_str() == *word
+    }
+}
 pub use accumulator::MetricsAccumulator;
 
 mod accumulator;
