@@ -341,3 +341,26 @@ pub fn from_csv(text: &str) -> anyhow::Result<Vec<RunRow>> {
     )?;
     Ok(rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row read back keeps its status; a word that is no status is refused, naming it.
+    #[test]
+    fn a_read_back_status_is_one_of_the_three() {
+        let header: Vec<String> = ["run", "seed", "controller", "status", "success"]
+            .map(String::from)
+            .to_vec();
+        let read = |status: &str| {
+            row_of_record(
+                &header,
+                &csv::StringRecord::from(vec!["3", "9", "blf", status, "false"]),
+            )
+        };
+        assert_eq!(read("stopped").unwrap().status, Status::Stopped);
+        assert_eq!(read("infeasible").unwrap().status, Status::Infeasible);
+        let e = read("finished").unwrap_err().to_string();
+        assert!(e.contains("`finished`"), "{e}");
+    }
+}
