@@ -9,8 +9,8 @@ use crate::interrupt::detached;
 use crate::scenario::PyScenario;
 use helictl::control::{Backstepping, Controller};
 use helictl::experiment::{
-    baseline_controller, proposed_controller, run_comparison_until, run_kept, sampled_directory,
-    ControllerRun,
+    baseline_controller, proposed_controller, run_comparison_until, run_kept, run_warnings,
+    sampled_directory, ControllerRun,
 };
 use helictl::output::limits;
 use helictl::scenario::check_feasibility;
@@ -146,8 +146,12 @@ pub fn run_scenario<'py>(
         })
     })?;
     let mut by_name: Vec<(String, Bound<'py, PyDict>)> = Vec::new();
+    let mut warnings = s.notes.clone();
+    // Each run's warnings under the caller's name for it.
+    let mut said = |name: &str, run: &ControllerRun| warnings.extend(run_warnings(name, run));
     for ((name, _), run) in builtins.iter().zip(flown) {
         let run = run.map_err(|e| to_py(py, e))?;
+        said(name, &run);
         by_name.push((name.clone(), run_dict(py, name, &run, None)?));
     }
     for (name, c) in &objects {
@@ -159,7 +163,10 @@ pub fn run_scenario<'py>(
             Some(e) if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => {
                 return Err(e)
             }
-            error => by_name.push((name.clone(), run_dict(py, name, &run, error)?)),
+            error => {
+                said(name, &run);
+                by_name.push((name.clone(), run_dict(py, name, &run, error)?))
+            }
         }
     }
     // In the caller's order.
@@ -171,7 +178,7 @@ pub fn run_scenario<'py>(
     }
     out.set_item("runs", runs)?;
     out.set_item("verdicts", py.None())?;
-    out.set_item("warnings", s.notes.clone())?;
+    out.set_item("warnings", warnings)?;
     out.set_item("position_difference", py.None())?;
     Ok(out)
 }

@@ -109,7 +109,9 @@ class Raises:
 
 def test_an_exception_stops_the_run_with_it_as_the_cause():
     s = short(helictl.Scenario.paper(), 2.0)
-    run = helictl.run(s, controllers={"bad": Raises(0.5, ZeroDivisionError("boom"))})["bad"]
+    runs = helictl.run(s, controllers={"bad": Raises(0.5, ZeroDivisionError("boom"))})
+    run = runs["bad"]
+    assert any(w.startswith("the bad run STOPPED at t = ") for w in runs.warnings), runs.warnings
     assert run.status == "stopped"
     assert isinstance(run.stop["exception"], ZeroDivisionError)
     assert run.stop["kind"] == "controller"

@@ -535,24 +535,28 @@ fn compare(
     })
 }
 
-fn warnings_of(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
+/// What the warnings say of one run alone, calling it `name`: that its turbulence left the
+/// Dryden model's altitudes, and that it stopped (when and why).
+pub fn run_warnings(name: &str, run: &ControllerRun) -> Vec<String> {
     let mut w = Vec::new();
-    for run in [proposed, baseline] {
-        if let Some((t, altitude)) = run.left_turbulence_model {
-            w.push(format!(
-                "the {} run flew {altitude:.3} m above ground at t = {t:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end",
-                run.metrics.controller
-            ));
-        }
+    if let Some((t, altitude)) = run.left_turbulence_model {
+        w.push(format!(
+            "the {name} run flew {altitude:.3} m above ground at t = {t:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end"
+        ));
     }
-    for run in [proposed, baseline] {
-        if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
-            w.push(format!(
-                "the {} run STOPPED at t = {t:.4} s: {reason} (data up to the stop is kept)",
-                run.metrics.controller
-            ));
-        }
+    if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
+        w.push(format!(
+            "the {name} run STOPPED at t = {t:.4} s: {reason} (data up to the stop is kept)"
+        ));
     }
+    w
+}
+
+fn warnings_of(proposed: &ControllerRun, baseline: &ControllerRun) -> Vec<String> {
+    let mut w: Vec<String> = [proposed, baseline]
+        .into_iter()
+        .flat_map(|run| run_warnings(&run.metrics.controller, run))
+        .collect();
     for b in &proposed.metrics.barriers {
         if let Some(t) = b.first_crossing_s {
             w.push(format!(
