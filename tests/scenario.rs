@@ -372,6 +372,20 @@ fn an_infeasible_start_names_every_barrier_and_suggests_bounds() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The BLF controller completes `s`, every error inside its barrier, within 1 cm after the
+/// transient.
+fn blf_flies_inside_its_barriers_to_a_centimetre(s: &Scenario) {
+    let c = helictl::experiment::run_comparison(s).unwrap();
+    let m = &c.proposed.metrics;
+    assert_eq!(m.status, "completed");
+    assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
+    assert!(
+        m.max_abs_e1_after_settling_m.iter().all(|e| *e < 0.01),
+        "{:?}",
+        m.max_abs_e1_after_settling_m
+    );
+}
+
 /// The bundled figure eight: the reference is the lemniscate the file describes (P_d(0) at
 /// the centre, moving at (aω, aω) there), and the BLF controller flies it inside every
 /// barrier and to within the paper's 1 cm after the transient.
@@ -386,15 +400,7 @@ fn the_figure_eight_flies_inside_its_barriers() {
     let r0 = eight.sample(0.0);
     assert_eq!(r0.position[0].as_slice(), &[0.0, 0.0, 5.0]);
     assert!((r0.position[1][0] - 1.0).abs() < 1e-15 && (r0.position[1][1] - 1.0).abs() < 1e-15);
-    let c = helictl::experiment::run_comparison(&s).unwrap();
-    let m = &c.proposed.metrics;
-    assert_eq!(m.status, "completed");
-    assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
-    assert!(
-        m.max_abs_e1_after_settling_m.iter().all(|e| *e < 0.01),
-        "{:?}",
-        m.max_abs_e1_after_settling_m
-    );
+    blf_flies_inside_its_barriers_to_a_centimetre(&s);
 }
 
 /// The bundled waypoints: the reference meets each waypoint at its time, and the BLF
@@ -416,15 +422,7 @@ fn the_waypoints_fly_inside_their_barriers() {
             assert!((at[a] - want).abs() < 1e-9, "t = {t}: {} vs {want}", at[a]);
         }
     }
-    let c = helictl::experiment::run_comparison(&s).unwrap();
-    let m = &c.proposed.metrics;
-    assert_eq!(m.status, "completed");
-    assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
-    assert!(
-        m.max_abs_e1_after_settling_m.iter().all(|e| *e < 0.01),
-        "{:?}",
-        m.max_abs_e1_after_settling_m
-    );
+    blf_flies_inside_its_barriers_to_a_centimetre(&s);
 }
 
 /// Waypoint errors name the key: times that do not increase, and lists of unequal length.
