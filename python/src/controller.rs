@@ -113,8 +113,9 @@ impl PyController {
             let mut c = match Self::new(py, name, object.bind(py), scenario) {
                 Ok(c) => c,
                 Err(e) => {
+                    let copy = e.clone_ref(py);
                     let mut first = study.first_error.lock().unwrap_or_else(|p| p.into_inner());
-                    first.get_or_insert_with(|| e.clone_ref(py));
+                    first.get_or_insert(copy);
                     drop(first);
                     Self {
                         name: name.to_string(),
@@ -141,10 +142,11 @@ impl PyController {
 
     fn fail(&self, e: PyErr) -> ControlError {
         if let Some(study) = &self.study {
+            // The copy is made before the lock: a thread holding the lock never waits for
+            // the interpreter (another may hold the interpreter and wait for the lock).
+            let copy = Python::attach(|py| e.clone_ref(py));
             let mut first = study.first_error.lock().unwrap_or_else(|p| p.into_inner());
-            if first.is_none() {
-                *first = Some(Python::attach(|py| e.clone_ref(py)));
-            }
+            first.get_or_insert(copy);
         }
         self.error.borrow_mut().get_or_insert(e);
         RAISED

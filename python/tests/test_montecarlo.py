@@ -141,3 +141,26 @@ def test_ctrl_c_stops_a_study_of_python_controllers(scenario):
     with pytest.raises(KeyboardInterrupt):
         helictl.montecarlo(scenario, 100_000, controllers={"hover": Hover()}, allow_large=True)
     assert time.monotonic() - started < 60
+
+
+class Flaky(Hover):
+    """Raises in initial_state() every other time it is asked, and in evaluate() later."""
+
+    def __init__(self):
+        super().__init__(fail=True)
+        self.asked = 0
+
+    def initial_state(self):
+        self.asked += 1
+        if self.asked % 2 == 0:
+            raise LookupError("no state today")
+        return []
+
+
+def test_controllers_that_fail_in_both_ways_on_many_threads_finish(scenario):
+    flaky = Flaky()
+    # The check before the study asks first (the 1st call: it passes); then every other run fails.
+    with pytest.warns(RuntimeWarning):
+        rows = helictl.montecarlo(scenario, 24, controllers={"flaky": flaky}, threads=2)
+    assert len(rows) == 24
+    assert (rows["status"] == "stopped").all()
