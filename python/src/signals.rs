@@ -19,13 +19,21 @@ const MEASUREMENT_LEN: usize = 14;
 /// The derivatives' name parts and units, order 1 to 4 (position) and 1 to 2 (yaw).
 const ORDERS: [(&str, &str); 4] = [("dot", "_s"), ("ddot", "_s2"), ("d3", "_s3"), ("d4", "_s4")];
 
-/// The measurement's names, in the order of `[x, y, z, vx, …, r, T_M, T_M1]`.
-pub fn measurement_keys() -> Vec<String> {
-    timeseries::header()[MEASUREMENT_AT..MEASUREMENT_AT + MEASUREMENT_LEN].to_vec()
+/// The measurement's names, in the order of `[x, y, z, vx, …, r, T_M, T_M1]` (made once).
+pub fn measurement_keys() -> &'static [String] {
+    static KEYS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    KEYS.get_or_init(|| {
+        timeseries::header()[MEASUREMENT_AT..MEASUREMENT_AT + MEASUREMENT_LEN].to_vec()
+    })
 }
 
-/// The reference's names: P_d, Ṗ_d … P_d⁽⁴⁾ (x, y, z each), then ψ_d, ψ̇_d, ψ̈_d.
-pub fn reference_keys() -> Vec<String> {
+/// The reference's names: P_d, Ṗ_d … P_d⁽⁴⁾ (x, y, z each), then ψ_d, ψ̇_d, ψ̈_d (made once).
+pub fn reference_keys() -> &'static [String] {
+    static KEYS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    KEYS.get_or_init(reference_keys_of_header)
+}
+
+fn reference_keys_of_header() -> Vec<String> {
     let h = timeseries::header();
     let at = |name: &str| h.iter().position(|c| c == name);
     // The time series' reference columns: xd_m, yd_m, zd_m, psid_rad.
@@ -48,13 +56,13 @@ pub fn reference_keys() -> Vec<String> {
 /// The measurement's names (`helictl.measurement_names()`).
 #[pyfunction]
 pub fn measurement_names() -> Vec<String> {
-    measurement_keys()
+    measurement_keys().to_vec()
 }
 
 /// The reference's names (`helictl.reference_names()`).
 #[pyfunction]
 pub fn reference_names() -> Vec<String> {
-    reference_keys()
+    reference_keys().to_vec()
 }
 
 /// The measurement's values in the order of [`measurement_keys`].
@@ -84,7 +92,7 @@ pub struct Names {
 
 impl Names {
     pub fn new(py: Python<'_>) -> Self {
-        let intern = |keys: Vec<String>| {
+        let intern = |keys: &[String]| {
             keys.iter()
                 .map(|k| PyString::intern(py, k).unbind())
                 .collect()
@@ -159,7 +167,7 @@ fn read(d: &Bound<'_, PyDict>, keys: &[String], what: &str) -> PyResult<Vec<f64>
 
 /// A measurement from a dict of [`measurement_keys`].
 pub fn measurement_of(d: &Bound<'_, PyDict>) -> PyResult<Measurement> {
-    let v = read(d, &measurement_keys(), "measurement")?;
+    let v = read(d, measurement_keys(), "measurement")?;
     Ok(Measurement {
         plant: PlantState::from_slice(&v[..12]),
         thrust: ThrustState {
@@ -171,7 +179,7 @@ pub fn measurement_of(d: &Bound<'_, PyDict>) -> PyResult<Measurement> {
 
 /// A reference sample from a dict of [`reference_keys`].
 pub fn reference_of(d: &Bound<'_, PyDict>) -> PyResult<ReferenceSample> {
-    let v = read(d, &reference_keys(), "reference")?;
+    let v = read(d, reference_keys(), "reference")?;
     let mut r = ReferenceSample::default();
     for (k, p) in r.position.iter_mut().enumerate() {
         *p = helictl::math::Vec3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
