@@ -36,6 +36,7 @@ pub mod control;
 pub mod linearization;
 pub mod math;
 pub mod model;
+pub mod num;
 pub mod observer;
 pub mod reference;
 

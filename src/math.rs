@@ -55,9 +55,10 @@ pub fn ln(x: f64) -> f64 {
 }
 
 /// The cross-product matrix `w×` of the paper, Eq. (1): `skew(w) * v == w.cross(&v)`.
-#[inline]
-pub fn skew(w: &Vec3) -> Mat3 {
-    Mat3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+#[inline(always)]
+pub fn skew<T: crate::num::Real>(w: &crate::num::V3<T>) -> crate::num::M3<T> {
+    let zero = T::zero();
+    crate::num::M3::new(zero, -w[2], w[1], w[2], zero, -w[0], -w[1], w[0], zero)
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 
 use super::ControlError;
 use crate::math::ln;
+use crate::num::{Checks, FirstCause, Real};
 
 /// Which Lyapunov term each constrained error gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -42,22 +43,36 @@ impl BarrierKind {
         name: &'static str,
         axis: usize,
     ) -> Result<(f64, f64), ControlError> {
+        let mut checks = FirstCause::new();
+        let weights = self.flagged(error, bound, bound * bound, name, axis, &mut checks);
+        checks.result(weights)
+    }
+
+    /// [`BarrierKind::weight_and_inverse`] over any [`Real`], with kb² given (`bound_sq`):
+    /// an error at or beyond its bound is flagged.
+    #[inline(always)]
+    pub fn flagged<T: Real>(
+        self,
+        error: T,
+        bound: T,
+        bound_sq: T,
+        name: &'static str,
+        axis: usize,
+        checks: &mut impl Checks<T, ControlError>,
+    ) -> (T, T) {
         match self {
             BarrierKind::Logarithmic => {
-                let gap = bound * bound - error * error;
-                if gap > 0.0 {
-                    Ok((1.0 / gap, gap))
-                } else {
-                    Err(ControlError::BarrierReached {
-                        error: name,
-                        axis,
-                        value: error,
-                        bound,
-                    })
-                }
+                let gap = bound_sq - error * error;
+                checks.flag(gap.not_gt(T::zero()), || ControlError::BarrierReached {
+                    error: name,
+                    axis,
+                    value: error.lane(0),
+                    bound: bound.lane(0),
+                });
+                (T::one() / gap, gap)
             }
-            BarrierKind::Quadratic => Ok((1.0 / (bound * bound), bound * bound)),
-            BarrierKind::Unit => Ok((1.0, 1.0)),
+            BarrierKind::Quadratic => (T::one() / bound_sq, bound_sq),
+            BarrierKind::Unit => (T::one(), T::one()),
         }
     }
 

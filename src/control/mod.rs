@@ -12,14 +12,17 @@
 mod backstepping;
 mod barrier;
 mod gains;
+mod law;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
 pub use gains::{BacksteppingGains, BarrierBounds};
+pub use law::{BacksteppingLaw, Cascade};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;
 use crate::model::{Attitude, ModelError, PlantState, ThrustState};
+use crate::num::{Real, V3};
 use crate::reference::ReferenceSample;
 
 /// Number of controller states the closed loop reserves. A controller uses the first ones it
@@ -27,32 +30,32 @@ use crate::reference::ReferenceSample;
 pub const CONTROLLER_STATES: usize = 16;
 
 /// The internal states of a controller (observers, filters).
-pub type ControllerState = nalgebra::SVector<f64, CONTROLLER_STATES>;
+pub type ControllerState<T = f64> = nalgebra::SVector<T, CONTROLLER_STATES>;
 
 /// What the controller measures: the plant and the thrust extension of Eq. (4).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Measurement {
+pub struct Measurement<T: Real = f64> {
     /// Rigid-body states.
-    pub plant: PlantState,
+    pub plant: PlantState<T>,
     /// T_M and T_M1.
-    pub thrust: ThrustState,
+    pub thrust: ThrustState<T>,
 }
 
 /// The tracking errors e1..e6 of Steps 1–6 (also used for barrier usage |e|/kb).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct TrackingErrors {
+pub struct TrackingErrors<T: Real = f64> {
     /// e1 = x1, m.
-    pub e1: Vec3,
+    pub e1: V3<T>,
     /// e2 = x2 − x2c, m/s.
-    pub e2: Vec3,
+    pub e2: V3<T>,
     /// e3 = x3 − x3c, m/s².
-    pub e3: Vec3,
+    pub e3: V3<T>,
     /// e4 = x4 − x4c, m/s³.
-    pub e4: Vec3,
+    pub e4: V3<T>,
     /// e5 = x5, rad.
-    pub e5: f64,
+    pub e5: T,
     /// e6 = x6 − x6c, rad/s.
-    pub e6: f64,
+    pub e6: T,
 }
 
 impl TrackingErrors {

@@ -13,7 +13,10 @@
 //! point and inverts the map in closed form.
 
 use crate::math::{Mat3, Vec3};
-use crate::model::{Attitude, HelicopterParams, ModelError, PlantState, ThrustState, SINGULAR_COS};
+use crate::model::{
+    Attitude, HelicopterParams, ModelError, PlantState, Prepared, ThrustState, SINGULAR_COS,
+};
+use crate::num::{Checks, FirstCause, Mask, Real, M3, V3};
 use crate::reference::ReferenceSample;
 
 /// β1 of Eq. (6): `ω̇ × e3 = β1 ω̇` (β1 = −e3×).
@@ -24,19 +27,19 @@ pub const MIN_THRUST_N: f64 = 1e-9;
 
 /// The transformed coordinates x1..x6 of Eq. (5).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LinearizedOutputs {
+pub struct LinearizedOutputs<T: Real = f64> {
     /// x1 = P − P_d, position error, m.
-    pub x1: Vec3,
+    pub x1: V3<T>,
     /// x2 = V − Ṗ_d, velocity error, m/s.
-    pub x2: Vec3,
+    pub x2: V3<T>,
     /// x3 = g e3 − (T_M/m) R e3 − P̈_d, acceleration error of the controllable force, m/s².
-    pub x3: Vec3,
+    pub x3: V3<T>,
     /// x4 = −(T_M1/m) R e3 − (T_M/m) R ω× e3 − P_d⁽³⁾, its rate, m/s³.
-    pub x4: Vec3,
+    pub x4: V3<T>,
     /// x5 = ψ − ψ_d, yaw error, rad.
-    pub x5: f64,
+    pub x5: T,
     /// x6 = h3 ω − ψ̇_d, yaw-rate error, rad/s.
-    pub x6: f64,
+    pub x6: T,
 }
 
 impl LinearizedOutputs {
@@ -50,33 +53,44 @@ impl LinearizedOutputs {
         reference: &ReferenceSample,
         attitude: &Attitude,
     ) -> Self {
-        Self::from_rotation(
-            params,
-            plant,
-            thrust,
-            reference,
-            attitude,
-            &attitude.rotation(),
-        )
+        Self::of(&Prepared::of(params), plant, thrust, reference, attitude)
+    }
+}
+
+impl<T: Real> LinearizedOutputs<T> {
+    /// [`LinearizedOutputs::with_attitude`] over any [`Real`].
+    #[inline(always)]
+    pub fn of(
+        p: &Prepared<T>,
+        plant: &PlantState<T>,
+        thrust: &ThrustState<T>,
+        reference: &ReferenceSample<T>,
+        attitude: &Attitude<T>,
+    ) -> Self {
+        Self::from_rotation(p, plant, thrust, reference, attitude, &attitude.rotation())
     }
 
     /// Eq. (5) with R already formed. ω×e3 = [ω_y, −ω_x, 0], so R (ω×e3) = ω_y R₀ − ω_x R₁
     /// (R_i the columns of R): no general 3×3 product.
     #[inline(always)]
     fn from_rotation(
-        params: &HelicopterParams,
-        plant: &PlantState,
-        thrust: &ThrustState,
-        reference: &ReferenceSample,
-        attitude: &Attitude,
-        r: &Mat3,
+        p: &Prepared<T>,
+        plant: &PlantState<T>,
+        thrust: &ThrustState<T>,
+        reference: &ReferenceSample<T>,
+        attitude: &Attitude<T>,
+        r: &M3<T>,
     ) -> Self {
-        let inv_m = 1.0 / params.mass_kg;
-        let sec_theta = 1.0 / attitude.c_theta;
-        let yaw_row = Vec3::new(0.0, attitude.s_phi * sec_theta, attitude.c_phi * sec_theta);
+        let inv_m = p.inv_mass;
+        let sec_theta = T::one() / attitude.c_theta;
+        let yaw_row = V3::new(
+            T::zero(),
+            attitude.s_phi * sec_theta,
+            attitude.c_phi * sec_theta,
+        );
         let w = plant.body_rate_rad_s;
         let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
-        let (p, psi) = (&reference.position, &reference.yaw);
+        let (pd, psi) = (&reference.position, &reference.yaw);
         let (r0, r1, r_e3) = (
             r.column(0).into_owned(),
             r.column(1).into_owned(),
@@ -85,10 +99,10 @@ impl LinearizedOutputs {
         let scale = tm * inv_m;
         let r_wx_e3 = r0 * w[1] - r1 * w[0];
         LinearizedOutputs {
-            x1: plant.position_m - p[0],
-            x2: plant.velocity_m_s - p[1],
-            x3: Vec3::new(0.0, 0.0, params.gravity_m_s2) - r_e3 * scale - p[2],
-            x4: -r_e3 * (tm1 * inv_m) - r_wx_e3 * scale - p[3],
+            x1: plant.position_m - pd[0],
+            x2: plant.velocity_m_s - pd[1],
+            x3: V3::new(T::zero(), T::zero(), p.gravity_m_s2) - r_e3 * scale - pd[2],
+            x4: -r_e3 * (tm1 * inv_m) - r_wx_e3 * scale - pd[3],
             x5: plant.attitude_rad[2] - psi[0],
             x6: yaw_row.dot(&w) - psi[1],
         }
@@ -97,35 +111,35 @@ impl LinearizedOutputs {
 
 /// The extended inputs of Eq. (4): T_M2 and the body moment τ.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ExtendedInput {
+pub struct ExtendedInput<T: Real = f64> {
     /// T_M2 = T̈_M, N/s².
-    pub thrust_accel_n_s2: f64,
+    pub thrust_accel_n_s2: T,
     /// Body moment τ, N·m.
-    pub torque_n_m: Vec3,
+    pub torque_n_m: V3<T>,
 }
 
 /// Eq. (5)–(6) evaluated at one state and reference sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Linearization {
+pub struct Linearization<T: Real = f64> {
     /// Trigonometry of the attitude.
-    pub attitude: Attitude,
+    pub attitude: Attitude<T>,
     /// R.
-    pub rotation: Mat3,
+    pub rotation: M3<T>,
     /// h3 = [0, sφ secθ, cφ secθ], the third row of H (the paper's α₁(t) of Eq. (5)).
-    pub yaw_row: Vec3,
+    pub yaw_row: V3<T>,
     /// x1..x6.
-    pub outputs: LinearizedOutputs,
+    pub outputs: LinearizedOutputs<T>,
     /// F1: u1 at T_M2 = 0, τ = 0, m/s⁴.
-    pub drift_u1: Vec3,
+    pub drift_u1: V3<T>,
     /// F2: u2 at τ = 0, rad/s².
-    pub drift_u2: f64,
+    pub drift_u2: T,
     /// (T_M/m) R β1 J⁻¹, the gain from τ (and d2) to ẋ4, Eq. (6).
-    pub torque_to_x4: Mat3,
+    pub torque_to_x4: M3<T>,
     /// h3 J⁻¹, the gain from τ (and d2) to ẋ6, Eq. (6).
-    pub torque_to_x6: Vec3,
-    thrust_n: f64,
-    mass_kg: f64,
-    inertia_kg_m2: Vec3,
+    pub torque_to_x6: V3<T>,
+    thrust_n: T,
+    mass_kg: T,
+    inertia_kg_m2: V3<T>,
 }
 
 impl Linearization {
@@ -137,10 +151,9 @@ impl Linearization {
         thrust: &ThrustState,
         reference: &ReferenceSample,
     ) -> Result<Self, ModelError> {
-        let attitude = Attitude::checked(&plant.attitude_rad)?;
-        Ok(Self::with_attitude(
-            params, plant, thrust, reference, attitude,
-        ))
+        let mut checks = FirstCause::new();
+        let lin = Self::flagged(&Prepared::of(params), plant, thrust, reference, &mut checks);
+        checks.result(lin)
     }
 
     /// [`Linearization::new`] with the trigonometry of the attitude already computed (and
@@ -153,20 +166,60 @@ impl Linearization {
         reference: &ReferenceSample,
         attitude: Attitude,
     ) -> Self {
+        Self::at(&Prepared::of(params), plant, thrust, reference, attitude)
+    }
+
+    /// Closed-form inverse of Eq. (6): the [T_M2; τ] that produce (u1, u2).
+    ///
+    /// With v = m Rᵀ(u1 − F1) = [−T_M w_y, T_M w_x, −T_M2] and w = J⁻¹τ:
+    /// T_M2 = −v_z, w_x = v_y/T_M, w_y = −v_x/T_M, w_z = (cθ (u2 − F2) − sφ w_y)/cφ.
+    /// Singular where T_M ≤ 0 or cos φ ≈ 0 (cos θ ≈ 0 is refused by [`Linearization::new`]).
+    pub fn inverse(&self, u1: &Vec3, u2: f64) -> Result<ExtendedInput, ModelError> {
+        let mut checks = FirstCause::new();
+        let input = self.inverse_flagged(u1, u2, &mut checks);
+        checks.result(input)
+    }
+}
+
+impl<T: Real> Linearization<T> {
+    /// [`Linearization::new`] over any [`Real`]: a singular attitude is flagged.
+    #[inline(always)]
+    pub fn flagged(
+        p: &Prepared<T>,
+        plant: &PlantState<T>,
+        thrust: &ThrustState<T>,
+        reference: &ReferenceSample<T>,
+        checks: &mut impl Checks<T, ModelError>,
+    ) -> Self {
+        let attitude = Attitude::flagged(&plant.attitude_rad, checks);
+        Self::at(p, plant, thrust, reference, attitude)
+    }
+
+    /// [`Linearization::with_attitude`] over any [`Real`].
+    #[inline(always)]
+    pub fn at(
+        p: &Prepared<T>,
+        plant: &PlantState<T>,
+        thrust: &ThrustState<T>,
+        reference: &ReferenceSample<T>,
+        attitude: Attitude<T>,
+    ) -> Self {
         let r = attitude.rotation();
-        let outputs =
-            LinearizedOutputs::from_rotation(params, plant, thrust, reference, &attitude, &r);
-        let m = params.mass_kg;
-        let j = Vec3::from(params.inertia_kg_m2);
+        let outputs = LinearizedOutputs::from_rotation(p, plant, thrust, reference, &attitude, &r);
+        let j = p.inertia_kg_m2;
         // One division each, shared by every term below (divisions dominate the cost).
-        let inv_m = 1.0 / m;
-        let inv_j = j.map(|v| 1.0 / v);
-        let sec_theta = 1.0 / attitude.c_theta;
+        let inv_m = p.inv_mass;
+        let inv_j = p.inv_inertia;
+        let sec_theta = T::one() / attitude.c_theta;
         let tan_theta = attitude.s_theta * sec_theta;
-        let yaw_row = Vec3::new(0.0, attitude.s_phi * sec_theta, attitude.c_phi * sec_theta);
+        let yaw_row = V3::new(
+            T::zero(),
+            attitude.s_phi * sec_theta,
+            attitude.c_phi * sec_theta,
+        );
         let w = plant.body_rate_rad_s;
         let (tm, tm1) = (thrust.thrust_n, thrust.thrust_rate_n_s);
-        let p = &reference.position;
+        let pd = &reference.position;
         let psi = &reference.yaw;
 
         // Closed forms of the products with e3 and β1 (see LinearizedOutputs::from_rotation);
@@ -174,20 +227,20 @@ impl Linearization {
         let (r0, r1) = (r.column(0).into_owned(), r.column(1).into_owned());
         let scale = tm * inv_m;
         let r_wx_e3 = r0 * w[1] - r1 * w[0];
-        let r_wx_wx_e3 = r * Vec3::new(w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1]));
+        let r_wx_wx_e3 = r * V3::new(w[0] * w[2], w[1] * w[2], -(w[0] * w[0] + w[1] * w[1]));
 
         // Gyroscopic acceleration J⁻¹ ω×Jω.
         let gyro = w.cross(&j.component_mul(&w)).component_mul(&inv_j);
-        let torque_to_x4 = Mat3::from_columns(&[
+        let torque_to_x4 = M3::from_columns(&[
             r1 * (-scale * inv_j[0]),
             r0 * (scale * inv_j[1]),
-            Vec3::zeros(),
+            V3::zeros(),
         ]);
         // (T_M/m) R β1 J⁻¹ (J gyro) = (T_M/m) R β1 gyro.
         let drift_u1 = (r0 * gyro[1] - r1 * gyro[0]) * scale
-            - r_wx_e3 * (2.0 * tm1 * inv_m)
+            - r_wx_e3 * (T::splat(2.0) * tm1 * inv_m)
             - r_wx_wx_e3 * scale
-            - p[4];
+            - pd[4];
 
         // ḣ3 ω with (φ̇, θ̇) = first two rows of H ω (H from Attitude::attitude_matrix).
         let (sf, cf) = (attitude.s_phi, attitude.c_phi);
@@ -197,7 +250,6 @@ impl Linearization {
         let dh_r = -sf * sec_theta * phi_dot + cf * tan_theta * sec_theta * theta_dot;
         let torque_to_x6 = yaw_row.component_mul(&inv_j);
         let drift_u2 = -yaw_row.dot(&gyro) + dh_q * w[1] + dh_r * w[2] - psi[2];
-
         Self {
             attitude,
             rotation: r,
@@ -208,11 +260,50 @@ impl Linearization {
             torque_to_x4,
             torque_to_x6,
             thrust_n: tm,
-            mass_kg: m,
+            mass_kg: p.mass_kg,
             inertia_kg_m2: j,
         }
     }
 
+    /// [`Linearization::inverse`] over any [`Real`]: a singular point is flagged.
+    #[inline(always)]
+    pub fn inverse_flagged(
+        &self,
+        u1: &V3<T>,
+        u2: T,
+        checks: &mut impl Checks<T, ModelError>,
+    ) -> ExtendedInput<T> {
+        let tm = self.thrust_n;
+        checks.flag(tm.is_nan().or(tm.le(T::splat(MIN_THRUST_N))), || {
+            ModelError::NonPositiveThrust {
+                thrust_n: tm.lane(0),
+            }
+        });
+        let att = &self.attitude;
+        checks.flag(att.c_phi.abs().lt(T::splat(SINGULAR_COS)), || {
+            ModelError::SingularRoll {
+                phi_rad: libm::atan2(att.s_phi.lane(0), att.c_phi.lane(0)),
+            }
+        });
+        let v = self.rotation.transpose() * (u1 - self.drift_u1) * self.mass_kg;
+        let wx = v[1] / tm;
+        let wy = -v[0] / tm;
+        let wz = (att.c_theta * (u2 - self.drift_u2) - att.s_phi * wy) / att.c_phi;
+        let torque = V3::new(wx, wy, wz).component_mul(&self.inertia_kg_m2);
+        checks.flag(
+            T::any_not_finite(&[v[2], torque[0], torque[1], torque[2]]),
+            || ModelError::NotFinite {
+                what: "decoupling inverse",
+            },
+        );
+        ExtendedInput {
+            thrust_accel_n_s2: -v[2],
+            torque_n_m: torque,
+        }
+    }
+}
+
+impl Linearization {
     /// F of Eq. (6), `[F1; F2]`: [u1; u2] when T_M2 = 0 and τ = 0.
     pub fn drift(&self) -> nalgebra::Vector4<f64> {
         nalgebra::Vector4::new(
@@ -246,39 +337,6 @@ impl Linearization {
             - self.torque_to_x4 * input.torque_n_m;
         let u2 = self.drift_u2 + self.torque_to_x6.dot(&input.torque_n_m);
         (u1, u2)
-    }
-
-    /// Closed-form inverse of Eq. (6): the [T_M2; τ] that produce (u1, u2).
-    ///
-    /// With v = m Rᵀ(u1 − F1) = [−T_M w_y, T_M w_x, −T_M2] and w = J⁻¹τ:
-    /// T_M2 = −v_z, w_x = v_y/T_M, w_y = −v_x/T_M, w_z = (cθ (u2 − F2) − sφ w_y)/cφ.
-    /// Singular where T_M ≤ 0 or cos φ ≈ 0 (cos θ ≈ 0 is refused by [`Linearization::new`]).
-    pub fn inverse(&self, u1: &Vec3, u2: f64) -> Result<ExtendedInput, ModelError> {
-        if self.thrust_n.is_nan() || self.thrust_n <= MIN_THRUST_N {
-            return Err(ModelError::NonPositiveThrust {
-                thrust_n: self.thrust_n,
-            });
-        }
-        let att = &self.attitude;
-        if att.c_phi.abs() < SINGULAR_COS {
-            return Err(ModelError::SingularRoll {
-                phi_rad: libm::atan2(att.s_phi, att.c_phi),
-            });
-        }
-        let v = self.rotation.transpose() * (u1 - self.drift_u1) * self.mass_kg;
-        let wx = v[1] / self.thrust_n;
-        let wy = -v[0] / self.thrust_n;
-        let wz = (att.c_theta * (u2 - self.drift_u2) - att.s_phi * wy) / att.c_phi;
-        let torque = Vec3::new(wx, wy, wz).component_mul(&self.inertia_kg_m2);
-        if !(v[2].is_finite() && torque.iter().all(|t| t.is_finite())) {
-            return Err(ModelError::NotFinite {
-                what: "decoupling inverse",
-            });
-        }
-        Ok(ExtendedInput {
-            thrust_accel_n_s2: -v[2],
-            torque_n_m: torque,
-        })
     }
 }
 

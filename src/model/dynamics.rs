@@ -1,8 +1,12 @@
 //! Right-hand side of the plant, Eq. (1), and of its dynamic extension, Eq. (4).
+//!
+//! Written once over [`Real`] on [`Prepared`] parameters (`rigid_body`, `plant`); the
+//! functions on [`HelicopterParams`] are their `f64` forms.
 
-use super::rotor::{body_force_n, body_torque_n_m};
-use super::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustState};
+use super::rotor::{force, torque};
+use super::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
 use crate::math::{skew, Vec3};
+use crate::num::{Real, V3};
 
 /// Time derivative of the rigid-body state under body force `force_n` and moment `torque_n_m`
 /// (both body frame) and the disturbances d1 (m/s², earth frame) and d2 (N·m, body frame).
@@ -32,15 +36,30 @@ pub fn rigid_body_derivative_with(
     d1_m_s2: &Vec3,
     d2_n_m: &Vec3,
 ) -> PlantState {
+    let p = Prepared::of(params);
+    rigid_body(&p, state, att, force_n, torque_n_m, d1_m_s2, d2_n_m)
+}
+
+/// Eq. (1) over any [`Real`] ([`rigid_body_derivative_with`]).
+#[inline(always)]
+pub fn rigid_body<T: Real>(
+    p: &Prepared<T>,
+    state: &PlantState<T>,
+    att: &Attitude<T>,
+    force_n: &V3<T>,
+    torque_n_m: &V3<T>,
+    d1_m_s2: &V3<T>,
+    d2_n_m: &V3<T>,
+) -> PlantState<T> {
     let r = att.rotation();
     let w = state.body_rate_rad_s;
-    let j = Vec3::from(params.inertia_kg_m2);
+    let j = p.inertia_kg_m2;
     let jw = j.component_mul(&w);
-    let gravity = Vec3::new(0.0, 0.0, params.gravity_m_s2);
+    let gravity = V3::new(T::zero(), T::zero(), p.gravity_m_s2);
     let moment = -skew(&w) * jw + torque_n_m + d2_n_m;
     PlantState {
         position_m: state.velocity_m_s,
-        velocity_m_s: gravity + r * force_n / params.mass_kg + d1_m_s2,
+        velocity_m_s: gravity + r * force_n / p.mass_kg + d1_m_s2,
         attitude_rad: att.attitude_matrix() * w,
         body_rate_rad_s: moment.component_div(&j),
     }
@@ -69,13 +88,27 @@ pub fn plant_derivative_with(
     d1_m_s2: &Vec3,
     d2_n_m: &Vec3,
 ) -> PlantState {
-    let force = body_force_n(params.force_model, input);
-    let torque = body_torque_n_m(params, input);
-    rigid_body_derivative_with(params, state, att, &force, &torque, d1_m_s2, d2_n_m)
+    plant(&Prepared::of(params), state, att, input, d1_m_s2, d2_n_m)
+}
+
+/// [`plant_derivative_with`] over any [`Real`].
+#[inline(always)]
+pub fn plant<T: Real>(
+    p: &Prepared<T>,
+    state: &PlantState<T>,
+    att: &Attitude<T>,
+    input: &RotorInputs<T>,
+    d1_m_s2: &V3<T>,
+    d2_n_m: &V3<T>,
+) -> PlantState<T> {
+    let f = force(p.force_model, input);
+    let tau = torque(p, input);
+    rigid_body(p, state, att, &f, &tau, d1_m_s2, d2_n_m)
 }
 
 /// Eq. (4): Ṫ_M = T_M1, Ṫ_M1 = T_M2.
-pub fn thrust_derivative(thrust: &ThrustState, thrust_accel_n_s2: f64) -> ThrustState {
+#[inline(always)]
+pub fn thrust_derivative<T: Real>(thrust: &ThrustState<T>, thrust_accel_n_s2: T) -> ThrustState<T> {
     ThrustState {
         thrust_n: thrust.thrust_rate_n_s,
         thrust_rate_n_s: thrust_accel_n_s2,

@@ -1,34 +1,46 @@
 //! Rotation matrix R and attitude matrix H of Eq. (1), from one evaluation of the trigonometry.
 
 use super::ModelError;
-use crate::math::{sin_cos, Mat3, Vec3};
+use crate::math::Vec3;
+use crate::num::{Checks, FirstCause, Mask, Real, M3, V3};
 
 /// |cos| below which an Euler angle is treated as singular (θ or φ within ~0.06° of ±90°).
 pub const SINGULAR_COS: f64 = 1e-3;
 
 /// Sines and cosines of (φ, θ, ψ), computed once and shared by every map that needs them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
+pub struct Attitude<T = f64> {
     /// sin φ
-    pub s_phi: f64,
+    pub s_phi: T,
     /// cos φ
-    pub c_phi: f64,
+    pub c_phi: T,
     /// sin θ
-    pub s_theta: f64,
+    pub s_theta: T,
     /// cos θ
-    pub c_theta: f64,
+    pub c_theta: T,
     /// sin ψ
-    pub s_psi: f64,
+    pub s_psi: T,
     /// cos ψ
-    pub c_psi: f64,
+    pub c_psi: T,
 }
 
 impl Attitude {
+    /// Like [`Attitude::new`], but refuses |cos θ| < [`SINGULAR_COS`] (H and sec θ undefined)
+    /// and |θ| ≥ 90° (an integrator step that jumped over the singularity).
+    pub fn checked(attitude_rad: &Vec3) -> Result<Self, ModelError> {
+        let mut checks = FirstCause::new();
+        let att = Self::flagged(attitude_rad, &mut checks);
+        checks.result(att)
+    }
+}
+
+impl<T: Real> Attitude<T> {
     /// Trigonometry of `(φ, θ, ψ)`; no singularity check.
-    pub fn new(attitude_rad: &Vec3) -> Self {
-        let (s_phi, c_phi) = sin_cos(attitude_rad[0]);
-        let (s_theta, c_theta) = sin_cos(attitude_rad[1]);
-        let (s_psi, c_psi) = sin_cos(attitude_rad[2]);
+    #[inline(always)]
+    pub fn new(attitude_rad: &V3<T>) -> Self {
+        let (s_phi, c_phi) = attitude_rad[0].sin_cos();
+        let (s_theta, c_theta) = attitude_rad[1].sin_cos();
+        let (s_psi, c_psi) = attitude_rad[2].sin_cos();
         Self {
             s_phi,
             c_phi,
@@ -39,24 +51,25 @@ impl Attitude {
         }
     }
 
-    /// Like [`Attitude::new`], but refuses |cos θ| < [`SINGULAR_COS`] (H and sec θ undefined)
-    /// and |θ| ≥ 90° (an integrator step that jumped over the singularity).
-    pub fn checked(attitude_rad: &Vec3) -> Result<Self, ModelError> {
-        if !attitude_rad.iter().all(|v| v.is_finite()) {
-            return Err(ModelError::NotFinite { what: "attitude" });
-        }
+    /// [`Attitude::checked`] over any [`Real`]: the failures flagged in `checks`.
+    #[inline(always)]
+    pub fn flagged(attitude_rad: &V3<T>, checks: &mut impl Checks<T, ModelError>) -> Self {
+        checks.flag(T::any_not_finite(attitude_rad.as_slice()), || {
+            ModelError::NotFinite { what: "attitude" }
+        });
         let att = Self::new(attitude_rad);
-        if att.c_theta.abs() < SINGULAR_COS || attitude_rad[1].abs() >= core::f64::consts::FRAC_PI_2
-        {
-            return Err(ModelError::SingularPitch {
-                theta_rad: attitude_rad[1],
-            });
-        }
-        Ok(att)
+        let theta = attitude_rad[1];
+        let singular = att.c_theta.abs().lt(T::splat(SINGULAR_COS));
+        let past = theta.abs().ge(T::splat(core::f64::consts::FRAC_PI_2));
+        checks.flag(singular.or(past), || ModelError::SingularPitch {
+            theta_rad: theta.lane(0),
+        });
+        att
     }
 
     /// Rotation matrix R of the body frame relative to the earth frame, Eq. (1).
-    pub fn rotation(&self) -> Mat3 {
+    #[inline(always)]
+    pub fn rotation(&self) -> M3<T> {
         let (sf, cf, st, ct, sp, cp) = (
             self.s_phi,
             self.c_phi,
@@ -65,7 +78,7 @@ impl Attitude {
             self.s_psi,
             self.c_psi,
         );
-        Mat3::new(
+        M3::new(
             ct * cp,
             st * sf * cp - cf * sp,
             cf * st * cp + sf * sp,
@@ -79,17 +92,19 @@ impl Attitude {
     }
 
     /// Attitude matrix H with Ω̇ = H ω, Eq. (1). Requires cos θ ≠ 0.
-    pub fn attitude_matrix(&self) -> Mat3 {
+    #[inline(always)]
+    pub fn attitude_matrix(&self) -> M3<T> {
         let t = self.s_theta / self.c_theta;
-        let sec = 1.0 / self.c_theta;
-        Mat3::new(
-            1.0,
+        let sec = T::one() / self.c_theta;
+        let (zero, one) = (T::zero(), T::one());
+        M3::new(
+            one,
             self.s_phi * t,
             self.c_phi * t,
-            0.0,
+            zero,
             self.c_phi,
             -self.s_phi,
-            0.0,
+            zero,
             self.s_phi * sec,
             self.c_phi * sec,
         )
@@ -97,7 +112,12 @@ impl Attitude {
 
     /// Third row of H, `[0, sin φ sec θ, cos φ sec θ]`: the row vector the paper calls α₁(t)
     /// in Eq. (5) (not the virtual control α₁ of Eq. (13)). ψ̇ = `yaw_row · ω`.
-    pub fn yaw_row(&self) -> Vec3 {
-        Vec3::new(0.0, self.s_phi / self.c_theta, self.c_phi / self.c_theta)
+    #[inline(always)]
+    pub fn yaw_row(&self) -> V3<T> {
+        V3::new(
+            T::zero(),
+            self.s_phi / self.c_theta,
+            self.c_phi / self.c_theta,
+        )
     }
 }

@@ -14,11 +14,13 @@
 pub mod dynamics;
 mod kinematics;
 mod params;
+mod prepared;
 pub mod rotor;
 mod state;
 
 pub use kinematics::{Attitude, SINGULAR_COS};
 pub use params::{ForceModel, HelicopterParams};
+pub use prepared::Prepared;
 pub use state::{PlantState, RotorInputs, ThrustState};
 
 /// Why a model quantity could not be computed: the point is singular for the map asked for.

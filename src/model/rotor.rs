@@ -1,25 +1,41 @@
 //! Rotor forces and moments: Eq. (2), Eq. (3) and the inverse of Eq. (3).
+//!
+//! Each map is written once over [`Real`] on [`Prepared`] parameters (`force`, `torque`,
+//! `inputs_for_torque`); the functions on [`HelicopterParams`] are their `f64` forms.
 
-use super::{ForceModel, HelicopterParams, ModelError, RotorInputs};
-use crate::math::{sin_cos, Vec3};
+use super::{ForceModel, HelicopterParams, ModelError, Prepared, RotorInputs};
+use crate::math::Vec3;
+use crate::num::{Checks, FirstCause, Real, V3};
 
 /// Main-rotor reaction torque Q_m = c_mq T_M^1.5 + d_mq, N·m (Section 2, after Eq. (3)).
 ///
 /// T_M^1.5 is taken as `T_M·sqrt(T_M)` for T_M ≥ 0 and as 0 below (no real value exists).
 pub fn main_rotor_torque_n_m(params: &HelicopterParams, thrust_n: f64) -> f64 {
-    let t = thrust_n.max(0.0);
-    params.c_mq_m_per_sqrt_n * t * crate::math::sqrt(t) + params.d_mq_n_m
+    main_rotor_torque(&Prepared::of(params), thrust_n)
+}
+
+/// [`main_rotor_torque_n_m`] over any [`Real`].
+#[inline(always)]
+pub fn main_rotor_torque<T: Real>(p: &Prepared<T>, thrust_n: T) -> T {
+    let t = thrust_n.max(T::zero());
+    p.c_mq * t * t.sqrt() + p.d_mq
 }
 
 /// Body-frame force f, Eq. (2), or its simplification `[0, 0, -T_M]`, N.
 pub fn body_force_n(model: ForceModel, input: &RotorInputs) -> Vec3 {
+    force(model, input)
+}
+
+/// [`body_force_n`] over any [`Real`].
+#[inline(always)]
+pub fn force<T: Real>(model: ForceModel, input: &RotorInputs<T>) -> V3<T> {
     let tm = input.main_thrust_n;
     match model {
-        ForceModel::Simplified => Vec3::new(0.0, 0.0, -tm),
+        ForceModel::Simplified => V3::new(T::zero(), T::zero(), -tm),
         ForceModel::Flapping => {
-            let (sa, ca) = sin_cos(input.flap_a_rad);
-            let (sb, cb) = sin_cos(input.flap_b_rad);
-            Vec3::new(
+            let (sa, ca) = input.flap_a_rad.sin_cos();
+            let (sb, cb) = input.flap_b_rad.sin_cos();
+            V3::new(
                 -sa * cb * tm,
                 ca * sb * tm - input.tail_thrust_n,
                 -ca * cb * tm,
@@ -30,16 +46,22 @@ pub fn body_force_n(model: ForceModel, input: &RotorInputs) -> Vec3 {
 
 /// Body-frame moment τ, Eq. (3), N·m.
 pub fn body_torque_n_m(params: &HelicopterParams, input: &RotorInputs) -> Vec3 {
+    torque(&Prepared::of(params), input)
+}
+
+/// [`body_torque_n_m`] over any [`Real`].
+#[inline(always)]
+pub fn torque<T: Real>(p: &Prepared<T>, input: &RotorInputs<T>) -> V3<T> {
     let (tm, tt, a, b) = (
         input.main_thrust_n,
         input.tail_thrust_n,
         input.flap_a_rad,
         input.flap_b_rad,
     );
-    Vec3::new(
-        params.z_m_m * b * tm - params.z_t_m * tt + params.c_mb_n_m_per_rad * b,
-        params.z_m_m * a * tm + params.c_ma_n_m_per_rad * a,
-        params.x_t_m * tt - main_rotor_torque_n_m(params, tm),
+    V3::new(
+        p.z_m * b * tm - p.z_t * tt + p.c_mb * b,
+        p.z_m * a * tm + p.c_ma * a,
+        p.x_t * tt - main_rotor_torque(p, tm),
     )
 }
 
@@ -52,34 +74,39 @@ pub fn rotor_inputs_for_torque(
     thrust_n: f64,
     torque_n_m: &Vec3,
 ) -> Result<RotorInputs, ModelError> {
-    let tiny = 1e-12;
-    if params.x_t_m.abs() < tiny {
-        return Err(ModelError::FlappingDenominator {
-            term: "x_t",
-            value: params.x_t_m,
+    let mut checks = FirstCause::new();
+    let inputs = inputs_for_torque(&Prepared::of(params), thrust_n, torque_n_m, &mut checks);
+    checks.result(inputs)
+}
+
+/// [`rotor_inputs_for_torque`] over any [`Real`]: a vanishing denominator is flagged.
+#[inline(always)]
+pub fn inputs_for_torque<T: Real>(
+    p: &Prepared<T>,
+    thrust_n: T,
+    torque_n_m: &V3<T>,
+    checks: &mut impl Checks<T, ModelError>,
+) -> RotorInputs<T> {
+    let tiny = T::splat(1e-12);
+    let den_a = p.z_m * thrust_n + p.c_ma;
+    let den_b = p.z_m * thrust_n + p.c_mb;
+    for (term, value) in [
+        ("x_t", p.x_t),
+        ("z_m T_M + c_ma", den_a),
+        ("z_m T_M + c_mb", den_b),
+    ] {
+        checks.flag(value.abs().lt(tiny), || ModelError::FlappingDenominator {
+            term,
+            value: value.lane(0),
         });
     }
-    let den_a = params.z_m_m * thrust_n + params.c_ma_n_m_per_rad;
-    if den_a.abs() < tiny {
-        return Err(ModelError::FlappingDenominator {
-            term: "z_m T_M + c_ma",
-            value: den_a,
-        });
-    }
-    let den_b = params.z_m_m * thrust_n + params.c_mb_n_m_per_rad;
-    if den_b.abs() < tiny {
-        return Err(ModelError::FlappingDenominator {
-            term: "z_m T_M + c_mb",
-            value: den_b,
-        });
-    }
-    let tail = (torque_n_m[2] + main_rotor_torque_n_m(params, thrust_n)) / params.x_t_m;
-    Ok(RotorInputs {
+    let tail = (torque_n_m[2] + main_rotor_torque(p, thrust_n)) / p.x_t;
+    RotorInputs {
         main_thrust_n: thrust_n,
         tail_thrust_n: tail,
         flap_a_rad: torque_n_m[1] / den_a,
-        flap_b_rad: (torque_n_m[0] + params.z_t_m * tail) / den_b,
-    })
+        flap_b_rad: (torque_n_m[0] + p.z_t * tail) / den_b,
+    }
 }
 
 /// Hover trim of the simplified model: T_M = m g and the (T_T, a, b) giving τ = 0.

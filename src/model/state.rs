@@ -2,18 +2,41 @@
 
 use super::HelicopterParams;
 use crate::math::Vec3;
+use crate::num::{Real, V3};
 
 /// The 12 rigid-body states of Eq. (1): P, V, Ω = (φ, θ, ψ), ω = (p, q, r).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlantState {
+pub struct PlantState<T: Real = f64> {
     /// Position P = (x, y, z), m (z down).
-    pub position_m: Vec3,
+    pub position_m: V3<T>,
     /// Velocity V = (v_x, v_y, v_z), m/s.
-    pub velocity_m_s: Vec3,
+    pub velocity_m_s: V3<T>,
     /// Euler angles Ω = (φ, θ, ψ), rad.
-    pub attitude_rad: Vec3,
+    pub attitude_rad: V3<T>,
     /// Body rates ω = (p, q, r), rad/s.
-    pub body_rate_rad_s: Vec3,
+    pub body_rate_rad_s: V3<T>,
+}
+
+impl<T: Real> PlantState<T> {
+    /// From `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]`.
+    #[inline(always)]
+    pub fn from_slice(s: &[T]) -> Self {
+        Self {
+            position_m: V3::new(s[0], s[1], s[2]),
+            velocity_m_s: V3::new(s[3], s[4], s[5]),
+            attitude_rad: V3::new(s[6], s[7], s[8]),
+            body_rate_rad_s: V3::new(s[9], s[10], s[11]),
+        }
+    }
+
+    /// Writes `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]` into `out[..12]`.
+    #[inline(always)]
+    pub fn write_to(&self, out: &mut [T]) {
+        out[0..3].copy_from_slice(self.position_m.as_slice());
+        out[3..6].copy_from_slice(self.velocity_m_s.as_slice());
+        out[6..9].copy_from_slice(self.attitude_rad.as_slice());
+        out[9..12].copy_from_slice(self.body_rate_rad_s.as_slice());
+    }
 }
 
 impl PlantState {
@@ -29,24 +52,6 @@ impl PlantState {
         }
     }
 
-    /// From `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]`.
-    pub fn from_slice(s: &[f64]) -> Self {
-        Self {
-            position_m: Vec3::new(s[0], s[1], s[2]),
-            velocity_m_s: Vec3::new(s[3], s[4], s[5]),
-            attitude_rad: Vec3::new(s[6], s[7], s[8]),
-            body_rate_rad_s: Vec3::new(s[9], s[10], s[11]),
-        }
-    }
-
-    /// Writes `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]` into `out[..12]`.
-    pub fn write_to(&self, out: &mut [f64]) {
-        out[0..3].copy_from_slice(self.position_m.as_slice());
-        out[3..6].copy_from_slice(self.velocity_m_s.as_slice());
-        out[6..9].copy_from_slice(self.attitude_rad.as_slice());
-        out[9..12].copy_from_slice(self.body_rate_rad_s.as_slice());
-    }
-
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
         self.position_m.iter().all(|v| v.is_finite())
@@ -58,11 +63,11 @@ impl PlantState {
 
 /// The dynamic extension of Eq. (4): main-rotor thrust and its rate are states, T_M2 the input.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ThrustState {
+pub struct ThrustState<T = f64> {
     /// Main-rotor thrust T_M, N.
-    pub thrust_n: f64,
+    pub thrust_n: T,
     /// T_M1 = Ṫ_M, N/s.
-    pub thrust_rate_n_s: f64,
+    pub thrust_rate_n_s: T,
 }
 
 impl ThrustState {
@@ -77,13 +82,13 @@ impl ThrustState {
 
 /// The physical inputs of the paper: [T_M, T_T, a, b].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RotorInputs {
+pub struct RotorInputs<T = f64> {
     /// Main-rotor thrust T_M, N.
-    pub main_thrust_n: f64,
+    pub main_thrust_n: T,
     /// Tail-rotor thrust T_T, N.
-    pub tail_thrust_n: f64,
+    pub tail_thrust_n: T,
     /// Longitudinal flapping angle a, rad.
-    pub flap_a_rad: f64,
+    pub flap_a_rad: T,
     /// Lateral flapping angle b, rad.
-    pub flap_b_rad: f64,
+    pub flap_b_rad: T,
 }

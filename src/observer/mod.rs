@@ -4,28 +4,32 @@
 //! gives the error dynamics d̃̇ = −L d̃ + ḋ of Eq. (8) and Eq. (10). Each observer is the
 //! pair of pure functions below on its state δ; the controller owns δ.
 
-use crate::math::{skew, Vec3};
+use crate::math::skew;
+use crate::num::{Real, V3};
 
 /// Eq. (7): d̂1 = δ1 + L1 x2, δ̇1 = −L1 (x3 + d̂1), with L1 = l1 I.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ForceObserver {
+pub struct ForceObserver<T = f64> {
     /// Observer gain l1, 1/s.
-    pub gain_per_s: f64,
+    pub gain_per_s: T,
 }
 
-impl ForceObserver {
+impl<T: Real> ForceObserver<T> {
     /// d̂1 (m/s²) from δ1 and x2.
-    pub fn estimate(&self, delta: &Vec3, x2: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn estimate(&self, delta: &V3<T>, x2: &V3<T>) -> V3<T> {
         delta + x2 * self.gain_per_s
     }
 
     /// δ̇1, Eq. (7).
-    pub fn derivative(&self, x3: &Vec3, estimate: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn derivative(&self, x3: &V3<T>, estimate: &V3<T>) -> V3<T> {
         -(x3 + estimate) * self.gain_per_s
     }
 
     /// δ1(0) = −L1 x2(0), so that d̂1(0) = 0.
-    pub fn initial_state(&self, x2: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn initial_state(&self, x2: &V3<T>) -> V3<T> {
         -x2 * self.gain_per_s
     }
 }
@@ -34,27 +38,30 @@ impl ForceObserver {
 ///
 /// The printed `J W(t)` of Eq. (9) is J ω: see `docs/derivation.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MomentObserver {
+pub struct MomentObserver<T: Real = f64> {
     /// Observer gain l2, 1/s.
-    pub gain_per_s: f64,
+    pub gain_per_s: T,
     /// The controller's model of (j_xx, j_yy, j_zz), kg·m².
-    pub inertia_kg_m2: Vec3,
+    pub inertia_kg_m2: V3<T>,
 }
 
-impl MomentObserver {
+impl<T: Real> MomentObserver<T> {
     /// d̂2 (N·m) from δ2 and ω.
-    pub fn estimate(&self, delta: &Vec3, body_rate: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn estimate(&self, delta: &V3<T>, body_rate: &V3<T>) -> V3<T> {
         delta + self.inertia_kg_m2.component_mul(body_rate) * self.gain_per_s
     }
 
     /// δ̇2, Eq. (9), with τ the moment actually commanded.
-    pub fn derivative(&self, body_rate: &Vec3, torque_n_m: &Vec3, estimate: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn derivative(&self, body_rate: &V3<T>, torque_n_m: &V3<T>, estimate: &V3<T>) -> V3<T> {
         let jw = self.inertia_kg_m2.component_mul(body_rate);
         -(-skew(body_rate) * jw + torque_n_m + estimate) * self.gain_per_s
     }
 
     /// δ2(0) = −L2 J ω(0), so that d̂2(0) = 0.
-    pub fn initial_state(&self, body_rate: &Vec3) -> Vec3 {
+    #[inline(always)]
+    pub fn initial_state(&self, body_rate: &V3<T>) -> V3<T> {
         -self.inertia_kg_m2.component_mul(body_rate) * self.gain_per_s
     }
 }

@@ -11,13 +11,13 @@ mod waypoints;
 pub use waypoints::WaypointError;
 pub use waypoints::{Waypoints, MAX_SEGMENTS};
 
-/// The reference at one instant.
+/// The reference at one instant (one per lane over [`Lanes`](crate::num::Lanes)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ReferenceSample {
+pub struct ReferenceSample<T: crate::num::Real = f64> {
     /// P_d, Ṗ_d, P̈_d, P_d⁽³⁾, P_d⁽⁴⁾ in m, m/s, m/s², m/s³, m/s⁴.
-    pub position: [Vec3; 5],
+    pub position: [crate::num::V3<T>; 5],
     /// ψ_d, ψ̇_d, ψ̈_d in rad, rad/s, rad/s².
-    pub yaw: [f64; 3],
+    pub yaw: [T; 3],
 }
 
 /// A smooth desired trajectory.

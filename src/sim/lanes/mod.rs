@@ -13,12 +13,13 @@
 //! Monte Carlo uses it for those and the scalar loop for the rest.
 
 mod kernel;
-mod lane;
 mod sinusoids;
 mod table;
 
-pub use lane::LANES;
 pub use table::TimeTable;
+
+/// Runs per Monte Carlo batch.
+pub const LANES: usize = 4;
 
 use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
@@ -29,9 +30,9 @@ use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::ForceModel;
+use crate::num::{LaneFlags, Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
-use lane::{Lanes, Mask, V3};
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
 pub struct LaneRun<'a> {
@@ -101,7 +102,7 @@ impl<'a> OneLane<'a> {
         let signals = time_signals(core::array::from_ref(&self.run), &self.sources, t_s, None);
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
-        let mut failed = [false];
+        let mut failed = LaneFlags::default();
         kernel::derivative(
             &self.model,
             &signals,
@@ -111,7 +112,7 @@ impl<'a> OneLane<'a> {
             &mut dy,
             &mut NoTelemetry,
         );
-        if failed[0] {
+        if failed.0[0] {
             return self.scalar(t_s, y);
         }
         Ok(lane_of(&dy, 0))
@@ -135,11 +136,11 @@ fn evaluate<const N: usize>(
     model: &LaneModel<N>,
     time: &LaneTimeSignals<N>,
     y: &LaneState<N>,
-    hold: Option<&kernel::LaneInput<N>>,
-    failed: &mut Mask<N>,
+    hold: Option<&ExtendedInput<Lanes<N>>>,
+    failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
     telemetry: Option<&mut LaneTelemetry<N>>,
-) -> kernel::LaneInput<N> {
+) -> ExtendedInput<Lanes<N>> {
     if N == 1 {
         match telemetry {
             Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out),
@@ -153,14 +154,11 @@ fn evaluate<const N: usize>(
 
 /// The fixed data of the runs, per lane.
 fn lane_model<const N: usize>(runs: &[LaneRun; N]) -> LaneModel<N> {
-    LaneModel {
-        plant: kernel::BodyLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
-        plant_rotor: kernel::RotorLanes::new(&runs.each_ref().map(|r| &r.closed_loop.plant)),
-        actuator_rotor: kernel::RotorLanes::new(
-            &runs.each_ref().map(|r| &r.closed_loop.actuator_model),
-        ),
-        controller: kernel::ControllerLanes::new(&runs.each_ref().map(|r| r.controller)),
-    }
+    LaneModel::gather(
+        |i| &runs[i].closed_loop.plant,
+        |i| &runs[i].closed_loop.actuator_model,
+        |i| runs[i].controller,
+    )
 }
 
 /// The scalar state of lane `i`.
@@ -257,13 +255,7 @@ fn time_signals<const N: usize>(
 }
 
 fn zero_signals<const N: usize>() -> LaneTimeSignals<N> {
-    let zero = [Lanes::splat(0.0); 3];
-    LaneTimeSignals {
-        position: [zero; 5],
-        yaw: [Lanes::splat(0.0); 3],
-        d1_m_s2: zero,
-        d2_n_m: zero,
-    }
+    LaneTimeSignals::default()
 }
 
 /// [`time_signals`] into `out` (every field of every lane written), in place.
@@ -292,11 +284,11 @@ fn references_into<const N: usize>(
         for l in lanes {
             for d in 0..5 {
                 for k in 0..3 {
-                    out.position[d][k].0[l] = r.position[d][k];
+                    out.reference.position[d][k].0[l] = r.position[d][k];
                 }
             }
             for d in 0..3 {
-                out.yaw[d].0[l] = r.yaw[d];
+                out.reference.yaw[d].0[l] = r.yaw[d];
             }
         }
     };
@@ -348,8 +340,8 @@ fn disturbances_into<const N: usize>(
     };
     if let (Some(_), Some(lane_sums)) = (shared, &sources.sinusoids) {
         let d = lane_sums.sum(&waves);
-        out.d1_m_s2 = [d[0], d[1], d[2]];
-        out.d2_n_m = [d[3], d[4], d[5]];
+        out.d1_m_s2 = V3::new(d[0], d[1], d[2]);
+        out.d2_n_m = V3::new(d[3], d[4], d[5]);
         for (i, run) in runs.iter().enumerate() {
             let steps = run.closed_loop.time_disturbance().steps();
             if !steps.is_empty() {
@@ -378,11 +370,12 @@ fn sample_of_lane<const N: usize>(
     signals: &LaneTimeSignals<N>,
     i: usize,
 ) -> (crate::reference::ReferenceSample, (Vec3, Vec3)) {
-    let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
+    let v = |x: &V3<Lanes<N>>| x.map(|l| l.0[i]);
+    let r = &signals.reference;
     (
         crate::reference::ReferenceSample {
-            position: signals.position.each_ref().map(v),
-            yaw: signals.yaw.map(|y| y.0[i]),
+            position: r.position.each_ref().map(v),
+            yaw: r.yaw.map(|y| y.0[i]),
         },
         (v(&signals.d1_m_s2), v(&signals.d2_n_m)),
     )
@@ -404,25 +397,25 @@ fn evaluated_of_lane<const N: usize>(
 ) -> super::closed_loop::Evaluated {
     use crate::control::{Evaluation, Telemetry, TrackingErrors};
     use crate::linearization::LinearizedOutputs;
-    let v = |x: &V3<N>| Vec3::new(x[0].0[i], x[1].0[i], x[2].0[i]);
-    let tel = telemetry;
-    // x1..x4 or e1..e4 (per axis), then x5, x6 or e5, e6: the order of `to_array`.
-    let flat = |vectors: &[V3<N>; 4], scalars: &[Lanes<N>; 2]| -> [f64; 14] {
-        core::array::from_fn(|k| match k {
-            0..12 => vectors[k / 3][k % 3].0[i],
-            _ => scalars[k - 12].0[i],
-        })
-    };
-    let x = flat(&tel.outputs, &tel.yaw_outputs);
+    let v = |x: &V3<Lanes<N>>| x.map(|l| l.0[i]);
+    let (x, c) = (&telemetry.outputs, &telemetry.cascade);
     let outputs = LinearizedOutputs {
-        x1: Vec3::new(x[0], x[1], x[2]),
-        x2: Vec3::new(x[3], x[4], x[5]),
-        x3: Vec3::new(x[6], x[7], x[8]),
-        x4: Vec3::new(x[9], x[10], x[11]),
-        x5: x[12],
-        x6: x[13],
+        x1: v(&x.x1),
+        x2: v(&x.x2),
+        x3: v(&x.x3),
+        x4: v(&x.x4),
+        x5: x.x5.0[i],
+        x6: x.x6.0[i],
     };
-    let errors = TrackingErrors::from_array(&flat(&tel.errors, &tel.yaw_errors));
+    let e = &c.errors;
+    let errors = TrackingErrors {
+        e1: v(&e.e1),
+        e2: v(&e.e2),
+        e3: v(&e.e3),
+        e4: v(&e.e4),
+        e5: e.e5.0[i],
+        e6: e.e6.0[i],
+    };
     let derivative = lane_of(k1, i);
     let (reference, (d1_m_s2, d2_n_m)) = sample_of_lane(signals, i);
     super::closed_loop::Evaluated {
@@ -436,18 +429,18 @@ fn evaluated_of_lane<const N: usize>(
                 outputs,
                 errors,
                 usage: errors.usage(&run.controller.gains.bounds),
-                filter_errors: tel.filter_errors.each_ref().map(v),
-                filter_error_yaw: tel.filter_error_yaw.0[i],
-                force_estimate_m_s2: v(&tel.force_estimate_m_s2),
-                moment_estimate_n_m: v(&tel.moment_estimate_n_m),
+                filter_errors: c.gamma.each_ref().map(v),
+                filter_error_yaw: c.gamma6.0[i],
+                force_estimate_m_s2: v(&c.d1_hat),
+                moment_estimate_n_m: v(&c.d2_hat),
             },
         },
         applied: *command,
         rotor: crate::model::RotorInputs {
             main_thrust_n: thrust_n,
-            tail_thrust_n: tel.tail_thrust_n.0[i],
-            flap_a_rad: tel.flap_a_rad.0[i],
-            flap_b_rad: tel.flap_b_rad.0[i],
+            tail_thrust_n: telemetry.rotor.tail_thrust_n.0[i],
+            flap_a_rad: telemetry.rotor.flap_a_rad.0[i],
+            flap_b_rad: telemetry.rotor.flap_b_rad.0[i],
         },
         reference,
         d1_m_s2,
@@ -455,14 +448,10 @@ fn evaluated_of_lane<const N: usize>(
     }
 }
 
-fn command_of<const N: usize>(input: &kernel::LaneInput<N>, i: usize) -> ExtendedInput {
+fn command_of<const N: usize>(input: &ExtendedInput<Lanes<N>>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
-        torque_n_m: Vec3::new(
-            input.torque_n_m[0].0[i],
-            input.torque_n_m[1].0[i],
-            input.torque_n_m[2].0[i],
-        ),
+        torque_n_m: input.torque_n_m.map(|l| l.0[i]),
     }
 }
 
@@ -560,7 +549,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         let row = k % log_every == 0;
         // The closed loop at (t, y) as the plant flies it: the command at a sample, each
         // lane's sample for its sink, and the first RK4 stage of the step from here.
-        let mut failed: Mask<N> = [false; N];
+        let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled).then(|| kernel::input_of(&hold));
         let command = evaluate(
             &model,
@@ -573,7 +562,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         );
         // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
         // loop's code by several per cent).
-        let mut broke: Mask<N> = [false; N];
+        let mut broke = [false; N];
         for i in 0..N {
             if !alive[i] {
                 continue;
@@ -581,7 +570,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             results[i].rhs_evaluations += 1;
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&y, i);
-            let evaluated = if failed[i] {
+            let evaluated = if failed.0[i] {
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
                 let hold_i = (!sampled).then_some(&hold[i]);
@@ -629,11 +618,11 @@ pub fn simulate_lanes_counted<const N: usize>(
         // Step 0 is a sample: from here on every lane holds a command.
         let hold_lanes = kernel::input_of(&hold);
         let hold_arg = Some(&hold_lanes);
-        let mut failed: Mask<N> = [false; N];
+        let mut failed = LaneFlags::<N>::default();
         // The three held stages of RK4.
         let held_stage = |signals: &LaneTimeSignals<N>,
                           at: &LaneState<N>,
-                          failed: &mut Mask<N>,
+                          failed: &mut LaneFlags<N>,
                           out: &mut LaneState<N>| {
             evaluate(&model, signals, at, hold_arg, failed, out, None);
         };
@@ -650,14 +639,14 @@ pub fn simulate_lanes_counted<const N: usize>(
         // `stage` keeps the state at the start of the step.
         stage = y;
         for j in 0..y.len() {
-            y[j] = y[j] + (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
+            y[j] += (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
         }
         for i in 0..N {
             if !alive[i] {
                 set_lane(&mut y, i, &lane_of(&stage, i));
                 continue;
             }
-            if !failed[i] {
+            if !failed.0[i] {
                 results[i].rhs_evaluations += 3;
                 results[i].steps += 1;
                 continue;

@@ -3,8 +3,8 @@
 //! frequency, in the same order. The runs of a Monte Carlo batch draw amplitudes and phases,
 //! not frequencies or term counts, so their banks have.
 
-use super::lane::{Lanes, Mask};
 use crate::disturbance::{SharedFrequencies, SinusoidBank, Wave};
+use crate::num::{Lanes, Real};
 
 /// One term, across the lanes.
 struct LaneTerm<const N: usize> {
@@ -17,7 +17,7 @@ struct LaneTerm<const N: usize> {
     sin_phase: Lanes<N>,
     cos_phase: Lanes<N>,
     /// Lanes with a phase: a·(sin ωt cos φ + cos ωt sin φ); the others a·sin ωt.
-    has_phase: Mask<N>,
+    has_phase: [bool; N],
 }
 
 /// The terms of `N` banks of the same shape, lane by lane.
@@ -85,7 +85,7 @@ impl<const N: usize> LaneSinusoids<N> {
             } else {
                 plain
             };
-            axes[term.axis] = axes[term.axis] + value;
+            axes[term.axis] += value;
         }
         axes
     }

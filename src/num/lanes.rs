@@ -1,21 +1,16 @@
 //! `Lanes<N>`: one `f64` per run, for N runs advanced together. Every operation works lane
-//! by lane with the same IEEE operation as the scalar code, so each lane computes the same
-//! bits as a scalar run would; the loops compile to SIMD instructions.
+//! by lane with the same IEEE operation as the `f64` build, so each lane computes the bits
+//! its run computes alone; the loops compile to SIMD instructions.
 
 // Indexed loops over the lanes are the form the compiler vectorizes.
 #![allow(clippy::needless_range_loop)]
 
-use core::ops::{Add, Div, Mul, Neg, Sub};
-
-/// Runs per Monte Carlo batch.
-pub const LANES: usize = 4;
+use super::{Checks, Mask, Real};
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// One value per lane.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
-
-/// A lane mask: true where a lane fails a check.
-pub type Mask<const N: usize> = [bool; N];
 
 macro_rules! lanewise {
     ($trait:ident, $method:ident, $op:tt) => {
@@ -37,6 +32,46 @@ lanewise!(Sub, sub, -);
 lanewise!(Mul, mul, *);
 lanewise!(Div, div, /);
 
+macro_rules! lanewise_assign {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl<const N: usize> $trait for Lanes<N> {
+            #[inline(always)]
+            fn $method(&mut self, rhs: Lanes<N>) {
+                for i in 0..N {
+                    self.0[i] $op rhs.0[i];
+                }
+            }
+        }
+    };
+}
+lanewise_assign!(AddAssign, add_assign, +=);
+lanewise_assign!(SubAssign, sub_assign, -=);
+lanewise_assign!(MulAssign, mul_assign, *=);
+lanewise_assign!(DivAssign, div_assign, /=);
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Lanes([0.0; N])
+    }
+}
+
+impl<const N: usize> num_traits::Zero for Lanes<N> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Lanes([0.0; N])
+    }
+    fn is_zero(&self) -> bool {
+        self.0.iter().all(|v| *v == 0.0)
+    }
+}
+
+impl<const N: usize> num_traits::One for Lanes<N> {
+    #[inline(always)]
+    fn one() -> Self {
+        Lanes([1.0; N])
+    }
+}
+
 impl<const N: usize> Neg for Lanes<N> {
     type Output = Lanes<N>;
     #[inline(always)]
@@ -46,18 +81,6 @@ impl<const N: usize> Neg for Lanes<N> {
 }
 
 impl<const N: usize> Lanes<N> {
-    /// The same value in every lane.
-    #[inline(always)]
-    pub fn splat(v: f64) -> Self {
-        Lanes([v; N])
-    }
-
-    /// Lane i of each value from `f(i)`.
-    #[inline(always)]
-    pub fn from_fn(f: impl Fn(usize) -> f64) -> Self {
-        Lanes(core::array::from_fn(f))
-    }
-
     /// `f` applied lane by lane.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -70,7 +93,7 @@ impl<const N: usize> Lanes<N> {
 
     /// Where `fails(lane value)` holds.
     #[inline(always)]
-    pub fn mask(self, fails: impl Fn(f64) -> bool) -> Mask<N> {
+    pub fn mask(self, fails: impl Fn(f64) -> bool) -> [bool; N] {
         let mut out = [false; N];
         for i in 0..N {
             out[i] = fails(self.0[i]);
@@ -138,18 +161,10 @@ impl<const N: usize> Lanes<N> {
     }
 }
 
-/// `a |= b` lane by lane.
-#[inline(always)]
-pub fn flag<const N: usize>(a: &mut Mask<N>, b: Mask<N>) {
-    for i in 0..N {
-        a[i] |= b[i];
-    }
-}
-
 /// Lanes where any of `values` is infinite or NaN (`!f64::is_finite`), from the exponent
 /// bits: all ones there, and only there, carry into the sign bit when one more is added.
 #[inline(always)]
-pub fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> Mask<N> {
+fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> [bool; N] {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     const EXPONENT_ONE: u64 = 1 << 52;
     let mut carried = [0u64; N];
@@ -161,61 +176,100 @@ pub fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> Mask<N> {
     carried.map(|c| c >> 63 == 1)
 }
 
-/// A 3-vector of lanes.
-pub type V3<const N: usize> = [Lanes<N>; 3];
+/// The lane build's checks: the lanes that failed one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneFlags<const N: usize>(pub [bool; N]);
 
-/// A 3×3 matrix of lanes, row-major.
-pub type M3<const N: usize> = [Lanes<N>; 9];
-
-#[inline(always)]
-pub fn add<const N: usize>(a: &V3<N>, b: &V3<N>) -> V3<N> {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+impl<const N: usize> Default for LaneFlags<N> {
+    fn default() -> Self {
+        Self([false; N])
+    }
 }
 
-#[inline(always)]
-pub fn sub<const N: usize>(a: &V3<N>, b: &V3<N>) -> V3<N> {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+impl<const N: usize, C> Checks<Lanes<N>, C> for LaneFlags<N> {
+    #[inline(always)]
+    fn flag(&mut self, fails: [bool; N], _cause: impl FnOnce() -> C) {
+        self.0 = self.0.or(fails);
+    }
 }
 
-/// Component by component.
-#[inline(always)]
-pub fn mul<const N: usize>(a: &V3<N>, b: &V3<N>) -> V3<N> {
-    [a[0] * b[0], a[1] * b[1], a[2] * b[2]]
+impl<const N: usize> Mask for [bool; N] {
+    #[inline(always)]
+    fn or(self, other: Self) -> Self {
+        let mut out = self;
+        for i in 0..N {
+            out[i] |= other[i];
+        }
+        out
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.iter().any(|b| *b)
+    }
 }
 
-#[inline(always)]
-pub fn scale<const N: usize>(a: &V3<N>, k: Lanes<N>) -> V3<N> {
-    [a[0] * k, a[1] * k, a[2] * k]
-}
+impl<const N: usize> Real for Lanes<N> {
+    type Mask = [bool; N];
+    const LANES: usize = N;
 
-#[inline(always)]
-pub fn neg<const N: usize>(a: &V3<N>) -> V3<N> {
-    [-a[0], -a[1], -a[2]]
-}
-
-#[inline(always)]
-pub fn dot<const N: usize>(a: &V3<N>, b: &V3<N>) -> Lanes<N> {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// M x, each row summed left to right (nalgebra's order).
-#[inline(always)]
-pub fn mat_vec<const N: usize>(m: &M3<N>, x: &V3<N>) -> V3<N> {
-    [
-        m[0] * x[0] + m[1] * x[1] + m[2] * x[2],
-        m[3] * x[0] + m[4] * x[1] + m[5] * x[2],
-        m[6] * x[0] + m[7] * x[1] + m[8] * x[2],
-    ]
-}
-
-/// Mᵀ x.
-#[inline(always)]
-pub fn mat_t_vec<const N: usize>(m: &M3<N>, x: &V3<N>) -> V3<N> {
-    [
-        m[0] * x[0] + m[3] * x[1] + m[6] * x[2],
-        m[1] * x[0] + m[4] * x[1] + m[7] * x[2],
-        m[2] * x[0] + m[5] * x[1] + m[8] * x[2],
-    ]
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Lanes([v; N])
+    }
+    #[inline(always)]
+    fn from_fn(f: impl Fn(usize) -> f64) -> Self {
+        Lanes(core::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        Lanes::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(crate::math::sqrt)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = self.0[i].max(other.0[i]);
+        }
+        Lanes(out)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> [bool; N] {
+        core::array::from_fn(|i| self.0[i] < other.0[i])
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> [bool; N] {
+        core::array::from_fn(|i| self.0[i] <= other.0[i])
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> [bool; N] {
+        core::array::from_fn(|i| self.0[i] >= other.0[i])
+    }
+    // NaN is not greater: the negated comparison is the point.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[inline(always)]
+    fn not_gt(self, other: Self) -> [bool; N] {
+        core::array::from_fn(|i| !(self.0[i] > other.0[i]))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> [bool; N] {
+        self.mask(f64::is_nan)
+    }
+    #[inline(always)]
+    fn any_not_finite(values: &[Self]) -> [bool; N] {
+        any_not_finite(values)
+    }
 }
 
 #[cfg(test)]

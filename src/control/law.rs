@@ -1,0 +1,416 @@
+//! Steps 1–6 of the paper's controller (Eq. (11)–(36)) with the observers of Eq. (7), (9),
+//! written once over [`Real`]: the [`Backstepping`] controller computes them at `f64`, the
+//! Monte Carlo lanes at [`Lanes<N>`](crate::num::Lanes), with the same operations in the
+//! same order, so every lane is bit for bit its run alone.
+//!
+//! State layout (16): δ1 [0..3], δ2 [3..6], x2c [6..9], x3c [9..12], x4c [12..15], x6c [15].
+
+use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
+use super::{Measurement, TrackingErrors};
+use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
+use crate::model::{Attitude, ModelError, Prepared};
+use crate::num::{Checks, Real, M3, V3};
+use crate::observer::{ForceObserver, MomentObserver};
+use crate::reference::ReferenceSample;
+
+const DELTA1: usize = 0;
+const DELTA2: usize = 3;
+const X2C: usize = 6;
+const X3C: usize = 9;
+const X4C: usize = 12;
+const X6C: usize = 15;
+
+#[inline(always)]
+fn vec_at<T: Real>(s: &ControllerState<T>, i: usize) -> V3<T> {
+    V3::new(s[i], s[i + 1], s[i + 2])
+}
+
+#[inline(always)]
+fn set_vec<T: Real>(s: &mut ControllerState<T>, i: usize, v: &V3<T>) {
+    s[i] = v[0];
+    s[i + 1] = v[1];
+    s[i + 2] = v[2];
+}
+
+/// One [`Backstepping`] controller per lane, as Steps 1–6 compute with it: its model, gains
+/// and bounds over `T`, with the squares and halves the equations use taken once.
+#[derive(Debug, Clone, Copy)]
+pub struct BacksteppingLaw<T: Real> {
+    /// The controller's model of the plant.
+    pub model: Prepared<T>,
+    /// BLF or quadratic terms (one for all lanes).
+    pub barrier: BarrierKind,
+    /// Eq. (28) corrected or as printed (one for all lanes).
+    pub eq28: Eq28Form,
+    k: [T; 6],
+    epsilon: [T; 7],
+    lambda_s: [T; 4],
+    l1_per_s: T,
+    l2_per_s: T,
+    /// kb1..kb4 per axis, kb5, kb6.
+    kb: [V3<T>; 4],
+    kb5: T,
+    kb6: T,
+    /// Their squares: the barriers enter the law only squared.
+    kb_sq: [V3<T>; 4],
+    kb5_sq: T,
+    kb6_sq: T,
+    /// ε1/2, (ε2 + ε3)/2, ε4/2, ε5/2, ε7/2: the factors of Eq. (13)–(36).
+    half_epsilon: [T; 5],
+}
+
+/// Everything one pass of Steps 1–6 produces.
+#[derive(Debug, Clone, Copy)]
+pub struct Cascade<T: Real> {
+    /// u1 of Eq. (28) (zero for a held stage).
+    pub u1: V3<T>,
+    /// u2 of Eq. (36) (zero for a held stage).
+    pub u2: T,
+    /// e1..e6.
+    pub errors: TrackingErrors<T>,
+    /// γ2, γ3, γ4.
+    pub gamma: [V3<T>; 3],
+    /// γ6.
+    pub gamma6: T,
+    /// ẋ2c, ẋ3c, ẋ4c = −γ/λ and ẋ6c, Eq. (14), (19), (24), (32): each divided once.
+    pub filter_rates: [V3<T>; 3],
+    /// ẋ6c.
+    pub filter_rate_yaw: T,
+    /// d̂1, m/s².
+    pub d1_hat: V3<T>,
+    /// d̂2, N·m.
+    pub d2_hat: V3<T>,
+}
+
+/// What the law computes at one point: x1..x6, the attitude's trigonometry, Steps 1–6 and
+/// the command in force.
+#[derive(Debug, Clone, Copy)]
+pub struct LawPoint<T: Real> {
+    /// x1..x6 of Eq. (5).
+    pub outputs: LinearizedOutputs<T>,
+    /// The measured attitude's trigonometry.
+    pub attitude: Attitude<T>,
+    /// Steps 1–6.
+    pub cascade: Cascade<T>,
+    /// The command: computed (Eq. (6) inverted) or the held one.
+    pub command: ExtendedInput<T>,
+}
+
+/// The checks of the law: the model's (singular points) and the controller's (barriers).
+pub trait LawChecks<T: Real>: Checks<T, ModelError> + Checks<T, ControlError> {}
+impl<T: Real, C: Checks<T, ModelError> + Checks<T, ControlError>> LawChecks<T> for C {}
+
+impl BacksteppingLaw<f64> {
+    /// The law of one controller.
+    #[inline(always)]
+    pub fn of(c: &Backstepping) -> Self {
+        Self::gather(|_| c)
+    }
+}
+
+impl<T: Real> BacksteppingLaw<T> {
+    /// Lane i from `controllers(i)` (one barrier kind and Eq. (28) form for all lanes:
+    /// `sim::lanes::batchable` splits runs so).
+    #[inline(always)]
+    pub fn gather<'a>(controllers: impl Fn(usize) -> &'a Backstepping) -> Self {
+        let c = &controllers;
+        let first = c(0);
+        debug_assert!(
+            (0..T::LANES).all(|i| c(i).barrier == first.barrier && c(i).eq28 == first.eq28)
+        );
+        let g = |f: &dyn Fn(&Backstepping) -> f64| T::from_fn(|i| f(c(i)));
+        let v = |f: &dyn Fn(&Backstepping) -> [f64; 3]| -> V3<T> {
+            V3::new(
+                T::from_fn(|i| f(c(i))[0]),
+                T::from_fn(|i| f(c(i))[1]),
+                T::from_fn(|i| f(c(i))[2]),
+            )
+        };
+        let kb = [
+            v(&|x| x.gains.bounds.kb1_m),
+            v(&|x| x.gains.bounds.kb2_m_s),
+            v(&|x| x.gains.bounds.kb3_m_s2),
+            v(&|x| x.gains.bounds.kb4_m_s3),
+        ];
+        let (kb5, kb6) = (
+            g(&|x| x.gains.bounds.kb5_rad),
+            g(&|x| x.gains.bounds.kb6_rad_s),
+        );
+        Self {
+            model: Prepared::gather(|i| &c(i).params),
+            barrier: first.barrier,
+            eq28: first.eq28,
+            k: core::array::from_fn(|j| g(&|x| x.gains.k[j])),
+            epsilon: core::array::from_fn(|j| g(&|x| x.gains.epsilon[j])),
+            lambda_s: core::array::from_fn(|j| g(&|x| x.gains.lambda_s[j])),
+            l1_per_s: g(&|x| x.gains.l1_per_s),
+            l2_per_s: g(&|x| x.gains.l2_per_s),
+            kb_sq: kb.map(|b| b.component_mul(&b)),
+            kb5_sq: kb5 * kb5,
+            kb6_sq: kb6 * kb6,
+            kb,
+            kb5,
+            kb6,
+            half_epsilon: [
+                g(&|x| x.gains.epsilon[0] / 2.0),
+                g(&|x| (x.gains.epsilon[1] + x.gains.epsilon[2]) / 2.0),
+                g(&|x| x.gains.epsilon[3] / 2.0),
+                g(&|x| x.gains.epsilon[4] / 2.0),
+                g(&|x| x.gains.epsilon[6] / 2.0),
+            ],
+        }
+    }
+
+    fn force_observer(&self) -> ForceObserver<T> {
+        ForceObserver {
+            gain_per_s: self.l1_per_s,
+        }
+    }
+
+    fn moment_observer(&self) -> MomentObserver<T> {
+        MomentObserver {
+            gain_per_s: self.l2_per_s,
+            inertia_kg_m2: self.model.inertia_kg_m2,
+        }
+    }
+
+    /// Diagonal weights C_j (and A_j = C_j⁻¹) of one vector error of level `j` (0 for e1).
+    #[inline(always)]
+    fn weights(
+        &self,
+        e: &V3<T>,
+        j: usize,
+        name: &'static str,
+        checks: &mut impl Checks<T, ControlError>,
+    ) -> (V3<T>, V3<T>) {
+        let mut c = V3::zeros();
+        let mut a = V3::zeros();
+        for i in 0..3 {
+            (c[i], a[i]) =
+                self.barrier
+                    .flagged(e[i], self.kb[j][i], self.kb_sq[j][i], name, i, checks);
+        }
+        (c, a)
+    }
+
+    /// δ1(0), δ2(0): d̂1(0) = d̂2(0) = 0.
+    #[inline(always)]
+    pub fn initial_observers(
+        &self,
+        x: &LinearizedOutputs<T>,
+        measurement: &Measurement<T>,
+        state: &mut ControllerState<T>,
+    ) {
+        let delta1 = self.force_observer().initial_state(&x.x2);
+        let delta2 = self
+            .moment_observer()
+            .initial_state(&measurement.plant.body_rate_rad_s);
+        set_vec(state, DELTA1, &delta1);
+        set_vec(state, DELTA2, &delta2);
+    }
+
+    /// Steps 1–6 on the outputs x1..x6. With `init`, each filter state is first set to its
+    /// virtual control (x_c(0) = α(0), Eq. (14), (19), (24), (32)). The control law u1, u2
+    /// needs the whole linearization `law`; without it they are left at zero (a held stage
+    /// needs only the filters and observers; every barrier is still checked).
+    #[inline(always)]
+    pub fn cascade(
+        &self,
+        measurement: &Measurement<T>,
+        x: &LinearizedOutputs<T>,
+        law: Option<&Linearization<T>>,
+        state: &mut ControllerState<T>,
+        init: bool,
+        checks: &mut impl Checks<T, ControlError>,
+    ) -> Cascade<T> {
+        let (k, eps, lam) = (&self.k, &self.epsilon, &self.lambda_s);
+        let half = &self.half_epsilon;
+        let plant = &measurement.plant;
+
+        let d1_hat = self
+            .force_observer()
+            .estimate(&vec_at(state, DELTA1), &x.x2);
+        let d2_hat = self
+            .moment_observer()
+            .estimate(&vec_at(state, DELTA2), &plant.body_rate_rad_s);
+
+        // Step 1, Eq. (13).
+        let e1 = x.x1;
+        let (c1, a1) = self.weights(&e1, 0, "e1", checks);
+        let alpha1 = -a1.component_mul(&e1) * k[0] - c1.component_mul(&e1) * half[0];
+        if init {
+            set_vec(state, X2C, &alpha1);
+        }
+        let x2c = vec_at(state, X2C);
+        let gamma2 = x2c - alpha1;
+        let x2c_rate = -gamma2 / lam[0];
+
+        // Step 2, Eq. (18).
+        let e2 = x.x2 - x2c;
+        let (c2, a2) = self.weights(&e2, 1, "e2", checks);
+        let alpha2 = -a2.component_mul(&e2) * k[1]
+            - a2.component_mul(&c1.component_mul(&e1))
+            - c2.component_mul(&e2) * half[1]
+            - d1_hat
+            + x2c_rate;
+        if init {
+            set_vec(state, X3C, &alpha2);
+        }
+        let x3c = vec_at(state, X3C);
+        let gamma3 = x3c - alpha2;
+        let x3c_rate = -gamma3 / lam[1];
+
+        // Step 3, Eq. (23).
+        let e3 = x.x3 - x3c;
+        let (c3, a3) = self.weights(&e3, 2, "e3", checks);
+        let alpha3 = -a3.component_mul(&e3) * k[2]
+            - a3.component_mul(&c2.component_mul(&e2))
+            - c3.component_mul(&e3) * half[2]
+            + x3c_rate;
+        if init {
+            set_vec(state, X4C, &alpha3);
+        }
+        let x4c = vec_at(state, X4C);
+        let gamma4 = x4c - alpha3;
+        let x4c_rate = -gamma4 / lam[2];
+
+        // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
+        let e4 = x.x4 - x4c;
+        let (c4, a4) = self.weights(&e4, 3, "e4", checks);
+        let u1 = match law {
+            Some(lin) => {
+                let gain_d2 = match self.eq28 {
+                    Eq28Form::Corrected => lin.torque_to_x4,
+                    Eq28Form::AsPrinted => {
+                        lin.rotation
+                            * M3::from_diagonal(&self.model.inv_inertia)
+                            * (measurement.thrust.thrust_n / self.model.mass_kg)
+                    }
+                };
+                -a4.component_mul(&e4) * k[3]
+                    - a4.component_mul(&c3.component_mul(&e3))
+                    - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * half[3]
+                    + gain_d2 * d2_hat
+                    + x4c_rate
+            }
+            None => V3::zeros(),
+        };
+
+        // Step 5, Eq. (31).
+        let e5 = x.x5;
+        let (c5, a5) = self
+            .barrier
+            .flagged(e5, self.kb5, self.kb5_sq, "e5", 0, checks);
+        let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
+        if init {
+            state[X6C] = alpha5;
+        }
+        let gamma6 = state[X6C] - alpha5;
+        let x6c_rate = -gamma6 / lam[3];
+
+        // Step 6, Eq. (36), with n = h3 J⁻¹.
+        let e6 = x.x6 - state[X6C];
+        let (c6, a6) = self
+            .barrier
+            .flagged(e6, self.kb6, self.kb6_sq, "e6", 0, checks);
+        let u2 = match law {
+            Some(lin) => {
+                let n = lin.torque_to_x6;
+                -k[5] * e6 * a6 - c5 * a6 * e5 - half[4] * c6 * n.dot(&n) * e6 - n.dot(&d2_hat)
+                    + x6c_rate
+            }
+            None => T::zero(),
+        };
+
+        Cascade {
+            u1,
+            u2,
+            errors: TrackingErrors {
+                e1,
+                e2,
+                e3,
+                e4,
+                e5,
+                e6,
+            },
+            gamma: [gamma2, gamma3, gamma4],
+            gamma6,
+            filter_rates: [x2c_rate, x3c_rate, x4c_rate],
+            filter_rate_yaw: x6c_rate,
+            d1_hat,
+            d2_hat,
+        }
+    }
+
+    /// Observer dynamics Eq. (7), (9) with the `applied` input, and the filters
+    /// λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
+    #[inline(always)]
+    pub fn state_derivative(
+        &self,
+        x: &LinearizedOutputs<T>,
+        c: &Cascade<T>,
+        measurement: &Measurement<T>,
+        applied: &ExtendedInput<T>,
+    ) -> ControllerState<T> {
+        let mut ds = ControllerState::<T>::zeros();
+        set_vec(
+            &mut ds,
+            DELTA1,
+            &self.force_observer().derivative(&x.x3, &c.d1_hat),
+        );
+        set_vec(
+            &mut ds,
+            DELTA2,
+            &self.moment_observer().derivative(
+                &measurement.plant.body_rate_rad_s,
+                &applied.torque_n_m,
+                &c.d2_hat,
+            ),
+        );
+        set_vec(&mut ds, X2C, &c.filter_rates[0]);
+        set_vec(&mut ds, X3C, &c.filter_rates[1]);
+        set_vec(&mut ds, X4C, &c.filter_rates[2]);
+        ds[X6C] = c.filter_rate_yaw;
+        ds
+    }
+
+    /// x1..x6, the attitude, Steps 1–6 and the command in force: with `applied` (a held
+    /// stage) x1..x6 suffice (no F, G, no law, no inverse) and the command is `applied`.
+    #[inline(always)]
+    pub fn at(
+        &self,
+        measurement: &Measurement<T>,
+        reference: &ReferenceSample<T>,
+        state: &ControllerState<T>,
+        applied: Option<&ExtendedInput<T>>,
+        checks: &mut impl LawChecks<T>,
+    ) -> LawPoint<T> {
+        let mut s = *state;
+        let (plant, thrust) = (&measurement.plant, &measurement.thrust);
+        match applied {
+            Some(a) => {
+                let attitude = Attitude::flagged(&plant.attitude_rad, checks);
+                let x = LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude);
+                let cascade = self.cascade(measurement, &x, None, &mut s, false, checks);
+                LawPoint {
+                    outputs: x,
+                    attitude,
+                    cascade,
+                    command: *a,
+                }
+            }
+            None => {
+                let lin = Linearization::flagged(&self.model, plant, thrust, reference, checks);
+                let x = lin.outputs;
+                let cascade = self.cascade(measurement, &x, Some(&lin), &mut s, false, checks);
+                let command = lin.inverse_flagged(&cascade.u1, cascade.u2, checks);
+                LawPoint {
+                    outputs: x,
+                    attitude: lin.attitude,
+                    cascade,
+                    command,
+                }
+            }
+        }
+    }
+}
