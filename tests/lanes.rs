@@ -260,3 +260,61 @@ fn one_lane_equals_reference(s: &Scenario, c: &helictl::control::Backstepping) {
         same_sample(a, b);
     }
 }
+
+/// The configuration branches fly on the lanes too: the unsimplified force model of Eq. (2)
+/// and Eq. (28) as printed give every lane its scalar run, bit for bit.
+#[test]
+fn lanes_fly_the_flapping_plant_and_eq28_as_printed() {
+    use helictl::control::Eq28Form;
+    use helictl::model::ForceModel;
+    let mut s = draws(1.0);
+    for d in &mut s {
+        d.plant.force_model = ForceModel::Flapping;
+    }
+    compare(&s, false, true);
+    compare(&s, true, true);
+    let mut s = draws(1.0);
+    for d in &mut s {
+        d.controller.eq28 = Eq28Form::AsPrinted;
+    }
+    compare(&s, false, true);
+}
+
+/// A batch is homogeneous in what the core holds once per batch: mixing force models, forms
+/// of Eq. (28) or barrier kinds is refused (each run then flies alone), one kind is taken.
+#[test]
+fn a_batch_mixing_configuration_branches_is_refused() {
+    use helictl::control::{BarrierKind, Eq28Form};
+    use helictl::model::ForceModel;
+    use helictl::sim::lanes::batchable;
+    let batch_of = |s: &[Scenario], mix: &dyn Fn(usize, &mut helictl::control::Backstepping)| {
+        let mut controllers: Vec<_> = s.iter().map(proposed_controller).collect();
+        for (i, c) in controllers.iter_mut().enumerate() {
+            mix(i, c);
+        }
+        let loops: Vec<_> = s
+            .iter()
+            .zip(&controllers)
+            .map(|(s, c)| closed_loop(s, c))
+            .collect();
+        let runs: Vec<LaneRun> = (0..LANES)
+            .map(|i| LaneRun {
+                closed_loop: &loops[i],
+                controller: &controllers[i],
+                initial: &s[i].initial,
+            })
+            .collect();
+        batchable(&runs, &s[0].simulation)
+    };
+    let s = draws(1.0);
+    assert!(batch_of(&s, &|_, _| ()));
+    assert!(!batch_of(&s, &|i, c| if i == 2 {
+        c.barrier = BarrierKind::Quadratic
+    }));
+    assert!(!batch_of(&s, &|i, c| if i == 1 {
+        c.eq28 = Eq28Form::AsPrinted
+    }));
+    let mut mixed = draws(1.0);
+    mixed[3].plant.force_model = ForceModel::Flapping;
+    assert!(!batch_of(&mixed, &|_, _| ()));
+}

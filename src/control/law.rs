@@ -387,30 +387,25 @@ impl<T: Real> BacksteppingLaw<T> {
     ) -> LawPoint<T> {
         let mut s = *state;
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
-        match applied {
-            Some(a) => {
-                let attitude = Attitude::flagged(&plant.attitude_rad, checks);
-                let x = LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude);
-                let cascade = self.cascade(measurement, &x, None, &mut s, false, checks);
-                LawPoint {
-                    outputs: x,
-                    attitude,
-                    cascade,
-                    command: *a,
-                }
-            }
-            None => {
-                let lin = Linearization::flagged(&self.model, plant, thrust, reference, checks);
-                let x = lin.outputs;
-                let cascade = self.cascade(measurement, &x, Some(&lin), &mut s, false, checks);
-                let command = lin.inverse_flagged(&cascade.u1, cascade.u2, checks);
-                LawPoint {
-                    outputs: x,
-                    attitude: lin.attitude,
-                    cascade,
-                    command,
-                }
-            }
+        let attitude = Attitude::flagged(&plant.attitude_rad, checks);
+        // A held stage needs x1..x6 alone; the law needs F, G too.
+        let lin = applied
+            .is_none()
+            .then(|| Linearization::at(&self.model, plant, thrust, reference, attitude));
+        let outputs = match &lin {
+            Some(lin) => lin.outputs,
+            None => LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude),
+        };
+        let cascade = self.cascade(measurement, &outputs, lin.as_ref(), &mut s, false, checks);
+        let command = match &lin {
+            Some(lin) => lin.inverse_flagged(&cascade.u1, cascade.u2, checks),
+            None => applied.copied().unwrap_or_default(),
+        };
+        LawPoint {
+            outputs,
+            attitude,
+            cascade,
+            command,
         }
     }
 }

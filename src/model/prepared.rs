@@ -31,7 +31,7 @@ pub struct Prepared<T> {
     pub x_t: T,
     /// z_t, m.
     pub z_t: T,
-    /// The force model of Eq. (1), one for all lanes (a batch is homogeneous in it).
+    /// The force model of Eq. (1), one for all lanes.
     pub force_model: ForceModel,
 }
 
@@ -44,11 +44,13 @@ impl Prepared<f64> {
 }
 
 impl<T: Real> Prepared<T> {
-    /// Lane i from `params(i)` (one force model for all lanes).
+    /// Lane i from `params(i)`; the force model is lane 0's (only [`dynamics::plant`]
+    /// reads it, and a batch of plants is homogeneous in it: `sim::lanes::batchable`).
+    ///
+    /// [`dynamics::plant`]: super::dynamics::plant
     #[inline(always)]
     pub fn gather<'a>(params: impl Fn(usize) -> &'a HelicopterParams) -> Self {
         let force_model = params(0).force_model;
-        debug_assert!((0..T::LANES).all(|i| params(i).force_model == force_model));
         let g = |f: &dyn Fn(&HelicopterParams) -> f64| T::from_fn(|i| f(params(i)));
         let inertia = V3::new(
             g(&|p| p.inertia_kg_m2[0]),

@@ -40,6 +40,8 @@ impl<const N: usize> LaneModel<N> {
         actuator: impl Fn(usize) -> &'a HelicopterParams,
         controller: impl Fn(usize) -> &'a Backstepping,
     ) -> Self {
+        let force_model = plant(0).force_model;
+        debug_assert!((0..N).all(|i| plant(i).force_model == force_model));
         Self {
             plant: Prepared::gather(plant),
             actuator: Prepared::gather(actuator),

@@ -25,11 +25,10 @@ use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
 use super::{SimulationSettings, Sink, StopCause};
-use crate::control::{Backstepping, Eq28Form, Measurement};
+use crate::control::{Backstepping, Measurement};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
-use crate::model::ForceModel;
 use crate::num::{LaneFlags, Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
@@ -57,25 +56,26 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     ) && kernel_takes(run)
 }
 
-/// Whether `runs` can fly as one batch: each [`eligible`], and what the kernel holds once
-/// per batch (the barrier kind of Eq. (11)–(36)'s weights) the same for all. The one rule
-/// that splits a set of runs into batches.
+/// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
+/// per batch the same for all (the configuration branches: the barrier kind of Eq. (11)–(36)'s
+/// weights, the form of Eq. (28), the plant's force model). The one rule that splits a set
+/// of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
-    runs.iter().all(|r| eligible(r, settings))
-        && runs
-            .iter()
-            .all(|r| r.controller.barrier == runs[0].controller.barrier)
+    let key = |r: &LaneRun| {
+        (
+            r.controller.barrier,
+            r.controller.eq28,
+            r.closed_loop.plant.force_model,
+        )
+    };
+    runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
 }
 
-/// Whether the lane kernel evaluates `run`'s closed loop: a [`Backstepping`] controller with
-/// Eq. (28) corrected, ideal sensors and actuators, the simplified force model and no wind.
+/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller, ideal
+/// sensors and actuators and no wind (either force model, either form of Eq. (28)).
 pub fn kernel_takes(run: &LaneRun) -> bool {
     let cl = run.closed_loop;
-    cl.actuators.is_none()
-        && cl.sensors.is_none()
-        && cl.disturbance().wind.is_none()
-        && cl.plant.force_model == ForceModel::Simplified
-        && run.controller.eq28 == Eq28Form::Corrected
+    cl.actuators.is_none() && cl.sensors.is_none() && cl.disturbance().wind.is_none()
 }
 
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
