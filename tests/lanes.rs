@@ -12,12 +12,18 @@ fn draws(horizon_s: f64) -> Vec<Scenario> {
 }
 
 fn draws_at(horizon_s: f64, controller_rate_hz: f64) -> Vec<Scenario> {
+    draws_with(horizon_s, controller_rate_hz, "")
+}
+
+/// The Monte Carlo draws of `scenarios/montecarlo-paper.toml` with `extra` TOML appended.
+fn draws_with(horizon_s: f64, controller_rate_hz: f64, extra: &str) -> Vec<Scenario> {
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
         .unwrap()
         .replace(
             "controller_rate_hz = 1000.0",
             &format!("controller_rate_hz = {controller_rate_hz}\nhorizon_s = {horizon_s}"),
-        );
+        )
+        + extra;
     let base = Scenario::from_toml(&text).unwrap();
     let spec = MonteCarloSpec::from_toml(&text).unwrap();
     (0..LANES as u64)
@@ -317,4 +323,27 @@ fn a_batch_mixing_configuration_branches_is_refused() {
     let mut mixed = draws(1.0);
     mixed[3].plant.force_model = ForceModel::Flapping;
     assert!(!batch_of(&mixed, &|_, _| ()));
+}
+
+/// Wind flies on the lanes: each lane's drag at its own state, its in-loop Dryden filters
+/// advanced at its own altitude and airspeed (or the drawn series), its gust and shear —
+/// every logged sample (wind columns included) bit for bit its scalar run.
+#[test]
+fn lanes_fly_through_wind_and_in_loop_turbulence() {
+    let wind = |model: &str| {
+        format!(
+            "\n[wind]\nspeed_20ft_m_s = 5.0\ndirection_rad = 0.8\nground_z_m = 20.0\n\
+             shear = {{ kind = \"logarithmic\", roughness_m = 0.0457 }}\n\
+             [wind.turbulence]\nseverity = \"moderate\"\nmodel = \"{model}\"\nseed = 3\n\
+             [wind.drag]\narea_m2 = [0.2, 0.5, 0.7]\n"
+        )
+    };
+    for model in ["in-loop", "series"] {
+        let s = draws_with(2.0, 1000.0, &wind(model));
+        assert!(s.iter().all(|d| d.disturbance.wind.is_some()));
+        compare(&s, false, true);
+        compare(&s, true, false);
+    }
+    // A slower controller: held stages in wind.
+    compare(&draws_with(1.0, 250.0, &wind("in-loop")), false, true);
 }

@@ -53,6 +53,8 @@ impl<const N: usize> LaneModel<N> {
 /// The reference sample and the time-dependent (d1, d2) at one time, per lane.
 #[derive(Clone, Copy, Default)]
 pub struct LaneTimeSignals<const N: usize> {
+    /// The time, s.
+    pub t_s: f64,
     /// P_d, ψ_d and their derivatives.
     pub reference: ReferenceSample<Lanes<N>>,
     /// d1, m/s².
@@ -71,6 +73,8 @@ pub struct LaneTelemetry<const N: usize> {
     pub cascade: Cascade<Lanes<N>>,
     /// [T_M, T_T, a, b].
     pub rotor: RotorInputs<Lanes<N>>,
+    /// The true d1 (m/s²) and d2 (N·m) the plant flies through.
+    pub disturbance: (V3<Lanes<N>>, V3<Lanes<N>>),
 }
 
 /// Where [`derivative`] puts its telemetry: a [`LaneTelemetry`], nowhere ([`NoTelemetry`]:
@@ -122,6 +126,7 @@ impl<const N: usize> Default for LaneTelemetry<N> {
                 d2_hat: zero,
             },
             rotor: RotorInputs::default(),
+            disturbance: (V3::zeros(), V3::zeros()),
         }
     }
 }
@@ -129,8 +134,11 @@ impl<const N: usize> Default for LaneTelemetry<N> {
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when
 /// `None`): `ClosedLoop::derivative` for ideal sensors and actuators. Lanes flagged in
 /// `failed` failed a check of the scalar path (their values are meaningless). Also what a
-/// sample of the run reads into `telemetry` (held or not).
+/// sample of the run reads into `telemetry` (held or not). `wind`: the runs, when they fly
+/// through wind (its drag depends on each lane's state: `Environment::add_state_dependent`
+/// of each run, lane by lane).
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 pub fn derivative<const N: usize>(
     model: &LaneModel<N>,
     time: &LaneTimeSignals<N>,
@@ -139,6 +147,7 @@ pub fn derivative<const N: usize>(
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
     telemetry: &mut impl TelemetryOut<N>,
+    wind: Option<&[super::LaneRun; N]>,
 ) -> ExtendedInput<Lanes<N>> {
     // ClosedLoop::point: a finite state and T_M > 0.
     Checks::<_, ()>::flag(failed, Lanes::any_not_finite(y), || ());
@@ -164,13 +173,17 @@ pub fn derivative<const N: usize>(
         &command.torque_n_m,
         failed,
     );
+    let (d1, d2) = match wind {
+        None => (time.d1_m_s2, time.d2_n_m),
+        Some(runs) => with_wind(runs, time, &measurement.plant),
+    };
     let plant_rate = plant(
         &model.plant,
         &measurement.plant,
         &point.attitude,
         &rotor,
-        &time.d1_m_s2,
-        &time.d2_n_m,
+        &d1,
+        &d2,
     );
     let thrust_rate = thrust_derivative(&thrust, command.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
@@ -181,8 +194,46 @@ pub fn derivative<const N: usize>(
         outputs: point.outputs,
         cascade: point.cascade,
         rotor,
+        disturbance: (d1, d2),
     });
     command
+}
+
+/// Each lane's (d1, d2) with its wind's drag at its state: the scalar closed loop's
+/// `Environment::add_state_dependent`, lane by lane.
+#[inline(never)]
+fn with_wind<const N: usize>(
+    runs: &[super::LaneRun; N],
+    time: &LaneTimeSignals<N>,
+    plant: &PlantState<Lanes<N>>,
+) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
+    let (mut d1, mut d2) = (time.d1_m_s2, time.d2_n_m);
+    let lane = lane3;
+    for (i, run) in runs.iter().enumerate() {
+        let state = PlantState {
+            position_m: lane(&plant.position_m, i),
+            velocity_m_s: lane(&plant.velocity_m_s, i),
+            attitude_rad: lane(&plant.attitude_rad, i),
+            body_rate_rad_s: lane(&plant.body_rate_rad_s, i),
+        };
+        let cl = run.closed_loop;
+        let uvw = cl.turbulence_uvw(time.t_s);
+        let time_part = (lane(&d1, i), lane(&d2, i));
+        let (a, b) = cl
+            .disturbance()
+            .add_state_dependent(time.t_s, &state, time_part, &uvw);
+        for k in 0..3 {
+            d1[k].0[i] = a[k];
+            d2[k].0[i] = b[k];
+        }
+    }
+    (d1, d2)
+}
+
+/// Lane `i` of a vector of lanes.
+#[inline(always)]
+pub fn lane3<const N: usize>(v: &V3<Lanes<N>>, i: usize) -> crate::math::Vec3 {
+    crate::math::Vec3::new(v[0].0[i], v[1].0[i], v[2].0[i])
 }
 
 /// Each lane's `[T_M2; τ]`, for building a hold.

@@ -71,11 +71,11 @@ pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
 }
 
-/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller, ideal
-/// sensors and actuators and no wind (either force model, either form of Eq. (28)).
+/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller with ideal
+/// sensors and actuators (either force model, either form of Eq. (28), any wind).
 pub fn kernel_takes(run: &LaneRun) -> bool {
     let cl = run.closed_loop;
-    cl.actuators.is_none() && cl.sensors.is_none() && cl.disturbance().wind.is_none()
+    cl.actuators.is_none() && cl.sensors.is_none()
 }
 
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
@@ -103,6 +103,7 @@ impl<'a> OneLane<'a> {
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
+        let runs = core::array::from_ref(&self.run);
         kernel::derivative(
             &self.model,
             &signals,
@@ -111,6 +112,7 @@ impl<'a> OneLane<'a> {
             &mut failed,
             &mut dy,
             &mut NoTelemetry,
+            has_wind(runs).then_some(runs),
         );
         if failed.0[0] {
             return self.scalar(t_s, y);
@@ -132,6 +134,7 @@ impl<'a> OneLane<'a> {
 /// than they save: a Monte Carlo batch is about 10 % slower with them). Measured with
 /// `examples/profile_run`.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn evaluate<const N: usize>(
     model: &LaneModel<N>,
     time: &LaneTimeSignals<N>,
@@ -140,16 +143,23 @@ fn evaluate<const N: usize>(
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
     telemetry: Option<&mut LaneTelemetry<N>>,
+    wind: Option<&[LaneRun; N]>,
 ) -> ExtendedInput<Lanes<N>> {
     if N == 1 {
         match telemetry {
-            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out),
-            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry),
+            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out, wind),
+            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry, wind),
         }
     } else {
         let mut out = telemetry;
-        kernel::derivative(model, time, y, hold, failed, dy, &mut out)
+        kernel::derivative(model, time, y, hold, failed, dy, &mut out, wind)
     }
+}
+
+/// Whether the runs fly through wind (then every lane's drag is its own, at its state).
+fn has_wind(runs: &[LaneRun]) -> bool {
+    runs.iter()
+        .any(|r| r.closed_loop.disturbance().wind.is_some())
 }
 
 /// The fixed data of the runs, per lane.
@@ -267,6 +277,7 @@ fn time_signals_into<const N: usize>(
     out: &mut LaneTimeSignals<N>,
 ) {
     let table = sources.table.as_ref().zip(row);
+    out.t_s = t_s;
     references_into(runs, sources, t_s, table, out);
     disturbances_into(runs, sources, t_s, table, out);
 }
@@ -281,14 +292,21 @@ fn references_into<const N: usize>(
     out: &mut LaneTimeSignals<N>,
 ) {
     let mut put = |lanes: core::ops::Range<usize>, r: &crate::reference::ReferenceSample| {
+        if lanes.len() == N {
+            out.reference = crate::reference::ReferenceSample {
+                position: r.position.map(|v| v.map(Lanes::splat)),
+                yaw: r.yaw.map(Lanes::splat),
+            };
+            return;
+        }
         for l in lanes {
-            for d in 0..5 {
-                for k in 0..3 {
-                    out.reference.position[d][k].0[l] = r.position[d][k];
+            for (lanes, p) in out.reference.position.iter_mut().zip(&r.position) {
+                for (lane, v) in lanes.iter_mut().zip(p.iter()) {
+                    lane.0[l] = *v;
                 }
             }
-            for d in 0..3 {
-                out.reference.yaw[d].0[l] = r.yaw[d];
+            for (lane, v) in out.reference.yaw.iter_mut().zip(&r.yaw) {
+                lane.0[l] = *v;
             }
         }
     };
@@ -370,7 +388,7 @@ fn sample_of_lane<const N: usize>(
     signals: &LaneTimeSignals<N>,
     i: usize,
 ) -> (crate::reference::ReferenceSample, (Vec3, Vec3)) {
-    let v = |x: &V3<Lanes<N>>| x.map(|l| l.0[i]);
+    let v = |x: &V3<Lanes<N>>| kernel::lane3(x, i);
     let r = &signals.reference;
     (
         crate::reference::ReferenceSample {
@@ -397,7 +415,7 @@ fn evaluated_of_lane<const N: usize>(
 ) -> super::closed_loop::Evaluated {
     use crate::control::{Evaluation, Telemetry, TrackingErrors};
     use crate::linearization::LinearizedOutputs;
-    let v = |x: &V3<Lanes<N>>| x.map(|l| l.0[i]);
+    let v = |x: &V3<Lanes<N>>| kernel::lane3(x, i);
     let (x, c) = (&telemetry.outputs, &telemetry.cascade);
     let outputs = LinearizedOutputs {
         x1: v(&x.x1),
@@ -417,7 +435,8 @@ fn evaluated_of_lane<const N: usize>(
         e6: e.e6.0[i],
     };
     let derivative = lane_of(k1, i);
-    let (reference, (d1_m_s2, d2_n_m)) = sample_of_lane(signals, i);
+    let (reference, _) = sample_of_lane(signals, i);
+    let (d1_m_s2, d2_n_m) = (v(&telemetry.disturbance.0), v(&telemetry.disturbance.1));
     super::closed_loop::Evaluated {
         derivative,
         evaluation: Evaluation {
@@ -451,7 +470,7 @@ fn evaluated_of_lane<const N: usize>(
 fn command_of<const N: usize>(input: &ExtendedInput<Lanes<N>>, i: usize) -> ExtendedInput {
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
-        torque_n_m: input.torque_n_m.map(|l| l.0[i]),
+        torque_n_m: kernel::lane3(&input.torque_n_m, i),
     }
 }
 
@@ -528,6 +547,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         ..shared
     };
     let sources = TimeSources::new(runs, shared);
+    let wind = has_wind(runs).then_some(runs);
     let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
         time_signals_into(runs, &sources, t_s, Some(row), out)
     };
@@ -559,6 +579,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             &mut failed,
             &mut k1,
             Some(&mut telemetry),
+            wind,
         );
         // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
         // loop's code by several per cent).
@@ -624,7 +645,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                           at: &LaneState<N>,
                           failed: &mut LaneFlags<N>,
                           out: &mut LaneState<N>| {
-            evaluate(&model, signals, at, hold_arg, failed, out, None);
+            evaluate(&model, signals, at, hold_arg, failed, out, None, wind);
         };
         signals(mid, 2 * k as usize + 1, &mut signals_mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
@@ -672,6 +693,12 @@ pub fn simulate_lanes_counted<const N: usize>(
                     set_lane(&mut y, i, &y_i);
                     stop(&mut results, &mut alive, i, t, cause);
                 }
+            }
+        }
+        if wind.is_some() {
+            // The in-loop turbulence of each run draws the grid points the step passed.
+            for i in (0..N).filter(|i| alive[*i]) {
+                runs[i].closed_loop.reached(t_next, &lane_of(&y, i));
             }
         }
         core::mem::swap(&mut signals_t, &mut signals_next);
