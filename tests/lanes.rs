@@ -287,7 +287,8 @@ fn lanes_fly_the_flapping_plant_and_eq28_as_printed() {
 }
 
 /// A batch is homogeneous in what the core holds once per batch: mixing force models, forms
-/// of Eq. (28) or barrier kinds is refused (each run then flies alone), one kind is taken.
+/// of Eq. (28), barrier kinds or sensors with ideal ones is refused (each run then flies
+/// alone), one kind is taken.
 #[test]
 fn a_batch_mixing_configuration_branches_is_refused() {
     use helictl::control::{BarrierKind, Eq28Form};
@@ -323,6 +324,9 @@ fn a_batch_mixing_configuration_branches_is_refused() {
     let mut mixed = draws(1.0);
     mixed[3].plant.force_model = ForceModel::Flapping;
     assert!(!batch_of(&mixed, &|_, _| ()));
+    let mut mixed = draws(1.0);
+    mixed[1].sensors = Some(Default::default());
+    assert!(!batch_of(&mixed, &|_, _| ()));
 }
 
 /// Wind flies on the lanes: each lane's drag at its own state, its in-loop Dryden filters
@@ -346,4 +350,28 @@ fn lanes_fly_through_wind_and_in_loop_turbulence() {
     }
     // A slower controller: held stages in wind.
     compare(&draws_with(1.0, 250.0, &wind("in-loop")), false, true);
+}
+
+/// Biased, noisy sensors fly on the lanes: each lane's noise drawn at each sample from its
+/// own stream, the controller reading the offset state, the plant the true one — bit for bit
+/// each scalar run, with wind and a slower controller too.
+#[test]
+fn lanes_fly_with_biased_noisy_sensors() {
+    let sensors = "\n[sensors]\nseed = 3\nposition_bias_m = [0.01, -0.02, 0.0]\n\
+                   position_noise_m = [0.005, 0.005, 0.005]\n\
+                   velocity_noise_m_s = [0.005, 0.005, 0.005]\n\
+                   attitude_noise_rad = [0.0005, 0.0005, 0.0005]\n\
+                   body_rate_noise_rad_s = [0.001, 0.001, 0.001]\n";
+    let s = draws_with(1.0, 1000.0, sensors);
+    assert!(s.iter().all(|d| d.sensors.is_some()));
+    compare(&s, false, true);
+    compare(&s, true, true);
+    let wind = "\n[wind]\nspeed_20ft_m_s = 4.0\nground_z_m = 20.0\n\
+                [wind.turbulence]\nseverity = \"light\"\nseed = 2\n\
+                [wind.drag]\narea_m2 = [0.2, 0.5, 0.7]\n";
+    compare(
+        &draws_with(1.0, 250.0, &format!("{sensors}{wind}")),
+        false,
+        true,
+    );
 }

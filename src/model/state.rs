@@ -29,6 +29,17 @@ impl<T: Real> PlantState<T> {
         }
     }
 
+    /// `self + offset`, component by component (what biased, noisy sensors read).
+    #[inline(always)]
+    pub fn offset_by(&self, offset: &Self) -> Self {
+        Self {
+            position_m: self.position_m + offset.position_m,
+            velocity_m_s: self.velocity_m_s + offset.velocity_m_s,
+            attitude_rad: self.attitude_rad + offset.attitude_rad,
+            body_rate_rad_s: self.body_rate_rad_s + offset.body_rate_rad_s,
+        }
+    }
+
     /// Writes `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r]` into `out[..12]`.
     #[inline(always)]
     pub fn write_to(&self, out: &mut [T]) {

@@ -149,12 +149,7 @@ impl SensorNoise {
     }
 }
 
-/// `state + offset`, component by component.
+/// `state + offset`, component by component ([`PlantState::offset_by`]).
 pub fn offset_state(state: &PlantState, offset: &PlantState) -> PlantState {
-    PlantState {
-        position_m: state.position_m + offset.position_m,
-        velocity_m_s: state.velocity_m_s + offset.velocity_m_s,
-        attitude_rad: state.attitude_rad + offset.attitude_rad,
-        body_rate_rad_s: state.body_rate_rad_s + offset.body_rate_rad_s,
-    }
+    state.offset_by(offset)
 }

@@ -14,7 +14,7 @@ use crate::control::{Backstepping, BacksteppingLaw, Cascade, ControllerState, Me
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::inputs_for_torque;
-use crate::model::{HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
+use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
 use crate::num::{Checks, LaneFlags, Lanes, Real, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
@@ -131,12 +131,20 @@ impl<const N: usize> Default for LaneTelemetry<N> {
     }
 }
 
+/// What departs from the ideal loop, per lane.
+#[derive(Clone, Copy, Default)]
+pub struct Imperfect<'a, const N: usize> {
+    /// The runs, when they fly through wind (its drag depends on each lane's state:
+    /// `Environment::add_state_dependent` of each run, lane by lane).
+    pub wind: Option<&'a [super::LaneRun<'a>; N]>,
+    /// What the sensors add to the true state (bias, and noise drawn at the last sample).
+    pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
+}
+
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when
-/// `None`): `ClosedLoop::derivative` for ideal sensors and actuators. Lanes flagged in
-/// `failed` failed a check of the scalar path (their values are meaningless). Also what a
-/// sample of the run reads into `telemetry` (held or not). `wind`: the runs, when they fly
-/// through wind (its drag depends on each lane's state: `Environment::add_state_dependent`
-/// of each run, lane by lane).
+/// `None`): `ClosedLoop::derivative` with ideal actuators. Lanes flagged in `failed` failed
+/// a check of the scalar path (their values are meaningless). Also what a sample of the
+/// run reads into `telemetry` (held or not).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 pub fn derivative<const N: usize>(
@@ -147,7 +155,7 @@ pub fn derivative<const N: usize>(
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
     telemetry: &mut impl TelemetryOut<N>,
-    wind: Option<&[super::LaneRun; N]>,
+    imperfect: Imperfect<N>,
 ) -> ExtendedInput<Lanes<N>> {
     // ClosedLoop::point: a finite state and T_M > 0.
     Checks::<_, ()>::flag(failed, Lanes::any_not_finite(y), || ());
@@ -156,8 +164,12 @@ pub fn derivative<const N: usize>(
         thrust_rate_n_s: y[THRUST + 1],
     };
     Checks::<_, ()>::flag(failed, thrust.thrust_n.le(Lanes::splat(0.0)), || ());
+    let truth = PlantState::from_slice(&y[..THRUST]);
     let measurement = Measurement {
-        plant: PlantState::from_slice(&y[..THRUST]),
+        plant: match imperfect.sensor_offset {
+            Some(offset) => truth.offset_by(offset),
+            None => truth,
+        },
         thrust,
     };
     let state = ControllerState::from_fn(|j, _| y[CONTROLLER + j]);
@@ -173,18 +185,16 @@ pub fn derivative<const N: usize>(
         &command.torque_n_m,
         failed,
     );
-    let (d1, d2) = match wind {
+    let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
-        Some(runs) => with_wind(runs, time, &measurement.plant),
+        Some(runs) => with_wind(runs, time, &truth),
     };
-    let plant_rate = plant(
-        &model.plant,
-        &measurement.plant,
-        &point.attitude,
-        &rotor,
-        &d1,
-        &d2,
-    );
+    // With ideal sensors the controller read the true attitude: its trigonometry serves.
+    let attitude = match imperfect.sensor_offset {
+        Some(_) => Attitude::new(&truth.attitude_rad),
+        None => point.attitude,
+    };
+    let plant_rate = plant(&model.plant, &truth, &attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, command.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;

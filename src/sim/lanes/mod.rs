@@ -21,6 +21,7 @@ pub use table::TimeTable;
 /// Runs per Monte Carlo batch.
 pub const LANES: usize = 4;
 
+use super::digital::SensorNoise;
 use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
@@ -29,6 +30,7 @@ use crate::control::{Backstepping, Measurement};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
+use crate::model::PlantState;
 use crate::num::{LaneFlags, Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
@@ -58,24 +60,24 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
 /// per batch the same for all (the configuration branches: the barrier kind of Eq. (11)–(36)'s
-/// weights, the form of Eq. (28), the plant's force model). The one rule that splits a set
-/// of runs into batches.
+/// weights, the form of Eq. (28), the plant's force model, sensors or none). The one rule
+/// that splits a set of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     let key = |r: &LaneRun| {
         (
             r.controller.barrier,
             r.controller.eq28,
             r.closed_loop.plant.force_model,
+            r.closed_loop.sensors.is_some(),
         )
     };
     runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
 }
 
 /// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller with ideal
-/// sensors and actuators (either force model, either form of Eq. (28), any wind).
+/// actuators (either force model, either form of Eq. (28), any wind, any sensors).
 pub fn kernel_takes(run: &LaneRun) -> bool {
-    let cl = run.closed_loop;
-    cl.actuators.is_none() && cl.sensors.is_none()
+    run.closed_loop.actuators.is_none()
 }
 
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
@@ -87,9 +89,9 @@ pub struct OneLane<'a> {
 }
 
 impl<'a> OneLane<'a> {
-    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]).
+    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]) with ideal sensors.
     pub fn new(run: LaneRun<'a>) -> Option<Self> {
-        kernel_takes(&run).then(|| Self {
+        (kernel_takes(&run) && run.closed_loop.sensors.is_none()).then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
             run,
@@ -104,6 +106,10 @@ impl<'a> OneLane<'a> {
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
         let runs = core::array::from_ref(&self.run);
+        let imperfect = kernel::Imperfect {
+            wind: has_wind(runs).then_some(runs),
+            sensor_offset: None,
+        };
         kernel::derivative(
             &self.model,
             &signals,
@@ -112,7 +118,7 @@ impl<'a> OneLane<'a> {
             &mut failed,
             &mut dy,
             &mut NoTelemetry,
-            has_wind(runs).then_some(runs),
+            imperfect,
         );
         if failed.0[0] {
             return self.scalar(t_s, y);
@@ -143,16 +149,17 @@ fn evaluate<const N: usize>(
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
     telemetry: Option<&mut LaneTelemetry<N>>,
-    wind: Option<&[LaneRun; N]>,
+    imperfect: kernel::Imperfect<N>,
 ) -> ExtendedInput<Lanes<N>> {
+    let i = imperfect;
     if N == 1 {
         match telemetry {
-            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out, wind),
-            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry, wind),
+            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out, i),
+            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry, i),
         }
     } else {
         let mut out = telemetry;
-        kernel::derivative(model, time, y, hold, failed, dy, &mut out, wind)
+        kernel::derivative(model, time, y, hold, failed, dy, &mut out, i)
     }
 }
 
@@ -548,6 +555,12 @@ pub fn simulate_lanes_counted<const N: usize>(
     };
     let sources = TimeSources::new(runs, shared);
     let wind = has_wind(runs).then_some(runs);
+    // What each run's sensors add (the bias, plus noise drawn at each sample).
+    let mut noise: [Option<SensorNoise>; N] =
+        core::array::from_fn(|i| runs[i].closed_loop.sensors.as_ref().map(SensorNoise::new));
+    let mut offsets: [Option<PlantState>; N] =
+        core::array::from_fn(|i| runs[i].closed_loop.sensors.map(|s| s.bias));
+    let mut offset_lanes = offset_lanes_of(&offsets);
     let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
         time_signals_into(runs, &sources, t_s, Some(row), out)
     };
@@ -569,6 +582,18 @@ pub fn simulate_lanes_counted<const N: usize>(
         let row = k % log_every == 0;
         // The closed loop at (t, y) as the plant flies it: the command at a sample, each
         // lane's sample for its sink, and the first RK4 stage of the step from here.
+        if sampled && noise.iter().any(Option::is_some) {
+            for (offset, n) in offsets.iter_mut().zip(&mut noise) {
+                if let Some(n) = n {
+                    *offset = Some(n.next_offset());
+                }
+            }
+            offset_lanes = offset_lanes_of(&offsets);
+        }
+        let imperfect = kernel::Imperfect {
+            wind,
+            sensor_offset: offset_lanes.as_ref(),
+        };
         let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled).then(|| kernel::input_of(&hold));
         let command = evaluate(
@@ -579,7 +604,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             &mut failed,
             &mut k1,
             Some(&mut telemetry),
-            wind,
+            imperfect,
         );
         // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
         // loop's code by several per cent).
@@ -595,7 +620,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
                 let hold_i = (!sampled).then_some(&hold[i]);
-                match cl.evaluate_with(t, &y_i, hold_i, None) {
+                match cl.evaluate_with(t, &y_i, hold_i, offsets[i].as_ref()) {
                     Ok(evaluated) => {
                         set_lane(&mut k1, i, &evaluated.derivative);
                         evaluated
@@ -645,7 +670,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                           at: &LaneState<N>,
                           failed: &mut LaneFlags<N>,
                           out: &mut LaneState<N>| {
-            evaluate(&model, signals, at, hold_arg, failed, out, None, wind);
+            evaluate(&model, signals, at, hold_arg, failed, out, None, imperfect);
         };
         signals(mid, 2 * k as usize + 1, &mut signals_mid);
         axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
@@ -678,10 +703,12 @@ pub fn simulate_lanes_counted<const N: usize>(
             let y_i = lane_of(&stage, i);
             let k1_i = Some(lane_of(&k1, i));
             let hold_i = Some(hold[i]);
+            let offset_i = offsets[i];
             let mut evaluations = 0u64;
             let step = rk4_step_between(t, t_next, &y_i, k1_i.as_ref(), |t, y| {
                 evaluations += 1;
-                cl.derivative(t, y, hold_i.as_ref(), None).map(|(d, _)| d)
+                cl.derivative(t, y, hold_i.as_ref(), offset_i.as_ref())
+                    .map(|(d, _)| d)
             });
             results[i].rhs_evaluations += evaluations;
             match step {
@@ -704,6 +731,20 @@ pub fn simulate_lanes_counted<const N: usize>(
         core::mem::swap(&mut signals_t, &mut signals_next);
     }
     (results, redone)
+}
+
+/// The sensors' offsets on the lanes (`None` for ideal sensors: a batch has sensors in
+/// every lane or in none).
+fn offset_lanes_of<const N: usize>(
+    offsets: &[Option<PlantState>; N],
+) -> Option<PlantState<Lanes<N>>> {
+    offsets[0]?;
+    let mut values = [[0.0; 12]; N];
+    for (v, o) in values.iter_mut().zip(offsets) {
+        o.unwrap_or_default().write_to(v);
+    }
+    let lanes: [Lanes<N>; 12] = core::array::from_fn(|j| Lanes::from_fn(|i| values[i][j]));
+    Some(PlantState::from_slice(&lanes))
 }
 
 fn set_lane<const N: usize>(y: &mut LaneState<N>, i: usize, v: &ClosedLoopState) {
