@@ -70,7 +70,7 @@ impl Backstepping {
     ) -> Result<(BacksteppingLaw<f64>, LawPoint<f64>), ControlError> {
         let law = BacksteppingLaw::of(self);
         let mut checks = FirstCause::<ControlError>::new();
-        let point = law.at(measurement, reference, state, applied, &mut checks);
+        let point = law.at(measurement, reference, state.as_slice(), applied, &mut checks);
         checks.result((law, point))
     }
 
@@ -125,15 +125,10 @@ impl Controller for Backstepping {
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::flagged(&law.model, plant, thrust, reference, &mut checks);
         let mut state = ControllerState::zeros();
-        law.initial_observers(&lin.outputs, measurement, &mut state);
-        law.cascade(
-            measurement,
-            &lin.outputs,
-            None,
-            &mut state,
-            true,
-            &mut checks,
-        );
+        law.initial_observers(&lin.outputs, measurement, state.as_mut_slice());
+        let x = &lin.outputs;
+        let c = law.cascade(measurement, x, None, state.as_slice(), true, &mut checks);
+        BacksteppingLaw::initial_filters(&c, state.as_mut_slice());
         checks.result(state)
     }
 

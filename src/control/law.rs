@@ -21,12 +21,12 @@ const X4C: usize = 12;
 const X6C: usize = 15;
 
 #[inline(always)]
-fn vec_at<T: Real>(s: &ControllerState<T>, i: usize) -> V3<T> {
+fn vec_at<T: Real>(s: &[T], i: usize) -> V3<T> {
     V3::new(s[i], s[i + 1], s[i + 2])
 }
 
 #[inline(always)]
-fn set_vec<T: Real>(s: &mut ControllerState<T>, i: usize, v: &V3<T>) {
+fn set_vec<T: Real>(s: &mut [T], i: usize, v: &V3<T>) {
     s[i] = v[0];
     s[i + 1] = v[1];
     s[i + 2] = v[2];
@@ -80,6 +80,8 @@ pub struct Cascade<T: Real> {
     pub d1_hat: V3<T>,
     /// d̂2, N·m.
     pub d2_hat: V3<T>,
+    /// The virtual controls α1, α2, α3 and α5 (Eq. (13), (18), (23), (31)).
+    pub alpha: ([V3<T>; 3], T),
 }
 
 /// What the law computes at one point: x1..x6, the attitude's trigonometry, Steps 1–6 and
@@ -199,7 +201,7 @@ impl<T: Real> BacksteppingLaw<T> {
         &self,
         x: &LinearizedOutputs<T>,
         measurement: &Measurement<T>,
-        state: &mut ControllerState<T>,
+        state: &mut [T],
     ) {
         let delta1 = self.force_observer().initial_state(&x.x2);
         let delta2 = self
@@ -209,17 +211,18 @@ impl<T: Real> BacksteppingLaw<T> {
         set_vec(state, DELTA2, &delta2);
     }
 
-    /// Steps 1–6 on the outputs x1..x6. With `init`, each filter state is first set to its
-    /// virtual control (x_c(0) = α(0), Eq. (14), (19), (24), (32)). The control law u1, u2
-    /// needs the whole linearization `law`; without it they are left at zero (a held stage
-    /// needs only the filters and observers; every barrier is still checked).
+    /// Steps 1–6 on the outputs x1..x6 and the controller's `state` (16 values). With
+    /// `init`, each filter state is taken to be its virtual control (x_c(0) = α(0), Eq. (14),
+    /// (19), (24), (32)); [`Cascade::alpha`] holds them. The control law u1, u2 needs the
+    /// whole linearization `law`; without it they are left at zero (a held stage needs only
+    /// the filters and observers; every barrier is still checked).
     #[inline(always)]
     pub fn cascade(
         &self,
         measurement: &Measurement<T>,
         x: &LinearizedOutputs<T>,
         law: Option<&Linearization<T>>,
-        state: &mut ControllerState<T>,
+        state: &[T],
         init: bool,
         checks: &mut impl Checks<T, ControlError>,
     ) -> Cascade<T> {
@@ -238,10 +241,7 @@ impl<T: Real> BacksteppingLaw<T> {
         let e1 = x.x1;
         let (c1, a1) = self.weights(&e1, 0, "e1", checks);
         let alpha1 = -a1.component_mul(&e1) * k[0] - c1.component_mul(&e1) * half[0];
-        if init {
-            set_vec(state, X2C, &alpha1);
-        }
-        let x2c = vec_at(state, X2C);
+        let x2c = if init { alpha1 } else { vec_at(state, X2C) };
         let gamma2 = x2c - alpha1;
         let x2c_rate = -gamma2 / lam[0];
 
@@ -253,10 +253,7 @@ impl<T: Real> BacksteppingLaw<T> {
             - c2.component_mul(&e2) * half[1]
             - d1_hat
             + x2c_rate;
-        if init {
-            set_vec(state, X3C, &alpha2);
-        }
-        let x3c = vec_at(state, X3C);
+        let x3c = if init { alpha2 } else { vec_at(state, X3C) };
         let gamma3 = x3c - alpha2;
         let x3c_rate = -gamma3 / lam[1];
 
@@ -267,10 +264,7 @@ impl<T: Real> BacksteppingLaw<T> {
             - a3.component_mul(&c2.component_mul(&e2))
             - c3.component_mul(&e3) * half[2]
             + x3c_rate;
-        if init {
-            set_vec(state, X4C, &alpha3);
-        }
-        let x4c = vec_at(state, X4C);
+        let x4c = if init { alpha3 } else { vec_at(state, X4C) };
         let gamma4 = x4c - alpha3;
         let x4c_rate = -gamma4 / lam[2];
 
@@ -302,14 +296,12 @@ impl<T: Real> BacksteppingLaw<T> {
             .barrier
             .flagged(e5, self.kb5, self.kb5_sq, "e5", 0, checks);
         let alpha5 = -k[4] * e5 * a5 - eps[5] * c5 * e5;
-        if init {
-            state[X6C] = alpha5;
-        }
-        let gamma6 = state[X6C] - alpha5;
+        let x6c = if init { alpha5 } else { state[X6C] };
+        let gamma6 = x6c - alpha5;
         let x6c_rate = -gamma6 / lam[3];
 
         // Step 6, Eq. (36), with n = h3 J⁻¹.
-        let e6 = x.x6 - state[X6C];
+        let e6 = x.x6 - x6c;
         let (c6, a6) = self
             .barrier
             .flagged(e6, self.kb6, self.kb6_sq, "e6", 0, checks);
@@ -339,7 +331,19 @@ impl<T: Real> BacksteppingLaw<T> {
             filter_rate_yaw: x6c_rate,
             d1_hat,
             d2_hat,
+            alpha: ([alpha1, alpha2, alpha3], alpha5),
         }
+    }
+
+    /// The filter states of an initialisation pass ([`Self::cascade`] with `init`) into
+    /// `state`.
+    #[inline(always)]
+    pub fn initial_filters(c: &Cascade<T>, state: &mut [T]) {
+        let ([a1, a2, a3], a5) = c.alpha;
+        set_vec(state, X2C, &a1);
+        set_vec(state, X3C, &a2);
+        set_vec(state, X4C, &a3);
+        state[X6C] = a5;
     }
 
     /// Observer dynamics Eq. (7), (9) with the `applied` input, and the filters
@@ -353,13 +357,27 @@ impl<T: Real> BacksteppingLaw<T> {
         applied: &ExtendedInput<T>,
     ) -> ControllerState<T> {
         let mut ds = ControllerState::<T>::zeros();
+        self.state_derivative_into(x, c, measurement, applied, ds.as_mut_slice());
+        ds
+    }
+
+    /// [`Self::state_derivative`] into `ds` (16 values).
+    #[inline(always)]
+    pub fn state_derivative_into(
+        &self,
+        x: &LinearizedOutputs<T>,
+        c: &Cascade<T>,
+        measurement: &Measurement<T>,
+        applied: &ExtendedInput<T>,
+        ds: &mut [T],
+    ) {
         set_vec(
-            &mut ds,
+            ds,
             DELTA1,
             &self.force_observer().derivative(&x.x3, &c.d1_hat),
         );
         set_vec(
-            &mut ds,
+            ds,
             DELTA2,
             &self.moment_observer().derivative(
                 &measurement.plant.body_rate_rad_s,
@@ -367,11 +385,10 @@ impl<T: Real> BacksteppingLaw<T> {
                 &c.d2_hat,
             ),
         );
-        set_vec(&mut ds, X2C, &c.filter_rates[0]);
-        set_vec(&mut ds, X3C, &c.filter_rates[1]);
-        set_vec(&mut ds, X4C, &c.filter_rates[2]);
+        set_vec(ds, X2C, &c.filter_rates[0]);
+        set_vec(ds, X3C, &c.filter_rates[1]);
+        set_vec(ds, X4C, &c.filter_rates[2]);
         ds[X6C] = c.filter_rate_yaw;
-        ds
     }
 
     /// x1..x6, the attitude, Steps 1–6 and the command in force: with `applied` (a held
@@ -381,11 +398,10 @@ impl<T: Real> BacksteppingLaw<T> {
         &self,
         measurement: &Measurement<T>,
         reference: &ReferenceSample<T>,
-        state: &ControllerState<T>,
+        state: &[T],
         applied: Option<&ExtendedInput<T>>,
         checks: &mut impl LawChecks<T>,
     ) -> LawPoint<T> {
-        let mut s = *state;
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let attitude = Attitude::flagged(&plant.attitude_rad, checks);
         // A held stage needs x1..x6 alone; the law needs F, G too.
@@ -396,7 +412,7 @@ impl<T: Real> BacksteppingLaw<T> {
             Some(lin) => lin.outputs,
             None => LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude),
         };
-        let cascade = self.cascade(measurement, &outputs, lin.as_ref(), &mut s, false, checks);
+        let cascade = self.cascade(measurement, &outputs, lin.as_ref(), state, false, checks);
         let command = match &lin {
             Some(lin) => lin.inverse_flagged(&cascade.u1, cascade.u2, checks),
             None => applied.copied().unwrap_or_default(),

@@ -10,7 +10,7 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 
 use crate::control::CONTROLLER_STATES;
-use crate::control::{Backstepping, BacksteppingLaw, Cascade, ControllerState, Measurement};
+use crate::control::{Backstepping, BacksteppingLaw, Cascade, Measurement};
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::inputs_for_torque;
@@ -124,6 +124,7 @@ impl<const N: usize> Default for LaneTelemetry<N> {
                 filter_rate_yaw: Lanes::default(),
                 d1_hat: zero,
                 d2_hat: zero,
+                alpha: ([zero; 3], Lanes::default()),
             },
             rotor: RotorInputs::default(),
             disturbance: (V3::zeros(), V3::zeros()),
@@ -172,13 +173,12 @@ pub fn derivative<const N: usize>(
         },
         thrust,
     };
-    let state = ControllerState::from_fn(|j, _| y[CONTROLLER + j]);
+    let state = &y[CONTROLLER..CONTROLLER + CONTROLLER_STATES];
 
     // The controller's stage, then ClosedLoop::actuate and the plant, Eq. (1)–(4).
     let law = &model.controller;
-    let point = law.at(&measurement, &time.reference, &state, hold, failed);
+    let point = law.at(&measurement, &time.reference, state, hold, failed);
     let command = point.command;
-    let state_rate = law.state_derivative(&point.outputs, &point.cascade, &measurement, &command);
     let rotor = inputs_for_torque(
         &model.actuator,
         thrust.thrust_n,
@@ -199,7 +199,13 @@ pub fn derivative<const N: usize>(
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;
     dy[THRUST + 1] = thrust_rate.thrust_rate_n_s;
-    dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES].copy_from_slice(state_rate.as_slice());
+    law.state_derivative_into(
+        &point.outputs,
+        &point.cascade,
+        &measurement,
+        &command,
+        &mut dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES],
+    );
     telemetry.put(|| LaneTelemetry {
         outputs: point.outputs,
         cascade: point.cascade,
