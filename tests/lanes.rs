@@ -375,3 +375,31 @@ fn lanes_fly_with_biased_noisy_sensors() {
         true,
     );
 }
+
+/// Actuator limits fly on the lanes: magnitudes that saturate and a T_M rate limit, with
+/// observers told and not told, alone and with sensors and wind — every lane its scalar run.
+#[test]
+fn lanes_fly_with_actuator_limits() {
+    let limits = |told: bool| {
+        format!(
+            "\n[actuators]\ntold = {told}\nflap_a_rad = [-0.004, 0.004]\n\
+             flap_b_rad = [-0.004, 0.004]\ntail_thrust_n = [-1.2, 1.2]\n\
+             thrust_n = [60.0, 95.0]\nthrust_rate_n_s = 20.0\n"
+        )
+    };
+    for told in [true, false] {
+        let s = draws_with(1.0, 1000.0, &limits(told));
+        assert!(s.iter().all(|d| d.actuators.is_some()));
+        compare(&s, false, true);
+        compare(&s, true, true);
+    }
+    let realistic = "\n[sensors]\nseed = 3\nposition_noise_m = [0.005, 0.005, 0.005]\n\
+                     [wind]\nspeed_20ft_m_s = 4.0\nground_z_m = 20.0\n\
+                     [wind.turbulence]\nseverity = \"light\"\nseed = 2\n\
+                     [wind.drag]\narea_m2 = [0.2, 0.5, 0.7]\n";
+    compare(
+        &draws_with(1.0, 250.0, &format!("{}{realistic}", limits(true))),
+        false,
+        true,
+    );
+}

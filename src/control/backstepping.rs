@@ -70,7 +70,13 @@ impl Backstepping {
     ) -> Result<(BacksteppingLaw<f64>, LawPoint<f64>), ControlError> {
         let law = BacksteppingLaw::of(self);
         let mut checks = FirstCause::<ControlError>::new();
-        let point = law.at(measurement, reference, state.as_slice(), applied, &mut checks);
+        let point = law.at(
+            measurement,
+            reference,
+            state.as_slice(),
+            applied,
+            &mut checks,
+        );
         checks.result((law, point))
     }
 

@@ -13,11 +13,12 @@ use crate::control::CONTROLLER_STATES;
 use crate::control::{Backstepping, BacksteppingLaw, Cascade, Measurement};
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
-use crate::model::rotor::inputs_for_torque;
+use crate::model::rotor::{inputs_for_torque, torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
 use crate::num::{Checks, LaneFlags, Lanes, Real, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
+use crate::sim::digital::ActuatorLimits;
 
 /// A closed-loop state per lane.
 pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
@@ -71,8 +72,10 @@ pub struct LaneTelemetry<const N: usize> {
     pub outputs: LinearizedOutputs<Lanes<N>>,
     /// e1..e6, γ, d̂1, d̂2.
     pub cascade: Cascade<Lanes<N>>,
-    /// [T_M, T_T, a, b].
+    /// [T_M, T_T, a, b] the plant receives.
     pub rotor: RotorInputs<Lanes<N>>,
+    /// The extended input they amount to.
+    pub applied: ExtendedInput<Lanes<N>>,
     /// The true d1 (m/s²) and d2 (N·m) the plant flies through.
     pub disturbance: (V3<Lanes<N>>, V3<Lanes<N>>),
 }
@@ -127,6 +130,7 @@ impl<const N: usize> Default for LaneTelemetry<N> {
                 alpha: ([zero; 3], Lanes::default()),
             },
             rotor: RotorInputs::default(),
+            applied: ExtendedInput::default(),
             disturbance: (V3::zeros(), V3::zeros()),
         }
     }
@@ -140,6 +144,9 @@ pub struct Imperfect<'a, const N: usize> {
     pub wind: Option<&'a [super::LaneRun<'a>; N]>,
     /// What the sensors add to the true state (bias, and noise drawn at the last sample).
     pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
+    /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
+    /// has them in every lane or in none).
+    pub actuators: Option<&'a [ActuatorLimits; N]>,
 }
 
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when
@@ -179,12 +186,18 @@ pub fn derivative<const N: usize>(
     let law = &model.controller;
     let point = law.at(&measurement, &time.reference, state, hold, failed);
     let command = point.command;
-    let rotor = inputs_for_torque(
+    let rotor_command = inputs_for_torque(
         &model.actuator,
         thrust.thrust_n,
         &command.torque_n_m,
         failed,
     );
+    // ClosedLoop::actuate and its observer correction: with limits, the plant receives the
+    // limited inputs, and observers that are told integrate with them.
+    let (rotor, applied, observed) = match imperfect.actuators {
+        None => (rotor_command, command, command),
+        Some(limits) => limited(limits, &model.actuator, &thrust, &command, &rotor_command),
+    };
     let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
         Some(runs) => with_wind(runs, time, &truth),
@@ -195,7 +208,7 @@ pub fn derivative<const N: usize>(
         None => point.attitude,
     };
     let plant_rate = plant(&model.plant, &truth, &attitude, &rotor, &d1, &d2);
-    let thrust_rate = thrust_derivative(&thrust, command.thrust_accel_n_s2);
+    let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;
     dy[THRUST + 1] = thrust_rate.thrust_rate_n_s;
@@ -203,16 +216,70 @@ pub fn derivative<const N: usize>(
         &point.outputs,
         &point.cascade,
         &measurement,
-        &command,
+        &observed,
         &mut dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES],
     );
     telemetry.put(|| LaneTelemetry {
         outputs: point.outputs,
         cascade: point.cascade,
         rotor,
+        applied,
         disturbance: (d1, d2),
     });
     command
+}
+
+/// Each lane's `ClosedLoop::actuate` with its limits (the scalar functions, lane by lane):
+/// the rotor inputs the plant receives, the extended input they amount to, and the input
+/// the observers integrate with (the applied one where the run's observers are told of
+/// the limits and it differs from the command, the command elsewhere).
+#[inline(never)]
+fn limited<const N: usize>(
+    limits: &[ActuatorLimits; N],
+    actuator: &Prepared<Lanes<N>>,
+    thrust: &ThrustState<Lanes<N>>,
+    command: &ExtendedInput<Lanes<N>>,
+    rotor_command: &RotorInputs<Lanes<N>>,
+) -> (
+    RotorInputs<Lanes<N>>,
+    ExtendedInput<Lanes<N>>,
+    ExtendedInput<Lanes<N>>,
+) {
+    let mut rotor = *rotor_command;
+    let mut thrust_accel = command.thrust_accel_n_s2;
+    for (i, l) in limits.iter().enumerate() {
+        let lane = RotorInputs {
+            main_thrust_n: rotor.main_thrust_n.0[i],
+            tail_thrust_n: rotor.tail_thrust_n.0[i],
+            flap_a_rad: rotor.flap_a_rad.0[i],
+            flap_b_rad: rotor.flap_b_rad.0[i],
+        };
+        let out = l.limit_rotor(&lane);
+        rotor.main_thrust_n.0[i] = out.main_thrust_n;
+        rotor.tail_thrust_n.0[i] = out.tail_thrust_n;
+        rotor.flap_a_rad.0[i] = out.flap_a_rad;
+        rotor.flap_b_rad.0[i] = out.flap_b_rad;
+        thrust_accel.0[i] =
+            l.limit_thrust_accel(thrust.thrust_rate_n_s.0[i], command.thrust_accel_n_s2.0[i]);
+    }
+    let applied = ExtendedInput {
+        thrust_accel_n_s2: thrust_accel,
+        torque_n_m: torque(actuator, &rotor),
+    };
+    let mut observed = *command;
+    for (i, l) in limits.iter().enumerate() {
+        let lane_of = |x: &ExtendedInput<Lanes<N>>| ExtendedInput {
+            thrust_accel_n_s2: x.thrust_accel_n_s2.0[i],
+            torque_n_m: lane3(&x.torque_n_m, i),
+        };
+        if l.told && lane_of(&applied) != lane_of(command) {
+            observed.thrust_accel_n_s2.0[i] = applied.thrust_accel_n_s2.0[i];
+            for k in 0..3 {
+                observed.torque_n_m[k].0[i] = applied.torque_n_m[k].0[i];
+            }
+        }
+    }
+    (rotor, applied, observed)
 }
 
 /// Each lane's (d1, d2) with its wind's drag at its state: the scalar closed loop's

@@ -21,7 +21,7 @@ pub use table::TimeTable;
 /// Runs per Monte Carlo batch.
 pub const LANES: usize = 4;
 
-use super::digital::SensorNoise;
+use super::digital::{ActuatorLimits, SensorNoise};
 use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
@@ -60,8 +60,8 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
 /// per batch the same for all (the configuration branches: the barrier kind of Eq. (11)–(36)'s
-/// weights, the form of Eq. (28), the plant's force model, sensors or none). The one rule
-/// that splits a set of runs into batches.
+/// weights, the form of Eq. (28), the plant's force model, sensors or none, actuator limits or
+/// none). The one rule that splits a set of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     let key = |r: &LaneRun| {
         (
@@ -69,15 +69,19 @@ pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
             r.controller.eq28,
             r.closed_loop.plant.force_model,
             r.closed_loop.sensors.is_some(),
+            r.closed_loop.actuators.is_some(),
         )
     };
     runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
 }
 
-/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller with ideal
-/// actuators (either force model, either form of Eq. (28), any wind, any sensors).
+/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller (either
+/// force model, either form of Eq. (28), any wind and sensors, actuator limits without
+/// per-sample rate limits on T_T, a, b).
 pub fn kernel_takes(run: &LaneRun) -> bool {
-    run.closed_loop.actuators.is_none()
+    !run.closed_loop
+        .actuators
+        .is_some_and(|a| a.has_rotor_rate_limits())
 }
 
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
@@ -89,9 +93,12 @@ pub struct OneLane<'a> {
 }
 
 impl<'a> OneLane<'a> {
-    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]) with ideal sensors.
+    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]) with ideal sensors and
+    /// actuators.
     pub fn new(run: LaneRun<'a>) -> Option<Self> {
-        (kernel_takes(&run) && run.closed_loop.sensors.is_none()).then(|| Self {
+        let cl = run.closed_loop;
+        let ideal = cl.sensors.is_none() && cl.actuators.is_none();
+        (kernel_takes(&run) && ideal).then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
             run,
@@ -108,7 +115,7 @@ impl<'a> OneLane<'a> {
         let runs = core::array::from_ref(&self.run);
         let imperfect = kernel::Imperfect {
             wind: has_wind(runs).then_some(runs),
-            sensor_offset: None,
+            ..Default::default()
         };
         kernel::derivative(
             &self.model,
@@ -416,7 +423,6 @@ fn evaluated_of_lane<const N: usize>(
     telemetry: &LaneTelemetry<N>,
     k1: &LaneState<N>,
     command: &ExtendedInput,
-    thrust_n: f64,
     signals: &LaneTimeSignals<N>,
     i: usize,
 ) -> super::closed_loop::Evaluated {
@@ -461,9 +467,9 @@ fn evaluated_of_lane<const N: usize>(
                 moment_estimate_n_m: v(&c.d2_hat),
             },
         },
-        applied: *command,
+        applied: command_of(&telemetry.applied, i),
         rotor: crate::model::RotorInputs {
-            main_thrust_n: thrust_n,
+            main_thrust_n: telemetry.rotor.main_thrust_n.0[i],
             tail_thrust_n: telemetry.rotor.tail_thrust_n.0[i],
             flap_a_rad: telemetry.rotor.flap_a_rad.0[i],
             flap_b_rad: telemetry.rotor.flap_b_rad.0[i],
@@ -561,6 +567,10 @@ pub fn simulate_lanes_counted<const N: usize>(
     let mut offsets: [Option<PlantState>; N] =
         core::array::from_fn(|i| runs[i].closed_loop.sensors.map(|s| s.bias));
     let mut offset_lanes = offset_lanes_of(&offsets);
+    let limits: Option<[ActuatorLimits; N]> = runs[0]
+        .closed_loop
+        .actuators
+        .map(|_| core::array::from_fn(|i| runs[i].closed_loop.actuators.unwrap_or_default()));
     let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
         time_signals_into(runs, &sources, t_s, Some(row), out)
     };
@@ -593,6 +603,7 @@ pub fn simulate_lanes_counted<const N: usize>(
         let imperfect = kernel::Imperfect {
             wind,
             sensor_offset: offset_lanes.as_ref(),
+            actuators: limits.as_ref(),
         };
         let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled).then(|| kernel::input_of(&hold));
@@ -631,23 +642,15 @@ pub fn simulate_lanes_counted<const N: usize>(
                     }
                 }
             } else {
-                let applied = if sampled {
+                let commanded = if sampled {
                     command_of(&command, i)
                 } else {
                     hold[i]
                 };
-                evaluated_of_lane(
-                    &runs[i],
-                    &telemetry,
-                    &k1,
-                    &applied,
-                    y_i[super::closed_loop::THRUST],
-                    signals_t,
-                    i,
-                )
+                evaluated_of_lane(&runs[i], &telemetry, &k1, &commanded, signals_t, i)
             };
             if sampled {
-                hold[i] = evaluated.applied;
+                hold[i] = evaluated.evaluation.command;
             }
             broke[i] = sinks[i](&logged_sample(cl, t, &y_i, evaluated, row)).is_break();
         }
