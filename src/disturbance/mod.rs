@@ -104,13 +104,26 @@ impl Environment {
         time_part: (Vec3, Vec3),
         uvw: &Vec3,
     ) -> (Vec3, Vec3) {
+        let rotation = || Attitude::new(&state.attitude_rad).rotation();
+        self.add_state_dependent_with(t_s, state, rotation, time_part, uvw)
+    }
+
+    /// [`Environment::add_state_dependent`] with the rotation R of `state`'s attitude from
+    /// `rotation` (asked for only with a wind).
+    pub fn add_state_dependent_with(
+        &self,
+        t_s: f64,
+        state: &PlantState,
+        rotation: impl FnOnce() -> crate::math::Mat3,
+        time_part: (Vec3, Vec3),
+        uvw: &Vec3,
+    ) -> (Vec3, Vec3) {
         let (mut d1, mut d2) = time_part;
         if let Some(w) = &self.wind {
             let air = w.velocity_m_s(t_s, &state.position_m, uvw);
-            let att = Attitude::new(&state.attitude_rad);
             let (f, m) = w
                 .drag
-                .force_and_moment(&(state.velocity_m_s - air), &att.rotation());
+                .force_and_moment(&(state.velocity_m_s - air), &rotation());
             d1 += f;
             d2 += m;
         }

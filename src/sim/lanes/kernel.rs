@@ -15,7 +15,7 @@ use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
-use crate::num::{Checks, LaneFlags, Lanes, Real, V3};
+use crate::num::{Checks, LaneFlags, Lanes, Real, M3, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
 use crate::sim::digital::ActuatorLimits;
@@ -198,16 +198,16 @@ pub fn derivative<const N: usize>(
         None => (rotor_command, command, command),
         Some(limits) => limited(limits, &model.actuator, &thrust, &command, &rotor_command),
     };
-    let (d1, d2) = match imperfect.wind {
-        None => (time.d1_m_s2, time.d2_n_m),
-        Some(runs) => with_wind(runs, time, &truth),
-    };
-    // With ideal sensors the controller read the true attitude: its trigonometry serves.
-    let attitude = match imperfect.sensor_offset {
+    // The true attitude's trigonometry: the measured one's with ideal sensors.
+    let true_attitude = match imperfect.sensor_offset {
         Some(_) => Attitude::new(&truth.attitude_rad),
         None => point.attitude,
     };
-    let plant_rate = plant(&model.plant, &truth, &attitude, &rotor, &d1, &d2);
+    let (d1, d2) = match imperfect.wind {
+        None => (time.d1_m_s2, time.d2_n_m),
+        Some(runs) => with_wind(runs, time, &truth, &true_attitude.rotation()),
+    };
+    let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;
@@ -289,6 +289,7 @@ fn with_wind<const N: usize>(
     runs: &[super::LaneRun; N],
     time: &LaneTimeSignals<N>,
     plant: &PlantState<Lanes<N>>,
+    rotation: &M3<Lanes<N>>,
 ) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
     let (mut d1, mut d2) = (time.d1_m_s2, time.d2_n_m);
     let lane = lane3;
@@ -302,9 +303,10 @@ fn with_wind<const N: usize>(
         let cl = run.closed_loop;
         let uvw = cl.turbulence_uvw(time.t_s);
         let time_part = (lane(&d1, i), lane(&d2, i));
+        let r = || crate::math::Mat3::from_fn(|j, k| rotation[(j, k)].0[i]);
         let (a, b) = cl
             .disturbance()
-            .add_state_dependent(time.t_s, &state, time_part, &uvw);
+            .add_state_dependent_with(time.t_s, &state, r, time_part, &uvw);
         for k in 0..3 {
             d1[k].0[i] = a[k];
             d2[k].0[i] = b[k];
