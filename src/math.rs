@@ -41,17 +41,11 @@ pub fn sqrt(x: f64) -> f64 {
     }
 }
 
-/// Natural logarithm.
+/// Natural logarithm (libm's in every build, as the trigonometry: the C library's differs
+/// between platforms and versions).
 #[inline]
 pub fn ln(x: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        x.ln()
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::log(x)
-    }
+    libm::log(x)
 }
 
 /// The cross-product matrix `w×` of the paper, Eq. (1): `skew(w) * v == w.cross(&v)`.

@@ -125,14 +125,14 @@ fn model_altitude_ft(altitude_m: f64) -> f64 {
 pub fn intensities_m_s(w20_m_s: f64, altitude_m: f64) -> Vec3 {
     let h = model_altitude_ft(altitude_m);
     let sigma_w = 0.1 * w20_m_s;
-    let sigma_uv = sigma_w / (0.177 + 0.000823 * h).powf(0.4);
+    let sigma_uv = sigma_w / libm::pow(0.177 + 0.000823 * h, 0.4);
     Vec3::new(sigma_uv, sigma_uv, sigma_w)
 }
 
 /// (L_u, L_v, L_w) at `altitude_m`, m.
 pub fn scales_m(altitude_m: f64) -> Vec3 {
     let h = model_altitude_ft(altitude_m);
-    let l_uv = h / (0.177 + 0.000823 * h).powf(1.2);
+    let l_uv = h / libm::pow(0.177 + 0.000823 * h, 1.2);
     Vec3::new(l_uv, l_uv, h) * FT
 }
 
@@ -168,7 +168,7 @@ impl DrydenTurbulence {
         let mut normal = move || -> f64 { rng.sample(StandardNormal) };
 
         // u: exact first-order Gauss–Markov, correlation time L_u / V.
-        let a = (-dt * v / scale[0]).exp();
+        let a = libm::exp(-dt * v / scale[0]);
         let mut u = sigma[0] * normal();
 
         // v, w: x1' = x2, x2' = (n − x1 − 2b x2)/b², y = K (x1 + √3 b x2), K = σ √(b/π),

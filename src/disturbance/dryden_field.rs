@@ -109,7 +109,7 @@ impl DrydenField {
         let b = Self::time_constants(&self.spec, altitude_m, airspeed_m_s);
         let sigma = intensities_m_s(self.spec.w20_m_s, altitude_m);
         let noise_sd = (core::f64::consts::PI / dt).sqrt();
-        let a = (-dt / b[0]).exp();
+        let a = libm::exp(-dt / b[0]);
         let n_u: f64 = self.rng.sample(StandardNormal);
         self.u_hat = a * self.u_hat + (1.0 - a * a).sqrt() * n_u;
         for j in 0..2 {

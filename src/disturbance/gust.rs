@@ -28,7 +28,7 @@ impl DiscreteGust {
         let shape = if x <= 0.0 {
             0.0
         } else if x <= 1.0 || (self.returns && x <= 2.0) {
-            0.5 * (1.0 - (std::f64::consts::PI * x).cos())
+            0.5 * (1.0 - crate::math::cos(std::f64::consts::PI * x))
         } else if self.returns {
             0.0
         } else {

@@ -52,7 +52,8 @@ impl MeanWind {
                 if h_m <= roughness_m {
                     0.0
                 } else {
-                    w * (h_m / roughness_m).ln() / (TWENTY_FT_M / roughness_m).ln()
+                    w * crate::math::ln(h_m / roughness_m)
+                        / crate::math::ln(TWENTY_FT_M / roughness_m)
                 }
             }
         }
@@ -61,7 +62,8 @@ impl MeanWind {
 
     /// Unit vector of the wind direction (earth frame).
     pub fn direction(&self) -> Vec3 {
-        Vec3::new(self.direction_rad.cos(), self.direction_rad.sin(), 0.0)
+        let (s, c) = crate::math::sin_cos(self.direction_rad);
+        Vec3::new(c, s, 0.0)
     }
 }
 

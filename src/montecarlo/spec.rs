@@ -45,9 +45,9 @@ impl Distribution {
         let u: f64 = rng.random();
         match self {
             Distribution::Uniform { low, high } => toml::Value::Float(low + (high - low) * u),
-            Distribution::LogUniform { low, high } => {
-                toml::Value::Float((low.ln() + (high.ln() - low.ln()) * u).exp())
-            }
+            Distribution::LogUniform { low, high } => toml::Value::Float(libm::exp(
+                libm::log(*low) + (libm::log(*high) - libm::log(*low)) * u,
+            )),
             Distribution::Normal { mean, sd } => {
                 let n: f64 = rng.sample(StandardNormal);
                 toml::Value::Float(mean + sd * n)

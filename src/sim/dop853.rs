@@ -288,7 +288,7 @@ impl<const N: usize> Dop853<N> {
                     self.rejected_last = true;
                 }
                 Ok((y_new, error_norm, k_new)) => {
-                    let fac11 = error_norm.powf(0.125);
+                    let fac11 = libm::pow(error_norm, 0.125);
                     let ratio = (fac11 / SAFETY).clamp(1.0 / MAX_RATIO, 1.0 / MIN_RATIO);
                     if error_norm <= 1.0 {
                         self.stats.accepted_steps += 1;
@@ -348,7 +348,7 @@ impl<const N: usize> Dop853<N> {
         let h1 = if der12 <= 1e-15 {
             (h * 1e-3).max(1e-6)
         } else {
-            (0.01 / der12).powf(1.0 / 8.0)
+            libm::pow(0.01 / der12, 1.0 / 8.0)
         };
         (100.0 * h).min(h1).min(span)
     }
