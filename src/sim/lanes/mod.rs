@@ -3,7 +3,8 @@
 //!
 //! [`simulate_lanes`] integrates `LANES` closed loops in lockstep with sampled-data RK4 —
 //! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
-//! together in `kernel.rs`. The time-only signals are computed once per time for what the
+//! together in `kernel.rs` (the core's own functions at [`Lanes<N>`], with each run's wind,
+//! sensors and actuator limits). The time-only signals are computed once per time for what the
 //! lanes share (the reference, when they follow one; the sines and cosines of their
 //! disturbance frequencies) and per lane for the rest (the disturbance sums). Every point's
 //! sample is built per lane from the kernel's telemetry there (`evaluated_of_lane`, bit for
@@ -397,27 +398,22 @@ fn disturbances_into<const N: usize>(
     }
 }
 
-/// Lane `i` of `signals` as a reference sample and (d1, d2).
-fn sample_of_lane<const N: usize>(
+/// Lane `i` of `signals`' reference sample.
+fn reference_of_lane<const N: usize>(
     signals: &LaneTimeSignals<N>,
     i: usize,
-) -> (crate::reference::ReferenceSample, (Vec3, Vec3)) {
-    let v = |x: &V3<Lanes<N>>| kernel::lane3(x, i);
+) -> crate::reference::ReferenceSample {
     let r = &signals.reference;
-    (
-        crate::reference::ReferenceSample {
-            position: r.position.each_ref().map(v),
-            yaw: r.yaw.map(|y| y.0[i]),
-        },
-        (v(&signals.d1_m_s2), v(&signals.d2_n_m)),
-    )
+    crate::reference::ReferenceSample {
+        position: r.position.each_ref().map(|x| kernel::lane3(x, i)),
+        yaw: r.yaw.map(|y| y.0[i]),
+    }
 }
 
 /// Lane `i`'s [`Evaluated`](super::closed_loop::Evaluated) at a controller sample, from the
-/// kernel's evaluation there (`k1`, `telemetry`, the `command` it computed, the
-/// state's T_M `thrust_n`, the time `signals`): bit for bit what `ClosedLoop::evaluate_with`
-/// computes for the ideal sensors and actuators the kernel takes (`tests/lanes.rs` compares
-/// whole samples).
+/// kernel's evaluation there (`k1`, `telemetry`, the `command` in force, the time
+/// `signals`): bit for bit what `ClosedLoop::evaluate_with` computes (`tests/lanes.rs`
+/// compares whole samples).
 fn evaluated_of_lane<const N: usize>(
     run: &LaneRun,
     telemetry: &LaneTelemetry<N>,
@@ -448,7 +444,7 @@ fn evaluated_of_lane<const N: usize>(
         e6: e.e6.0[i],
     };
     let derivative = lane_of(k1, i);
-    let (reference, _) = sample_of_lane(signals, i);
+    let reference = reference_of_lane(signals, i);
     let (d1_m_s2, d2_n_m) = (v(&telemetry.disturbance.0), v(&telemetry.disturbance.1));
     super::closed_loop::Evaluated {
         derivative,
