@@ -8,7 +8,7 @@ use crate::math::Vec3;
 use crate::num::{Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
 
-/// What the runs of a batch share, for [`simulate_lanes`]: what it computes once per time
+/// What the runs of a batch share, for [`simulate_lanes`](super::simulate_lanes): what it computes once per time
 /// for all lanes instead of once per lane, or reads instead of computing.
 #[derive(Clone, Copy, Default)]
 pub struct Shared<'a> {
