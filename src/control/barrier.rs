@@ -48,8 +48,9 @@ impl BarrierKind {
         checks.result(weights)
     }
 
-    /// [`BarrierKind::weight_and_inverse`] over any [`Real`], with kb² given (`bound_sq`):
-    /// an error at or beyond its bound is flagged.
+    /// C(e) and A(e) (e.g. C1 of Eq. (12)) over any [`Real`]
+    /// ([`BarrierKind::weight_and_inverse`]), with kb² given (`bound_sq`): an error at or
+    /// beyond its bound is flagged.
     #[inline(always)]
     pub fn flagged<T: Real>(
         self,

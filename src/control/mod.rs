@@ -17,7 +17,7 @@ mod law;
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
 pub use gains::{BacksteppingGains, BarrierBounds};
-pub use law::{BacksteppingLaw, Cascade};
+pub use law::{BacksteppingLaw, Cascade, LawChecks, LawPoint};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;

@@ -58,7 +58,7 @@ impl LinearizedOutputs {
 }
 
 impl<T: Real> LinearizedOutputs<T> {
-    /// [`LinearizedOutputs::with_attitude`] over any [`Real`].
+    /// Eq. (5) over any [`Real`] ([`LinearizedOutputs::with_attitude`]).
     #[inline(always)]
     pub fn of(
         p: &Prepared<T>,
@@ -182,7 +182,7 @@ impl Linearization {
 }
 
 impl<T: Real> Linearization<T> {
-    /// [`Linearization::new`] over any [`Real`]: a singular attitude is flagged.
+    /// Eq. (5)–(6) over any [`Real`] ([`Linearization::new`]): a singular attitude is flagged.
     #[inline(always)]
     pub fn flagged(
         p: &Prepared<T>,
@@ -195,7 +195,7 @@ impl<T: Real> Linearization<T> {
         Self::at(p, plant, thrust, reference, attitude)
     }
 
-    /// [`Linearization::with_attitude`] over any [`Real`].
+    /// Eq. (5)–(6) over any [`Real`] ([`Linearization::with_attitude`]).
     #[inline(always)]
     pub fn at(
         p: &Prepared<T>,
@@ -265,7 +265,8 @@ impl<T: Real> Linearization<T> {
         }
     }
 
-    /// [`Linearization::inverse`] over any [`Real`]: a singular point is flagged.
+    /// Eq. (6) inverted, over any [`Real`] ([`Linearization::inverse`]): a singular point is
+    /// flagged.
     #[inline(always)]
     pub fn inverse_flagged(
         &self,

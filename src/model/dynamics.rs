@@ -91,7 +91,7 @@ pub fn plant_derivative_with(
     plant(&Prepared::of(params), state, att, input, d1_m_s2, d2_n_m)
 }
 
-/// [`plant_derivative_with`] over any [`Real`].
+/// Eq. (1) with Eq. (2)/(3) over any [`Real`] ([`plant_derivative_with`]).
 #[inline(always)]
 pub fn plant<T: Real>(
     p: &Prepared<T>,

@@ -51,7 +51,8 @@ impl<T: Real> Attitude<T> {
         }
     }
 
-    /// [`Attitude::checked`] over any [`Real`]: the failures flagged in `checks`.
+    /// [`Attitude::checked`] over any [`Real`] (the trigonometry of Eq. (1)): the failures
+    /// flagged in `checks`.
     #[inline(always)]
     pub fn flagged(attitude_rad: &V3<T>, checks: &mut impl Checks<T, ModelError>) -> Self {
         checks.flag(T::any_not_finite(attitude_rad.as_slice()), || {

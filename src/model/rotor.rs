@@ -14,7 +14,7 @@ pub fn main_rotor_torque_n_m(params: &HelicopterParams, thrust_n: f64) -> f64 {
     main_rotor_torque(&Prepared::of(params), thrust_n)
 }
 
-/// [`main_rotor_torque_n_m`] over any [`Real`].
+/// Q_m = c_mq T_M^1.5 + d_mq (after Eq. (3)) over any [`Real`] ([`main_rotor_torque_n_m`]).
 #[inline(always)]
 pub fn main_rotor_torque<T: Real>(p: &Prepared<T>, thrust_n: T) -> T {
     let t = thrust_n.max(T::zero());
@@ -26,7 +26,7 @@ pub fn body_force_n(model: ForceModel, input: &RotorInputs) -> Vec3 {
     force(model, input)
 }
 
-/// [`body_force_n`] over any [`Real`].
+/// Eq. (2), or its simplification, over any [`Real`] ([`body_force_n`]).
 #[inline(always)]
 pub fn force<T: Real>(model: ForceModel, input: &RotorInputs<T>) -> V3<T> {
     let tm = input.main_thrust_n;
@@ -49,7 +49,7 @@ pub fn body_torque_n_m(params: &HelicopterParams, input: &RotorInputs) -> Vec3 {
     torque(&Prepared::of(params), input)
 }
 
-/// [`body_torque_n_m`] over any [`Real`].
+/// Eq. (3) over any [`Real`] ([`body_torque_n_m`]).
 #[inline(always)]
 pub fn torque<T: Real>(p: &Prepared<T>, input: &RotorInputs<T>) -> V3<T> {
     let (tm, tt, a, b) = (
@@ -79,7 +79,8 @@ pub fn rotor_inputs_for_torque(
     checks.result(inputs)
 }
 
-/// [`rotor_inputs_for_torque`] over any [`Real`]: a vanishing denominator is flagged.
+/// The inverse of Eq. (3) over any [`Real`] ([`rotor_inputs_for_torque`]): a vanishing
+/// denominator is flagged.
 #[inline(always)]
 pub fn inputs_for_torque<T: Real>(
     p: &Prepared<T>,
