@@ -50,7 +50,7 @@ impl BarrierKind {
 
     /// C(e) and A(e) (e.g. C1 of Eq. (12)) over any [`Real`]
     /// ([`BarrierKind::weight_and_inverse`]), with kb² given (`bound_sq`): an error at or
-    /// beyond its bound is flagged.
+    /// beyond its bound is flagged ([`BarrierKind::check`]).
     #[inline(always)]
     pub fn flagged<T: Real>(
         self,
@@ -61,20 +61,36 @@ impl BarrierKind {
         axis: usize,
         checks: &mut impl Checks<T, ControlError>,
     ) -> (T, T) {
+        let gap = self.check(error, bound, bound_sq, name, axis, checks);
         match self {
-            BarrierKind::Logarithmic => {
-                let gap = bound_sq - error * error;
-                checks.flag(gap.not_gt(T::zero()), || ControlError::BarrierReached {
-                    error: name,
-                    axis,
-                    value: error.lane(0),
-                    bound: bound.lane(0),
-                });
-                (T::one() / gap, gap)
-            }
+            BarrierKind::Logarithmic => (T::one() / gap, gap),
             BarrierKind::Quadratic => (T::one() / bound_sq, bound_sq),
             BarrierKind::Unit => (T::one(), T::one()),
         }
+    }
+
+    /// The check of [`BarrierKind::flagged`] alone (what a stage that needs no weights
+    /// still checks): the BLF flags an error at or beyond its bound. Gives kb² − e².
+    #[inline(always)]
+    pub fn check<T: Real>(
+        self,
+        error: T,
+        bound: T,
+        bound_sq: T,
+        name: &'static str,
+        axis: usize,
+        checks: &mut impl Checks<T, ControlError>,
+    ) -> T {
+        let gap = bound_sq - error * error;
+        if self == BarrierKind::Logarithmic {
+            checks.flag(gap.not_gt(T::zero()), || ControlError::BarrierReached {
+                error: name,
+                axis,
+                value: error.lane(0),
+                bound: bound.lane(0),
+            });
+        }
+        gap
     }
 
     /// Σ V(e_i) over `errors` and their `bounds`: for the BLF one logarithm of the product

@@ -9,7 +9,7 @@ use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
 use super::{Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
 use crate::model::{Attitude, ModelError, Prepared};
-use crate::num::{Checks, Real, M3, V3};
+use crate::num::{tr_mul, Checks, Real, M3, V3};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
@@ -270,9 +270,9 @@ impl<T: Real> BacksteppingLaw<T> {
 
         // Step 4, Eq. (28): M = (T_M/m) R β1 J⁻¹ (corrected) or (T_M/m) R J⁻¹ (as printed).
         let e4 = x.x4 - x4c;
-        let (c4, a4) = self.weights(&e4, 3, "e4", checks);
         let u1 = match law {
             Some(lin) => {
+                let (c4, a4) = self.weights(&e4, 3, "e4", checks);
                 let gain_d2 = match self.eq28 {
                     Eq28Form::Corrected => lin.torque_to_x4,
                     Eq28Form::AsPrinted => {
@@ -283,11 +283,17 @@ impl<T: Real> BacksteppingLaw<T> {
                 };
                 -a4.component_mul(&e4) * k[3]
                     - a4.component_mul(&c3.component_mul(&e3))
-                    - gain_d2 * (gain_d2.transpose() * c4.component_mul(&e4)) * half[3]
+                    - gain_d2 * tr_mul(&gain_d2, &c4.component_mul(&e4)) * half[3]
                     + gain_d2 * d2_hat
                     + x4c_rate
             }
-            None => V3::zeros(),
+            None => {
+                for i in 0..3 {
+                    self.barrier
+                        .check(e4[i], self.kb[3][i], self.kb_sq[3][i], "e4", i, checks);
+                }
+                V3::zeros()
+            }
         };
 
         // Step 5, Eq. (31).
@@ -302,16 +308,20 @@ impl<T: Real> BacksteppingLaw<T> {
 
         // Step 6, Eq. (36), with n = h3 J⁻¹.
         let e6 = x.x6 - x6c;
-        let (c6, a6) = self
-            .barrier
-            .flagged(e6, self.kb6, self.kb6_sq, "e6", 0, checks);
         let u2 = match law {
             Some(lin) => {
+                let (c6, a6) = self
+                    .barrier
+                    .flagged(e6, self.kb6, self.kb6_sq, "e6", 0, checks);
                 let n = lin.torque_to_x6;
                 -k[5] * e6 * a6 - c5 * a6 * e5 - half[4] * c6 * n.dot(&n) * e6 - n.dot(&d2_hat)
                     + x6c_rate
             }
-            None => T::zero(),
+            None => {
+                self.barrier
+                    .check(e6, self.kb6, self.kb6_sq, "e6", 0, checks);
+                T::zero()
+            }
         };
 
         Cascade {

@@ -39,7 +39,7 @@ impl Drag {
     /// (d1 contribution in m/s², earth frame; d2 contribution in N·m, body frame) for the
     /// air-relative velocity `relative_m_s` (earth frame) and rotation `r`.
     pub fn force_and_moment(&self, relative_m_s: &Vec3, r: &Mat3) -> (Vec3, Vec3) {
-        let v = r.transpose() * relative_m_s;
+        let v = crate::num::tr_mul(r, relative_m_s);
         let k = 0.5 * self.density_kg_m3 * self.drag_coefficient;
         let f_body = Vec3::from_fn(|i, _| -k * self.area_m2[i] * v[i].abs() * v[i]);
         let moment = Vec3::from(self.center_of_pressure_m).cross(&f_body);

@@ -16,7 +16,7 @@ use crate::math::{Mat3, Vec3};
 use crate::model::{
     Attitude, HelicopterParams, ModelError, PlantState, Prepared, ThrustState, SINGULAR_COS,
 };
-use crate::num::{Checks, FirstCause, Mask, Real, M3, V3};
+use crate::num::{tr_mul, Checks, FirstCause, Mask, Real, M3, V3};
 use crate::reference::ReferenceSample;
 
 /// β1 of Eq. (6): `ω̇ × e3 = β1 ω̇` (β1 = −e3×).
@@ -286,7 +286,7 @@ impl<T: Real> Linearization<T> {
                 phi_rad: libm::atan2(att.s_phi.lane(0), att.c_phi.lane(0)),
             }
         });
-        let v = self.rotation.transpose() * (u1 - self.drift_u1) * self.mass_kg;
+        let v = tr_mul(&self.rotation, &(u1 - self.drift_u1)) * self.mass_kg;
         let wx = v[1] / tm;
         let wy = -v[0] / tm;
         let wz = (att.c_theta * (u2 - self.drift_u2) - att.s_phi * wy) / att.c_phi;

@@ -93,12 +93,12 @@ impl<const N: usize> Lanes<N> {
 
     /// Where `fails(lane value)` holds.
     #[inline(always)]
-    pub fn mask(self, fails: impl Fn(f64) -> bool) -> [bool; N] {
-        let mut out = [false; N];
+    pub fn mask(self, fails: impl Fn(f64) -> bool) -> LaneMask<N> {
+        let mut out = [0; N];
         for i in 0..N {
-            out[i] = fails(self.0[i]);
+            out[i] = LaneMask::<N>::word(fails(self.0[i]));
         }
-        out
+        LaneMask(out)
     }
 
     /// (sin, cos) lane by lane, bit for bit the scalar core's `sin_cos` (`libm::sincos`).
@@ -164,7 +164,7 @@ impl<const N: usize> Lanes<N> {
 /// Lanes where any of `values` is infinite or NaN (`!f64::is_finite`), from the exponent
 /// bits: all ones there, and only there, carry into the sign bit when one more is added.
 #[inline(always)]
-fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> [bool; N] {
+fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> LaneMask<N> {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     const EXPONENT_ONE: u64 = 1 << 52;
     let mut carried = [0u64; N];
@@ -173,43 +173,76 @@ fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> [bool; N] {
             carried[i] |= (v.0[i].to_bits() & EXPONENT) + EXPONENT_ONE;
         }
     }
-    carried.map(|c| c >> 63 == 1)
+    LaneMask(carried.map(|c| LaneMask::<N>::word(c >> 63 == 1)))
+}
+
+/// A lane mask as a vector comparison gives it: all ones in a lane where it holds, zero
+/// elsewhere (ORed and tested in vector registers, unlike `[bool; N]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaneMask<const N: usize>(pub [u64; N]);
+
+impl<const N: usize> LaneMask<N> {
+    /// All ones for `true`, zero for `false`.
+    #[inline(always)]
+    fn word(holds: bool) -> u64 {
+        u64::from(holds).wrapping_neg()
+    }
+
+    /// Lane i holds where `holds(i)`.
+    #[inline(always)]
+    pub fn from_fn(holds: impl Fn(usize) -> bool) -> Self {
+        Self(core::array::from_fn(|i| Self::word(holds(i))))
+    }
+
+    /// Whether lane `i` holds.
+    #[inline(always)]
+    pub fn lane(self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+}
+
+impl<const N: usize> Default for LaneMask<N> {
+    fn default() -> Self {
+        Self([0; N])
+    }
+}
+
+impl<const N: usize> Mask for LaneMask<N> {
+    #[inline(always)]
+    fn or(self, other: Self) -> Self {
+        let mut out = self.0;
+        for i in 0..N {
+            out[i] |= other.0[i];
+        }
+        Self(out)
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.iter().fold(0, |acc, w| acc | w) != 0
+    }
 }
 
 /// The lane build's checks: the lanes that failed one.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LaneFlags<const N: usize>(pub [bool; N]);
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LaneFlags<const N: usize>(pub LaneMask<N>);
 
-impl<const N: usize> Default for LaneFlags<N> {
-    fn default() -> Self {
-        Self([false; N])
+impl<const N: usize> LaneFlags<N> {
+    /// Whether lane `i` failed a check.
+    #[inline(always)]
+    pub fn failed(&self, i: usize) -> bool {
+        self.0.lane(i)
     }
 }
 
 impl<const N: usize, C> Checks<Lanes<N>, C> for LaneFlags<N> {
     #[inline(always)]
-    fn flag(&mut self, fails: [bool; N], _cause: impl FnOnce() -> C) {
+    fn flag(&mut self, fails: LaneMask<N>, _cause: impl FnOnce() -> C) {
         self.0 = self.0.or(fails);
     }
 }
 
-impl<const N: usize> Mask for [bool; N] {
-    #[inline(always)]
-    fn or(self, other: Self) -> Self {
-        let mut out = self;
-        for i in 0..N {
-            out[i] |= other[i];
-        }
-        out
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.iter().any(|b| *b)
-    }
-}
-
 impl<const N: usize> Real for Lanes<N> {
-    type Mask = [bool; N];
+    type Mask = LaneMask<N>;
     const LANES: usize = N;
 
     #[inline(always)]
@@ -245,29 +278,29 @@ impl<const N: usize> Real for Lanes<N> {
         Lanes(out)
     }
     #[inline(always)]
-    fn lt(self, other: Self) -> [bool; N] {
-        core::array::from_fn(|i| self.0[i] < other.0[i])
+    fn lt(self, other: Self) -> LaneMask<N> {
+        LaneMask::from_fn(|i| self.0[i] < other.0[i])
     }
     #[inline(always)]
-    fn le(self, other: Self) -> [bool; N] {
-        core::array::from_fn(|i| self.0[i] <= other.0[i])
+    fn le(self, other: Self) -> LaneMask<N> {
+        LaneMask::from_fn(|i| self.0[i] <= other.0[i])
     }
     #[inline(always)]
-    fn ge(self, other: Self) -> [bool; N] {
-        core::array::from_fn(|i| self.0[i] >= other.0[i])
+    fn ge(self, other: Self) -> LaneMask<N> {
+        LaneMask::from_fn(|i| self.0[i] >= other.0[i])
     }
     // NaN is not greater: the negated comparison is the point.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
-    fn not_gt(self, other: Self) -> [bool; N] {
-        core::array::from_fn(|i| !(self.0[i] > other.0[i]))
+    fn not_gt(self, other: Self) -> LaneMask<N> {
+        LaneMask::from_fn(|i| !(self.0[i] > other.0[i]))
     }
     #[inline(always)]
-    fn is_nan(self) -> [bool; N] {
+    fn is_nan(self) -> LaneMask<N> {
         self.mask(f64::is_nan)
     }
     #[inline(always)]
-    fn any_not_finite(values: &[Self]) -> [bool; N] {
+    fn any_not_finite(values: &[Self]) -> LaneMask<N> {
         any_not_finite(values)
     }
 }
@@ -349,8 +382,9 @@ mod tests {
         for &a in &specials {
             for &b in &specials {
                 let values = [Lanes([a, 1.0]), Lanes([2.0, b])];
-                let expected = [!a.is_finite(), !b.is_finite()];
+                let expected = LaneMask::from_fn(|i| ![a, b][i].is_finite());
                 assert_eq!(any_not_finite(&values), expected, "{a:e}, {b:e}");
+                assert_eq!(expected.any(), !a.is_finite() || !b.is_finite());
             }
         }
     }

@@ -15,7 +15,7 @@
 
 mod lanes;
 
-pub use lanes::{LaneFlags, Lanes};
+pub use lanes::{LaneFlags, LaneMask, Lanes};
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -24,6 +24,13 @@ use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAss
 pub type V3<T> = nalgebra::Vector3<T>;
 /// A 3×3 matrix over `T`.
 pub type M3<T> = nalgebra::Matrix3<T>;
+
+/// Mᵀ v without building Mᵀ: the products and sums of `m.transpose() * v` in nalgebra's
+/// order (row j of Mᵀ against v, left to right), so the bits are the same.
+#[inline(always)]
+pub fn tr_mul<T: Real>(m: &M3<T>, v: &V3<T>) -> V3<T> {
+    V3::from_fn(|j, _| m[(0, j)] * v[0] + m[(1, j)] * v[1] + m[(2, j)] * v[2])
+}
 
 /// A real number, or one per lane: IEEE `f64` arithmetic lane by lane.
 pub trait Real:

@@ -10,7 +10,7 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 
 use crate::control::CONTROLLER_STATES;
-use crate::control::{Backstepping, BacksteppingLaw, Cascade, Measurement};
+use crate::control::{Backstepping, BacksteppingLaw, Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
@@ -64,14 +64,18 @@ pub struct LaneTimeSignals<const N: usize> {
     pub d2_n_m: V3<Lanes<N>>,
 }
 
-/// What a logged sample reads of an evaluation, per lane: x1..x6, Steps 1–6 and the rotor
-/// inputs the plant receives.
+/// What a logged sample reads of an evaluation, per lane (`control::Telemetry` and the
+/// rotor inputs the plant receives): no more, since it is copied at every sample.
 #[derive(Clone, Copy)]
 pub struct LaneTelemetry<const N: usize> {
     /// x1..x6 of Eq. (5).
     pub outputs: LinearizedOutputs<Lanes<N>>,
-    /// e1..e6, γ, d̂1, d̂2.
-    pub cascade: Cascade<Lanes<N>>,
+    /// e1..e6.
+    pub errors: TrackingErrors<Lanes<N>>,
+    /// γ2, γ3, γ4 and γ6.
+    pub gamma: ([V3<Lanes<N>>; 3], Lanes<N>),
+    /// d̂1 (m/s²) and d̂2 (N·m).
+    pub estimates: (V3<Lanes<N>>, V3<Lanes<N>>),
     /// [T_M, T_T, a, b] the plant receives.
     pub rotor: RotorInputs<Lanes<N>>,
     /// The extended input they amount to.
@@ -117,18 +121,9 @@ impl<const N: usize> Default for LaneTelemetry<N> {
         let zero = V3::zeros();
         Self {
             outputs: LinearizedOutputs::default(),
-            cascade: Cascade {
-                u1: zero,
-                u2: Lanes::default(),
-                errors: Default::default(),
-                gamma: [zero; 3],
-                gamma6: Lanes::default(),
-                filter_rates: [zero; 3],
-                filter_rate_yaw: Lanes::default(),
-                d1_hat: zero,
-                d2_hat: zero,
-                alpha: ([zero; 3], Lanes::default()),
-            },
+            errors: Default::default(),
+            gamma: ([zero; 3], Lanes::default()),
+            estimates: (zero, zero),
             rotor: RotorInputs::default(),
             applied: ExtendedInput::default(),
             disturbance: (V3::zeros(), V3::zeros()),
@@ -219,9 +214,12 @@ pub fn derivative<const N: usize>(
         &observed,
         &mut dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES],
     );
+    let cascade = &point.cascade;
     telemetry.put(|| LaneTelemetry {
         outputs: point.outputs,
-        cascade: point.cascade,
+        errors: cascade.errors,
+        gamma: (cascade.gamma, cascade.gamma6),
+        estimates: (cascade.d1_hat, cascade.d2_hat),
         rotor,
         applied,
         disturbance: (d1, d2),

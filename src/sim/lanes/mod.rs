@@ -129,7 +129,7 @@ impl<'a> OneLane<'a> {
             &mut NoTelemetry,
             imperfect,
         );
-        if failed.0[0] {
+        if failed.failed(0) {
             return self.scalar(t_s, y);
         }
         Ok(lane_of(&dy, 0))
@@ -207,7 +207,7 @@ fn evaluated_of_lane<const N: usize>(
     use crate::control::{Evaluation, Telemetry, TrackingErrors};
     use crate::linearization::LinearizedOutputs;
     let v = |x: &V3<Lanes<N>>| kernel::lane3(x, i);
-    let (x, c) = (&telemetry.outputs, &telemetry.cascade);
+    let x = &telemetry.outputs;
     let outputs = LinearizedOutputs {
         x1: v(&x.x1),
         x2: v(&x.x2),
@@ -216,7 +216,7 @@ fn evaluated_of_lane<const N: usize>(
         x5: x.x5.0[i],
         x6: x.x6.0[i],
     };
-    let e = &c.errors;
+    let e = &telemetry.errors;
     let errors = TrackingErrors {
         e1: v(&e.e1),
         e2: v(&e.e2),
@@ -239,10 +239,10 @@ fn evaluated_of_lane<const N: usize>(
                 outputs,
                 errors,
                 usage: errors.usage(&run.controller.gains.bounds),
-                filter_errors: c.gamma.each_ref().map(v),
-                filter_error_yaw: c.gamma6.0[i],
-                force_estimate_m_s2: v(&c.d1_hat),
-                moment_estimate_n_m: v(&c.d2_hat),
+                filter_errors: telemetry.gamma.0.each_ref().map(v),
+                filter_error_yaw: telemetry.gamma.1 .0[i],
+                force_estimate_m_s2: v(&telemetry.estimates.0),
+                moment_estimate_n_m: v(&telemetry.estimates.1),
             },
         },
         applied: command_of(&telemetry.applied, i),
@@ -405,7 +405,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             results[i].rhs_evaluations += 1;
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&y, i);
-            let evaluated = if failed.0[i] {
+            let evaluated = if failed.failed(i) {
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
                 let hold_i = (!sampled).then_some(&hold[i]);
@@ -473,7 +473,7 @@ pub fn simulate_lanes_counted<const N: usize>(
                 set_lane(&mut y, i, &lane_of(&stage, i));
                 continue;
             }
-            if !failed.0[i] {
+            if !failed.failed(i) {
                 results[i].rhs_evaluations += 3;
                 results[i].steps += 1;
                 continue;
