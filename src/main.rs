@@ -5,10 +5,12 @@ use clap::{Parser, Subcommand, ValueEnum};
 use helictl::experiment::{run_to, summary_table};
 use helictl::model::{HelicopterParams, PlantState};
 use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard, StudyConfig};
-use helictl::output::files::{read_bounded, replace_file, MAX_SCENARIO_BYTES, MAX_TABLE_BYTES};
+use helictl::output::files::{read_bounded, replace_file, MAX_TABLE_BYTES};
 use helictl::output::{limits, transaction};
 use helictl::plot::plot_directory;
-use helictl::scenario::{check_feasibility, Override, Scenario, PAPER_SCENARIO_TOML};
+use helictl::scenario::{
+    check_feasibility, read_scenario_file, Override, Scenario, PAPER_SCENARIO_TOML,
+};
 use helictl::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -210,7 +212,7 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, Pat
     let (Some(path), Some(runs), Some(out)) = (&args.scenario, args.runs, &args.out) else {
         bail!("give a scenario, --runs and --out, or --resume DIR");
     };
-    let text = read_bounded(path, MAX_SCENARIO_BYTES)?;
+    let text = read_scenario_file(path)?;
     let overrides = parse_overrides(&args.set)?;
     let base = Scenario::from_toml_with(&text, &overrides)
         .with_context(|| format!("invalid scenario {}", path.display()))?;
@@ -374,7 +376,7 @@ fn load_scenario(path: Option<&Path>, set: &[String]) -> Result<Scenario> {
         None => Ok(Scenario::from_toml_with(PAPER_SCENARIO_TOML, &overrides)
             .context("invalid paper scenario with --set")?),
         Some(p) => {
-            let text = read_bounded(p, MAX_SCENARIO_BYTES)?;
+            let text = read_scenario_file(p)?;
             Scenario::from_toml_with(&text, &overrides)
                 .with_context(|| format!("invalid scenario {}", p.display()))
         }

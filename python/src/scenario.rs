@@ -3,7 +3,7 @@
 
 use crate::errors::scenario_error;
 use helictl::output::files::{read_bounded, MAX_SCENARIO_BYTES};
-use helictl::scenario::{check_feasibility, Override, Scenario, PAPER_SCENARIO_TOML};
+use helictl::scenario::{check_feasibility, inline_csv, Override, Scenario, PAPER_SCENARIO_TOML};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -80,11 +80,16 @@ impl PyScenario {
         Self::new(py, PAPER_SCENARIO_TOML.to_string(), Vec::new())
     }
 
-    /// The scenario in the TOML file at `path` (at most 4 MiB, a regular file).
+    /// The scenario in the TOML file at `path` (at most 4 MiB, a regular file); a CSV
+    /// reference it names (relative to its directory) is read in as a table.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let text = read_bounded(&path, MAX_SCENARIO_BYTES)
             .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{e:#}")))?;
+        let dir = path.parent().unwrap_or_else(|| std::path::Path::new("."));
+        let text = inline_csv(&text, dir).map_err(|e| {
+            PyValueError::new_err(format!("invalid scenario {}: {e:#}", path.display()))
+        })?;
         Self::new(py, text, Vec::new())
     }
 

@@ -135,15 +135,7 @@ impl<W: Write> Write for Hashing<W> {
     }
 }
 
-/// Lower-case hex of `bytes`.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// SHA-256 of `bytes`, hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    hex(&Sha256::digest(bytes))
-}
+pub use crate::output::files::{hex, sha256_hex};
 
 /// Writes rows under a fixed header, hashing the bytes: the one writer of `runs.csv`.
 pub struct RowWriter<W: Write> {

@@ -11,11 +11,29 @@ pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
 /// Largest CSV input read (replay inputs, a time series, a Monte Carlo runs.csv), bytes.
 pub const MAX_TABLE_BYTES: u64 = 4 << 30;
 
+/// Lower-case hex of `bytes`.
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of `bytes`, hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    hex(&sha2::Sha256::digest(bytes))
+}
+
 /// Opens `path` for reading, which must be a regular file (a link to one is fine) of at
 /// most `limit` bytes; reads past the limit end there. Errors name the path.
 pub fn open_bounded(path: &Path, limit: u64) -> Result<std::io::Take<std::fs::File>> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    // Opening a FIFO for reading blocks until a writer comes: non-blocking, the open
+    // returns and the check below refuses it (a regular file reads as ever).
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NONBLOCK);
+    let file = options
+        .open(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     let meta = file
         .metadata()
         .with_context(|| format!("cannot read {}", path.display()))?;

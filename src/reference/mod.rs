@@ -6,7 +6,13 @@
 
 use crate::math::{sin_cos, Vec3};
 
+#[cfg(feature = "std")]
+pub mod spline;
+#[cfg(feature = "std")]
+mod table;
 mod waypoints;
+#[cfg(feature = "std")]
+pub use table::{parse_csv, CsvError, Rows, Table, TableError, COLUMNS, MAX_ROWS};
 #[cfg(feature = "std")]
 pub use waypoints::WaypointError;
 pub use waypoints::{Waypoints, MAX_SEGMENTS};
@@ -169,8 +175,9 @@ impl Reference for FigureEight {
 ///
 /// [`Waypoints`] holds its polynomials inline (a few KiB): the core has no heap, and a
 /// reference is built once per run and read by reference, so its size costs nothing per step.
+/// A [`Table`] (std only) is shared: every run of a Monte Carlo study reads one spline.
 #[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum ReferenceKind {
     /// [`Helix`].
     Helix(Helix),
@@ -180,6 +187,9 @@ pub enum ReferenceKind {
     FigureEight(FigureEight),
     /// [`Waypoints`].
     Waypoints(Waypoints),
+    /// [`Table`].
+    #[cfg(feature = "std")]
+    Table(std::sync::Arc<Table>),
 }
 
 impl Reference for ReferenceKind {
@@ -189,6 +199,8 @@ impl Reference for ReferenceKind {
             ReferenceKind::Setpoint(s) => s.sample(t_s),
             ReferenceKind::FigureEight(f) => f.sample(t_s),
             ReferenceKind::Waypoints(w) => w.sample(t_s),
+            #[cfg(feature = "std")]
+            ReferenceKind::Table(table) => table.sample(t_s),
         }
     }
 }

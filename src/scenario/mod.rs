@@ -7,6 +7,7 @@
 
 mod error;
 mod feasibility;
+mod files;
 pub mod keys;
 pub mod raw;
 mod validate;
@@ -16,6 +17,7 @@ pub use feasibility::{
     barrier_index, check_feasibility, error_label, start, Feasibility, FeasibilityEntry, Start,
     SUGGESTED_MARGIN,
 };
+pub use files::{inline_csv, read_scenario_file, MAX_CSV_BYTES};
 pub use keys::Override;
 
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};

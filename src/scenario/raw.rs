@@ -130,6 +130,29 @@ pub enum RawReference {
         #[serde(default)]
         yaw_rad: Vec<f64>,
     },
+    /// A CSV file of rows `t_s,x_m,y_m,z_m[,psi_rad]` (`path` relative to the scenario
+    /// file): read when the file is loaded ([`super::read_scenario_file`]) and kept in the
+    /// scenario as the `table` it holds.
+    Csv {
+        /// The file, relative to the scenario's directory (or absolute).
+        path: String,
+    },
+    /// Rows of a tabulated reference, joined by a quintic spline.
+    Table {
+        /// t of each row, s (strictly increasing).
+        t_s: Vec<f64>,
+        /// P of each row, m.
+        position_m: Vec<[f64; 3]>,
+        /// ψ of each row, rad (empty: 0 at every row).
+        #[serde(default)]
+        yaw_rad: Vec<f64>,
+        /// The CSV file the rows were read from, as the scenario named it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        source: Option<String>,
+        /// SHA-256 of that file's bytes.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        source_sha256: Option<String>,
+    },
     /// Hold a point.
     Setpoint {
         /// m.

@@ -14,10 +14,13 @@ use crate::disturbance::{
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
-use crate::reference::{FigureEight, Helix, ReferenceKind, Setpoint, WaypointError, Waypoints};
+use crate::reference::spline::SplineError;
+use crate::reference::{FigureEight, Helix, ReferenceKind, Rows, Setpoint, Table, TableError};
+use crate::reference::{WaypointError, Waypoints};
 use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::run::MAX_DELAY_SAMPLES;
 use crate::sim::{Integrator, SimulationSettings};
+use std::sync::Arc;
 
 struct Checker<'a> {
     text: &'a str,
@@ -113,6 +116,38 @@ impl Checker<'_> {
         })
     }
 
+    /// `[reference]` of kind `table`: the spline through its rows (errors name the row, and
+    /// the line of the CSV file it came from).
+    fn table(&self, rows: Rows, source: Option<&str>) -> Result<Arc<Table>, ScenarioError> {
+        let where_ = |i: usize| match source {
+            Some(file) => format!(" (line {} of {file})", i + 2),
+            None => String::new(),
+        };
+        if rows.position_m.len() != rows.t_s.len() {
+            return Err(self.fail(
+                "reference.position_m",
+                format!(
+                    "{} positions for {} times",
+                    rows.position_m.len(),
+                    rows.t_s.len()
+                ),
+            ));
+        }
+        Table::new(&rows).map(Arc::new).map_err(|e| {
+            let (key, row) = match &e {
+                TableError::Spline(SplineError::Sites { index }) => {
+                    (format!("reference.t_s[{index}]"), Some(*index))
+                }
+                TableError::Spline(SplineError::Value { index }) => {
+                    (format!("reference.position_m[{index}]"), Some(*index))
+                }
+                TableError::YawCount { .. } => ("reference.yaw_rad".to_string(), None),
+                _ => ("reference.t_s".to_string(), None),
+            };
+            self.fail(&key, format!("{e}{}", row.map(where_).unwrap_or_default()))
+        })
+    }
+
     fn each<const N: usize>(
         &self,
         path: &str,
@@ -194,51 +229,73 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         },
     };
 
-    let reference = match raw.reference {
-        RawReference::Helix {
-            center_m,
-            radius_m,
-            angular_rate_rad_s,
-            climb_rate_m_s,
-            yaw_offset_rad,
-            yaw_amplitude_rad,
-            yaw_angular_rate_rad_s,
-        } => ReferenceKind::Helix(Helix {
-            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
-            radius_m: c.non_negative("reference.radius_m", radius_m)?,
-            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
-            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
-            yaw_offset_rad: c.finite("reference.yaw_offset_rad", yaw_offset_rad)?,
-            yaw_amplitude_rad: c.finite("reference.yaw_amplitude_rad", yaw_amplitude_rad)?,
-            yaw_angular_rate_rad_s: c
-                .finite("reference.yaw_angular_rate_rad_s", yaw_angular_rate_rad_s)?,
-        }),
-        RawReference::FigureEight {
-            center_m,
-            amplitude_m,
-            angular_rate_rad_s,
-            climb_rate_m_s,
-            yaw_rad,
-        } => ReferenceKind::FigureEight(FigureEight {
-            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
-            amplitude_m: c.non_negative("reference.amplitude_m", amplitude_m)?,
-            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
-            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
-            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
-        }),
-        RawReference::Waypoints {
-            times_s,
-            positions_m,
-            yaw_rad,
-        } => ReferenceKind::Waypoints(c.waypoints(&times_s, &positions_m, yaw_rad)?),
-        RawReference::Setpoint {
-            position_m,
-            yaw_rad,
-        } => ReferenceKind::Setpoint(Setpoint {
-            position_m: c.each("reference.position_m", &position_m, Checker::finite)?,
-            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
-        }),
-    };
+    let reference =
+        match raw.reference {
+            RawReference::Helix {
+                center_m,
+                radius_m,
+                angular_rate_rad_s,
+                climb_rate_m_s,
+                yaw_offset_rad,
+                yaw_amplitude_rad,
+                yaw_angular_rate_rad_s,
+            } => ReferenceKind::Helix(Helix {
+                center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+                radius_m: c.non_negative("reference.radius_m", radius_m)?,
+                angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+                climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+                yaw_offset_rad: c.finite("reference.yaw_offset_rad", yaw_offset_rad)?,
+                yaw_amplitude_rad: c.finite("reference.yaw_amplitude_rad", yaw_amplitude_rad)?,
+                yaw_angular_rate_rad_s: c
+                    .finite("reference.yaw_angular_rate_rad_s", yaw_angular_rate_rad_s)?,
+            }),
+            RawReference::FigureEight {
+                center_m,
+                amplitude_m,
+                angular_rate_rad_s,
+                climb_rate_m_s,
+                yaw_rad,
+            } => ReferenceKind::FigureEight(FigureEight {
+                center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+                amplitude_m: c.non_negative("reference.amplitude_m", amplitude_m)?,
+                angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+                climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+                yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
+            }),
+            RawReference::Waypoints {
+                times_s,
+                positions_m,
+                yaw_rad,
+            } => ReferenceKind::Waypoints(c.waypoints(&times_s, &positions_m, yaw_rad)?),
+            RawReference::Csv { .. } => return Err(c.fail(
+                "reference.path",
+                "a CSV reference is read when its scenario file is loaded (`helictl run FILE`, \
+                 `helictl.Scenario.load`); scenario text given directly holds the rows \
+                 as kind = \"table\""
+                    .to_string(),
+            )),
+            RawReference::Table {
+                t_s,
+                position_m,
+                yaw_rad,
+                source,
+                ..
+            } => ReferenceKind::Table(c.table(
+                Rows {
+                    t_s,
+                    position_m,
+                    yaw_rad,
+                },
+                source.as_deref(),
+            )?),
+            RawReference::Setpoint {
+                position_m,
+                yaw_rad,
+            } => ReferenceKind::Setpoint(Setpoint {
+                position_m: c.each("reference.position_m", &position_m, Checker::finite)?,
+                yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
+            }),
+        };
 
     let d = &raw.disturbance;
     let sinusoids = SinusoidalDisturbance {
@@ -377,6 +434,21 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             })
         }
     };
+
+    if let ReferenceKind::Table(table) = &reference {
+        let (first, last) = table.range_s();
+        if first > 0.0 || last < horizon_s {
+            return Err(c.fail(
+                "reference.t_s",
+                format!(
+                    "the rows cover t = {} … {} s, but the flight runs from 0 to {} s",
+                    short(first),
+                    short(last),
+                    short(horizon_s)
+                ),
+            ));
+        }
+    }
 
     let mut notes = Vec::new();
     // The RK4 step the in-loop turbulence grid must be a whole number of, when RK4 flies.

@@ -43,7 +43,8 @@ impl TimeTable {
             ReferenceKind::Helix(h) => Some(*h),
             ReferenceKind::Setpoint(_)
             | ReferenceKind::FigureEight(_)
-            | ReferenceKind::Waypoints(_) => None,
+            | ReferenceKind::Waypoints(_)
+            | ReferenceKind::Table(_) => None,
         };
         let mut rates: Vec<f64> = Vec::new();
         let helix_rates = helix.map(|h| h.angular_rates()).unwrap_or_default();

@@ -1,0 +1,331 @@
+//! Interpolating B-splines of degree 7: C⁶ curves through sampled points, whose derivatives
+//! to the 4th give a tabulated reference ([`super::Table`]) what Eq. (5)–(6) need.
+//!
+//! Degree 7 rather than 5: the 4th derivative of a quintic is piecewise linear, its error
+//! O(h²), and on the paper's slow helix no sampling interval brings it within 1e-6 of its
+//! peak before rounding (amplified by h⁻⁴) takes over; at degree 7 it is O(h⁴), and the
+//! helix sampled at 10 Hz gives its 4th derivative to 3e-7 of the peak (`table::tests`).
+//!
+//! For n points t_0 < … < t_{n−1} the knots are t_0 eight times, the data sites
+//! t_4 … t_{n−5}, and t_{n−1} eight times: n basis functions, one per point (the
+//! "not-a-knot" choice for an odd degree, de Boor, *A Practical Guide to Splines*,
+//! ch. XIII). Each t_i lies inside the support of its basis function (Schoenberg–Whitney),
+//! so the collocation matrix is invertible; it is banded (7 below and above the diagonal)
+//! and totally positive, so Gaussian elimination without pivoting solves it stably (de Boor
+//! & Pinkus 1977). The basis and its derivatives are Piegl & Tiller's (*The NURBS Book*,
+//! Algorithm A2.3).
+
+/// Degree p of the polynomial pieces.
+pub const DEGREE: usize = 7;
+const ORDER: usize = DEGREE + 1;
+/// Fewest points a spline passes through (one per coefficient of a single piece).
+pub const MIN_POINTS: usize = ORDER;
+/// Highest derivative evaluated.
+pub const DERIVATIVES: usize = 4;
+/// Band half-width of the collocation matrix (columns span − p … span of a row).
+const BAND: usize = DEGREE;
+
+/// Why points give no spline.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SplineError {
+    /// Fewer than [`MIN_POINTS`] points, or sites and values of different lengths.
+    Count {
+        /// Sites given.
+        sites: usize,
+        /// Values given.
+        values: usize,
+    },
+    /// Site `index` is not finite or not after the one before it.
+    Sites {
+        /// Its index.
+        index: usize,
+    },
+    /// Value `index` is not finite.
+    Value {
+        /// Its index.
+        index: usize,
+    },
+    /// Elimination met a zero or non-finite pivot at `index` (sites too close together).
+    Singular {
+        /// The pivot's row.
+        index: usize,
+    },
+}
+
+impl core::fmt::Display for SplineError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SplineError::Count { sites, values } if sites != values => {
+                write!(f, "{sites} times but {values} values")
+            }
+            SplineError::Count { sites, .. } => {
+                write!(f, "{sites} points: the spline needs at least {MIN_POINTS}")
+            }
+            SplineError::Sites { index } => {
+                write!(
+                    f,
+                    "time {index} is not finite or not after the one before it"
+                )
+            }
+            SplineError::Value { index } => write!(f, "value {index} is not finite"),
+            SplineError::Singular { index } => write!(
+                f,
+                "the interpolation is singular at point {index} (times too close together)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SplineError {}
+
+/// A spline of degree 7 through points of `D` components (see the module's documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spline<const D: usize> {
+    /// n + 8 knots.
+    knots: Vec<f64>,
+    /// n coefficients of `D` components.
+    coefficients: Vec<[f64; D]>,
+}
+
+impl<const D: usize> Spline<D> {
+    /// The spline through `values[i]` at `sites[i]` (strictly increasing, finite).
+    pub fn interpolate(sites: &[f64], values: &[[f64; D]]) -> Result<Self, SplineError> {
+        let n = sites.len();
+        if n < MIN_POINTS || values.len() != n {
+            return Err(SplineError::Count {
+                sites: n,
+                values: values.len(),
+            });
+        }
+        for (i, t) in sites.iter().enumerate() {
+            if !t.is_finite() || (i > 0 && *t <= sites[i - 1]) {
+                return Err(SplineError::Sites { index: i });
+            }
+        }
+        if let Some(i) = values.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(SplineError::Value { index: i });
+        }
+        let mut knots = Vec::with_capacity(n + ORDER);
+        knots.extend([sites[0]; ORDER]);
+        knots.extend_from_slice(&sites[ORDER / 2..n - ORDER / 2]);
+        knots.extend([sites[n - 1]; ORDER]);
+        let mut spline = Self {
+            knots,
+            coefficients: Vec::new(),
+        };
+        // Row i of the collocation matrix: the basis at t_i, columns span − p … span.
+        let mut band = vec![[0.0; 2 * BAND + 1]; n];
+        for (i, t) in sites.iter().enumerate() {
+            let span = spline.span(*t);
+            let basis = basis_derivatives(&spline.knots, span, *t)[0];
+            for (j, b) in basis.iter().enumerate() {
+                band[i][span - DEGREE + j + BAND - i] = *b;
+            }
+        }
+        spline.coefficients = solve_band(&mut band, values.to_vec())?;
+        Ok(spline)
+    }
+
+    /// The first and last site.
+    pub fn range(&self) -> (f64, f64) {
+        (self.knots[0], self.knots[self.knots.len() - 1])
+    }
+
+    /// The knot interval of `t`: the largest j in p … n − 1 with knot j ≤ t.
+    fn span(&self, t: f64) -> usize {
+        let n = self.knots.len() - ORDER;
+        let j = self.knots[..n].partition_point(|&u| u <= t);
+        j.clamp(DEGREE + 1, n) - 1
+    }
+
+    /// The value and derivatives 1 … 4 of each component at `t` (within [`Self::range`]).
+    pub fn derivatives(&self, t: f64) -> [[f64; DERIVATIVES + 1]; D] {
+        let span = self.span(t);
+        let basis = basis_derivatives(&self.knots, span, t);
+        let mut out = [[0.0; DERIVATIVES + 1]; D];
+        for (k, row) in basis.iter().enumerate() {
+            for (j, b) in row.iter().enumerate() {
+                let c = &self.coefficients[span - DEGREE + j];
+                for d in 0..D {
+                    out[d][k] += b * c[d];
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The non-zero basis functions N_{span−p} … N_span at `t` and their derivatives to the
+/// 4th (Piegl & Tiller, Algorithm A2.3).
+fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; DERIVATIVES + 1] {
+    const P: usize = DEGREE;
+    // ndu: basis functions (upper triangle) and knot differences (lower triangle).
+    let mut ndu = [[0.0; ORDER]; ORDER];
+    let (mut left, mut right) = ([0.0; ORDER], [0.0; ORDER]);
+    ndu[0][0] = 1.0;
+    for j in 1..=P {
+        left[j] = t - knots[span + 1 - j];
+        right[j] = knots[span + j] - t;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    let mut ders = [[0.0; ORDER]; DERIVATIVES + 1];
+    for j in 0..=P {
+        ders[0][j] = ndu[j][P];
+    }
+    for r in 0..=P {
+        let (mut s1, mut s2) = (0, 1);
+        let mut a = [[0.0; ORDER]; 2];
+        a[0][0] = 1.0;
+        for k in 1..=DERIVATIVES {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = P - k;
+            if r >= k {
+                a[s2][0] = a[s1][0] / ndu[pk + 1][r - k];
+                d = a[s2][0] * ndu[r - k][pk];
+            }
+            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
+            let j2 = if r <= pk + 1 { k - 1 } else { P - r };
+            for j in j1..=j2 {
+                let row = (rk + j as isize) as usize;
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][row];
+                d += a[s2][j] * ndu[row][pk];
+            }
+            if r <= pk {
+                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                d += a[s2][k] * ndu[r][pk];
+            }
+            ders[k][r] = d;
+            core::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut factor = P as f64;
+    for (k, row) in ders.iter_mut().enumerate().skip(1) {
+        for v in row.iter_mut() {
+            *v *= factor;
+        }
+        factor *= (P - k) as f64;
+    }
+    ders
+}
+
+/// Solves the banded system (row i, column c at `band[i][c − i + BAND]`) for each of the `D`
+/// right-hand sides in `rhs`, by Gaussian elimination without pivoting (the collocation
+/// matrix is totally positive).
+fn solve_band<const D: usize>(
+    band: &mut [[f64; 2 * BAND + 1]],
+    mut rhs: Vec<[f64; D]>,
+) -> Result<Vec<[f64; D]>, SplineError> {
+    let n = band.len();
+    for k in 0..n {
+        let pivot = band[k][BAND];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return Err(SplineError::Singular { index: k });
+        }
+        for i in k + 1..n.min(k + BAND + 1) {
+            let factor = band[i][k + BAND - i] / pivot;
+            if factor == 0.0 {
+                continue;
+            }
+            for c in k..n.min(k + BAND + 1) {
+                band[i][c + BAND - i] -= factor * band[k][c + BAND - k];
+            }
+            let above = rhs[k];
+            for (r, a) in rhs[i].iter_mut().zip(above) {
+                *r -= factor * a;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let mut x = rhs[k];
+        for c in k + 1..n.min(k + BAND + 1) {
+            for (x, v) in x.iter_mut().zip(rhs[c]) {
+                *x -= band[k][c + BAND - k] * v;
+            }
+        }
+        rhs[k] = x.map(|x| x / band[k][BAND]);
+    }
+    Ok(rhs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A quintic polynomial is reproduced exactly (to rounding), derivatives included, on
+    /// uneven sites: the spline space holds it.
+    #[test]
+    fn reproduces_a_quintic_with_its_derivatives() {
+        let p = |t: f64| [1.0 - 2.0 * t + 0.5 * t.powi(3) - 0.1 * t.powi(5)];
+        let dp = |t: f64, k: usize| match k {
+            0 => p(t)[0],
+            1 => -2.0 + 1.5 * t * t - 0.5 * t.powi(4),
+            2 => 3.0 * t - 2.0 * t.powi(3),
+            3 => 3.0 - 6.0 * t * t,
+            _ => -12.0 * t,
+        };
+        let sites: Vec<f64> = (0..13)
+            .map(|i| i as f64 * 0.25 + 0.01 * (i % 3) as f64)
+            .collect();
+        let values: Vec<[f64; 1]> = sites.iter().map(|t| p(*t)).collect();
+        let s = Spline::interpolate(&sites, &values).unwrap();
+        for i in 0..=300 {
+            let t = sites[0] + (sites[12] - sites[0]) * i as f64 / 300.0;
+            let d = s.derivatives(t)[0];
+            for (k, v) in d.iter().enumerate() {
+                assert!((v - dp(t, k)).abs() < 1e-9, "t = {t}, derivative {k}: {v}");
+            }
+        }
+    }
+
+    /// It passes through every point and is C⁶: the 4th derivative is continuous at a knot.
+    #[test]
+    fn interpolates_and_is_c4_at_knots() {
+        let sites: Vec<f64> = (0..20).map(|i| (i as f64).powf(1.3)).collect();
+        let values: Vec<[f64; 2]> = sites.iter().map(|t| [t.sin(), (0.3 * t).cos()]).collect();
+        let s = Spline::interpolate(&sites, &values).unwrap();
+        for (t, v) in sites.iter().zip(&values) {
+            let d = s.derivatives(*t);
+            assert!((d[0][0] - v[0]).abs() < 1e-12 && (d[1][0] - v[1]).abs() < 1e-12);
+        }
+        for knot in &sites[4..16] {
+            let (below, above) = (s.derivatives(knot - 1e-9), s.derivatives(knot + 1e-9));
+            for axis in 0..2 {
+                let jump = (below[axis][4] - above[axis][4]).abs();
+                assert!(jump < 1e-5, "4th derivative jumps by {jump} at {knot}");
+            }
+        }
+    }
+
+    #[test]
+    fn refuses_what_gives_no_spline() {
+        let ok = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+        let v = [[0.0]; 8];
+        assert_eq!(
+            Spline::interpolate(&ok[..7], &v[..7]),
+            Err(SplineError::Count {
+                sites: 7,
+                values: 7
+            })
+        );
+        let mut back = ok;
+        back[3] = 2.0;
+        assert_eq!(
+            Spline::interpolate(&back, &v),
+            Err(SplineError::Sites { index: 3 })
+        );
+        let mut nan = v;
+        nan[4] = [f64::NAN];
+        assert_eq!(
+            Spline::interpolate(&ok, &nan),
+            Err(SplineError::Value { index: 4 })
+        );
+    }
+}

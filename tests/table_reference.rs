@@ -1,0 +1,144 @@
+//! Tabulated references: a CSV file read in with its scenario file, kept in the scenario as
+//! the rows it holds, flown as the curve it samples; hostile files refused naming the line.
+
+use helictl::reference::{Helix, Reference, ReferenceKind};
+use helictl::scenario::{read_scenario_file, Scenario, PAPER_SCENARIO_TOML};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The paper's helix sampled every `step_s` over [0, `until_s`] as a CSV table.
+fn helix_csv(step_s: f64, until_s: f64) -> String {
+    let helix = Helix::paper();
+    let mut csv = String::from("t_s,x_m,y_m,z_m,psi_rad\n");
+    let rows = (until_s / step_s).round() as usize;
+    for i in 0..=rows {
+        let t = i as f64 * step_s;
+        let s = helix.sample(t);
+        let p = s.position[0];
+        writeln!(csv, "{t},{},{},{},{}", p[0], p[1], p[2], s.yaw[0]).unwrap();
+    }
+    csv
+}
+
+/// Writes `scenario` and `csv` (as `flight.csv`) into `dir`, giving the scenario's path.
+fn write_pair(dir: &Path, scenario: &str, csv: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("flight.csv"), csv).unwrap();
+    let path = dir.join("tabulated.toml");
+    std::fs::write(&path, scenario).unwrap();
+    path
+}
+
+const CSV_SCENARIO: &str =
+    "name = \"tabulated\"\n[reference]\nkind = \"csv\"\npath = \"flight.csv\"\n";
+
+/// The helix sampled at 10 Hz flies as the analytic helix does: the BLF's errors, barrier
+/// usage and control effort agree to well within what a metric reports. The scenario keeps
+/// the rows, the file's name and its SHA-256, and reads back without the file.
+#[test]
+fn a_csv_helix_flies_as_the_analytic_helix() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = helix_csv(0.1, 60.0);
+    let path = write_pair(dir.path(), CSV_SCENARIO, &csv);
+    let text = read_scenario_file(&path).unwrap();
+    assert!(text.contains("source = \"flight.csv\""), "{}", &text[..400]);
+    let sha = helictl::output::files::sha256_hex(csv.as_bytes());
+    assert!(text.contains(&format!("source_sha256 = \"{sha}\"")));
+    std::fs::remove_file(dir.path().join("flight.csv")).unwrap();
+    let tabulated = Scenario::from_toml(&text).unwrap();
+    let ReferenceKind::Table(table) = &tabulated.reference else {
+        panic!("flies {:?}", tabulated.reference);
+    };
+    assert_eq!(table.range_s(), (0.0, 60.0));
+
+    let paper = Scenario::from_toml(PAPER_SCENARIO_TOML).unwrap();
+    let analytic = helictl::experiment::run_comparison(&paper).unwrap();
+    let sampled = helictl::experiment::run_comparison(&tabulated).unwrap();
+    let (a, b) = (&analytic.proposed.metrics, &sampled.proposed.metrics);
+    assert_eq!(b.status, "completed");
+    let close = |x: f64, y: f64, what: &str| {
+        assert!(
+            (x - y).abs() <= 1e-4 * x.abs().max(1e-3),
+            "{what}: {x} vs {y}"
+        );
+    };
+    close(a.max_usage, b.max_usage, "max usage");
+    for k in 0..3 {
+        close(a.max_abs_e1_m[k], b.max_abs_e1_m[k], "max |e1|");
+        close(
+            a.max_abs_e1_after_settling_m[k],
+            b.max_abs_e1_after_settling_m[k],
+            "max |e1| after settling",
+        );
+    }
+    close(a.peak_torque_n_m, b.peak_torque_n_m, "peak torque");
+}
+
+/// What is wrong with a file is named with its line, and nothing is flown.
+#[test]
+fn bad_csv_files_name_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = helix_csv(0.5, 60.0);
+    let edited = |line: usize, with: &str| {
+        let mut lines: Vec<&str> = good.lines().collect();
+        lines[line - 1] = with;
+        lines.join("\n")
+    };
+    let mut swapped: Vec<&str> = good.lines().collect();
+    swapped.swap(5, 6);
+    let cases: Vec<(String, &str)> = vec![
+        (swapped.join("\n"), "line 7: t_s = 2 is not after"),
+        (edited(3, "0.5,inf,0,0,0"), "line 3: x_m = \"inf\""),
+        (edited(1, "t_s,x_m,y_m,z_m,yaw"), "line 1"),
+        (edited(3, "0.5,1,2,3,4,5"), "line 3"),
+        (helix_csv(0.5, 30.0), "reference.t_s"),
+        (String::from("t_s,x_m,y_m,z_m\n0,0,0,0\n"), "at least 8"),
+    ];
+    for (csv, want) in cases {
+        let path = write_pair(dir.path(), CSV_SCENARIO, &csv);
+        let error = match read_scenario_file(&path) {
+            Err(e) => format!("{e:#}"),
+            Ok(text) => Scenario::from_toml(&text).unwrap_err().to_string(),
+        };
+        assert!(error.contains(want), "want {want:?} in: {error}");
+    }
+}
+
+/// A directory, a FIFO or a missing file where the CSV should be: refused naming the path
+/// (and a FIFO never blocks the read).
+#[test]
+fn a_csv_path_that_is_no_regular_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = |name: &str| format!("[reference]\nkind = \"csv\"\npath = \"{name}\"\n");
+    std::fs::create_dir(dir.path().join("folder")).unwrap();
+    #[cfg(unix)]
+    {
+        let fifo = std::ffi::CString::new(dir.path().join("pipe").to_str().unwrap()).unwrap();
+        assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+    }
+    for name in ["folder", "pipe", "missing.csv"] {
+        if name == "pipe" && cfg!(not(unix)) {
+            continue;
+        }
+        let path = dir.path().join("s.toml");
+        std::fs::write(&path, scenario(name)).unwrap();
+        let error = format!("{:#}", read_scenario_file(&path).unwrap_err());
+        assert!(error.contains(name), "{error}");
+    }
+}
+
+/// Scenario text with `kind = "csv"` but no file to read it from (text given directly, or
+/// a key the kind does not have) is an error naming the key.
+#[test]
+fn a_csv_reference_needs_its_file() {
+    let e =
+        Scenario::from_toml("[reference]\nkind = \"csv\"\npath = \"flight.csv\"\n").unwrap_err();
+    assert_eq!(e.path, "reference.path", "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_pair(
+        dir.path(),
+        "[reference]\nkind = \"csv\"\npath = \"flight.csv\"\nsmoothing = 1.0\n",
+        &helix_csv(0.5, 60.0),
+    );
+    let error = format!("{:#}", read_scenario_file(&path).unwrap_err());
+    assert!(error.contains("reference.smoothing"), "{error}");
+}
