@@ -13,6 +13,7 @@ mod backstepping;
 mod barrier;
 mod gains;
 mod law;
+pub mod layout;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;

@@ -88,6 +88,9 @@ pub struct Wind {
     pub turbulence: Option<Turbulence>,
     /// Drag model.
     pub drag: Drag,
+    /// The direction it was computed for, and [`MeanWind::direction`] (one `sin_cos` per
+    /// wind, not per evaluation; recomputed if `mean.direction_rad` changes).
+    along: (f64, Vec3),
 }
 
 /// The air a vehicle flies through at one instant.
@@ -116,6 +119,30 @@ impl AirSample {
 }
 
 impl Wind {
+    /// The wind of `mean`, `gust`, `turbulence` and `drag`.
+    pub fn new(
+        mean: MeanWind,
+        gust: Option<DiscreteGust>,
+        turbulence: Option<Turbulence>,
+        drag: Drag,
+    ) -> Self {
+        Self {
+            along: (mean.direction_rad, mean.direction()),
+            mean,
+            gust,
+            turbulence,
+            drag,
+        }
+    }
+
+    /// [`MeanWind::direction`] of `mean`.
+    fn along(&self) -> Vec3 {
+        match self.along {
+            (rad, along) if rad.to_bits() == self.mean.direction_rad.to_bits() => along,
+            _ => self.mean.direction(),
+        }
+    }
+
     /// The turbulence (u, v, w) at `t_s` that needs no flight: a drawn series', else none
     /// (in-loop turbulence comes from the run, [`crate::sim::ClosedLoop`]).
     pub fn series_turbulence(&self, t_s: f64) -> Vec3 {
@@ -129,7 +156,7 @@ impl Wind {
     /// (along the mean wind, across it, up), m/s.
     pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3, uvw: &Vec3) -> Vec3 {
         let h = self.altitude_m(position_m);
-        let along = self.mean.direction();
+        let along = self.along();
         let mut v = along * self.mean.speed_at(h);
         if let Some(g) = &self.gust {
             v += g.velocity_m_s(t_s);
@@ -159,5 +186,27 @@ impl Wind {
             airspeed_m_s: (velocity_m_s - wind_m_s).norm(),
             altitude_m: self.altitude_m(position_m),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The direction is computed once, and again when `mean.direction_rad` changes.
+    #[test]
+    fn the_wind_blows_where_its_direction_says_now() {
+        let mean = MeanWind {
+            speed_20ft_m_s: 5.0,
+            direction_rad: 0.8,
+            shear: Shear::None,
+            ground_z_m: 0.0,
+        };
+        let mut wind = Wind::new(mean, None, None, Drag::default());
+        let at = |w: &Wind| w.velocity_m_s(0.0, &Vec3::zeros(), &Vec3::zeros());
+        assert_eq!(at(&wind), mean.direction() * 5.0);
+        wind.mean.direction_rad = -2.0;
+        let (s, c) = crate::math::sin_cos(-2.0);
+        assert_eq!(at(&wind), Vec3::new(c, s, 0.0) * 5.0);
     }
 }

@@ -79,7 +79,7 @@ pub fn metric_columns() -> Vec<String> {
     )
     .finish("template", &RunStatus::Completed, 0);
     let mut names: Vec<String> = flatten(&template).into_keys().collect();
-    names.extend((0..14).flat_map(|i| barrier_columns(&crate::scenario::error_label(i).0)));
+    names.extend((0..14).flat_map(|i| barrier_columns(&crate::control::layout::error_label(i).0)));
     names.sort();
     names.dedup();
     names

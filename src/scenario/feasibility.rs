@@ -1,6 +1,7 @@
 //! Feasibility of the barriers at t = 0: |e_ji(0)| < kb_ji for every constrained error.
 
 use super::{Scenario, ScenarioError};
+use crate::control::layout::{barrier_index, error_label};
 use crate::control::{BarrierBounds, ControlError};
 use crate::sim::digital::SensorNoise;
 use crate::sim::{Integrator, StopCause};
@@ -30,44 +31,6 @@ impl FeasibilityEntry {
 pub struct Feasibility {
     /// In the order e1x … e4z, e5, e6.
     pub entries: Vec<FeasibilityEntry>,
-}
-
-const NAMES: [&str; 6] = ["e1", "e2", "e3", "e4", "e5", "e6"];
-const BOUND_KEYS: [&str; 6] = [
-    "kb1_m",
-    "kb2_m_s",
-    "kb3_m_s2",
-    "kb4_m_s3",
-    "kb5_rad",
-    "kb6_rad_s",
-];
-
-/// Name and scenario path of error component `index` (0..14).
-pub fn error_label(index: usize) -> (String, String) {
-    if index < 12 {
-        let (j, axis) = (index / 3, index % 3);
-        (
-            format!("{}[{}]", NAMES[j], ["x", "y", "z"][axis]),
-            format!("controller.bounds.{}[{axis}]", BOUND_KEYS[j]),
-        )
-    } else {
-        let j = index - 8; // 12 → e5, 13 → e6
-        (
-            NAMES[j].to_string(),
-            format!("controller.bounds.{}", BOUND_KEYS[j]),
-        )
-    }
-}
-
-/// The index (0..14, as [`error_label`]) of constrained error `error` ("e1" … "e6") on
-/// `axis` (0 for e5, e6).
-pub fn barrier_index(error: &str, axis: usize) -> Option<usize> {
-    let j = NAMES.iter().position(|n| *n == error)?;
-    match j {
-        0..=3 if axis < 3 => Some(3 * j + axis),
-        4 | 5 if axis == 0 => Some(8 + j),
-        _ => None,
-    }
 }
 
 /// What the proposed controller sees at t = 0 with `bounds`: the run's own first controller
@@ -235,24 +198,4 @@ pub const SUGGESTED_MARGIN: f64 = 1.3;
 /// Six decimals, as the feasibility messages have always printed e(0).
 fn short6(v: f64) -> String {
     format!("{v:.6}")
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn barrier_indices_follow_the_error_labels() {
-        for i in 0..14 {
-            let label = crate::scenario::error_label(i).0;
-            let (error, axis) = match label.split_once('[') {
-                Some((e, a)) => (
-                    e.to_string(),
-                    ["x]", "y]", "z]"].iter().position(|x| *x == a).unwrap(),
-                ),
-                None => (label.clone(), 0),
-            };
-            assert_eq!(super::barrier_index(&error, axis), Some(i), "{label}");
-        }
-        assert_eq!(super::barrier_index("e7", 0), None);
-        assert_eq!(super::barrier_index("e1", 3), None);
-    }
 }

@@ -12,10 +12,10 @@ pub mod keys;
 pub mod raw;
 mod validate;
 
+pub use crate::control::layout::{barrier_index, error_label};
 pub use error::{short, ScenarioError};
 pub use feasibility::{
-    barrier_index, check_feasibility, error_label, start, Feasibility, FeasibilityEntry, Start,
-    SUGGESTED_MARGIN,
+    check_feasibility, start, Feasibility, FeasibilityEntry, Start, SUGGESTED_MARGIN,
 };
 pub use files::{inline_csv, read_scenario_file, MAX_CSV_BYTES};
 pub use keys::Override;

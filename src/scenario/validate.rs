@@ -732,12 +732,7 @@ fn wind(
             notes,
         )?),
     };
-    Ok(Wind {
-        mean,
-        gust: w.gust,
-        turbulence,
-        drag: Drag { mass_kg, ..*d },
-    })
+    Ok(Wind::new(mean, w.gust, turbulence, Drag { mass_kg, ..*d }))
 }
 
 /// `[wind.turbulence]` → [`Turbulence`]: in the loop (the default), or a series drawn over

@@ -149,7 +149,7 @@ fn closest_barrier(cl: &ClosedLoop, t_s: f64, y: &ClosedLoopState) -> Option<Str
     let e = cl.evaluate(t_s, y, None).ok()?;
     let usage = e.evaluation.telemetry.usage.to_array();
     let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
-    let (name, _) = crate::scenario::error_label(i);
+    let (name, _) = crate::control::layout::error_label(i);
     Some(format!("{name} at {:.4} % of kb", u * 100.0))
 }
 

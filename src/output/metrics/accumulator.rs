@@ -317,7 +317,7 @@ impl MetricsAccumulator {
             bound,
         }) = cause
         {
-            if let Some(i) = crate::scenario::barrier_index(error, *axis) {
+            if let Some(i) = crate::control::layout::barrier_index(error, *axis) {
                 self.max_usage[i] = self.max_usage[i].max(value.abs() / bound);
                 self.min_margin[i] = self.min_margin[i].min(bound - value.abs());
                 self.first_crossing[i].get_or_insert(t_s);
@@ -347,7 +347,7 @@ impl MetricsAccumulator {
         let mut m = self.m;
         m.barriers = (0..14)
             .map(|i| BarrierRecord {
-                error: crate::scenario::error_label(i).0,
+                error: crate::control::layout::error_label(i).0,
                 bound: self.bounds[i],
                 max_usage: self.max_usage[i],
                 min_margin: self.min_margin[i],
