@@ -69,6 +69,13 @@ fn a_csv_helix_flies_as_the_analytic_helix() {
             b.max_abs_e1_after_settling_m[k],
             "max |e1| after settling",
         );
+        close(a.overshoot_m[k], b.overshoot_m[k], "overshoot");
+        // x2x(0) is 0 on the analytic helix and ~1e-14 on the tabulated one: no side either way.
+        close(
+            a.velocity_overshoot_m_s[k],
+            b.velocity_overshoot_m_s[k],
+            "velocity overshoot",
+        );
     }
     close(a.peak_torque_n_m, b.peak_torque_n_m, "peak torque");
 }

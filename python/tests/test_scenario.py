@@ -1,5 +1,7 @@
 """helictl.Scenario: loading, --set keys, errors that name key, line and rule, the check."""
 
+import math
+
 import pytest
 
 import helictl
@@ -75,3 +77,24 @@ def test_values_of_every_toml_type_convert():
     s.set("initial.position_m", (1.0, 2, 1.5))
     with pytest.raises(TypeError):
         s.set("plant.mass_kg", object())
+
+
+def test_a_csv_reference_is_read_with_its_file_and_flies(tmp_path):
+    rows = ["t_s,x_m,y_m,z_m,psi_rad"]
+    for i in range(45):
+        t = 0.1 * i
+        rows.append(f"{t!r},{10 * math.cos(0.2 * t)!r},{10 * math.sin(0.2 * t)!r},"
+                    f"{5 + 0.1 * t!r},{0.1 * math.sin(0.1 * t)!r}")
+    (tmp_path / "flight.csv").write_text("\n".join(rows) + "\n")
+    path = tmp_path / "tabulated.toml"
+    path.write_text('[reference]\nkind = "csv"\npath = "flight.csv"\n'
+                    '[simulation]\nhorizon_s = 4.0\n')
+    s = helictl.Scenario.load(path)
+    text = s.to_toml()
+    assert 'kind = "table"' in text and 'source = "flight.csv"' in text
+    tabulated = helictl.run(s)["blf"].timeseries
+    paper = helictl.run(helictl.Scenario.paper().set("simulation.horizon_s", 4.0))["blf"].timeseries
+    assert abs(tabulated["x_m"] - paper["x_m"]).max() < 1e-6
+    (tmp_path / "flight.csv").write_text("\n".join(rows[:3] + [rows[2]]) + "\n")
+    with pytest.raises(ValueError, match="line 4"):
+        helictl.Scenario.load(path)

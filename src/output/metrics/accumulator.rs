@@ -72,13 +72,27 @@ fn max_into(acc: &mut [f64], values: impl IntoIterator<Item = f64>) {
     }
 }
 
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
+/// Below this |e1(0)| (m) or |x2(0)| (m/s) an initial error has no side to overshoot from
+/// (rounding of a reference that starts on the state gives 1e-14).
+const NO_SIDE: f64 = 1e-9;
+
+/// The side of an initial error: ±1, or 0 within [`NO_SIDE`] of zero.
+fn side(v: f64) -> f64 {
+    if v > NO_SIDE {
         1.0
-    } else if v < 0.0 {
+    } else if v < -NO_SIDE {
         -1.0
     } else {
         0.0
+    }
+}
+
+/// How far `v` is past zero on the side opposite to `side` (any side when `side` is 0).
+fn past(side: f64, v: f64) -> f64 {
+    if side == 0.0 {
+        v.abs()
+    } else {
+        -side * v
     }
 }
 
@@ -187,8 +201,8 @@ impl MetricsAccumulator {
         let tel = &e.evaluation.telemetry;
         let e1 = tel.errors.e1;
         if self.previous.is_none() {
-            self.e1_sign0 = e1.map(sign);
-            self.x2_sign0 = tel.outputs.x2.map(sign);
+            self.e1_sign0 = e1.map(side);
+            self.x2_sign0 = tel.outputs.x2.map(side);
             self.m.lyapunov_initial_and_max[0] = s.lyapunov;
         }
         self.m.simulated_until_s = s.t_s;
@@ -234,9 +248,9 @@ impl MetricsAccumulator {
             &mut m.overshoot_after_settling_m
         };
         for i in 0..3 {
-            overshoot[i] = overshoot[i].max(-self.e1_sign0[i] * e1[i]);
+            overshoot[i] = overshoot[i].max(past(self.e1_sign0[i], e1[i]));
             m.velocity_overshoot_m_s[i] =
-                m.velocity_overshoot_m_s[i].max(-self.x2_sign0[i] * tel.outputs.x2[i]);
+                m.velocity_overshoot_m_s[i].max(past(self.x2_sign0[i], tel.outputs.x2[i]));
         }
         let e1_sq = [e1[0] * e1[0], e1[1] * e1[1], e1[2] * e1[2]];
         self.e1_sq.push(s.t_s, e1_sq);
@@ -394,6 +408,18 @@ impl MetricsAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An overshoot is past zero opposite to the initial error; an initial error of rounding
+    /// size (or zero) has no side, and every excursion counts.
+    #[test]
+    fn overshoot_has_a_side_only_for_a_real_initial_error() {
+        assert_eq!(
+            (side(-8.0), side(2e-9), side(1e-14), side(-0.0)),
+            (-1.0, 1.0, 0.0, 0.0)
+        );
+        assert_eq!((past(-1.0, 0.5), past(-1.0, -0.5)), (0.5, -0.5));
+        assert_eq!((past(0.0, 0.5), past(0.0, -2.0)), (0.5, 2.0));
+    }
 
     #[test]
     fn the_time_mean_is_trapezoidal_over_uneven_points() {

@@ -64,11 +64,12 @@ pub struct RunMetrics {
     pub rmse_e1_after_settling_m: [f64; 3],
     /// Transient position overshoot per axis, as the paper's Fig. 8 reads it: the largest
     /// excursion past the reference opposite to the initial error, max of −sign(e1(0))·e1(t)
-    /// over t ≤ the settling time, m.
+    /// over t ≤ the settling time (with |e1(0)| ≤ 1e-9 m there is no side: max |e1(t)|), m.
     pub overshoot_m: [f64; 3],
     /// The same after the settling time (the ripple about the reference), m.
     pub overshoot_after_settling_m: [f64; 3],
-    /// Velocity overshoot per axis: max of −sign(x2(0))·x2(t) beyond zero, m/s.
+    /// Velocity overshoot per axis: max of −sign(x2(0))·x2(t) beyond zero (with
+    /// |x2(0)| ≤ 1e-9 m/s, max |x2(t)|), m/s.
     pub velocity_overshoot_m_s: [f64; 3],
     /// max |x2| per axis, m/s.
     pub peak_velocity_error_m_s: [f64; 3],
