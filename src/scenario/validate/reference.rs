@@ -1,0 +1,150 @@
+//! `[reference]` → [`ReferenceKind`]: each kind's values checked, waypoints solved, a
+//! table's spline built. Errors name the key (and a table's CSV line).
+
+use super::Checker;
+use crate::reference::spline::SplineError;
+use crate::reference::{FigureEight, Helix, ReferenceKind, Rows, Setpoint, Table, TableError};
+use crate::reference::{WaypointError, Waypoints};
+use crate::scenario::raw::RawReference;
+use crate::scenario::ScenarioError;
+use std::sync::Arc;
+
+/// The reference `raw` describes.
+pub(super) fn reference(c: &Checker, raw: RawReference) -> Result<ReferenceKind, ScenarioError> {
+    Ok(match raw {
+        RawReference::Helix {
+            center_m,
+            radius_m,
+            angular_rate_rad_s,
+            climb_rate_m_s,
+            yaw_offset_rad,
+            yaw_amplitude_rad,
+            yaw_angular_rate_rad_s,
+        } => ReferenceKind::Helix(Helix {
+            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+            radius_m: c.non_negative("reference.radius_m", radius_m)?,
+            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+            yaw_offset_rad: c.finite("reference.yaw_offset_rad", yaw_offset_rad)?,
+            yaw_amplitude_rad: c.finite("reference.yaw_amplitude_rad", yaw_amplitude_rad)?,
+            yaw_angular_rate_rad_s: c
+                .finite("reference.yaw_angular_rate_rad_s", yaw_angular_rate_rad_s)?,
+        }),
+        RawReference::FigureEight {
+            center_m,
+            amplitude_m,
+            angular_rate_rad_s,
+            climb_rate_m_s,
+            yaw_rad,
+        } => ReferenceKind::FigureEight(FigureEight {
+            center_m: c.each("reference.center_m", &center_m, Checker::finite)?,
+            amplitude_m: c.non_negative("reference.amplitude_m", amplitude_m)?,
+            angular_rate_rad_s: c.finite("reference.angular_rate_rad_s", angular_rate_rad_s)?,
+            climb_rate_m_s: c.finite("reference.climb_rate_m_s", climb_rate_m_s)?,
+            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
+        }),
+        RawReference::Waypoints {
+            times_s,
+            positions_m,
+            yaw_rad,
+        } => ReferenceKind::Waypoints(c.waypoints(&times_s, &positions_m, yaw_rad)?),
+        RawReference::Csv { .. } => {
+            return Err(c.fail(
+                "reference.path",
+                "a CSV reference is read when its scenario file is loaded (`helictl run FILE`, \
+                 `helictl.Scenario.load`); scenario text given directly holds the rows \
+                 as kind = \"table\""
+                    .to_string(),
+            ))
+        }
+        RawReference::Table {
+            t_s,
+            position_m,
+            yaw_rad,
+            source,
+            ..
+        } => ReferenceKind::Table(c.table(
+            Rows {
+                t_s,
+                position_m,
+                yaw_rad,
+            },
+            source.as_deref(),
+        )?),
+        RawReference::Setpoint {
+            position_m,
+            yaw_rad,
+        } => ReferenceKind::Setpoint(Setpoint {
+            position_m: c.each("reference.position_m", &position_m, Checker::finite)?,
+            yaw_rad: c.finite("reference.yaw_rad", yaw_rad)?,
+        }),
+    })
+}
+
+impl Checker<'_> {
+    /// `[reference]` of kind `waypoints`: finite values, one yaw per waypoint (none: 0),
+    /// strictly increasing times, and the solved trajectory.
+    fn waypoints(
+        &self,
+        times_s: &[f64],
+        positions_m: &[[f64; 3]],
+        yaw_rad: Vec<f64>,
+    ) -> Result<Waypoints, ScenarioError> {
+        let yaw = if yaw_rad.is_empty() {
+            vec![0.0; times_s.len()]
+        } else {
+            yaw_rad
+        };
+        for (i, p) in positions_m.iter().enumerate() {
+            self.each(&format!("reference.positions_m[{i}]"), p, Self::finite)?;
+        }
+        for (i, y) in yaw.iter().enumerate() {
+            self.finite(&format!("reference.yaw_rad[{i}]"), *y)?;
+        }
+        Waypoints::new(times_s, positions_m, &yaw).map_err(|e| {
+            let key = match e {
+                WaypointError::Times(i) => format!("reference.times_s[{i}]"),
+                WaypointError::Lengths if positions_m.len() != times_s.len() => {
+                    "reference.positions_m".to_string()
+                }
+                WaypointError::Lengths => "reference.yaw_rad".to_string(),
+                WaypointError::Count(_) | WaypointError::Singular => {
+                    "reference.times_s".to_string()
+                }
+            };
+            self.fail(&key, e.to_string())
+        })
+    }
+
+    /// `[reference]` of kind `table`: the spline through its rows (errors name the row, and
+    /// the line of the CSV file it came from).
+    fn table(&self, rows: Rows, source: Option<&str>) -> Result<Arc<Table>, ScenarioError> {
+        let where_ = |i: usize| match source {
+            Some(file) => format!(" (line {} of {file})", i + 2),
+            None => String::new(),
+        };
+        if rows.position_m.len() != rows.t_s.len() {
+            return Err(self.fail(
+                "reference.position_m",
+                format!(
+                    "{} positions for {} times",
+                    rows.position_m.len(),
+                    rows.t_s.len()
+                ),
+            ));
+        }
+        Table::new(&rows).map(Arc::new).map_err(|e| {
+            let (key, row) = match &e {
+                TableError::Spline(SplineError::Sites { index }) => {
+                    (format!("reference.t_s[{index}]"), Some(*index))
+                }
+                TableError::Spline(SplineError::Value { index }) => {
+                    (format!("reference.position_m[{index}]"), Some(*index))
+                }
+                TableError::YawCount { .. } => ("reference.yaw_rad".to_string(), None),
+                _ => ("reference.t_s".to_string(), None),
+            };
+            self.fail(&key, format!("{e}{}", row.map(where_).unwrap_or_default()))
+        })
+    }
+}
