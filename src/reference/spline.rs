@@ -13,7 +13,8 @@
 //! so the collocation matrix is invertible; it is banded (7 below and above the diagonal)
 //! and totally positive, so Gaussian elimination without pivoting solves it stably (de Boor
 //! & Pinkus 1977). The basis and its derivatives are Piegl & Tiller's (*The NURBS Book*,
-//! Algorithm A2.3).
+//! Algorithm A2.3); once fitted, each knot interval's polynomial is kept in Taylor form at
+//! its left end, so a sample is one Horner evaluation per derivative.
 
 /// Degree p of the polynomial pieces.
 pub const DEGREE: usize = 7;
@@ -81,10 +82,23 @@ impl std::error::Error for SplineError {}
 /// A spline of degree 7 through points of `D` components (see the module's documentation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spline<const D: usize> {
-    /// n + 8 knots.
-    knots: Vec<f64>,
-    /// n coefficients of `D` components.
-    coefficients: Vec<[f64; D]>,
+    /// The left end of each of the n − 7 polynomial pieces (t_0, t_4, …, t_{n−5}).
+    breaks: Vec<f64>,
+    /// t_{n−1}.
+    end: f64,
+    /// Each piece's Taylor coefficients f⁽ʲ⁾(left)/j!, j = 0 … 7, per component.
+    pieces: Vec<[[f64; ORDER]; D]>,
+}
+
+/// j!/(j − k)! for k ≤ j ≤ 7: the factor of dt^(j−k) in the k-th derivative of dt^j.
+const fn falling(j: usize, k: usize) -> f64 {
+    let mut f = 1.0;
+    let mut i = 0;
+    while i < k {
+        f *= (j - i) as f64;
+        i += 1;
+    }
+    f
 }
 
 impl<const D: usize> Spline<D> {
@@ -109,55 +123,78 @@ impl<const D: usize> Spline<D> {
         knots.extend([sites[0]; ORDER]);
         knots.extend_from_slice(&sites[ORDER / 2..n - ORDER / 2]);
         knots.extend([sites[n - 1]; ORDER]);
-        let mut spline = Self {
-            knots,
-            coefficients: Vec::new(),
-        };
         // Row i of the collocation matrix: the basis at t_i, columns span − p … span.
         let mut band = vec![[0.0; 2 * BAND + 1]; n];
         for (i, t) in sites.iter().enumerate() {
-            let span = spline.span(*t);
-            let basis = basis_derivatives(&spline.knots, span, *t)[0];
+            let span = span_of(&knots, *t);
+            let basis = basis_derivatives(&knots, span, *t)[0];
             for (j, b) in basis.iter().enumerate() {
                 band[i][span - DEGREE + j + BAND - i] = *b;
             }
         }
-        spline.coefficients = solve_band(&mut band, values.to_vec())?;
-        Ok(spline)
+        let coefficients = solve_band(&mut band, values.to_vec())?;
+        // Each knot interval's polynomial in Taylor form at its left end: a sample is then a
+        // Horner evaluation, not the basis recursion.
+        let pieces = (DEGREE..n)
+            .map(|span| {
+                let basis = basis_derivatives(&knots, span, knots[span]);
+                let mut piece = [[0.0; ORDER]; D];
+                for (k, row) in basis.iter().enumerate() {
+                    for (j, b) in row.iter().enumerate() {
+                        let c = &coefficients[span - DEGREE + j];
+                        for d in 0..D {
+                            piece[d][k] += b * c[d];
+                        }
+                    }
+                    for component in piece.iter_mut() {
+                        component[k] /= falling(k, k);
+                    }
+                }
+                piece
+            })
+            .collect();
+        Ok(Self {
+            breaks: knots[DEGREE..n].to_vec(),
+            end: sites[n - 1],
+            pieces,
+        })
     }
 
     /// The first and last site.
     pub fn range(&self) -> (f64, f64) {
-        (self.knots[0], self.knots[self.knots.len() - 1])
-    }
-
-    /// The knot interval of `t`: the largest j in p … n − 1 with knot j ≤ t.
-    fn span(&self, t: f64) -> usize {
-        let n = self.knots.len() - ORDER;
-        let j = self.knots[..n].partition_point(|&u| u <= t);
-        j.clamp(DEGREE + 1, n) - 1
+        (self.breaks[0], self.end)
     }
 
     /// The value and derivatives 1 … 4 of each component at `t` (within [`Self::range`]).
     pub fn derivatives(&self, t: f64) -> [[f64; DERIVATIVES + 1]; D] {
-        let span = self.span(t);
-        let basis = basis_derivatives(&self.knots, span, t);
+        let i = self
+            .breaks
+            .partition_point(|&b| b <= t)
+            .clamp(1, self.breaks.len())
+            - 1;
+        let (dt, piece) = (t - self.breaks[i], &self.pieces[i]);
         let mut out = [[0.0; DERIVATIVES + 1]; D];
-        for (k, row) in basis.iter().enumerate() {
-            for (j, b) in row.iter().enumerate() {
-                let c = &self.coefficients[span - DEGREE + j];
-                for d in 0..D {
-                    out[d][k] += b * c[d];
-                }
+        for (o, p) in out.iter_mut().zip(piece) {
+            for (k, v) in o.iter_mut().enumerate() {
+                *v = (k..ORDER)
+                    .rev()
+                    .fold(0.0, |acc, j| acc * dt + p[j] * falling(j, k));
             }
         }
         out
     }
 }
 
-/// The non-zero basis functions N_{span−p} … N_span at `t` and their derivatives to the
-/// 4th (Piegl & Tiller, Algorithm A2.3).
-fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; DERIVATIVES + 1] {
+/// The knot interval of `t`: the largest j in p … n − 1 with knot j ≤ t.
+fn span_of(knots: &[f64], t: f64) -> usize {
+    let n = knots.len() - ORDER;
+    let j = knots[..n].partition_point(|&u| u <= t);
+    j.clamp(DEGREE + 1, n) - 1
+}
+
+/// The non-zero basis functions N_{span−p} … N_span at `t` and all their derivatives, to
+/// the 7th (Piegl & Tiller, Algorithm A2.3).
+fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; ORDER] {
     const P: usize = DEGREE;
     // ndu: basis functions (upper triangle) and knot differences (lower triangle).
     let mut ndu = [[0.0; ORDER]; ORDER];
@@ -175,7 +212,7 @@ fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; DERIV
         }
         ndu[j][j] = saved;
     }
-    let mut ders = [[0.0; ORDER]; DERIVATIVES + 1];
+    let mut ders = [[0.0; ORDER]; ORDER];
     for j in 0..=P {
         ders[0][j] = ndu[j][P];
     }
@@ -183,7 +220,7 @@ fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; DERIV
         let (mut s1, mut s2) = (0, 1);
         let mut a = [[0.0; ORDER]; 2];
         a[0][0] = 1.0;
-        for k in 1..=DERIVATIVES {
+        for k in 1..=P {
             let mut d = 0.0;
             let rk = r as isize - k as isize;
             let pk = P - k;
