@@ -140,6 +140,18 @@ fn a_csv_reference_needs_its_file() {
     let e =
         Scenario::from_toml("[reference]\nkind = \"csv\"\npath = \"flight.csv\"\n").unwrap_err();
     assert_eq!(e.path, "reference.path", "{e}");
+    // Rows written inline (kind = "table") name the row at fault.
+    let t: Vec<String> = [0, 1, 2, 3, 3, 5, 6, 7]
+        .iter()
+        .map(|t| format!("{t}.0"))
+        .collect();
+    let inline = format!(
+        "[reference]\nkind = \"table\"\nt_s = [{}]\nposition_m = [{}]\n",
+        t.join(", "),
+        ["[0.0, 0.0, 0.0]"; 8].join(", ")
+    );
+    let e = Scenario::from_toml(&inline).unwrap_err();
+    assert_eq!(e.path, "reference.t_s[4]", "{e}");
     let dir = tempfile::tempdir().unwrap();
     let path = write_pair(
         dir.path(),

@@ -61,16 +61,12 @@ pub(super) fn reference(c: &Checker, raw: RawReference) -> Result<ReferenceKind,
             t_s,
             position_m,
             yaw_rad,
-            source,
             ..
-        } => ReferenceKind::Table(c.table(
-            Rows {
-                t_s,
-                position_m,
-                yaw_rad,
-            },
-            source.as_deref(),
-        )?),
+        } => ReferenceKind::Table(c.table(Rows {
+            t_s,
+            position_m,
+            yaw_rad,
+        })?),
         RawReference::Setpoint {
             position_m,
             yaw_rad,
@@ -116,13 +112,9 @@ impl Checker<'_> {
         })
     }
 
-    /// `[reference]` of kind `table`: the spline through its rows (errors name the row, and
-    /// the line of the CSV file it came from).
-    fn table(&self, rows: Rows, source: Option<&str>) -> Result<Arc<Table>, ScenarioError> {
-        let where_ = |i: usize| match source {
-            Some(file) => format!(" (line {} of {file})", i + 2),
-            None => String::new(),
-        };
+    /// `[reference]` of kind `table`: the spline through its rows (errors name the row; a
+    /// CSV file's lines were checked when it was read, `parse_csv`).
+    fn table(&self, rows: Rows) -> Result<Arc<Table>, ScenarioError> {
         if rows.position_m.len() != rows.t_s.len() {
             return Err(self.fail(
                 "reference.position_m",
@@ -134,17 +126,17 @@ impl Checker<'_> {
             ));
         }
         Table::new(&rows).map(Arc::new).map_err(|e| {
-            let (key, row) = match &e {
+            let key = match &e {
                 TableError::Spline(SplineError::Sites { index }) => {
-                    (format!("reference.t_s[{index}]"), Some(*index))
+                    format!("reference.t_s[{index}]")
                 }
                 TableError::Spline(SplineError::Value { index }) => {
-                    (format!("reference.position_m[{index}]"), Some(*index))
+                    format!("reference.position_m[{index}]")
                 }
-                TableError::YawCount { .. } => ("reference.yaw_rad".to_string(), None),
-                _ => ("reference.t_s".to_string(), None),
+                TableError::YawCount { .. } => "reference.yaw_rad".to_string(),
+                _ => "reference.t_s".to_string(),
             };
-            self.fail(&key, format!("{e}{}", row.map(where_).unwrap_or_default()))
+            self.fail(&key, e.to_string())
         })
     }
 }
