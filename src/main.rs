@@ -55,10 +55,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the proposed BLF controller and the baseline on a scenario (default: the
-    /// paper's Section 5) and write time series, metrics and verdicts.
+    /// Fly a scenario's controllers (its [[controllers]]; without them the proposed BLF
+    /// controller and the baseline) on one flight (default: the paper's Section 5) and
+    /// write time series, metrics and verdicts.
     ///
-    /// Exit status: 0 when both runs complete, 3 when a run stopped early (its data up to
+    /// Exit status: 0 when every run completes, 3 when a run stopped early (its data up to
     /// the stop is written), 1 on bad input.
     Run {
         /// Scenario file (TOML); omit for the paper scenario.
@@ -130,13 +131,6 @@ enum Command {
     Replay(ReplayArgs),
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ControllersArg {
-    Both,
-    Blf,
-    Backstepping,
-}
-
 #[derive(clap::Args)]
 struct MonteCarloArgs {
     /// Scenario file with a [montecarlo] table.
@@ -145,10 +139,11 @@ struct MonteCarloArgs {
     /// Number of runs (each with the --controllers asked for).
     #[arg(long, required_unless_present = "resume")]
     runs: Option<u64>,
-    /// Which controllers fly each run: both (the comparison), blf or backstepping alone
-    /// (half the time; a controller's rows are the same either way).
-    #[arg(long, value_enum, default_value = "both")]
-    controllers: ControllersArg,
+    /// Which of the scenario's controllers fly each run: all, or names separated by
+    /// commas, e.g. blf (half the time of the pair; a controller's rows are the same
+    /// either way).
+    #[arg(long, default_value = "all", value_parser = Controllers::parse)]
+    controllers: Controllers,
     /// Seed; run i draws from (seed, i) alone.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -222,20 +217,12 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(helictl::montecarlo::Outcome, Pat
     let spec = MonteCarloSpec::from_toml(&base.source)
         .with_context(|| format!("invalid scenario {}", path.display()))?;
     let shard = Shard::parse(&args.shard).context("--shard")?;
-    let controllers = match args.controllers {
-        ControllersArg::Both => Controllers::Both,
-        ControllersArg::Blf => Controllers::Proposed,
-        ControllersArg::Backstepping => Controllers::Baseline,
-    };
+    let controllers = args.controllers.clone();
     let flown = {
         let r = shard.range(runs.min(limits::MAX_RUNS));
         r.end - r.start
     };
-    let per_run = if controllers == Controllers::Both {
-        2
-    } else {
-        1
-    };
+    let per_run = controllers.select(&base)?.len();
     limits::check_montecarlo(
         &base,
         runs,
@@ -267,13 +254,30 @@ fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
     let flown = fly_study(&args);
     LISTENING.store(false, Ordering::SeqCst);
     let (outcome, out) = flown?;
+    let width = outcome
+        .summary
+        .controllers
+        .keys()
+        .map(|n| n.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(13);
     for (name, c) in &outcome.summary.controllers {
         say!(
-            "{name:<13} runs {:>6}  completed {:>6}  success (all barriers held) {:>6.1} %  stops {:?}",
+            "{name:<width$} runs {:>6}  completed {:>6}  success (all barriers held) {:>6.1} %  stops {:?}",
             c.runs,
             c.completed,
             100.0 * c.success_rate,
             c.stops
+        );
+    }
+    for p in &outcome.summary.exclusive_successes {
+        say!(
+            "runs only {} held every barrier in: {}; only {}: {}",
+            p.of,
+            p.only_of,
+            p.against,
+            p.only_against
         );
     }
     let flown_s = started.elapsed().as_secs_f64();
@@ -409,7 +413,7 @@ fn run(
     allow_large: bool,
 ) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref(), set)?;
-    let runs = 2 + usize::from(scenario.sampled_comparison.is_some());
+    let runs = scenario.controllers.len() + usize::from(scenario.sampled_comparison.is_some());
     limits::check_run(&scenario, runs, allow_large)?;
     let comparison = run_to(&scenario, &out, !no_plots)
         .with_context(|| format!("run refused or outputs not written to {}", out.display()))?;
@@ -422,8 +426,10 @@ fn run(
         );
     }
     say!("\nwrote {}", out.display());
-    let stopped = comparison.proposed.metrics.stop_time_s.is_some()
-        || comparison.baseline.metrics.stop_time_s.is_some();
+    let stopped = comparison
+        .runs
+        .iter()
+        .any(|r| r.metrics.stop_time_s.is_some());
     Ok(if stopped {
         ExitCode::from(3)
     } else {

@@ -34,15 +34,18 @@ fn max_e1_after(run: &RunResult, t0: f64) -> [f64; 3] {
 fn paper_scenario_claims_and_the_baseline_crossing() {
     let scenario = Scenario::paper();
     let c = run_comparison(&scenario).unwrap();
-    let p = &c.proposed;
+    let p = c.run("blf").unwrap();
     assert_eq!(p.result.status, RunStatus::Completed);
     assert_eq!(p.result.samples.len(), 6001, "100 Hz over 60 s");
     assert!(p.metrics.max_usage < 1.0, "usage {}", p.metrics.max_usage);
     for v in p.metrics.max_abs_e1_after_settling_m {
         assert!(v < 1e-2, "max |e1| after 20 s = {v}");
     }
-    let b = &c.baseline.metrics;
-    assert_eq!(c.baseline.result.status, RunStatus::Completed);
+    let b = &c.run("backstepping").unwrap().metrics;
+    assert_eq!(
+        c.run("backstepping").unwrap().result.status,
+        RunStatus::Completed
+    );
     let crossed: Vec<&str> = b
         .barriers
         .iter()

@@ -185,7 +185,7 @@ fn the_barrier_verdict_of_a_stopped_run_names_the_stop() {
     use helictl::output::verdicts::Judgement;
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
-    let m = &c.proposed.metrics;
+    let m = &c.run("blf").unwrap().metrics;
     assert_eq!(m.stop_kind.as_deref(), Some("barrier"));
     let reason = m.stop_reason.as_deref().unwrap_or_default();
     let stopped = m
@@ -218,7 +218,12 @@ fn comparison_verdicts_need_the_same_span() {
     use helictl::output::verdicts::Judgement;
     let s = bundled("digital-delay-noise");
     let c = helictl::experiment::run_comparison(&s).unwrap();
-    let stop_s = c.proposed.metrics.stop_time_s.expect("the BLF run stops");
+    let stop_s = c
+        .run("blf")
+        .unwrap()
+        .metrics
+        .stop_time_s
+        .expect("the BLF run stops");
     assert!(stop_s < 0.01, "stops within the first samples: {stop_s}");
     let stopped_at = format!("the blf run stopped at t = {stop_s:.4} s");
     for v in &c.verdicts[2..] {

@@ -313,8 +313,8 @@ fn streamed_and_in_memory_runs_write_the_same_files() {
     let memory = helictl::experiment::run_comparison(&scenario).unwrap();
     helictl::experiment::write_outputs(&a, &memory).unwrap();
     let streamed = helictl::experiment::run_to(&scenario, &b, false).unwrap();
-    assert!(streamed.streamed && streamed.proposed.result.samples.is_empty());
-    assert_eq!(memory.proposed.result.samples.len(), 401);
+    assert!(streamed.streamed && streamed.run("blf").unwrap().result.samples.is_empty());
+    assert_eq!(memory.run("blf").unwrap().result.samples.len(), 401);
     assert_same_files_then_remove(
         &a,
         &b,

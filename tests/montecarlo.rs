@@ -40,11 +40,14 @@ fn one_controller_alone_gives_its_rows_of_the_comparison() {
     let (base, spec, _) = small();
     let both = montecarlo::run(&base, &spec, 4, 5, Shard::WHOLE, 2, &|| {}).unwrap();
     for (choice, name) in [
-        (Controllers::Proposed, "blf"),
-        (Controllers::Baseline, "backstepping"),
+        (Controllers::Named(vec!["blf".into()]), "blf"),
+        (
+            Controllers::Named(vec!["backstepping".into()]),
+            "backstepping",
+        ),
     ] {
         let alone =
-            montecarlo::run_controllers(&base, &spec, 4, 5, Shard::WHOLE, 2, choice, &|| {})
+            montecarlo::run_controllers(&base, &spec, 4, 5, Shard::WHOLE, 2, &choice, &|| {})
                 .unwrap();
         let of_both: Vec<_> = both
             .iter()
@@ -59,12 +62,15 @@ fn one_controller_alone_gives_its_rows_of_the_comparison() {
         );
         let summary = montecarlo::summarize(&alone);
         assert_eq!(summary.runs, 4);
-        assert_eq!(summary.proposed_only_successes, None);
+        assert!(summary.exclusive_successes.is_empty());
         assert!(summary.controllers.contains_key(name));
     }
-    assert!(montecarlo::summarize(&both)
-        .proposed_only_successes
-        .is_some());
+    let pairs = montecarlo::summarize(&both).exclusive_successes;
+    assert_eq!(pairs.len(), 1);
+    assert_eq!(
+        (pairs[0].of.as_str(), pairs[0].against.as_str()),
+        ("blf", "backstepping")
+    );
 }
 
 /// The study of `small()` flown by the library into `out`.
@@ -83,7 +89,7 @@ fn fly(
         seed: 3,
         shard,
         threads: 2,
-        controllers: montecarlo::Controllers::Both,
+        controllers: montecarlo::Controllers::All,
         keep,
     };
     let stop = std::sync::atomic::AtomicBool::new(false);
@@ -234,7 +240,7 @@ fn mixed_batches_give_each_run_its_own_row() {
         4,
         Shard::WHOLE,
         1,
-        montecarlo::Controllers::Baseline,
+        &montecarlo::Controllers::Named(vec!["backstepping".into()]),
         &|| {},
     )
     .unwrap();

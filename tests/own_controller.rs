@@ -99,7 +99,7 @@ fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
         3,
         Shard::WHOLE,
         1,
-        Controllers::Proposed,
+        &Controllers::Named(vec!["blf".into()]),
         &|| {},
     )
     .unwrap();

@@ -100,7 +100,7 @@ fn sampled_strings_are_plain_and_the_study_names_its_build() {
         seed: 0,
         shard: Shard::WHOLE,
         threads: 1,
-        controllers: Controllers::Baseline,
+        controllers: Controllers::Named(vec!["backstepping".into()]),
         keep: 0,
     };
     let outcome = montecarlo::fly_to(

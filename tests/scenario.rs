@@ -376,7 +376,7 @@ fn an_infeasible_start_names_every_barrier_and_suggests_bounds() {
 /// transient.
 fn blf_flies_inside_its_barriers_to_a_centimetre(s: &Scenario) {
     let c = helictl::experiment::run_comparison(s).unwrap();
-    let m = &c.proposed.metrics;
+    let m = &c.run("blf").unwrap().metrics;
     assert_eq!(m.status, "completed");
     assert!(m.max_usage < 1.0, "max usage {}", m.max_usage);
     assert!(

@@ -38,7 +38,7 @@ fn config<'a>(
         seed,
         shard,
         threads: 2,
-        controllers: Controllers::Both,
+        controllers: Controllers::All,
         keep: 2,
     }
 }

@@ -53,7 +53,10 @@ fn a_csv_helix_flies_as_the_analytic_helix() {
     let paper = Scenario::from_toml(PAPER_SCENARIO_TOML).unwrap();
     let analytic = helictl::experiment::run_comparison(&paper).unwrap();
     let sampled = helictl::experiment::run_comparison(&tabulated).unwrap();
-    let (a, b) = (&analytic.proposed.metrics, &sampled.proposed.metrics);
+    let (a, b) = (
+        &analytic.run("blf").unwrap().metrics,
+        &sampled.run("blf").unwrap().metrics,
+    );
     assert_eq!(b.status, "completed");
     let close = |x: f64, y: f64, what: &str| {
         assert!(

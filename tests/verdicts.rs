@@ -48,7 +48,10 @@ fn a_horizon_shorter_than_the_settling_time_is_not_judged() {
 #[test]
 fn overshoot_is_the_transient_and_the_positions_differ_early() {
     let c = run_comparison(&common::paper_with("horizon_s = 30.0")).unwrap();
-    let (p, b) = (&c.proposed.metrics, &c.baseline.metrics);
+    let (p, b) = (
+        &c.run("blf").unwrap().metrics,
+        &c.run("backstepping").unwrap().metrics,
+    );
     for m in [p, b] {
         for i in 0..3 {
             assert!(m.overshoot_m[i] >= 0.0 && m.overshoot_after_settling_m[i] >= 0.0);
@@ -56,7 +59,7 @@ fn overshoot_is_the_transient_and_the_positions_differ_early() {
             assert!(m.overshoot_after_settling_m[i] <= m.max_abs_e1_after_settling_m[i]);
         }
     }
-    let d = &c.position_difference;
+    let d = &c.position_differences[0].difference;
     assert!(d.max_m[0] > 0.5, "x differs by {} m", d.max_m[0]);
     assert!(
         d.at_s[0] > 0.5 && d.at_s[0] < 5.0,

@@ -131,7 +131,11 @@ fn leaving_the_low_altitude_model_mid_flight_is_a_warning() {
     // The start z = 1.5 m is 5.5 m above a ground at z = 7; the helix takes z to 5 and beyond
     // (down), below 10 ft = 3.05 m above ground.
     let low = helictl::experiment::run_comparison(&with_ground(7.0)).unwrap();
-    let (t, altitude) = low.proposed.left_turbulence_model.expect("left the model");
+    let (t, altitude) = low
+        .run("blf")
+        .unwrap()
+        .left_turbulence_model
+        .expect("left the model");
     assert!(
         t > 0.0 && altitude < 3.048 && altitude > 2.9,
         "t = {t}, {altitude} m"
@@ -144,7 +148,7 @@ fn leaving_the_low_altitude_model_mid_flight_is_a_warning() {
     assert_eq!(said.len(), 2, "{:?}", low.warnings);
     assert!(said[0].contains(&format!("t = {t:.3} s")), "{}", said[0]);
     let high = helictl::experiment::run_comparison(&with_ground(40.0)).unwrap();
-    assert!(high.proposed.left_turbulence_model.is_none());
+    assert!(high.run("blf").unwrap().left_turbulence_model.is_none());
     assert!(!high
         .warnings
         .iter()

@@ -93,14 +93,15 @@ class Run:
 class Runs(dict):
     """``{name: Run}`` in flight order, with what the comparison concluded.
 
-    ``verdicts`` (the paper's claims: holds / fails / not judged) and
-    ``position_difference`` are those of ``metrics.json`` when the scenario's own pair flew
+    ``verdicts`` (the paper's claims: holds / fails / not judged, the first BLF against each
+    other controller) and ``position_differences`` (``{"of", "minus", "max_m", ...}`` per
+    other controller) are those of ``metrics.json`` when the scenario's own controllers flew
     (``controllers=None``), else ``None``; ``warnings`` are the scenario's and the runs'.
     """
 
     verdicts: Optional[List[Dict[str, Any]]]
     warnings: List[str]
-    position_difference: Optional[Dict[str, Any]]
+    position_differences: Optional[List[Dict[str, Any]]]
 
 
 def _frame(columns: Mapping[str, Any]) -> _pd.DataFrame:
@@ -136,10 +137,11 @@ def run(
 ) -> Runs:
     """Flies ``scenario`` (a ``Scenario`` or a scenario file's path) and returns its runs.
 
-    ``controllers=None`` flies the scenario's own runs, as ``helictl run`` does: ``"blf"``,
-    ``"backstepping"`` and, when the scenario asks for one, ``"blf-sampled"``. Otherwise
-    ``{name: controller}``, where a controller is ``"blf"`` or ``"backstepping"`` (built in)
-    or a Python object with ``initial_state() -> list[float]`` (at most 16 states) and
+    ``controllers=None`` flies the scenario's own runs, as ``helictl run`` does: its
+    ``[[controllers]]`` (without them ``"blf"`` and ``"backstepping"``) and, when the scenario
+    asks for one, ``"<first blf>-sampled"``. Otherwise ``{name: controller}``, where a
+    controller is ``"blf"`` or ``"backstepping"`` (built in), the name of one of the
+    scenario's ``[[controllers]]``, or a Python object with ``initial_state() -> list[float]`` (at most 16 states) and
     ``evaluate(t, measurement, reference, state) -> (command, state_derivative)``;
     ``command`` is ``[T_M2, tau_x, tau_y, tau_z]`` (N/s^2, N*m), ``measurement`` and
     ``reference`` are dicts keyed by ``measurement_names()`` and ``reference_names()``. An
@@ -159,8 +161,8 @@ def run(
     runs = Runs((d["name"], _run_of(d)) for d in out["runs"])
     runs.verdicts = None if out["verdicts"] is None else json.loads(out["verdicts"])
     runs.warnings = list(out["warnings"])
-    pd_json = out["position_difference"]
-    runs.position_difference = None if pd_json is None else json.loads(pd_json)
+    pd_json = out["position_differences"]
+    runs.position_differences = None if pd_json is None else json.loads(pd_json)
     return runs
 
 
@@ -183,10 +185,8 @@ def _with_overrides(scenario: ScenarioLike, overrides: Optional[Mapping[str, Any
 
 
 def _which(kinds: Sequence[str]) -> str:
-    names = tuple(sorted(set(kinds)))
-    return {("backstepping", "blf"): "both", ("blf",): "blf", ("backstepping",): "backstepping"}.get(
-        names, ",".join(names)
-    )
+    # The study's controllers by name (flown in the scenario's order).
+    return ",".join(kinds)
 
 
 def montecarlo(
@@ -206,9 +206,10 @@ def montecarlo(
 
     Flown by the command line's code (``helictl montecarlo``): the same rows for the same
     scenario, seed and runs on any thread count or shard split. ``controllers``: ``None``
-    (both built-in), ``"blf"``, ``"backstepping"``, a list of those, or ``{name:
-    controller}`` as in ``run`` (built-in kinds and Python objects; every controller flies
-    the same draws, a run's rows in the dict's order). ``threads``: ``None`` for all cores;
+    (every controller of the scenario's ``[[controllers]]``, without them ``"blf"`` and
+    ``"backstepping"``), a name of one, a list of names, or ``{name: controller}`` as in
+    ``run`` (the scenario's controllers by name, and Python objects; every controller flies
+    the same draws, a run's rows in the scenario's order, then the dict's). ``threads``: ``None`` for all cores;
     ``overrides``: ``{key: value}`` set on the scenario first (as ``--set``);
     ``shard=(k, n)``: this job's k-th of n blocks of runs; ``out``: also write the whole
     study directory there (``summary.json``, figures, ``worst/`` with ``keep``), which
@@ -221,9 +222,13 @@ def montecarlo(
     s = _with_overrides(scenario, overrides)
     k, n = shard
     cores = 0 if threads is None else threads
-    if controllers is None or isinstance(controllers, str):
-        builtins = {c: c for c in ([controllers] if controllers else ["blf", "backstepping"])}
+    if controllers is None:
+        # Every controller of the scenario, under its own name.
+        builtins = {c["name"]: c["name"] for c in s.controllers}
         objects: Dict[str, Any] = {}
+    elif isinstance(controllers, str):
+        builtins = {controllers: controllers}
+        objects = {}
     elif isinstance(controllers, Mapping):
         builtins = {name: c for name, c in controllers.items() if isinstance(c, str)}
         objects = {name: c for name, c in controllers.items() if not isinstance(c, str)}

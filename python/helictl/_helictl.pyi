@@ -28,6 +28,8 @@ class Scenario:
     @property
     def name(self) -> str: ...
     @property
+    def controllers(self) -> List[Dict[str, str]]: ...
+    @property
     def warnings(self) -> List[str]: ...
     @property
     def overrides(self) -> List[Tuple[str, str]]: ...
@@ -49,7 +51,7 @@ def montecarlo_study(
     scenario: Union[Scenario, str],
     runs: int,
     seed: int = 0,
-    controllers: str = "both",
+    controllers: str = "all",
     threads: int = 0,
     shard: Tuple[int, int] = (1, 1),
     out: Optional[str] = None,

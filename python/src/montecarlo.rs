@@ -32,13 +32,14 @@ fn checked(
     scenario: &Bound<'_, PyAny>,
     runs: u64,
     shard: (u64, u64),
-    per_run: usize,
+    per_run: &dyn Fn(&helictl::scenario::Scenario) -> PyResult<usize>,
     keep: usize,
     threads: usize,
     allow_large: bool,
 ) -> PyResult<Checked> {
     let scenario = crate::scenario::scenario_of(py, scenario)?;
     let base = &scenario.scenario;
+    let per_run = per_run(base)?;
     let spec = MonteCarloSpec::from_toml(&base.source)
         .and_then(|spec| spec.check(base, &base.source).map(|()| spec))
         .map_err(|e| crate::errors::scenario_error(py, &e))?;
@@ -62,7 +63,7 @@ fn checked(
 /// an interrupt commits the complete runs as a partial study, which `--resume` finishes);
 /// without, it is flown in a temporary directory that is then removed.
 #[pyfunction]
-#[pyo3(signature = (scenario, runs, seed = 0, controllers = "both", threads = 0, shard = (1, 1), out = None, keep = 0, allow_large = false))]
+#[pyo3(signature = (scenario, runs, seed = 0, controllers = "all", threads = 0, shard = (1, 1), out = None, keep = 0, allow_large = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo_study<'py>(
     py: Python<'py>,
@@ -77,17 +78,18 @@ pub fn montecarlo_study<'py>(
     allow_large: bool,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let controllers = Controllers::parse(controllers).map_err(|e| to_py(py, e))?;
-    let per_run = if controllers == Controllers::Both {
-        2
-    } else {
-        1
+    let per_run = |s: &helictl::scenario::Scenario| {
+        controllers
+            .select(s)
+            .map(|flown| flown.len())
+            .map_err(|e| to_py(py, e))
     };
     let c = checked(
         py,
         scenario,
         runs,
         shard,
-        per_run,
+        &per_run,
         keep,
         threads,
         allow_large,
@@ -157,7 +159,16 @@ pub fn montecarlo_python<'py>(
     allow_large: bool,
 ) -> PyResult<(Bound<'py, PyBytes>, Option<PyErr>)> {
     let per_run = controllers.len();
-    let c = checked(py, scenario, runs, shard, per_run, 0, threads, allow_large)?;
+    let c = checked(
+        py,
+        scenario,
+        runs,
+        shard,
+        &|_| Ok(per_run),
+        0,
+        threads,
+        allow_large,
+    )?;
     let (base, spec, shard) = (&c.scenario.scenario, c.spec, c.shard);
     let mut objects: Vec<(String, Py<PyAny>)> = Vec::new();
     for (name, object) in controllers.iter() {
@@ -175,7 +186,7 @@ pub fn montecarlo_python<'py>(
         seed,
         shard,
         threads,
-        controllers: Controllers::Both,
+        controllers: Controllers::All,
         keep: 0,
     };
     let (flown, interrupt) = detached_on(py, &study.stop.clone(), |stop| {

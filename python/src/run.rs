@@ -57,21 +57,25 @@ fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// A built-in kind by name.
+/// A built-in kind, or a controller of the scenario, by name.
 fn builtin(scenario: &helictl::scenario::Scenario, kind: &str) -> PyResult<Backstepping> {
     match kind {
         "blf" => Ok(proposed_controller(scenario)),
         "backstepping" => Ok(baseline_controller(scenario)),
-        other => Err(PyValueError::new_err(format!(
-            "`{other}` is not a built-in controller: \"blf\" or \"backstepping\", or a Python object with initial_state() and evaluate()"
-        ))),
+        other => match scenario.controller_named(other) {
+            Some(entry) => Ok(entry.build(scenario)),
+            None => Err(PyValueError::new_err(format!(
+                "`{other}` is neither a built-in controller (\"blf\", \"backstepping\") nor one of the scenario's [[controllers]] ({}), nor a Python object with initial_state() and evaluate()",
+                scenario.controllers.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+            ))),
+        },
     }
 }
 
 /// The runs of `scenario`. `controllers`: `None` for the scenario's own (then also its
-/// verdicts, warnings and position difference), else `{name: "blf" | "backstepping" |
-/// object}`. Returns `{"runs": [...], "verdicts": JSON or None, "warnings": [...],
-/// "position_difference": JSON or None}`.
+/// verdicts, warnings and position differences), else `{name: "blf" | "backstepping" | a
+/// name of the scenario's [[controllers]] | object}`. Returns `{"runs": [...], "verdicts":
+/// JSON or None, "warnings": [...], "position_differences": JSON or None}`.
 #[pyfunction]
 #[pyo3(signature = (scenario, controllers = None, allow_large = false))]
 pub fn run_scenario<'py>(
@@ -85,21 +89,12 @@ pub fn run_scenario<'py>(
     let out = PyDict::new(py);
     let runs = PyList::empty(py);
     let Some(controllers) = controllers else {
-        let count = 2 + usize::from(s.sampled_comparison.is_some());
+        let count = s.controllers.len() + usize::from(s.sampled_comparison.is_some());
         limits::check_run(s, count, allow_large).map_err(|e| to_py(py, e))?;
         let c = detached(py, |stop| run_comparison_until(s, stop))?.map_err(|e| to_py(py, e))?;
-        runs.append(run_dict(
-            py,
-            &c.proposed.metrics.controller,
-            &c.proposed,
-            None,
-        )?)?;
-        runs.append(run_dict(
-            py,
-            &c.baseline.metrics.controller,
-            &c.baseline,
-            None,
-        )?)?;
+        for run in &c.runs {
+            runs.append(run_dict(py, &run.metrics.controller, run, None)?)?;
+        }
         if let Some(sampled) = &c.sampled {
             let name = sampled_directory(&sampled.run.metrics.controller);
             runs.append(run_dict(py, &name, &sampled.run, None)?)?;
@@ -107,7 +102,7 @@ pub fn run_scenario<'py>(
         out.set_item("runs", runs)?;
         out.set_item("verdicts", json(&c.verdicts)?)?;
         out.set_item("warnings", c.warnings.clone())?;
-        out.set_item("position_difference", json(&c.position_difference)?)?;
+        out.set_item("position_differences", json(&c.position_differences)?)?;
         return Ok(out);
     };
     limits::check_run(s, controllers.len(), allow_large).map_err(|e| to_py(py, e))?;
@@ -179,7 +174,7 @@ pub fn run_scenario<'py>(
     out.set_item("runs", runs)?;
     out.set_item("verdicts", py.None())?;
     out.set_item("warnings", warnings)?;
-    out.set_item("position_difference", py.None())?;
+    out.set_item("position_differences", py.None())?;
     Ok(out)
 }
 

@@ -157,6 +157,22 @@ impl PyScenario {
         self.scenario.name.clone()
     }
 
+    /// The controllers a run flies (`[[controllers]]`, else the paper pair), in order:
+    /// `{"name", "kind"}` each.
+    #[getter]
+    fn controllers(&self) -> Vec<std::collections::BTreeMap<&'static str, String>> {
+        self.scenario
+            .controllers
+            .iter()
+            .map(|c| {
+                std::collections::BTreeMap::from([
+                    ("name", c.name.clone()),
+                    ("kind", c.kind.label().to_string()),
+                ])
+            })
+            .collect()
+    }
+
     /// What is valid but questionable in the scenario, in words (printed as warnings by
     /// the command line).
     #[getter]

@@ -164,3 +164,18 @@ def test_controllers_that_fail_in_both_ways_on_many_threads_finish(scenario):
         rows = helictl.montecarlo(scenario, 24, controllers={"flaky": flaky}, threads=2)
     assert len(rows) == 24
     assert (rows["status"] == "stopped").all()
+
+
+def test_a_study_flies_every_controller_of_the_scenario(scenario):
+    s = scenario.copy()
+    text = s.to_toml() + (
+        "\n[[controllers]]\nname = \"blf\"\nkind = \"blf\"\n"
+        "\n[[controllers]]\nname = \"unit\"\nkind = \"backstepping\"\nbarrier = \"unit\"\n"
+    )
+    s = helictl.Scenario.from_toml(text)
+    rows = helictl.montecarlo(s, 4, seed=2)
+    assert list(rows["controller"]) == ["blf", "unit"] * 4
+    alone = helictl.montecarlo(s, 4, seed=2, controllers="unit")
+    pd.testing.assert_frame_equal(
+        alone, rows[rows["controller"] == "unit"].reset_index(drop=True)
+    )

@@ -37,7 +37,7 @@ def test_runs_are_the_command_lines_bit_for_bit(paper_runs, helictl_bin, tmp_pat
             assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), c
     assert paper_runs.verdicts == files["verdicts"]
     assert paper_runs.warnings == files["warnings"]
-    assert paper_runs.position_difference == files["position_difference_proposed_minus_baseline"]
+    assert paper_runs.position_differences == files["position_differences"]
 
 
 def test_a_run_has_status_columns_and_float_arrays(paper_runs):
@@ -195,3 +195,23 @@ def test_linearize_gives_eq5_at_a_known_state():
     del m["T_M_N"]
     with pytest.raises(KeyError, match="T_M_N"):
         helictl.linearize(m, r)
+
+
+def test_a_scenarios_controllers_fly_by_their_names():
+    s = helictl.Scenario.load(helictl.bundled_scenario("controllers"))
+    names = [c["name"] for c in s.controllers]
+    assert names == ["blf", "blf-as-printed", "backstepping", "backstepping-unit"]
+    assert [c["kind"] for c in s.controllers] == ["blf", "blf", "backstepping", "backstepping"]
+    runs = helictl.run(short(s, 2.0))
+    assert list(runs) == names
+    # The first BLF alone (accuracy, constraints), then two claims against each other one.
+    assert len(runs.verdicts) == 2 + 2 * 3
+    assert [v["against"] for v in runs.verdicts[2:]] == [n for n in names[1:] for _ in (0, 1)]
+    assert [(d["of"], d["minus"]) for d in runs.position_differences] == [
+        ("blf", n) for n in names[1:]
+    ]
+    # A controller of the scenario flies by name beside the built-in kinds.
+    picked = helictl.run(short(s, 2.0), {"typo": "blf-as-printed", "paper": "blf"})
+    assert picked["typo"].metrics["rmse_e1_m"] == runs["blf-as-printed"].metrics["rmse_e1_m"]
+    with pytest.raises(ValueError, match="blf-as-printed"):
+        helictl.run(short(s, 2.0), {"x": "lqr"})

@@ -16,9 +16,11 @@ struct MetricsFile<'a> {
     provenance: crate::output::provenance::Provenance,
     settings: &'a crate::scenario::MetricsSettings,
     controllers: Vec<&'a RunMetrics>,
+    /// The controller the others are compared with (the first BLF, else the first).
+    reference_controller: &'a str,
     verdicts: &'a [Verdict],
     warnings: &'a [String],
-    position_difference_proposed_minus_baseline: &'a super::PositionDifference,
+    position_differences: &'a [super::PairDifference],
     #[serde(skip_serializing_if = "Option::is_none")]
     sampled_comparison: Option<SampledFile<'a>>,
 }
@@ -68,16 +70,11 @@ pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> 
 /// applied) and `DIR/scenario.resolved.toml` (every key, defaults filled in) into `dir`, a
 /// directory being written.
 pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
-    let mut series: Vec<(String, &RunResult)> = vec![
-        (
-            comparison.proposed.result.controller.clone(),
-            &comparison.proposed.result,
-        ),
-        (
-            comparison.baseline.result.controller.clone(),
-            &comparison.baseline.result,
-        ),
-    ];
+    let mut series: Vec<(String, &RunResult)> = comparison
+        .runs
+        .iter()
+        .map(|r| (r.result.controller.clone(), &r.result))
+        .collect();
     if let Some(s) = &comparison.sampled {
         series.push((sampled_directory(&s.run.result.controller), &s.run.result));
     }
@@ -91,10 +88,11 @@ pub fn write_outputs_into(dir: &Path, comparison: &Comparison) -> anyhow::Result
         scenario: &comparison.scenario.name,
         provenance: crate::output::provenance::Provenance::of_this_process(),
         settings: &comparison.scenario.metrics,
-        controllers: vec![&comparison.proposed.metrics, &comparison.baseline.metrics],
+        controllers: comparison.runs.iter().map(|r| &r.metrics).collect(),
+        reference_controller: &comparison.reference_run().metrics.controller,
         verdicts: &comparison.verdicts,
         warnings: &comparison.warnings,
-        position_difference_proposed_minus_baseline: &comparison.position_difference,
+        position_differences: &comparison.position_differences,
         sampled_comparison: comparison.sampled.as_ref().map(|s| SampledFile {
             directory: sampled_directory(&s.run.result.controller),
             controller_rate_hz: s.controller_rate_hz,

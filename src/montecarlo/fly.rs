@@ -22,7 +22,7 @@ use std::sync::{mpsc, Condvar, Mutex};
 const WINDOW_BATCHES: u64 = 64;
 
 /// One study: the scenario, what varies, how many runs, and this job's share.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct StudyConfig<'a> {
     /// The scenario (overrides applied).
     pub base: &'a Scenario,
@@ -183,7 +183,8 @@ pub fn fly_into(
     let file = std::io::BufWriter::new(create_new(&csv_path)?);
     let mut writer = RowWriter::new(file, &sampled)?;
     let mut summary = SummaryBuilder::default();
-    let mut worst = WorstRuns::new(cfg.keep, cfg.controllers);
+    let flown = cfg.controllers.select(cfg.base)?;
+    let mut worst = WorstRuns::new(cfg.keep, cfg.controllers.primary(cfg.base)?);
     let range = cfg.shard.range(cfg.runs);
     let mut done_runs = 0u64;
     if let Some((previous, study)) = resume {
@@ -230,7 +231,7 @@ pub fn fly_into(
         let (send, receive) = mpsc::channel::<(u64, Vec<RunRow>)>();
         for _ in 0..threads {
             let send = send.clone();
-            let (window, table, halt) = (&window, table.as_ref(), &halt);
+            let (window, table, halt, flown) = (&window, table.as_ref(), &halt, flown.as_slice());
             scope.spawn(move || loop {
                 if halt() {
                     break;
@@ -255,8 +256,7 @@ pub fn fly_into(
                 let lo = start + b * LANES as u64;
                 let hi = (lo + LANES as u64).min(range.end);
                 let runs: Vec<u64> = (lo..hi).collect();
-                let rows =
-                    rows_for_batch(cfg.base, cfg.spec, cfg.seed, &runs, cfg.controllers, table);
+                let rows = rows_for_batch(cfg.base, cfg.spec, cfg.seed, &runs, flown, table);
                 if send.send((b, rows)).is_err() {
                     break;
                 }
@@ -297,7 +297,7 @@ pub fn fly_into(
         seed: cfg.seed,
         runs: cfg.runs,
         shard: cfg.shard.to_string(),
-        controllers: cfg.controllers.name().to_string(),
+        controllers: cfg.controllers.name(),
         keep: cfg.keep,
         complete,
         completed_runs,

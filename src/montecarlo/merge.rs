@@ -132,7 +132,10 @@ pub fn merge_to(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Merged> {
     let tx = OutputDir::begin(out)?;
     let mut writer: Option<RowWriter<std::io::BufWriter<std::fs::File>>> = None;
     let mut summary = SummaryBuilder::default();
-    let mut worst = WorstRuns::new(first.study.keep, first.study.controllers()?);
+    let scenario = crate::scenario::Scenario::from_toml(&scenario_toml)
+        .with_context(|| format!("{}: scenario.toml", first.dir.display()))?;
+    let primary = first.study.controllers()?.primary(&scenario)?;
+    let mut worst = WorstRuns::new(first.study.keep, primary);
     let mut completed_runs = 0;
     let mut sampled_header: Option<Vec<String>> = None;
     for s in &shards {

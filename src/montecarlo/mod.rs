@@ -27,42 +27,70 @@ pub use rows::{
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
 pub use study::{read_study, Study, SummaryFile};
 pub use summary::{
-    summarize, summary_value, worst_error_after_settling, ControllerTally, Summary, SummaryBuilder,
-    DISTRIBUTIONS,
+    summarize, summary_value, worst_error_after_settling, ControllerTally, ExclusiveSuccesses,
+    Summary, SummaryBuilder, DISTRIBUTIONS,
 };
 pub use worst::{worst_directory, WorstRuns};
 
 use crate::control::Backstepping;
 use crate::control::Controller;
-use crate::experiment::{
-    baseline_controller, proposed_controller, run_metrics, run_metrics_lanes, run_metrics_of,
-};
+use crate::experiment::{run_metrics, run_metrics_lanes, run_metrics_of};
 use crate::output::metrics::{RunMetrics, Status};
 use crate::scenario::{check_feasibility, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
+use anyhow::Context;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Which controllers each run flies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which of the scenario's controllers each run flies.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum Controllers {
-    /// The proposed BLF controller and the baseline, on the same sampled case.
+    /// Every controller the scenario lists (the paper pair without `[[controllers]]`).
     #[default]
-    Both,
-    /// The proposed BLF controller only (half the work).
-    Proposed,
-    /// The baseline only.
-    Baseline,
+    All,
+    /// These, by name (flown in the scenario's order).
+    Named(Vec<String>),
 }
 
 impl Controllers {
-    fn proposed(self) -> bool {
-        self != Controllers::Baseline
+    /// The indices in `scenario.controllers` of the controllers flown, in its order; an
+    /// unknown name is an error that lists the scenario's.
+    pub fn select(&self, scenario: &Scenario) -> anyhow::Result<Vec<usize>> {
+        let all = &scenario.controllers;
+        match self {
+            Controllers::All => Ok((0..all.len()).collect()),
+            Controllers::Named(names) => {
+                if let Some(unknown) = names
+                    .iter()
+                    .find(|n| scenario.controller_named(n).is_none())
+                {
+                    let known: Vec<&str> = all.iter().map(|c| c.name.as_str()).collect();
+                    anyhow::bail!(
+                        "controllers: the scenario has no controller `{unknown}` (it has {})",
+                        known.join(", ")
+                    );
+                }
+                if names.is_empty() {
+                    anyhow::bail!("controllers: name at least one");
+                }
+                Ok((0..all.len())
+                    .filter(|&i| names.contains(&all[i].name))
+                    .collect())
+            }
+        }
     }
 
-    fn baseline(self) -> bool {
-        self != Controllers::Proposed
+    /// The name of the controller whose worst runs are kept and that the summary compares
+    /// the others with: the first BLF flown, else the first flown.
+    pub fn primary(&self, scenario: &Scenario) -> anyhow::Result<String> {
+        let flown = self.select(scenario)?;
+        let first = flown
+            .iter()
+            .find(|&&i| scenario.controllers[i].is_blf())
+            .or(flown.first())
+            .context("controllers: none flies")?;
+        Ok(scenario.controllers[*first].name.clone())
     }
 }
 
@@ -98,7 +126,7 @@ enum Draw {
     Infeasible(Vec<RunRow>),
 }
 
-fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: Controllers) -> Draw {
+fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: &[&str]) -> Draw {
     let s = run_seed(seed, run);
     let (scenario, sampled) = match spec.sample(base, seed, run) {
         Ok(x) => x,
@@ -115,7 +143,8 @@ fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: Controll
     }
 }
 
-/// The rows of the runs `runs` (in order; each run's proposed row, then its baseline row).
+/// The rows of the runs `runs` (in order; each run's rows in the scenario's controller
+/// order). `flown`: indices into the scenario's controllers ([`Controllers::select`]).
 /// Groups of `LANES` feasible runs fly together in SIMD lanes when they can
 /// ([`run_metrics_lanes`]); the rest one by one. Either way the rows are the same.
 pub(crate) fn rows_for_batch(
@@ -123,12 +152,16 @@ pub(crate) fn rows_for_batch(
     spec: &MonteCarloSpec,
     seed: u64,
     runs: &[u64],
-    controllers: Controllers,
+    flown: &[usize],
     table: Option<&TimeTable>,
 ) -> Vec<RunRow> {
+    let names: Vec<&str> = flown
+        .iter()
+        .map(|&i| base.controllers[i].name.as_str())
+        .collect();
     let draws: Vec<Draw> = runs
         .iter()
-        .map(|&run| draw(base, spec, seed, run, controllers))
+        .map(|&run| draw(base, spec, seed, run, &names))
         .collect();
     let feasible: Vec<&Scenario> = draws
         .iter()
@@ -137,22 +170,13 @@ pub(crate) fn rows_for_batch(
             Draw::Infeasible(_) => None,
         })
         .collect();
-    let kinds: Vec<fn(&Scenario) -> Backstepping> = [
-        controllers
-            .proposed()
-            .then_some(proposed_controller as fn(&Scenario) -> Backstepping),
-        controllers
-            .baseline()
-            .then_some(baseline_controller as fn(&Scenario) -> Backstepping),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    // metrics[kind][feasible index]
-    let metrics: Vec<Vec<RunMetrics>> = kinds
+    // metrics[controller][feasible index]
+    let metrics: Vec<Vec<RunMetrics>> = flown
         .iter()
-        .map(|make| {
-            let built: Vec<Backstepping> = feasible.iter().map(|s| make(s)).collect();
+        .zip(&names)
+        .map(|(&c, name)| {
+            let built: Vec<Backstepping> =
+                feasible.iter().map(|s| s.controllers[c].build(s)).collect();
             let mut out = Vec::with_capacity(feasible.len());
             for (chunk, cs) in feasible.chunks(LANES).zip(built.chunks(LANES)) {
                 let together = <[_; LANES]>::try_from(chunk).ok().and_then(|c| {
@@ -163,6 +187,9 @@ pub(crate) fn rows_for_batch(
                     Some(m) => out.extend(m),
                     None => out.extend(chunk.iter().zip(cs).map(|(s, c)| run_metrics(s, c))),
                 }
+            }
+            for m in &mut out {
+                m.controller = name.to_string();
             }
             out
         })
@@ -175,8 +202,13 @@ pub(crate) fn rows_for_batch(
             Draw::Feasible {
                 run, seed, sampled, ..
             } => {
-                for per_kind in &metrics {
-                    rows.push(row_of(run, seed, sampled.clone(), &per_kind[next_feasible]));
+                for per_controller in &metrics {
+                    rows.push(row_of(
+                        run,
+                        seed,
+                        sampled.clone(),
+                        &per_controller[next_feasible],
+                    ));
                 }
                 next_feasible += 1;
             }
@@ -222,15 +254,10 @@ fn infeasible(
     seed: u64,
     sampled: Vec<(String, String)>,
     e: &ScenarioError,
-    controllers: Controllers,
+    names: &[&str],
 ) -> Vec<RunRow> {
-    let names = [
-        controllers.proposed().then_some("blf"),
-        controllers.baseline().then_some("backstepping"),
-    ];
     names
         .iter()
-        .flatten()
         .map(|c| infeasible_row(run, seed, sampled.clone(), e, c))
         .collect()
 }
@@ -253,13 +280,13 @@ pub fn run(
         seed,
         shard,
         threads,
-        Controllers::Both,
+        &Controllers::All,
         progress,
     )
 }
 
 /// [`run`] with a choice of controllers: a run's rows for one controller are the same
-/// whether the other flies too or not.
+/// whether the others fly too or not.
 #[allow(clippy::too_many_arguments)]
 pub fn run_controllers(
     base: &Scenario,
@@ -268,9 +295,10 @@ pub fn run_controllers(
     seed: u64,
     shard: Shard,
     threads: usize,
-    controllers: Controllers,
+    controllers: &Controllers,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
+    let flown = controllers.select(base)?;
     let indices: Vec<u64> = shard.range(runs).collect();
     let batches: Vec<&[u64]> = indices.chunks(LANES).collect();
     // The time grid's trigonometry, computed once for every batch (when several share it).
@@ -281,7 +309,7 @@ pub fn run_controllers(
         })
         .flatten();
     let rows = in_parallel(&batches, threads, |batch| {
-        let rows = rows_for_batch(base, spec, seed, batch, controllers, table.as_ref());
+        let rows = rows_for_batch(base, spec, seed, batch, &flown, table.as_ref());
         for _ in batch.iter() {
             progress();
         }
@@ -326,7 +354,7 @@ pub fn run_with(
         seed,
         shard,
         threads,
-        controllers: Controllers::Both,
+        controllers: Controllers::All,
         keep: 0,
     };
     run_with_until(&cfg, make_controller, progress, &AtomicBool::new(false))

@@ -25,7 +25,7 @@ pub struct Study {
     pub runs: u64,
     /// This output's share, `K/M`.
     pub shard: String,
-    /// Which controllers fly: `both`, `blf` or `backstepping`.
+    /// Which controllers fly: `all` (the scenario's), or names separated by commas.
     pub controllers: String,
     /// How many of the worst runs are kept with full outputs (`worst/`).
     pub keep: usize,
@@ -128,22 +128,25 @@ impl std::fmt::Display for Shard {
 }
 
 impl Controllers {
-    /// The name recorded in a study.
-    pub fn name(self) -> &'static str {
+    /// The name recorded in a study: `all`, or the names joined by commas.
+    pub fn name(&self) -> String {
         match self {
-            Controllers::Both => "both",
-            Controllers::Proposed => "blf",
-            Controllers::Baseline => "backstepping",
+            Controllers::All => "all".into(),
+            Controllers::Named(names) => names.join(","),
         }
     }
 
-    /// Parses [`Controllers::name`].
+    /// Parses [`Controllers::name`] (and `both`, an earlier study's name of the pair).
     pub fn parse(text: &str) -> Result<Controllers> {
-        Ok(match text {
-            "both" => Controllers::Both,
-            "blf" => Controllers::Proposed,
-            "backstepping" => Controllers::Baseline,
-            other => bail!("controllers `{other}`: expected both, blf or backstepping"),
+        Ok(match text.trim() {
+            "all" | "both" => Controllers::All,
+            names => {
+                let names: Vec<String> = names.split(',').map(|n| n.trim().to_string()).collect();
+                if names.iter().any(String::is_empty) {
+                    bail!("controllers `{text}`: expected all, or names separated by commas");
+                }
+                Controllers::Named(names)
+            }
         })
     }
 }

@@ -61,13 +61,23 @@ pub struct Summary {
     pub runs: usize,
     /// Per controller.
     pub controllers: BTreeMap<String, ControllerSummary>,
-    /// Runs where the proposed controller succeeded and the baseline did not, and the reverse
-    /// (absent unless both controllers ran).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub proposed_only_successes: Option<usize>,
-    /// See `proposed_only_successes`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub baseline_only_successes: Option<usize>,
+    /// The first controller of the rows (the scenario's first flown) against each other:
+    /// runs where one succeeded and the other did not (empty when one controller flies).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub exclusive_successes: Vec<ExclusiveSuccesses>,
+}
+
+/// Runs where exactly one of two controllers succeeded.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ExclusiveSuccesses {
+    /// The first controller.
+    pub of: String,
+    /// The other.
+    pub against: String,
+    /// Runs where `of` succeeded and `against` did not.
+    pub only_of: usize,
+    /// Runs where `against` succeeded and `of` did not.
+    pub only_against: usize,
 }
 
 /// A metric of a row as a number (NaN when absent).
@@ -121,25 +131,19 @@ pub struct SummaryBuilder {
     /// Per controller, in the order first seen.
     pub controllers: Vec<(String, ControllerTally)>,
     runs: usize,
-    current: Option<(u64, Option<bool>, Option<bool>)>,
-    proposed_only: usize,
-    baseline_only: usize,
+    /// The current run and each controller's success in it (by index in `controllers`).
+    current: Option<(u64, Vec<Option<bool>>)>,
+    /// Per controller after the first: runs only the first, and only it, succeeded in.
+    exclusive: Vec<(usize, usize)>,
 }
 
 impl SummaryBuilder {
     /// Takes in one row.
     pub fn push(&mut self, r: &RunRow) {
-        if self.current.is_none_or(|(run, _, _)| run != r.run) {
+        if self.current.as_ref().is_none_or(|(run, _)| *run != r.run) {
             self.settle();
-            self.current = Some((r.run, None, None));
+            self.current = Some((r.run, Vec::new()));
             self.runs += 1;
-        }
-        if let Some((_, p, b)) = self.current.as_mut() {
-            match r.controller.as_str() {
-                "blf" => *p = Some(r.success),
-                "backstepping" => *b = Some(r.success),
-                _ => {}
-            }
         }
         let i = match self
             .controllers
@@ -153,6 +157,12 @@ impl SummaryBuilder {
                 self.controllers.len() - 1
             }
         };
+        if let Some((_, successes)) = self.current.as_mut() {
+            if successes.len() <= i {
+                successes.resize(i + 1, None);
+            }
+            successes[i] = Some(r.success);
+        }
         let t = &mut self.controllers[i].1;
         t.runs += 1;
         t.completed += usize::from(r.status == Status::Completed);
@@ -176,9 +186,17 @@ impl SummaryBuilder {
     }
 
     fn settle(&mut self) {
-        if let Some((_, p, b)) = self.current.take() {
-            self.proposed_only += usize::from(p == Some(true) && b != Some(true));
-            self.baseline_only += usize::from(b == Some(true) && p != Some(true));
+        let Some((_, successes)) = self.current.take() else {
+            return;
+        };
+        let first = successes.first().copied().flatten();
+        for (j, other) in successes.iter().enumerate().skip(1) {
+            if self.exclusive.len() < j {
+                self.exclusive.resize(j, (0, 0));
+            }
+            let tally = &mut self.exclusive[j - 1];
+            tally.0 += usize::from(first == Some(true) && *other != Some(true));
+            tally.1 += usize::from(*other == Some(true) && first != Some(true));
         }
     }
 
@@ -206,12 +224,23 @@ impl SummaryBuilder {
                 },
             );
         }
-        let both = controllers.contains_key("blf") && controllers.contains_key("backstepping");
+        let exclusive_successes = this
+            .exclusive
+            .iter()
+            .enumerate()
+            .filter_map(|(j, &(only_of, only_against))| {
+                Some(ExclusiveSuccesses {
+                    of: this.controllers.first()?.0.clone(),
+                    against: this.controllers.get(j + 1)?.0.clone(),
+                    only_of,
+                    only_against,
+                })
+            })
+            .collect();
         Summary {
             runs: this.runs,
             controllers,
-            proposed_only_successes: both.then_some(this.proposed_only),
-            baseline_only_successes: both.then_some(this.baseline_only),
+            exclusive_successes,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! outputs (`worst/run-<i>/`: time series, metrics, figures, report).
 
 use super::fly::StudyConfig;
-use super::{summary_value, Controllers, RunRow};
+use super::{summary_value, RunRow};
 use crate::output::metrics::Status;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
@@ -12,18 +12,13 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone)]
 pub struct WorstRuns {
     k: usize,
-    primary: &'static str,
+    primary: String,
     best: Vec<(bool, f64, u64)>,
 }
 
 impl WorstRuns {
-    /// Ranks the proposed controller's runs (the baseline's when it flies alone).
-    pub fn new(k: usize, controllers: Controllers) -> Self {
-        let primary = if controllers == Controllers::Baseline {
-            "backstepping"
-        } else {
-            "blf"
-        };
+    /// Ranks the runs of the controller named `primary` ([`super::Controllers::primary`]).
+    pub fn new(k: usize, primary: String) -> Self {
         Self {
             k,
             primary,

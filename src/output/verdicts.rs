@@ -48,6 +48,9 @@ pub struct Verdict {
     pub evidence: String,
     /// The data it was judged on.
     pub data: String,
+    /// The controller a comparative claim compares the BLF with (`None`: a claim of the
+    /// BLF alone).
+    pub against: Option<String>,
 }
 
 impl Verdict {
@@ -119,19 +122,24 @@ fn accuracy(p: &RunMetrics, settings: &MetricsSettings) -> Verdict {
         verdict,
         evidence,
         data,
+        against: None,
     }
 }
 
 /// The constraint claim: every constrained error inside its barrier.
-fn constraints(p: &RunMetrics, b: &RunMetrics) -> Verdict {
+fn constraints(p: &RunMetrics, others: &[&RunMetrics]) -> Verdict {
     let top = p
         .barriers
         .iter()
         .max_by(|x, y| x.max_usage.total_cmp(&y.max_usage));
+    let beside: String = others
+        .iter()
+        .map(|b| format!("; {} reaches {:.3}", b.controller, b.max_usage))
+        .collect();
     let usage = match top {
         Some(t) => format!(
-            "largest usage |e|/kb = {:.3} ({}, kb = {}); the baseline reaches {:.3}",
-            t.max_usage, t.error, t.bound, b.max_usage
+            "largest usage |e|/kb = {:.3} ({}, kb = {}){beside}",
+            t.max_usage, t.error, t.bound
         ),
         None => "no samples".into(),
     };
@@ -160,6 +168,7 @@ fn constraints(p: &RunMetrics, b: &RunMetrics) -> Verdict {
             "|e|/kb of the 14 constrained errors of the {} run at every integrator point and at its stop",
             p.controller
         ),
+        against: None,
     }
 }
 
@@ -169,13 +178,16 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
         "transient overshoot (largest excursion past the reference opposite to e1(0), t ≤ {} s) of both runs",
         settings.settling_time_s
     );
-    let claim = "smaller transient position overshoot than the baseline backstepping (Fig. 8)";
+    let claim = format!(
+        "smaller transient position overshoot than {} (Fig. 8)",
+        b.controller
+    );
     let short = [p, b]
         .into_iter()
         .find(|m| !reaches(m, settings.settling_time_s));
     if let Some(m) = short {
         return Verdict {
-            claim: claim.into(),
+            claim,
             verdict: Judgement::NotJudged,
             evidence: format!(
                 "the transient needs t up to {} s: {}",
@@ -183,6 +195,7 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
                 ended(m)
             ),
             data,
+            against: Some(b.controller.clone()),
         };
     }
     // Equal within a tenth of the position tolerance (1 mm for 1 cm), or 1 %, counts as no
@@ -193,13 +206,15 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
     let smaller = (0..3).all(|i| po[i] < bo[i] || tie(po[i], bo[i]));
     let all_tied = (0..3).all(|i| tie(po[i], bo[i]));
     Verdict {
-        claim: claim.into(),
+        claim,
         verdict: Judgement::of(smaller && !all_tied),
         evidence: format!(
-            "overshoot x/y/z: proposed {:.4}/{:.4}/{:.4} m, baseline {:.4}/{:.4}/{:.4} m{}",
+            "overshoot x/y/z: {} {:.4}/{:.4}/{:.4} m, {} {:.4}/{:.4}/{:.4} m{}",
+            p.controller,
             po[0],
             po[1],
             po[2],
+            b.controller,
             bo[0],
             bo[1],
             bo[2],
@@ -210,12 +225,16 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
             }
         ),
         data,
+        against: Some(b.controller.clone()),
     }
 }
 
 /// The Figs. 9–10 claim: smaller velocity and attitude peaks, over the same span.
 fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
-    let claim = "smaller velocity and attitude excursions than the baseline (Figs. 9, 10)".into();
+    let claim = format!(
+        "smaller velocity and attitude excursions than {} (Figs. 9, 10)",
+        b.controller
+    );
     let data = format!(
         "peak |x2| and peak |φ|, |θ| of both runs over [0, {} s]",
         p.simulated_until_s.min(b.simulated_until_s)
@@ -226,11 +245,13 @@ fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
             claim,
             verdict: Judgement::NotJudged,
             evidence: format!(
-                "not the same span: {}, the baseline flew to {} s",
+                "not the same span: {}, {} flew to {} s",
                 ended(p),
+                b.controller,
                 b.simulated_until_s
             ),
             data,
+            against: Some(b.controller.clone()),
         };
     }
     let (pv, bv) = (
@@ -241,28 +262,49 @@ fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
         p.peak_attitude_rad[0].max(p.peak_attitude_rad[1]),
         b.peak_attitude_rad[0].max(b.peak_attitude_rad[1]),
     );
+    // Smaller by more than 1 % of the larger peak: a claim about visibly smaller excursions
+    // is not shown by a difference in the fourth digit.
+    let measurably_smaller = |x: f64, y: f64| x < y && y - x > 0.01 * y.abs();
+    let (v_smaller, a_smaller) = (measurably_smaller(pv, bv), measurably_smaller(pa, ba));
+    let tied: Vec<&str> = [
+        (pv < bv && !v_smaller, "velocity"),
+        (pa < ba && !a_smaller, "attitude"),
+    ]
+    .into_iter()
+    .filter_map(|(t, what)| t.then_some(what))
+    .collect();
     Verdict {
         claim,
-        verdict: Judgement::of(pv < bv && pa < ba),
+        verdict: Judgement::of(v_smaller && a_smaller),
         evidence: format!(
-            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°",
+            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°{}",
             pa.to_degrees(),
-            ba.to_degrees()
+            ba.to_degrees(),
+            if tied.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " — {} smaller by less than 1 %: no measurable difference",
+                    tied.join(" and ")
+                )
+            }
         ),
         data,
+        against: Some(b.controller.clone()),
     }
 }
 
-/// Verdicts on the claims of Section 5, from the proposed run and the baseline run.
+/// Verdicts on the claims of Section 5: the proposed (BLF) run's own (accuracy,
+/// constraints), then the comparative claims against each run of `others`.
 pub fn verdicts(
     proposed: &RunMetrics,
-    baseline: &RunMetrics,
+    others: &[&RunMetrics],
     settings: &MetricsSettings,
 ) -> Vec<Verdict> {
-    vec![
-        accuracy(proposed, settings),
-        constraints(proposed, baseline),
-        overshoot(proposed, baseline, settings),
-        excursions(proposed, baseline),
-    ]
+    let mut v = vec![accuracy(proposed, settings), constraints(proposed, others)];
+    for other in others {
+        v.push(overshoot(proposed, other, settings));
+        v.push(excursions(proposed, other));
+    }
+    v
 }

@@ -2,7 +2,7 @@
 
 use super::panels::{draw_grid, drawing_error, Panel};
 use super::{
-    render_png_svg, Drawable, RunDirectory, RunTable, BASELINE, DESIRED, ESTIMATE, LIMIT, PROPOSED,
+    controller_color, render_png_svg, Drawable, RunDirectory, RunTable, DESIRED, ESTIMATE, LIMIT,
 };
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
@@ -67,14 +67,29 @@ fn markers(run: &RunDirectory, which: &[usize]) -> Vec<(f64, String)> {
     which
         .iter()
         .filter_map(|&i| {
-            let name = if i == 0 {
-                &run.proposed.controller
-            } else {
-                &run.baseline.controller
-            };
+            let name = &run.runs[i].controller;
             run.stop(i).map(|(t, _)| (t, format!("{name} stopped")))
         })
         .collect()
+}
+
+/// `panel` with column `name` of every run, each in its colour.
+fn overlay(mut panel: Panel, run: &RunDirectory, name: &str) -> Result<Panel> {
+    for (i, t) in run.runs.iter().enumerate() {
+        panel = panel.line(
+            t.controller.as_str(),
+            t.t()?,
+            col(t, name)?,
+            controller_color(i),
+        );
+    }
+    Ok(panel)
+}
+
+/// The runs' names, "a vs b vs c".
+fn versus(run: &RunDirectory) -> String {
+    let names: Vec<&str> = run.runs.iter().map(|t| t.controller.as_str()).collect();
+    names.join(" vs ")
 }
 
 fn col(t: &RunTable, name: &str) -> Result<Vec<f64>> {
@@ -108,11 +123,13 @@ fn pointing(axis: &str) -> &'static str {
 }
 
 fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
-    let (p, b) = (&run.proposed, &run.baseline);
-    let (pn, bn) = (p.controller.as_str(), b.controller.as_str());
+    let primary = run.primary;
+    let p = run.primary_run();
+    let pn = p.controller.as_str();
     let tp = p.t()?;
-    let tb = b.t()?;
     let t_last = tp.last().copied().unwrap_or(0.0);
+    // The primary run's own colour, in its single-controller figures too.
+    let own = controller_color(primary);
     // The zoom starts at the settling time, or halfway if the run ended before it.
     let settling = run.metrics["settings"]["settling_time_s"]
         .as_f64()
@@ -121,8 +138,10 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     let tolerance = run.metrics["settings"]["tolerance_m"]
         .as_f64()
         .unwrap_or(0.01);
-    let mp = markers(run, &[0]);
-    let mpb = markers(run, &[0, 1]);
+    let mp = markers(run, &[primary]);
+    let all: Vec<usize> = (0..run.runs.len()).collect();
+    let mpb = markers(run, &all);
+    let vs = versus(run);
     let with = |mut panel: Panel, m: &[(f64, String)]| {
         panel.markers = m.to_vec();
         panel
@@ -132,7 +151,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     out.push(Spec {
         title: format!(
             "Fig. 2 — 3-D position, desired vs {pn}{}",
-            stop_note(run, 0)
+            stop_note(run, primary)
         ),
         content: Content::Trajectory3d,
     });
@@ -146,7 +165,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
                 format!("position error {a}"),
                 format!("e1{a} [m]{}", pointing(a)),
             )
-            .line(pn, tp, e.clone(), PROPOSED),
+            .line(pn, tp, e.clone(), own),
             &mp,
         ));
         let mut zoom = Panel::over_time(
@@ -158,7 +177,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         );
         zoom.x_range = Some((settling, t_last.max(settling + 1e-3)));
         let zoom = zoom
-            .line(pn, tp, e, PROPOSED)
+            .line(pn, tp, e, own)
             .level(format!("+{tolerance} m"), tolerance, LIMIT)
             .level(format!("−{tolerance} m"), -tolerance, LIMIT);
         panels.push(with(zoom, &mp));
@@ -166,7 +185,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     out.push(Spec {
         title: format!(
             "Fig. 3 — position tracking errors, {pn}{}",
-            stop_note(run, 0)
+            stop_note(run, primary)
         ),
         content: Content::Grid { panels, cols: 2 },
     });
@@ -179,7 +198,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
                 pn,
                 tp,
                 col(p, name)?,
-                PROPOSED,
+                own,
             ),
             &mp,
         ));
@@ -187,11 +206,11 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
     panels.push(with(
         Panel::over_time("yaw", "yaw ψ [rad]")
             .dashed("ψ_d", tp, col(p, "psid_rad")?, DESIRED)
-            .line(pn, tp, col(p, "psi_rad")?, PROPOSED),
+            .line(pn, tp, col(p, "psi_rad")?, own),
         &mp,
     ));
     out.push(Spec {
-        title: format!("Fig. 4 — attitude angles, {pn}{}", stop_note(run, 0)),
+        title: format!("Fig. 4 — attitude angles, {pn}{}", stop_note(run, primary)),
         content: Content::Grid { panels, cols: 1 },
     });
 
@@ -204,12 +223,12 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         ("b_rad", "b [rad]", "lateral flapping"),
     ] {
         panels.push(with(
-            Panel::over_time(title, label).line(pn, tp, col(p, name)?, PROPOSED),
+            Panel::over_time(title, label).line(pn, tp, col(p, name)?, own),
             &mp,
         ));
     }
     out.push(Spec {
-        title: format!("Fig. 5 — control inputs, {pn}{}", stop_note(run, 0)),
+        title: format!("Fig. 5 — control inputs, {pn}{}", stop_note(run, primary)),
         content: Content::Grid { panels, cols: 2 },
     });
 
@@ -241,44 +260,36 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         out.push(Spec {
             title: format!(
                 "Fig. {fig} — disturbance {what} and their estimates, {pn}{}",
-                stop_note(run, 0)
+                stop_note(run, primary)
             ),
             content: Content::Grid { panels, cols: 1 },
         });
     }
 
-    // Figs. 8–10: proposed vs baseline.
+    // Figs. 8–10: every controller.
     let mut panels = Vec::new();
     for (name, desired) in [("x_m", "xd_m"), ("y_m", "yd_m"), ("z_m", "zd_m")] {
-        panels.push(with(
-            Panel::over_time(
-                name.trim_end_matches("_m"),
-                format!("{} [m]{}", &name[..1], pointing(name)),
-            )
-            .dashed("desired", tp, col(p, desired)?, DESIRED)
-            .line(pn, tp, col(p, name)?, PROPOSED)
-            .line(bn, tb, col(b, name)?, BASELINE),
-            &mpb,
-        ));
+        let panel = Panel::over_time(
+            name.trim_end_matches("_m"),
+            format!("{} [m]{}", &name[..1], pointing(name)),
+        )
+        .dashed("desired", tp, col(p, desired)?, DESIRED);
+        panels.push(with(overlay(panel, run, name)?, &mpb));
     }
     out.push(Spec {
-        title: format!("Fig. 8 — positions, {pn} vs {bn}"),
+        title: format!("Fig. 8 — positions, {vs}"),
         content: Content::Grid { panels, cols: 1 },
     });
     let mut panels = Vec::new();
     for a in AXES {
         let v = format!("v{a}_m_s");
         let desired = diff(p.col(&v)?, p.col(&format!("x2{a}_m_s"))?);
-        panels.push(with(
-            Panel::over_time(format!("v{a}"), format!("v{a} [m/s]{}", pointing(a)))
-                .dashed("desired", tp, desired, DESIRED)
-                .line(pn, tp, col(p, &v)?, PROPOSED)
-                .line(bn, tb, col(b, &v)?, BASELINE),
-            &mpb,
-        ));
+        let panel = Panel::over_time(format!("v{a}"), format!("v{a} [m/s]{}", pointing(a)))
+            .dashed("desired", tp, desired, DESIRED);
+        panels.push(with(overlay(panel, run, &v)?, &mpb));
     }
     out.push(Spec {
-        title: format!("Fig. 9 — velocities, {pn} vs {bn}"),
+        title: format!("Fig. 9 — velocities, {vs}"),
         content: Content::Grid { panels, cols: 1 },
     });
     let mut panels = Vec::new();
@@ -291,22 +302,18 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         if name == "psi_rad" {
             panel = panel.dashed("ψ_d", tp, col(p, "psid_rad")?, DESIRED);
         }
-        panels.push(with(
-            panel
-                .line(pn, tp, col(p, name)?, PROPOSED)
-                .line(bn, tb, col(b, name)?, BASELINE),
-            &mpb,
-        ));
+        panels.push(with(overlay(panel, run, name)?, &mpb));
     }
     out.push(Spec {
-        title: format!("Fig. 10 — attitude angles, {pn} vs {bn}"),
+        title: format!("Fig. 10 — attitude angles, {vs}"),
         content: Content::Grid { panels, cols: 1 },
     });
 
     // Barrier usage (max over the axes of each vector error) with the limit 1, over the
     // part of the run where anything is above half its barrier (at least 5 s).
-    let usage_all: Vec<(&RunTable, Vec<f64>)> = [p, b]
-        .into_iter()
+    let usage_all: Vec<(&RunTable, Vec<f64>)> = run
+        .runs
+        .iter()
         .map(|t| {
             let mut worst = vec![0.0f64; t.len()];
             for name in t.names().iter().filter(|n| n.starts_with("usage_")) {
@@ -324,23 +331,34 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
             t_busy = t_busy.max(times[i]);
         }
     }
-    let t_end = tp
-        .last()
-        .copied()
-        .unwrap_or(0.0)
-        .max(tb.last().copied().unwrap_or(0.0));
+    let mut t_end = 0.0f64;
+    for t in &run.runs {
+        t_end = t_end.max(t.t()?.last().copied().unwrap_or(0.0));
+    }
     let t_zoom = (t_busy + 1.0).max(5.0).min(t_end.max(1e-3));
     let mut panels = Vec::new();
     for j in 1..=6 {
         let mut panel = Panel::over_time(format!("e{j}"), format!("|e{j}|/kb{j}"));
-        for (table, name, color, times) in [(p, pn, PROPOSED, tp), (b, bn, BASELINE, tb)] {
-            if j <= 4 {
+        // Each axis in a shade of its controller's colour for two controllers; for more,
+        // the largest over the axes, one line per controller.
+        let per_axis = run.runs.len() <= 2;
+        for (i, table) in run.runs.iter().enumerate() {
+            let (name, color, times) = (table.controller.as_str(), controller_color(i), table.t()?);
+            if j > 4 {
+                panel = panel.line(name, times, col(table, &format!("usage_e{j}"))?, color);
+            } else if per_axis {
                 for (k, a) in AXES.iter().enumerate() {
                     let y = col(table, &format!("usage_e{j}{a}"))?;
                     panel = panel.line(format!("{name} {a}"), times, y, shade(color, k));
                 }
             } else {
-                panel = panel.line(name, times, col(table, &format!("usage_e{j}"))?, color);
+                let mut worst = col(table, &format!("usage_e{j}x"))?;
+                for a in ["y", "z"] {
+                    for (w, v) in worst.iter_mut().zip(table.col(&format!("usage_e{j}{a}"))?) {
+                        *w = w.max(*v);
+                    }
+                }
+                panel = panel.line(format!("{name} (max of x, y, z)"), times, worst, color);
             }
         }
         panel.x_range = Some((0.0, t_zoom));
@@ -352,20 +370,24 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
         String::new()
     };
     out.push(Spec {
-        title: format!("Barrier usage |e|/kb, {pn} vs {bn}{rest}"),
+        title: format!("Barrier usage |e|/kb, {vs}{rest}"),
         content: Content::Grid { panels, cols: 2 },
     });
 
     let log = |v: &[f64]| v.iter().map(|x| x.max(1e-300).log10()).collect::<Vec<_>>();
+    let mut lyapunov = Panel::over_time("V(t)", "log10 V [-]");
+    for (i, t) in run.runs.iter().enumerate() {
+        lyapunov = lyapunov.line(
+            t.controller.as_str(),
+            t.t()?,
+            log(t.col("lyapunov")?),
+            controller_color(i),
+        );
+    }
     out.push(Spec {
-        title: format!("Lyapunov function V(t) of Eq. (37), {pn} vs {bn}"),
+        title: format!("Lyapunov function V(t) of Eq. (37), {vs}"),
         content: Content::Grid {
-            panels: vec![with(
-                Panel::over_time("V(t)", "log10 V [-]")
-                    .line(pn, tp, log(p.col("lyapunov")?), PROPOSED)
-                    .line(bn, tb, log(b.col("lyapunov")?), BASELINE),
-                &mpb,
-            )],
+            panels: vec![with(lyapunov, &mpb)],
             cols: 1,
         },
     });
@@ -381,7 +403,7 @@ fn specs(run: &RunDirectory) -> Result<Vec<Spec>> {
                     "sampled − continuous",
                     &ts[..n],
                     d,
-                    PROPOSED,
+                    own,
                 ),
                 &mp,
             ));
@@ -403,7 +425,7 @@ fn draw_3d<DB: DrawingBackend>(
     run: &RunDirectory,
     title: &str,
 ) -> Result<usize> {
-    let p = &run.proposed;
+    let p = run.primary_run();
     let (x, y, z) = (p.col("x_m")?, p.col("y_m")?, p.col("z_m")?);
     let (xd, yd, zd) = (p.col("xd_m")?, p.col("yd_m")?, p.col("zd_m")?);
     // Ranges from finite values only; no finite value at all: a unit box (an empty panel).
@@ -457,11 +479,12 @@ fn draw_3d<DB: DrawingBackend>(
         .map_err(drawing_error)?
         .label("desired P_d (x, y horizontal; z vertical, pointing down; all in m)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], DESIRED.stroke_width(3)));
+    let color = controller_color(run.primary);
     chart
-        .draw_series(LineSeries::new(pts(x, y, z), PROPOSED.stroke_width(2)))
+        .draw_series(LineSeries::new(pts(x, y, z), color.stroke_width(2)))
         .map_err(drawing_error)?
         .label(format!("{} P", p.controller))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], PROPOSED.stroke_width(3)));
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3)));
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)

@@ -128,7 +128,7 @@ pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<Pa
             .controllers
             .iter()
             .enumerate()
-            .map(|(i, (c, t))| (c.clone(), controller_color(c, i), t.values[k].clone()))
+            .map(|(i, (c, t))| (c.clone(), controller_color(i), t.values[k].clone()))
             .collect()
     };
     let figures = [

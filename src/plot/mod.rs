@@ -22,25 +22,26 @@ use std::sync::Once;
 
 /// Colour of the reference (desired) signal.
 pub const DESIRED: plotters::style::RGBColor = plotters::style::RGBColor(40, 40, 40);
-/// Colour of the proposed (BLF) controller.
+/// Colour of the proposed (BLF) controller: the first of [`controller_color`]'s.
 pub const PROPOSED: plotters::style::RGBColor = plotters::style::RGBColor(31, 119, 180);
-/// Colour of the baseline controller.
+/// Colour of the baseline controller: the second of [`controller_color`]'s.
 pub const BASELINE: plotters::style::RGBColor = plotters::style::RGBColor(230, 120, 20);
-/// Colour of a controller in figures that compare several: the BLF and the baseline keep
-/// theirs; any other (a controller of one's own) takes one of a few more by position.
-pub fn controller_color(name: &str, index: usize) -> plotters::style::RGBColor {
+/// Colour of the `index`-th controller of a run (or of a Monte Carlo), the same in every
+/// figure: the paper pair's first (the BLF blue, the baseline orange), then six more, so
+/// that up to [`crate::scenario::MAX_CONTROLLERS`] controllers each have their own.
+pub fn controller_color(index: usize) -> plotters::style::RGBColor {
     use plotters::style::RGBColor;
-    const OTHERS: [RGBColor; 4] = [
+    const ALL: [RGBColor; 8] = [
+        PROPOSED,
+        BASELINE,
         RGBColor(148, 103, 189),
         RGBColor(140, 86, 75),
-        RGBColor(23, 190, 207),
+        RGBColor(227, 119, 194),
         RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
     ];
-    match name {
-        "blf" => PROPOSED,
-        "backstepping" => BASELINE,
-        _ => OTHERS[index % OTHERS.len()],
-    }
+    ALL[index % ALL.len()]
 }
 
 /// Colour of estimates (observer outputs) and limits.
@@ -106,15 +107,16 @@ pub(crate) fn register_font() {
 
 /// Everything about a run directory the figures and report need.
 pub struct RunDirectory {
-    /// The proposed controller's series.
-    pub proposed: RunTable,
-    /// The baseline's series.
-    pub baseline: RunTable,
+    /// Each controller's series, in the order of metrics.json's `controllers`.
+    pub runs: Vec<RunTable>,
+    /// The run the others are compared with and the one-controller figures (Figs. 2–7)
+    /// show: metrics.json's `reference_controller` (the first BLF), else the first.
+    pub primary: usize,
     /// `metrics.json`, parsed.
     pub metrics: serde_json::Value,
     /// `scenario.toml`, verbatim.
     pub scenario_toml: String,
-    /// The sampled-data run of the proposed controller, when the scenario asked for one.
+    /// The sampled-data run of the primary controller, when the scenario asked for one.
     pub sampled: Option<RunTable>,
 }
 
@@ -127,21 +129,40 @@ impl RunDirectory {
             MAX_JSON_BYTES,
         )?)
         .context("metrics.json is not valid JSON")?;
-        let name = |i: usize| {
-            metrics["controllers"][i]["controller"]
+        let entries = metrics["controllers"].as_array().map_or(&[][..], |a| a);
+        if entries.is_empty() || entries.len() > crate::scenario::MAX_CONTROLLERS {
+            anyhow::bail!(
+                "metrics.json lists {} controllers: a run has 1 to {}",
+                entries.len(),
+                crate::scenario::MAX_CONTROLLERS
+            );
+        }
+        let mut runs = Vec::with_capacity(entries.len());
+        for (i, c) in entries.iter().enumerate() {
+            let name = c["controller"]
                 .as_str()
-                .map(str::to_string)
-                .with_context(|| format!("metrics.json has no controllers[{i}].controller"))
-        };
-        let (p, b) = (name(0)?, name(1)?);
+                .with_context(|| format!("metrics.json has no controllers[{i}].controller"))?;
+            plain_directory(name, &format!("controllers[{i}].controller"))?;
+            runs.push(RunTable::load(
+                &dir.join(name).join("timeseries.csv"),
+                name,
+            )?);
+        }
+        let primary = metrics["reference_controller"]
+            .as_str()
+            .and_then(|n| runs.iter().position(|r| r.controller == n))
+            .unwrap_or(0);
         let sampled = match metrics["sampled_comparison"]["directory"].as_str() {
-            Some(d) => Some(RunTable::load(&dir.join(d).join("timeseries.csv"), d)?),
+            Some(d) => {
+                plain_directory(d, "sampled_comparison.directory")?;
+                Some(RunTable::load(&dir.join(d).join("timeseries.csv"), d)?)
+            }
             None => None,
         };
         Ok(Self {
             sampled,
-            proposed: RunTable::load(&dir.join(&p).join("timeseries.csv"), &p)?,
-            baseline: RunTable::load(&dir.join(&b).join("timeseries.csv"), &b)?,
+            runs,
+            primary,
             scenario_toml: crate::output::files::read_bounded(
                 &dir.join("scenario.toml"),
                 crate::output::files::MAX_SCENARIO_BYTES,
@@ -150,7 +171,12 @@ impl RunDirectory {
         })
     }
 
-    /// Stop time and reason of controller `i` (0 proposed, 1 baseline), if it stopped.
+    /// The primary run ([`RunDirectory::primary`]).
+    pub fn primary_run(&self) -> &RunTable {
+        &self.runs[self.primary]
+    }
+
+    /// Stop time and reason of run `i`, if it stopped.
     pub fn stop(&self, i: usize) -> Option<(f64, String)> {
         let c = &self.metrics["controllers"][i];
         Some((
@@ -158,6 +184,15 @@ impl RunDirectory {
             c["stop_reason"].as_str().unwrap_or("stopped").to_string(),
         ))
     }
+}
+
+/// A name metrics.json gives as a directory of the run is one, inside it: not empty, no
+/// separator, not hidden (`..` included).
+fn plain_directory(name: &str, key: &str) -> anyhow::Result<()> {
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+        anyhow::bail!("metrics.json's {key} `{name}` is not a directory name of the run");
+    }
+    Ok(())
 }
 
 /// Draws every figure into `DIR/figures/` and writes `DIR/report.html`, where `DIR` is a

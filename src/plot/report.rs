@@ -85,10 +85,16 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         escape(name)
     );
     let _ = writeln!(h, "<h1>helictl report — {}</h1>", escape(name));
+    let names: Vec<&str> = controllers
+        .iter()
+        .map(|c| c["controller"].as_str().unwrap_or("?"))
+        .collect();
     let _ = writeln!(
         h,
-        "<p>Proposed BLF controller vs baseline backstepping (Li, Huang, Liu &amp; Li, \
-         Aerospace 2023, Section 5). helictl {}.</p>",
+        "<p>{} on one flight; the claims of Li, Huang, Liu &amp; Li (Aerospace 2023, \
+         Section 5) are judged for {} against each other controller. helictl {}.</p>",
+        escape(&names.join(", ")),
+        escape(m["reference_controller"].as_str().unwrap_or("the first")),
         escape(m["provenance"]["helictl_version"].as_str().unwrap_or("?"))
     );
     for c in &controllers {

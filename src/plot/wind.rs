@@ -3,7 +3,7 @@
 
 use super::figures::{Content, Spec};
 use super::panels::Panel;
-use super::{RunDirectory, BASELINE, DESIRED, ESTIMATE, PROPOSED};
+use super::{controller_color, RunDirectory, DESIRED, ESTIMATE, PROPOSED};
 use anyhow::Result;
 
 /// The wind figure's file stem.
@@ -14,14 +14,14 @@ pub const WIND_FIGURE: &str = "fig14_wind";
 pub fn has_wind(run: &RunDirectory) -> bool {
     let declared =
         toml::from_str::<toml::Table>(&run.scenario_toml).is_ok_and(|t| t.contains_key("wind"));
-    declared && run.proposed.col("windx_m_s").is_ok()
+    declared && run.primary_run().col("windx_m_s").is_ok()
 }
 
-/// Wind and turbulence the proposed controller met (they depend on where it flew), and both
-/// controllers' airspeed and altitude.
+/// Wind and turbulence the primary controller met (they depend on where it flew), and
+/// every controller's airspeed and altitude.
 pub(super) fn wind_spec(run: &RunDirectory) -> Result<Spec> {
-    let (p, b) = (&run.proposed, &run.baseline);
-    let (tp, tb) = (p.t()?, b.t()?);
+    let p = run.primary_run();
+    let tp = p.t()?;
     let three = |title: &str, label: &str, names: [(&str, &str); 3]| -> Result<Panel> {
         let mut panel = Panel::over_time(title, label);
         for ((name, legend), color) in names.iter().zip([PROPOSED, ESTIMATE, DESIRED]) {
@@ -30,9 +30,16 @@ pub(super) fn wind_spec(run: &RunDirectory) -> Result<Spec> {
         Ok(panel)
     };
     let both = |title: &str, label: &str, name: &str| -> Result<Panel> {
-        Ok(Panel::over_time(title, label)
-            .line(p.controller.as_str(), tp, p.col(name)?.to_vec(), PROPOSED)
-            .line(b.controller.as_str(), tb, b.col(name)?.to_vec(), BASELINE))
+        let mut panel = Panel::over_time(title, label);
+        for (i, t) in run.runs.iter().enumerate() {
+            panel = panel.line(
+                t.controller.as_str(),
+                t.t()?,
+                t.col(name)?.to_vec(),
+                controller_color(i),
+            );
+        }
+        Ok(panel)
     };
     let panels = vec![
         three(

@@ -36,16 +36,44 @@ pub fn short(v: f64) -> String {
     }
 }
 
-/// The 1-based line of a dotted `path` (e.g. `controller.bounds.kb2_m_s[1]`) in `text`:
-/// the line of its key inside its `[table]` section, best effort.
+/// The 1-based line of a dotted `path` (e.g. `controller.bounds.kb2_m_s[1]`, or
+/// `controllers[1].gains.k[0]` in the second `[[controllers]]` block) in `text`: the line of
+/// its key inside its `[table]` section, best effort.
 pub(crate) fn locate(text: &str, path: &str) -> Option<usize> {
+    let lines = text.lines().enumerate();
+    // `array[i].rest`: the key inside the i-th `[[array]]` block.
+    if let Some((array, after)) = path.split_once('[') {
+        if let Some((index, rest)) = after.split_once("].") {
+            if !array.contains('.') {
+                let index: usize = index.parse().ok()?;
+                let header = format!("[[{array}]]");
+                let is_header = |l: &str| l.split('#').next().unwrap_or("").trim() == header;
+                let start = text
+                    .lines()
+                    .enumerate()
+                    .filter(|(_, l)| is_header(l))
+                    .nth(index)?
+                    .0;
+                let block = text
+                    .lines()
+                    .enumerate()
+                    .skip(start)
+                    .take_while(|(i, l)| *i == start || !is_header(l));
+                return find_key(block, &format!("{array}.{rest}"));
+            }
+        }
+    }
+    find_key(lines, path)
+}
+
+fn find_key<'a>(lines: impl Iterator<Item = (usize, &'a str)>, path: &str) -> Option<usize> {
     let path = path.split('[').next()?;
     let (table, key) = match path.rsplit_once('.') {
         Some((t, k)) => (t, k),
         None => ("", path),
     };
     let mut in_table = table.is_empty();
-    for (i, raw_line) in text.lines().enumerate() {
+    for (i, raw_line) in lines {
         let line = raw_line.split('#').next().unwrap_or("").trim();
         if line.starts_with('[') {
             let name = line.trim_matches(|c| c == '[' || c == ']').trim();

@@ -5,6 +5,7 @@
 //! scenario is embedded ([`PAPER_SCENARIO_TOML`], `scenarios/paper.toml`); every key a file
 //! leaves out takes its value from it.
 
+mod controllers;
 mod error;
 mod feasibility;
 mod files;
@@ -13,6 +14,7 @@ pub mod raw;
 mod validate;
 
 pub use crate::control::layout::{barrier_index, error_label};
+pub use controllers::{ControllerEntry, ControllerKind, GainOverrides, MAX_CONTROLLERS};
 pub use error::{short, ScenarioError};
 pub use feasibility::{
     check_feasibility, start, Feasibility, FeasibilityEntry, Start, SUGGESTED_MARGIN,
@@ -66,8 +68,11 @@ pub struct Scenario {
     pub reference: ReferenceKind,
     /// Disturbances and wind.
     pub disturbance: Environment,
-    /// Controllers.
+    /// What the controllers share (`[controller]`).
     pub controller: ControllerSpec,
+    /// The controllers every run flies, in order (`[[controllers]]`; the paper pair
+    /// `blf`, `backstepping` when the file lists none).
+    pub controllers: Vec<ControllerEntry>,
     /// Horizon, output rate, integrator.
     pub simulation: SimulationSettings,
     /// Metric settings.
@@ -136,7 +141,8 @@ impl Scenario {
     /// The scenario with every key written out (the defaults filled in): what it flies,
     /// as TOML that reads back to the same scenario.
     pub fn resolved_toml(&self) -> Result<String, ScenarioError> {
-        let raw = raw::parse(&self.source)?;
+        let mut raw = raw::parse(&self.source)?;
+        raw.controllers.get_or_insert_with(raw::default_controllers);
         toml::to_string(&raw).map_err(|e| ScenarioError {
             path: String::new(),
             line: None,

@@ -37,6 +37,10 @@ pub struct RawScenario {
     pub montecarlo: Option<toml::Value>,
     /// `[controller]`.
     pub controller: RawController,
+    /// `[[controllers]]`: the controllers a run flies, in order (absent: the paper pair,
+    /// [`default_controllers`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controllers: Option<Vec<RawControllerEntry>>,
     /// `[simulation]`.
     pub simulation: RawSimulation,
     /// `[metrics]`.
@@ -395,6 +399,76 @@ impl Default for RawController {
             bounds: g.bounds,
         }
     }
+}
+
+/// A controller kind of `[[controllers]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawControllerKind {
+    /// The proposed controller: barrier Lyapunov functions (Steps 1–6).
+    Blf,
+    /// The same backstepping with quadratic (or unit) Lyapunov terms: the paper's baseline.
+    Backstepping,
+}
+
+/// One `[[controllers]]` entry.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawControllerEntry {
+    /// Directory name, legend and column of this controller in every output.
+    pub name: String,
+    /// What it is.
+    pub kind: RawControllerKind,
+    /// Eq. (28) form (`blf` only; absent: `[controller].eq28`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eq28: Option<Eq28Form>,
+    /// Lyapunov terms (`backstepping` only: `quadratic` or `unit`; absent:
+    /// `[controller].baseline`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub barrier: Option<BarrierKind>,
+    /// `[controllers.gains]`: gains of `[controller]` this controller sets otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<RawGains>,
+}
+
+/// `[controllers.gains]`: any of `[controller]`'s gains (the barrier bounds are the
+/// scenario's constraints, shared by every controller).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGains {
+    /// k1..k6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<Vec<f64>>,
+    /// ε1..ε7.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epsilon: Option<Vec<f64>>,
+    /// λ1..λ4, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda_s: Option<Vec<f64>>,
+    /// l1, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub l1_per_s: Option<f64>,
+    /// l2, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub l2_per_s: Option<f64>,
+}
+
+/// The controllers of a scenario without `[[controllers]]`: the paper's pair, `blf` and
+/// `backstepping`, configured by `[controller]`.
+pub fn default_controllers() -> Vec<RawControllerEntry> {
+    [
+        ("blf", RawControllerKind::Blf),
+        ("backstepping", RawControllerKind::Backstepping),
+    ]
+    .into_iter()
+    .map(|(name, kind)| RawControllerEntry {
+        name: name.into(),
+        kind,
+        eq28: None,
+        barrier: None,
+        gains: None,
+    })
+    .collect()
 }
 
 /// Integrator names.

@@ -115,6 +115,7 @@ impl Checker<'_> {
     }
 }
 
+mod controllers;
 mod reference;
 
 pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, ScenarioError> {
@@ -357,6 +358,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             baseline: rc.baseline,
             model: controller_model(&c, &p, raw.controller_model.as_ref())?,
         },
+        controllers: controllers::controllers(&c, raw.controllers.as_deref())?,
         actuators: match &raw.actuators {
             Some(a) if a.has_rotor_rate_limits() && !sampled_data => {
                 return Err(c.fail(

@@ -1,0 +1,390 @@
+//! One scenario's controllers flown side by side (in parallel), the first BLF judged
+//! against each other one: verdicts, position differences and warnings.
+
+use super::{run_streamed, ControllerRun, Halt, Interrupted, StoppedBeside};
+use crate::output::verdicts::{self, Verdict};
+use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
+use crate::sim::{Integrator, SimulationSettings};
+use serde::Serialize;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Every controller of a scenario on the same flight.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Constrained errors at t = 0.
+    pub feasibility: Feasibility,
+    /// Each controller's run, in the scenario's order (`scenario.controllers`).
+    pub runs: Vec<ControllerRun>,
+    /// Verdicts on the paper's claims: the first BLF alone, then against each other
+    /// controller (none when the scenario flies no BLF).
+    pub verdicts: Vec<Verdict>,
+    /// The first BLF (else the first controller) as sampled data, when the scenario asks.
+    pub sampled: Option<SampledComparison>,
+    /// P of the first BLF (else the first controller) − P of each other controller.
+    pub position_differences: Vec<PairDifference>,
+    /// Plain-words warnings (stops, barrier crossings, unmet theorem conditions).
+    pub warnings: Vec<String>,
+    /// The time series went straight to files (`run_comparison_into`); the runs' `samples`
+    /// are empty.
+    pub streamed: bool,
+}
+
+impl Comparison {
+    /// The run of the controller named `name`.
+    pub fn run(&self, name: &str) -> Option<&ControllerRun> {
+        self.runs.iter().find(|r| r.metrics.controller == name)
+    }
+
+    /// The run the others are compared with: the first BLF's, else the first.
+    pub fn reference_run(&self) -> &ControllerRun {
+        &self.runs[reference_index(&self.scenario)]
+    }
+}
+
+/// The controller the others are compared with: the first BLF, else the first.
+pub fn reference_index(scenario: &Scenario) -> usize {
+    scenario.first_blf().unwrap_or(0)
+}
+
+/// A controller run as sampled data next to its continuous run.
+#[derive(Debug, Clone)]
+pub struct SampledComparison {
+    /// Controller rate, Hz.
+    pub controller_rate_hz: f64,
+    /// The sampled run.
+    pub run: ControllerRun,
+    /// max over samples and axes of |P_sampled − P_continuous|, m.
+    pub max_position_difference_m: f64,
+    /// The same after the settling time, m; `None` when the runs share no sample there
+    /// (one stopped before it, or the horizon is shorter).
+    pub max_position_difference_after_settling_m: Option<f64>,
+}
+
+/// |P_a − P_b| of two position logs at their common samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PositionDifference {
+    /// Largest |P_a − P_b| per axis, m.
+    pub max_m: [f64; 3],
+    /// When each axis reaches it, s.
+    pub at_s: [f64; 3],
+    /// Largest over the axes after the settling time, m (`None`: no common sample there).
+    pub max_after_settling_m: Option<f64>,
+    /// The last common sample, s.
+    pub compared_until_s: f64,
+}
+
+/// `of` − `minus`, two controllers by name.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairDifference {
+    /// The controller whose position is the minuend.
+    pub of: String,
+    /// The controller whose position is subtracted.
+    pub minus: String,
+    /// The difference.
+    #[serde(flatten)]
+    pub difference: PositionDifference,
+}
+
+impl PositionDifference {
+    /// Of `a` − `b`, compared up to their first differing time.
+    pub fn of(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])], settling_time_s: f64) -> Self {
+        let mut d = Self {
+            max_m: [0.0; 3],
+            at_s: [0.0; 3],
+            max_after_settling_m: None,
+            compared_until_s: 0.0,
+        };
+        for ((ta, pa), (tb, pb)) in a.iter().zip(b) {
+            if (ta - tb).abs() > 1e-9 {
+                break;
+            }
+            d.compared_until_s = *ta;
+            for i in 0..3 {
+                let e = (pa[i] - pb[i]).abs();
+                if e > d.max_m[i] {
+                    (d.max_m[i], d.at_s[i]) = (e, *ta);
+                }
+                if *ta >= settling_time_s {
+                    let after = d.max_after_settling_m.get_or_insert(0.0);
+                    *after = after.max(e);
+                }
+            }
+        }
+        d
+    }
+
+    /// Largest over the axes, m.
+    pub fn max(&self) -> f64 {
+        self.max_m.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// Runs every controller (in parallel) after checking feasibility at t = 0, keeping the
+/// logs in memory.
+pub fn run_comparison(scenario: &Scenario) -> Result<Comparison, ScenarioError> {
+    let feasibility = check_feasibility(scenario)?;
+    compare(scenario, feasibility, None, &AtomicBool::new(false)).map_err(|e| ScenarioError {
+        path: String::new(),
+        line: None,
+        message: e.to_string(),
+    })
+}
+
+/// [`run_comparison`] that ends early when `stop` becomes true, with [`Interrupted`] (the
+/// Python package's Ctrl-C). A scenario that cannot start is a [`ScenarioError`].
+pub fn run_comparison_until(scenario: &Scenario, stop: &AtomicBool) -> anyhow::Result<Comparison> {
+    let feasibility = check_feasibility(scenario)?;
+    compare(scenario, feasibility, None, stop)
+}
+
+/// Like [`run_comparison`], but the time series stream into `DIR/<controller>/timeseries.csv`
+/// as the runs go (memory does not grow with the horizon); then writes the other files of
+/// [`super::write_outputs_into`]. `dir` is a directory being written (new files only: a
+/// staging directory of [`crate::output::transaction::OutputDir`]); [`super::run_to`] is
+/// the whole transaction. The first failed write stops every run.
+pub fn run_comparison_into(scenario: &Scenario, dir: &Path) -> anyhow::Result<Comparison> {
+    let feasibility = check_feasibility(scenario)?;
+    let comparison = compare(scenario, feasibility, Some(dir), &AtomicBool::new(false))?;
+    super::write_outputs_into(dir, &comparison)?;
+    Ok(comparison)
+}
+
+/// The controller rate of sampled-data settings, Hz.
+fn controller_rate_hz(settings: &SimulationSettings) -> Option<f64> {
+    match settings.integrator {
+        Integrator::Rk4 {
+            step_s,
+            controller_period_steps: Some(n),
+            ..
+        } => Some(1.0 / (step_s * f64::from(n))),
+        _ => None,
+    }
+}
+
+/// The first error of `results` that caused the others (a failed write, not a run it
+/// stopped).
+fn first_cause<T>(results: &[&anyhow::Result<T>]) -> Option<String> {
+    let mut first = None;
+    for e in results.iter().filter_map(|r| r.as_ref().err()) {
+        if !e.is::<StoppedBeside>() {
+            return Some(format!("{e:#}"));
+        }
+        first.get_or_insert_with(|| format!("{e:#}"));
+    }
+    first
+}
+
+fn compare(
+    scenario: &Scenario,
+    feasibility: Feasibility,
+    dir: Option<&Path>,
+    stop: &AtomicBool,
+) -> anyhow::Result<Comparison> {
+    let controllers: Vec<_> = scenario
+        .controllers
+        .iter()
+        .map(|e| (e.name.as_str(), e.build(scenario)))
+        .collect();
+    let reference = reference_index(scenario);
+    let sampled_scenario = scenario.sampled_comparison.map(|settings| Scenario {
+        simulation: settings,
+        ..scenario.clone()
+    });
+    let csv = |name: &str| dir.map(|d| d.join(name).join("timeseries.csv"));
+    let keep = dir.is_none();
+    let failed = AtomicBool::new(false);
+    let halt = Halt {
+        failed: &failed,
+        stop,
+    };
+    let sampled_name = super::sampled_directory(controllers[reference].0);
+    let (mut runs, sampled) = std::thread::scope(|s| {
+        let handles: Vec<_> = controllers
+            .iter()
+            .map(|(name, c)| {
+                let path = csv(name);
+                s.spawn(move || run_streamed(scenario, name, c, path.as_deref(), keep, halt))
+            })
+            .collect();
+        let sampled = sampled_scenario.as_ref().map(|sc| {
+            let (name, c) = &controllers[reference];
+            let path = csv(&sampled_name);
+            run_streamed(sc, name, c, path.as_deref(), keep, halt)
+        });
+        let runs: Vec<_> = handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a simulation thread panicked")))
+            })
+            .collect();
+        (runs, sampled)
+    });
+    let all: Vec<&anyhow::Result<_>> = runs.iter().chain(sampled.as_ref()).collect();
+    match first_cause(&all) {
+        // No write failed: the runs stopped because they were asked to.
+        Some(_) if stop.load(Ordering::Relaxed) && !failed.load(Ordering::Relaxed) => {
+            return Err(Interrupted.into())
+        }
+        Some(e) => anyhow::bail!(e),
+        None => {}
+    }
+    let settling_s = scenario.metrics.settling_time_s;
+    let flown: Vec<super::Streamed> = runs.drain(..).collect::<anyhow::Result<_>>()?;
+    let sampled = match (sampled.transpose()?, scenario.sampled_comparison.as_ref()) {
+        (Some(run), Some(settings)) => controller_rate_hz(settings).map(|rate| {
+            let d = PositionDifference::of(&run.positions, &flown[reference].positions, settling_s);
+            SampledComparison {
+                controller_rate_hz: rate,
+                run: run.run,
+                max_position_difference_m: d.max(),
+                max_position_difference_after_settling_m: d.max_after_settling_m,
+            }
+        }),
+        _ => None,
+    };
+    let position_differences = (0..flown.len())
+        .filter(|&j| j != reference)
+        .map(|j| PairDifference {
+            of: controllers[reference].0.to_string(),
+            minus: controllers[j].0.to_string(),
+            difference: PositionDifference::of(
+                &flown[reference].positions,
+                &flown[j].positions,
+                settling_s,
+            ),
+        })
+        .collect();
+    let runs: Vec<ControllerRun> = flown.into_iter().map(|f| f.run).collect();
+    let verdicts = match scenario.first_blf() {
+        Some(p) => {
+            let others: Vec<_> = (0..runs.len())
+                .filter(|&j| j != p)
+                .map(|j| &runs[j].metrics)
+                .collect();
+            verdicts::verdicts(&runs[p].metrics, &others, &scenario.metrics)
+        }
+        None => Vec::new(),
+    };
+    let mut warnings = scenario.notes.clone();
+    warnings.extend(warnings_of(scenario, &runs));
+    if let Some(sc) = &sampled {
+        warnings.extend(sampled_warning(sc));
+    }
+    Ok(Comparison {
+        scenario: scenario.clone(),
+        feasibility,
+        runs,
+        verdicts,
+        sampled,
+        position_differences,
+        warnings,
+        streamed: dir.is_some(),
+    })
+}
+
+fn sampled_warning(sc: &SampledComparison) -> Option<String> {
+    let (t, reason) = (
+        sc.run.metrics.stop_time_s?,
+        sc.run.metrics.stop_reason.as_ref()?,
+    );
+    Some(format!(
+        "the sampled-data {} run at {} Hz STOPPED at t = {t:.4} s: {reason}; its difference from the continuous run is measured up to the stop only{}",
+        sc.run.metrics.controller,
+        sc.controller_rate_hz,
+        if sc.max_position_difference_after_settling_m.is_none() {
+            ", and not after the settling time"
+        } else {
+            ""
+        }
+    ))
+}
+
+/// What the warnings say of one run alone, calling it `name`: that its turbulence left the
+/// Dryden model's altitudes, and that it stopped (when and why).
+pub fn run_warnings(name: &str, run: &ControllerRun) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some((t, altitude)) = run.left_turbulence_model {
+        w.push(format!(
+            "the {name} run flew {altitude:.3} m above ground at t = {t:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end"
+        ));
+    }
+    if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
+        w.push(format!(
+            "the {name} run STOPPED at t = {t:.4} s: {reason} (data up to the stop is kept)"
+        ));
+    }
+    w
+}
+
+/// Each run's own warnings, then what its barriers say: a BLF that reached a barrier
+/// (and Theorem 1's unmet conditions), any other controller past the bounds.
+fn warnings_of(scenario: &Scenario, runs: &[ControllerRun]) -> Vec<String> {
+    let mut w: Vec<String> = runs
+        .iter()
+        .flat_map(|run| run_warnings(&run.metrics.controller, run))
+        .collect();
+    for (entry, run) in scenario.controllers.iter().zip(runs) {
+        let m = &run.metrics;
+        if entry.is_blf() {
+            for b in &m.barriers {
+                if let Some(t) = b.first_crossing_s {
+                    w.push(format!(
+                        "the {} controller's {} reached its barrier kb = {} at t = {t:.3} s",
+                        m.controller, b.error, b.bound
+                    ));
+                }
+            }
+        } else {
+            let crossed: Vec<String> = m
+                .barriers
+                .iter()
+                .filter(|b| b.max_usage >= 1.0)
+                .map(|b| format!("{} ({:.2}×kb)", b.error, b.max_usage))
+                .collect();
+            if !crossed.is_empty() {
+                let kind = entry.kind.label();
+                let who = if m.controller == kind {
+                    format!("the {kind} controller")
+                } else {
+                    format!("{} ({kind})", m.controller)
+                };
+                w.push(format!(
+                    "{who} exceeds the bounds of {}",
+                    crossed.join(", ")
+                ));
+            }
+        }
+        if let Some(th) = &m.theorem1 {
+            w.extend(theorem1_warnings(&m.controller, th));
+        }
+    }
+    w
+}
+
+fn theorem1_warnings(name: &str, th: &crate::output::metrics::TheoremConditions) -> Vec<String> {
+    let mut w = Vec::new();
+    if !th.constant_conditions_hold {
+        w.push(format!(
+            "Theorem 1's constant conditions fail for {name}: sup k̄7..k̄12 = {:?}",
+            th.kbar_7_to_12_sup
+        ));
+    }
+    let failing: Vec<String> = th
+        .state_condition_min_margin
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| **m < 0.0)
+        .map(|(j, _)| format!("k{}", j + 1))
+        .collect();
+    if !failing.is_empty() {
+        w.push(format!(
+            "Theorem 1's state-dependent conditions k_j ≥ 1/(kb_j² − e_j²) fail for {name}'s {} (the run is not covered by the theorem's proof)",
+            failing.join(", ")
+        ));
+    }
+    w
+}
