@@ -227,8 +227,9 @@ fn one_to_eight_controllers_write_and_redraw() {
     }
 }
 
-/// The Monte Carlo of a scenario with three controllers.
-fn three() -> (Scenario, MonteCarloSpec) {
+/// The Monte Carlo of a scenario with four controllers (one not a backstepping one: flown
+/// outside the SIMD lanes).
+fn four() -> (Scenario, MonteCarloSpec) {
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
         .unwrap()
         .replace(
@@ -237,7 +238,8 @@ fn three() -> (Scenario, MonteCarloSpec) {
         )
         + "\n[metrics]\nsettling_time_s = 1.0\n\n"
         + &entries(&[("blf", "blf"), ("backstepping", "backstepping")])
-        + "[[controllers]]\nname = \"stiff\"\nkind = \"blf\"\n[controllers.gains]\nk = [0.0056, 0.5, 0.22, 0.059, 3.5, 3.3]\n";
+        + "[[controllers]]\nname = \"stiff\"\nkind = \"blf\"\n[controllers.gains]\nk = [0.0056, 0.5, 0.22, 0.059, 3.5, 3.3]\n"
+        + "\n[[controllers]]\nname = \"linear\"\nkind = \"linear\"\n";
     (
         Scenario::from_toml(&text).unwrap(),
         MonteCarloSpec::from_toml(&text).unwrap(),
@@ -249,15 +251,18 @@ fn three() -> (Scenario, MonteCarloSpec) {
 /// equal runs flown one by one.
 #[test]
 fn montecarlo_flies_every_controller_on_the_same_draws() {
-    let (base, spec) = three();
+    let (base, spec) = four();
     let all = montecarlo::run(&base, &spec, 4, 7, Shard::WHOLE, 2, &|| {}).unwrap();
-    assert_eq!(all.len(), 12);
+    assert_eq!(all.len(), 16);
     for (i, r) in all.iter().enumerate() {
-        assert_eq!(r.run, (i / 3) as u64);
-        assert_eq!(r.controller, ["blf", "backstepping", "stiff"][i % 3]);
-        assert_eq!(r.sampled, all[3 * (i / 3)].sampled);
+        assert_eq!(r.run, (i / 4) as u64);
+        assert_eq!(
+            r.controller,
+            ["blf", "backstepping", "stiff", "linear"][i % 4]
+        );
+        assert_eq!(r.sampled, all[4 * (i / 4)].sampled);
     }
-    let chosen = Controllers::Named(vec!["stiff".into(), "blf".into()]);
+    let chosen = Controllers::Named(vec!["stiff".into(), "linear".into(), "blf".into()]);
     let some =
         montecarlo::run_controllers(&base, &spec, 4, 7, Shard::WHOLE, 2, &chosen, &|| {}).unwrap();
     let of_all: Vec<_> = all
@@ -285,9 +290,15 @@ fn montecarlo_flies_every_controller_on_the_same_draws() {
         .iter()
         .map(|p| (p.of.as_str(), p.against.as_str()))
         .collect();
-    assert_eq!(pairs, [("blf", "backstepping"), ("blf", "stiff")]);
+    assert_eq!(
+        pairs,
+        [("blf", "backstepping"), ("blf", "stiff"), ("blf", "linear")]
+    );
     let e = Controllers::Named(vec!["lqr".into()])
         .select(&base)
         .unwrap_err();
-    assert!(e.to_string().contains("blf, backstepping, stiff"), "{e}");
+    assert!(
+        e.to_string().contains("blf, backstepping, stiff, linear"),
+        "{e}"
+    );
 }

@@ -7,13 +7,14 @@ use crate::errors::to_py;
 use crate::frames::columns;
 use crate::interrupt::detached;
 use crate::scenario::PyScenario;
-use helictl::control::{Backstepping, Controller};
+use helictl::control::Controller;
 use helictl::experiment::{
     baseline_controller, proposed_controller, run_comparison_until, run_kept, run_warnings,
     sampled_directory, ControllerRun,
 };
 use helictl::output::limits;
 use helictl::scenario::check_feasibility;
+use helictl::scenario::BuiltController;
 use helictl::sim::RunStatus;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -57,18 +58,18 @@ fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
     serde_json::to_string(v).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// A built-in kind, or a controller of the scenario, by name.
-fn builtin(scenario: &helictl::scenario::Scenario, kind: &str) -> PyResult<Backstepping> {
+/// A controller of the scenario by name, else a built-in kind.
+fn builtin(scenario: &helictl::scenario::Scenario, kind: &str) -> PyResult<BuiltController> {
+    if let Some(entry) = scenario.controller_named(kind) {
+        return Ok(entry.build(scenario));
+    }
     match kind {
-        "blf" => Ok(proposed_controller(scenario)),
-        "backstepping" => Ok(baseline_controller(scenario)),
-        other => match scenario.controller_named(other) {
-            Some(entry) => Ok(entry.build(scenario)),
-            None => Err(PyValueError::new_err(format!(
-                "`{other}` is neither a built-in controller (\"blf\", \"backstepping\") nor one of the scenario's [[controllers]] ({}), nor a Python object with initial_state() and evaluate()",
-                scenario.controllers.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
-            ))),
-        },
+        "blf" => Ok(BuiltController::Backstepping(proposed_controller(scenario))),
+        "backstepping" => Ok(BuiltController::Backstepping(baseline_controller(scenario))),
+        other => Err(PyValueError::new_err(format!(
+            "`{other}` is neither one of the scenario's [[controllers]] ({}) nor a built-in controller (\"blf\", \"backstepping\"), nor a Python object with initial_state() and evaluate()",
+            scenario.controllers.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+        ))),
     }
 }
 
@@ -106,7 +107,7 @@ pub fn run_scenario<'py>(
         return Ok(out);
     };
     limits::check_run(s, controllers.len(), allow_large).map_err(|e| to_py(py, e))?;
-    let mut builtins: Vec<(String, Backstepping)> = Vec::new();
+    let mut builtins: Vec<(String, BuiltController)> = Vec::new();
     let mut objects: Vec<(String, PyController)> = Vec::new();
     for (name, c) in controllers.iter() {
         let name: String = name
@@ -129,7 +130,7 @@ pub fn run_scenario<'py>(
         std::thread::scope(|scope| {
             let handles: Vec<_> = builtins
                 .iter()
-                .map(|(_, c)| scope.spawn(move || run_kept(s, c, stop)))
+                .map(|(_, c)| scope.spawn(move || run_kept(s, c.controller(), stop)))
                 .collect();
             handles
                 .into_iter()

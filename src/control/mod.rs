@@ -3,7 +3,9 @@
 //! * [`Backstepping`] with [`BarrierKind::Logarithmic`] is the paper's full-state-constrained
 //!   BLF + dynamic-surface controller, Eq. (11)–(36), with the observers of Eq. (7), (9);
 //! * the same law with [`BarrierKind::Quadratic`] is the comparison baseline, "NDO +
-//!   backstepping without the state-constrained scheme" (C_j = I/kb_j², fixed).
+//!   backstepping without the state-constrained scheme" (C_j = I/kb_j², fixed);
+//! * [`LinearFeedback`] is "NDO + feedback linearization": the same observers and
+//!   linearization with linear feedback on each chain.
 //!
 //! A controller is a continuous-time system with its own states (observers, filters): it
 //! reads time, the measured plant state and the reference, and returns the extended input
@@ -14,11 +16,13 @@ mod barrier;
 mod gains;
 mod law;
 pub mod layout;
+mod linear;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
 pub use gains::{BacksteppingGains, BarrierBounds};
 pub use law::{BacksteppingLaw, Cascade, LawChecks, LawPoint};
+pub use linear::{gains_of_poles, LinearFeedback};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;

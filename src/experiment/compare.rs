@@ -206,13 +206,15 @@ fn compare(
             .iter()
             .map(|(name, c)| {
                 let path = csv(name);
-                s.spawn(move || run_streamed(scenario, name, c, path.as_deref(), keep, halt))
+                s.spawn(move || {
+                    run_streamed(scenario, name, c.controller(), path.as_deref(), keep, halt)
+                })
             })
             .collect();
         let sampled = sampled_scenario.as_ref().map(|sc| {
             let (name, c) = &controllers[reference];
             let path = csv(&sampled_name);
-            run_streamed(sc, name, c, path.as_deref(), keep, halt)
+            run_streamed(sc, name, c.controller(), path.as_deref(), keep, halt)
         });
         let runs: Vec<_> = handles
             .into_iter()

@@ -36,7 +36,7 @@ use crate::control::Backstepping;
 use crate::control::Controller;
 use crate::experiment::{run_metrics, run_metrics_lanes, run_metrics_of};
 use crate::output::metrics::{RunMetrics, Status};
-use crate::scenario::{check_feasibility, Scenario, ScenarioError};
+use crate::scenario::{check_feasibility, BuiltController, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
 use anyhow::Context;
 use rayon::prelude::*;
@@ -175,17 +175,21 @@ pub(crate) fn rows_for_batch(
         .iter()
         .zip(&names)
         .map(|(&c, name)| {
-            let built: Vec<Backstepping> =
+            let built: Vec<BuiltController> =
                 feasible.iter().map(|s| s.controllers[c].build(s)).collect();
             let mut out = Vec::with_capacity(feasible.len());
             for (chunk, cs) in feasible.chunks(LANES).zip(built.chunks(LANES)) {
                 let together = <[_; LANES]>::try_from(chunk).ok().and_then(|c| {
-                    let cs: &[Backstepping; LANES] = cs.try_into().ok()?;
-                    run_metrics_lanes(c, cs.each_ref(), table)
+                    let cs: Vec<&Backstepping> = cs
+                        .iter()
+                        .map(BuiltController::backstepping)
+                        .collect::<Option<_>>()?;
+                    let cs: [&Backstepping; LANES] = cs.try_into().ok()?;
+                    run_metrics_lanes(c, cs, table)
                 });
                 match together {
                     Some(m) => out.extend(m),
-                    None => out.extend(chunk.iter().zip(cs).map(|(s, c)| run_metrics(s, c))),
+                    None => out.extend(chunk.iter().zip(cs).map(|(s, c)| metrics_of(s, c))),
                 }
             }
             for m in &mut out {
@@ -215,6 +219,15 @@ pub(crate) fn rows_for_batch(
         }
     }
     rows
+}
+
+/// The metrics of one run of a built-in controller (a backstepping one with Theorem 1's
+/// conditions, [`run_metrics`]).
+fn metrics_of(scenario: &Scenario, c: &BuiltController) -> RunMetrics {
+    match c.backstepping() {
+        Some(b) => run_metrics(scenario, b),
+        None => run_metrics_of(scenario, c.controller()),
+    }
 }
 
 /// The row of one run and controller with metrics `m`.

@@ -4,7 +4,9 @@
 //! the barrier bounds (the scenario's constraints) and the controller's model of the plant.
 
 use super::Scenario;
-use crate::control::{Backstepping, BacksteppingGains, BarrierKind, Eq28Form};
+use crate::control::{
+    Backstepping, BacksteppingGains, BarrierKind, Controller, Eq28Form, LinearFeedback,
+};
 
 /// Most controllers one scenario flies.
 pub const MAX_CONTROLLERS: usize = 8;
@@ -21,7 +23,7 @@ pub struct ControllerEntry {
 }
 
 /// A built-in controller kind.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControllerKind {
     /// The proposed controller, barrier Lyapunov functions; `eq28` `None`: `[controller]`'s.
     Blf {
@@ -33,6 +35,48 @@ pub enum ControllerKind {
         /// Its Lyapunov terms.
         barrier: Option<BarrierKind>,
     },
+    /// NDO + feedback linearization with linear feedback ([`LinearFeedback`]).
+    Linear {
+        /// Rates p_i of the position chain's poles −p_i (each axis), 1/s.
+        poles_per_s: [f64; 4],
+        /// Rates of the yaw chain's poles, 1/s.
+        yaw_poles_per_s: [f64; 2],
+    },
+}
+
+/// The `linear` kind's poles without `poles_per_s`: four at −1 /s on each position chain,
+/// which keep every constrained error of the paper's flight inside its barrier (largest
+/// usage 0.94; at −1.15 /s it is 1.01): `docs/derivation.md` §10.
+pub const LINEAR_POLES_PER_S: [f64; 4] = [1.0; 4];
+/// The `linear` kind's yaw poles without `yaw_poles_per_s`, 1/s (e6 usage 0.31 on the
+/// paper's flight; 1.23 at −8 /s).
+pub const LINEAR_YAW_POLES_PER_S: [f64; 2] = [2.0; 2];
+
+/// A controller built from its entry: one of the built-in kinds.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BuiltController {
+    /// `blf` or `backstepping`.
+    Backstepping(Backstepping),
+    /// `linear`.
+    Linear(LinearFeedback),
+}
+
+impl BuiltController {
+    /// As a [`Controller`].
+    pub fn controller(&self) -> &(dyn Controller + Send + Sync) {
+        match self {
+            BuiltController::Backstepping(c) => c,
+            BuiltController::Linear(c) => c,
+        }
+    }
+
+    /// The backstepping controller, if it is one (SIMD lanes fly those).
+    pub fn backstepping(&self) -> Option<&Backstepping> {
+        match self {
+            BuiltController::Backstepping(c) => Some(c),
+            BuiltController::Linear(_) => None,
+        }
+    }
 }
 
 impl ControllerKind {
@@ -41,6 +85,7 @@ impl ControllerKind {
         match self {
             ControllerKind::Blf { .. } => "blf",
             ControllerKind::Backstepping { .. } => "backstepping",
+            ControllerKind::Linear { .. } => "linear",
         }
     }
 }
@@ -81,18 +126,30 @@ impl ControllerEntry {
     }
 
     /// The controller, with `scenario`'s `[controller]` filling in what this entry leaves.
-    pub fn build(&self, scenario: &Scenario) -> Backstepping {
+    pub fn build(&self, scenario: &Scenario) -> BuiltController {
         let spec = &scenario.controller;
         let gains = self.gains.over(&spec.gains);
         match self.kind {
-            ControllerKind::Blf { eq28 } => Backstepping {
+            ControllerKind::Blf { eq28 } => BuiltController::Backstepping(Backstepping {
                 eq28: eq28.unwrap_or(spec.eq28),
                 ..Backstepping::proposed(spec.model, gains)
-            },
-            ControllerKind::Backstepping { barrier } => Backstepping {
-                barrier: barrier.unwrap_or(spec.baseline),
-                ..Backstepping::baseline(spec.model, gains)
-            },
+            }),
+            ControllerKind::Backstepping { barrier } => {
+                BuiltController::Backstepping(Backstepping {
+                    barrier: barrier.unwrap_or(spec.baseline),
+                    ..Backstepping::baseline(spec.model, gains)
+                })
+            }
+            ControllerKind::Linear {
+                poles_per_s,
+                yaw_poles_per_s,
+            } => BuiltController::Linear(LinearFeedback::with_poles(
+                spec.model,
+                gains.bounds,
+                [gains.l1_per_s, gains.l2_per_s],
+                poles_per_s,
+                yaw_poles_per_s,
+            )),
         }
     }
 }

@@ -14,7 +14,10 @@ pub mod raw;
 mod validate;
 
 pub use crate::control::layout::{barrier_index, error_label};
-pub use controllers::{ControllerEntry, ControllerKind, GainOverrides, MAX_CONTROLLERS};
+pub use controllers::{
+    BuiltController, ControllerEntry, ControllerKind, GainOverrides, LINEAR_POLES_PER_S,
+    LINEAR_YAW_POLES_PER_S, MAX_CONTROLLERS,
+};
 pub use error::{short, ScenarioError};
 pub use feasibility::{
     check_feasibility, start, Feasibility, FeasibilityEntry, Start, SUGGESTED_MARGIN,

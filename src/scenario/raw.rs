@@ -409,6 +409,8 @@ pub enum RawControllerKind {
     Blf,
     /// The same backstepping with quadratic (or unit) Lyapunov terms: the paper's baseline.
     Backstepping,
+    /// The observers and linearization with linear feedback on each chain.
+    Linear,
 }
 
 /// One `[[controllers]]` entry.
@@ -426,6 +428,12 @@ pub struct RawControllerEntry {
     /// `[controller].baseline`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub barrier: Option<BarrierKind>,
+    /// `linear` only: the rates p_i of the position chain's four poles −p_i, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poles_per_s: Option<Vec<f64>>,
+    /// `linear` only: the rates of the yaw chain's two poles, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_poles_per_s: Option<Vec<f64>>,
     /// `[controllers.gains]`: gains of `[controller]` this controller sets otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<RawGains>,
@@ -466,6 +474,8 @@ pub fn default_controllers() -> Vec<RawControllerEntry> {
         kind,
         eq28: None,
         barrier: None,
+        poles_per_s: None,
+        yaw_poles_per_s: None,
         gains: None,
     })
     .collect()

@@ -4,7 +4,8 @@
 use super::Checker;
 use crate::control::BarrierKind;
 use crate::scenario::controllers::{
-    ControllerEntry, ControllerKind, GainOverrides, MAX_CONTROLLERS,
+    ControllerEntry, ControllerKind, GainOverrides, LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S,
+    MAX_CONTROLLERS,
 };
 use crate::scenario::raw::{default_controllers, RawControllerEntry, RawControllerKind, RawGains};
 use crate::scenario::ScenarioError;
@@ -84,26 +85,48 @@ fn name(c: &Checker, path: &str, name: &str) -> Result<String, ScenarioError> {
     Ok(name.to_string())
 }
 
+/// Refuses `key` of `path` when `given`: it belongs to another kind (`owner`).
+fn only_for(
+    c: &Checker,
+    path: &str,
+    key: &str,
+    given: bool,
+    owner: &str,
+) -> Result<(), ScenarioError> {
+    if given {
+        return Err(c.fail(&format!("{path}.{key}"), format!("applies to {owner}")));
+    }
+    Ok(())
+}
+
 fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKind, ScenarioError> {
+    let linear_keys = r.poles_per_s.is_some() || r.yaw_poles_per_s.is_some();
+    let key = if r.poles_per_s.is_some() {
+        "poles_per_s"
+    } else {
+        "yaw_poles_per_s"
+    };
     match r.kind {
         RawControllerKind::Blf => {
-            if r.barrier.is_some() {
-                return Err(c.fail(
-                    &format!("{path}.barrier"),
-                    "applies to kind = \"backstepping\": a blf's Lyapunov terms are its barriers"
-                        .into(),
-                ));
-            }
+            only_for(
+                c,
+                path,
+                "barrier",
+                r.barrier.is_some(),
+                "kind = \"backstepping\": a blf's Lyapunov terms are its barriers",
+            )?;
+            only_for(c, path, key, linear_keys, "kind = \"linear\"")?;
             Ok(ControllerKind::Blf { eq28: r.eq28 })
         }
         RawControllerKind::Backstepping => {
-            if r.eq28.is_some() {
-                return Err(c.fail(
-                    &format!("{path}.eq28"),
-                    "applies to kind = \"blf\" (the baseline's Eq. (28) is the corrected one)"
-                        .into(),
-                ));
-            }
+            only_for(
+                c,
+                path,
+                "eq28",
+                r.eq28.is_some(),
+                "kind = \"blf\" (the baseline's Eq. (28) is the corrected one)",
+            )?;
+            only_for(c, path, key, linear_keys, "kind = \"linear\"")?;
             if r.barrier == Some(BarrierKind::Logarithmic) {
                 return Err(c.fail(
                     &format!("{path}.barrier"),
@@ -111,6 +134,67 @@ fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKin
                 ));
             }
             Ok(ControllerKind::Backstepping { barrier: r.barrier })
+        }
+        RawControllerKind::Linear => {
+            only_for(c, path, "eq28", r.eq28.is_some(), "kind = \"blf\"")?;
+            only_for(
+                c,
+                path,
+                "barrier",
+                r.barrier.is_some(),
+                "kind = \"backstepping\"",
+            )?;
+            if let Some(g) = &r.gains {
+                let backstepping_gain = [
+                    ("k", g.k.is_some()),
+                    ("epsilon", g.epsilon.is_some()),
+                    ("lambda_s", g.lambda_s.is_some()),
+                ]
+                .into_iter()
+                .find(|(_, given)| *given);
+                if let Some((gain, _)) = backstepping_gain {
+                    return Err(c.fail(
+                        &format!("{path}.gains.{gain}"),
+                        "a gain of the backstepping steps; a linear controller takes l1_per_s and l2_per_s (its observers) here and its feedback from poles_per_s".into(),
+                    ));
+                }
+            }
+            let poles = |key: &str,
+                         v: &Option<Vec<f64>>,
+                         default: &[f64]|
+             -> Result<Vec<f64>, ScenarioError> {
+                let v = v.clone().unwrap_or_else(|| default.to_vec());
+                if v.len() != default.len() {
+                    return Err(c.fail(
+                        &format!("{path}.{key}"),
+                        format!(
+                            "needs exactly {} pole rates, got {}",
+                            default.len(),
+                            v.len()
+                        ),
+                    ));
+                }
+                for (i, p) in v.iter().enumerate() {
+                    c.within(
+                        &format!("{path}.{key}[{i}]"),
+                        *p,
+                        1e-3,
+                        1e3,
+                        "1/s (the poles −p_i lie in the left half-plane)",
+                    )?;
+                }
+                Ok(v)
+            };
+            let p = poles("poles_per_s", &r.poles_per_s, &LINEAR_POLES_PER_S)?;
+            let q = poles(
+                "yaw_poles_per_s",
+                &r.yaw_poles_per_s,
+                &LINEAR_YAW_POLES_PER_S,
+            )?;
+            Ok(ControllerKind::Linear {
+                poles_per_s: [p[0], p[1], p[2], p[3]],
+                yaw_poles_per_s: [q[0], q[1]],
+            })
         }
     }
 }
