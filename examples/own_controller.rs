@@ -1,25 +1,28 @@
-//! Your own controller on the paper's plant, scenario and metrics.
+//! Your own controller on the paper's plant, scenario and metrics, through the whole
+//! command line.
 //!
 //! `PolePlacement` is textbook feedback linearization: the chain of integrators of
 //! Eq. (6) (ẋ1 = x2, ẋ2 = x3 + d1, ẋ3 = x4, ẋ4 = u1 − …, ẋ5 = x6, ẋ6 = u2 + …) closed by
 //! linear state feedback with every pole at −p, and nothing else — no disturbance
-//! observers, no barriers, no filters. It flies the paper scenario next to the paper's BLF
-//! controller, and both get the same metrics (`experiment::run_metrics_of`).
+//! observers, no barriers, no filters (the built-in `kind = "linear"` adds the paper's
+//! observers). This binary registers it as the kind `pole-placement` and is then `helictl`
+//! itself: a scenario lists it in `[[controllers]]` beside the BLF, and `run`, `montecarlo`,
+//! `plot` and `check` fly it with every metric, verdict and figure.
 //!
-//! `cargo run --release --example own_controller [-- P]` (P: the position poles' rate,
-//! 1/s; default 1.5). Faster poles shrink the error the unobserved disturbance leaves,
-//! and demand larger inputs.
+//! `cargo run --release --example own_controller -- run examples/own_controller.toml --out own`
+//! (the scenario sets `p_per_s`: faster poles shrink the error the unobserved disturbance
+//! leaves, and demand larger inputs).
 
 use helictl::control::BarrierBounds;
 use helictl::control::{
     ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry,
 };
-use helictl::experiment::{proposed_controller, run_metrics, run_metrics_of};
 use helictl::linearization::{ExtendedInput, Linearization};
 use helictl::model::HelicopterParams;
-use helictl::output::metrics::RunMetrics;
 use helictl::reference::ReferenceSample;
-use helictl::scenario::Scenario;
+use helictl::scenario::registry::toml;
+use helictl::scenario::{OwnController, Registry, Scenario};
+use std::process::ExitCode;
 
 /// Linear state feedback on the linearized outputs, poles at −p (position) and −q (yaw).
 pub struct PolePlacement {
@@ -92,81 +95,41 @@ impl Controller for PolePlacement {
     }
 }
 
-fn row(name: &str, value: impl Fn(&RunMetrics) -> String, runs: &[&RunMetrics]) {
-    let cells: Vec<String> = runs.iter().map(|m| format!("{:>16}", value(m))).collect();
-    println!("{name:<44}{}", cells.join(""));
-}
-
-fn main() {
-    let scenario = Scenario::paper();
-    let p_per_s = match std::env::args().nth(1) {
-        None => 1.5,
-        Some(a) => match a.parse::<f64>() {
-            Ok(p) if p > 0.0 => p,
-            _ => {
-                eprintln!("P must be a positive number (1/s), not {a:?}");
-                std::process::exit(1);
-            }
-        },
+/// The `pole-placement` kind: `[controllers.params]` may set `p_per_s` (the position
+/// poles' rate, default 1.5) and `q_per_s` (yaw, default 2 p); anything else is refused.
+pub fn pole_placement(scenario: &Scenario, params: &toml::Table) -> Result<OwnController, String> {
+    let rate = |key: &str, default: f64| -> Result<f64, String> {
+        match params.get(key) {
+            None => Ok(default),
+            Some(v) => match v.as_float().or_else(|| v.as_integer().map(|i| i as f64)) {
+                Some(x) if x.is_finite() && x > 0.0 && x <= 100.0 => Ok(x),
+                _ => Err(format!("{key} must be a number in (0, 100] 1/s, got {v}")),
+            },
+        }
     };
-    let mine = PolePlacement::new(
+    if let Some(key) = params.keys().find(|k| *k != "p_per_s" && *k != "q_per_s") {
+        return Err(format!(
+            "unknown key `{key}` (pole-placement takes p_per_s, q_per_s)"
+        ));
+    }
+    let p = rate("p_per_s", 1.5)?;
+    let q = rate("q_per_s", 2.0 * p)?;
+    Ok(Box::new(PolePlacement::new(
         scenario.controller.model,
         scenario.controller.gains.bounds,
-        p_per_s,
-        2.0 * p_per_s,
-    );
-    let blf = proposed_controller(&scenario);
-    let (m_mine, m_blf) = (
-        run_metrics_of(&scenario, &mine),
-        run_metrics(&scenario, &blf),
-    );
-    let runs = [&m_blf, &m_mine];
-    // NaN (a run that stopped before the settling time) stays NaN.
-    let worst = |a: [f64; 3]| {
-        if a.iter().any(|v| v.is_nan()) {
-            f64::NAN
-        } else {
-            a.iter().copied().fold(0.0, f64::max)
-        }
-    };
-    row("", |m| m.controller.clone(), &runs);
-    row("status", |m| m.status.to_string(), &runs);
-    for m in runs {
-        if let (Some(t), Some(reason)) = (m.stop_time_s, &m.stop_reason) {
-            println!("  {} stopped at t = {t:.3} s: {reason}", m.controller);
+        p,
+        q,
+    )))
+}
+
+/// The whole `helictl` command line, with the `pole-placement` kind besides the built-in
+/// ones: `cargo run --release --example own_controller -- run examples/own_controller.toml`.
+fn main() -> ExitCode {
+    match Registry::new().with("pole-placement", pole_placement) {
+        Ok(registry) => helictl::cli::main_with(registry),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
-    row(
-        "max |e1| after settling (worst axis) [m]",
-        |m| format!("{:.4}", worst(m.max_abs_e1_after_settling_m)),
-        &runs,
-    );
-    row(
-        "RMSE of e1 after settling (worst axis) [m]",
-        |m| format!("{:.4}", worst(m.rmse_e1_after_settling_m)),
-        &runs,
-    );
-    row(
-        "peak velocity error (worst axis) [m/s]",
-        |m| format!("{:.3}", worst(m.peak_velocity_error_m_s)),
-        &runs,
-    );
-    row(
-        "peak |φ|, |θ| [deg]",
-        |m| {
-            format!(
-                "{:.1}, {:.1}",
-                m.peak_attitude_rad[0].to_degrees(),
-                m.peak_attitude_rad[1].to_degrees()
-            )
-        },
-        &runs,
-    );
-    // The BLF's constrained errors are e1..e6 of its own design; this controller's are the
-    // outputs x1..x6 (Telemetry::of_outputs), against the same bounds kb.
-    row(
-        "max usage |e|/kb (all constrained errors)",
-        |m| format!("{:.3}", m.max_usage),
-        &runs,
-    );
 }

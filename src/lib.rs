@@ -29,7 +29,7 @@
 //! assert!((x.x1[0] - (2.0 - 10.0)).abs() < 1e-12);
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod control;
@@ -40,6 +40,8 @@ pub mod num;
 pub mod observer;
 pub mod reference;
 
+#[cfg(feature = "cli")]
+pub mod cli;
 #[cfg(feature = "std")]
 pub mod disturbance;
 #[cfg(feature = "std")]

@@ -57,7 +57,7 @@ horizon_s = 60.0
 
 /// The largest |x| after `from_s` of the run, m.
 fn amplitude_after(scenario: &Scenario, from_s: f64) -> f64 {
-    let built = scenario.controllers[0].build(scenario);
+    let built = scenario.controllers[0].build(scenario).unwrap();
     let run = run_kept(scenario, built.controller(), &AtomicBool::new(false)).unwrap();
     run.result
         .samples

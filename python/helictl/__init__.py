@@ -223,7 +223,8 @@ def montecarlo(
     k, n = shard
     cores = 0 if threads is None else threads
     if controllers is None:
-        # Every controller of the scenario, under its own name.
+        # Every controller of the scenario under its own name: the study of the command
+        # line's default (`--controllers all`).
         builtins = {c["name"]: c["name"] for c in s.controllers}
         objects: Dict[str, Any] = {}
     elif isinstance(controllers, str):
@@ -241,8 +242,9 @@ def montecarlo(
         raise ValueError("out= writes the command line's study, of built-in controllers only")
     frames = []
     if builtins:
+        which = "all" if controllers is None else _which(list(builtins.values()))
         data = _helictl.montecarlo_study(
-            s, runs, seed, _which(list(builtins.values())), cores, (k, n),
+            s, runs, seed, which, cores, (k, n),
             None if out is None else str(out), keep, allow_large,
         )
         rows = _runs_frame(data)

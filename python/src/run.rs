@@ -61,7 +61,9 @@ fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
 /// A controller of the scenario by name, else a built-in kind.
 fn builtin(scenario: &helictl::scenario::Scenario, kind: &str) -> PyResult<BuiltController> {
     if let Some(entry) = scenario.controller_named(kind) {
-        return Ok(entry.build(scenario));
+        return entry
+            .build(scenario)
+            .map_err(|e| PyValueError::new_err(format!("controller `{kind}`: {e}")));
     }
     match kind {
         "blf" => Ok(BuiltController::Backstepping(proposed_controller(scenario))),

@@ -200,12 +200,14 @@ def test_linearize_gives_eq5_at_a_known_state():
 def test_a_scenarios_controllers_fly_by_their_names():
     s = helictl.Scenario.load(helictl.bundled_scenario("controllers"))
     names = [c["name"] for c in s.controllers]
-    assert names == ["blf", "blf-as-printed", "backstepping", "backstepping-unit"]
-    assert [c["kind"] for c in s.controllers] == ["blf", "blf", "backstepping", "backstepping"]
+    assert names == ["blf", "blf-as-printed", "backstepping", "backstepping-unit", "linear"]
+    assert [c["kind"] for c in s.controllers] == [
+        "blf", "blf", "backstepping", "backstepping", "linear"
+    ]
     runs = helictl.run(short(s, 2.0))
     assert list(runs) == names
     # The first BLF alone (accuracy, constraints), then two claims against each other one.
-    assert len(runs.verdicts) == 2 + 2 * 3
+    assert len(runs.verdicts) == 2 + 2 * 4
     assert [v["against"] for v in runs.verdicts[2:]] == [n for n in names[1:] for _ in (0, 1)]
     assert [(d["of"], d["minus"]) for d in runs.position_differences] == [
         ("blf", n) for n in names[1:]

@@ -183,11 +183,13 @@ fn compare(
     dir: Option<&Path>,
     stop: &AtomicBool,
 ) -> anyhow::Result<Comparison> {
-    let controllers: Vec<_> = scenario
-        .controllers
-        .iter()
-        .map(|e| (e.name.as_str(), e.build(scenario)))
-        .collect();
+    let mut controllers = Vec::with_capacity(scenario.controllers.len());
+    for (i, e) in scenario.controllers.iter().enumerate() {
+        let built = e
+            .build(scenario)
+            .map_err(|why| anyhow::anyhow!("`controllers[{i}]` ({}): {why}", e.name))?;
+        controllers.push((e.name.as_str(), built));
+    }
     let reference = reference_index(scenario);
     let sampled_scenario = scenario.sampled_comparison.map(|settings| Scenario {
         simulation: settings,

@@ -115,31 +115,53 @@ impl Shard {
     }
 }
 
-/// One run's draw: its scenario and sampled values, or the rows of a run that cannot start.
+/// One run's draw: its scenario, sampled values and flown controllers, or the rows of a
+/// run that cannot start.
 enum Draw {
     Feasible {
         run: u64,
         seed: u64,
         scenario: Box<Scenario>,
         sampled: Vec<(String, String)>,
+        /// The flown controllers, built for this draw.
+        built: Vec<BuiltController>,
     },
     Infeasible(Vec<RunRow>),
 }
 
-fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, c: &[&str]) -> Draw {
+fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, flown: &[usize]) -> Draw {
+    let names: Vec<&str> = flown
+        .iter()
+        .map(|&i| base.controllers[i].name.as_str())
+        .collect();
     let s = run_seed(seed, run);
     let (scenario, sampled) = match spec.sample(base, seed, run) {
         Ok(x) => x,
-        Err((sampled, e)) => return Draw::Infeasible(infeasible(run, s, sampled, &e, c)),
+        Err((sampled, e)) => return Draw::Infeasible(infeasible(run, s, sampled, &e, &names)),
     };
     if let Err(e) = check_feasibility(&scenario) {
-        return Draw::Infeasible(infeasible(run, s, sampled, &e, c));
+        return Draw::Infeasible(infeasible(run, s, sampled, &e, &names));
+    }
+    let mut built = Vec::with_capacity(flown.len());
+    for &i in flown {
+        match scenario.controllers[i].build(&scenario) {
+            Ok(c) => built.push(c),
+            Err(message) => {
+                let e = ScenarioError {
+                    path: format!("controllers[{i}].params"),
+                    line: None,
+                    message,
+                };
+                return Draw::Infeasible(infeasible(run, s, sampled, &e, &names));
+            }
+        }
     }
     Draw::Feasible {
         run,
         seed: s,
         scenario: Box::new(scenario),
         sampled,
+        built,
     }
 }
 
@@ -155,45 +177,41 @@ pub(crate) fn rows_for_batch(
     flown: &[usize],
     table: Option<&TimeTable>,
 ) -> Vec<RunRow> {
-    let names: Vec<&str> = flown
-        .iter()
-        .map(|&i| base.controllers[i].name.as_str())
-        .collect();
     let draws: Vec<Draw> = runs
         .iter()
-        .map(|&run| draw(base, spec, seed, run, &names))
+        .map(|&run| draw(base, spec, seed, run, flown))
         .collect();
-    let feasible: Vec<&Scenario> = draws
+    let feasible: Vec<(&Scenario, &[BuiltController])> = draws
         .iter()
         .filter_map(|d| match d {
-            Draw::Feasible { scenario, .. } => Some(scenario.as_ref()),
+            Draw::Feasible {
+                scenario, built, ..
+            } => Some((scenario.as_ref(), built.as_slice())),
             Draw::Infeasible(_) => None,
         })
         .collect();
     // metrics[controller][feasible index]
     let metrics: Vec<Vec<RunMetrics>> = flown
         .iter()
-        .zip(&names)
-        .map(|(&c, name)| {
-            let built: Vec<BuiltController> =
-                feasible.iter().map(|s| s.controllers[c].build(s)).collect();
+        .enumerate()
+        .map(|(k, &c)| {
             let mut out = Vec::with_capacity(feasible.len());
-            for (chunk, cs) in feasible.chunks(LANES).zip(built.chunks(LANES)) {
-                let together = <[_; LANES]>::try_from(chunk).ok().and_then(|c| {
-                    let cs: Vec<&Backstepping> = cs
+            for chunk in feasible.chunks(LANES) {
+                let together = <[_; LANES]>::try_from(chunk).ok().and_then(|runs| {
+                    let cs: Vec<&Backstepping> = runs
                         .iter()
-                        .map(BuiltController::backstepping)
+                        .map(|(_, built)| built[k].backstepping())
                         .collect::<Option<_>>()?;
                     let cs: [&Backstepping; LANES] = cs.try_into().ok()?;
-                    run_metrics_lanes(c, cs, table)
+                    run_metrics_lanes(runs.map(|(s, _)| s), cs, table)
                 });
                 match together {
                     Some(m) => out.extend(m),
-                    None => out.extend(chunk.iter().zip(cs).map(|(s, c)| metrics_of(s, c))),
+                    None => out.extend(chunk.iter().map(|(s, built)| metrics_of(s, &built[k]))),
                 }
             }
             for m in &mut out {
-                m.controller = name.to_string();
+                m.controller = base.controllers[c].name.clone();
             }
             out
         })

@@ -3,6 +3,7 @@
 //! when the controller is built, so `[controller]` stays the one home of the shared gains,
 //! the barrier bounds (the scenario's constraints) and the controller's model of the plant.
 
+use super::registry::OwnController;
 use super::Scenario;
 use crate::control::{
     Backstepping, BacksteppingGains, BarrierKind, Controller, Eq28Form, LinearFeedback,
@@ -22,8 +23,8 @@ pub struct ControllerEntry {
     pub gains: GainOverrides,
 }
 
-/// A built-in controller kind.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A controller kind: built in, or registered ([`super::registry`]).
+#[derive(Debug, Clone, PartialEq)]
 pub enum ControllerKind {
     /// The proposed controller, barrier Lyapunov functions; `eq28` `None`: `[controller]`'s.
     Blf {
@@ -42,6 +43,13 @@ pub enum ControllerKind {
         /// Rates of the yaw chain's poles, 1/s.
         yaw_poles_per_s: [f64; 2],
     },
+    /// A kind a crate registered, with its `[controllers.params]`.
+    Registered {
+        /// The kind's name.
+        kind: String,
+        /// Its settings, read by its factory.
+        params: toml::Table,
+    },
 }
 
 /// The `linear` kind's poles without `poles_per_s`: four at −1 /s on each position chain,
@@ -52,13 +60,24 @@ pub const LINEAR_POLES_PER_S: [f64; 4] = [1.0; 4];
 /// paper's flight; 1.23 at −8 /s).
 pub const LINEAR_YAW_POLES_PER_S: [f64; 2] = [2.0; 2];
 
-/// A controller built from its entry: one of the built-in kinds.
-#[derive(Debug, Clone, PartialEq)]
+/// A controller built from its entry.
 pub enum BuiltController {
     /// `blf` or `backstepping`.
     Backstepping(Backstepping),
     /// `linear`.
     Linear(LinearFeedback),
+    /// A registered kind's.
+    Own(OwnController),
+}
+
+impl std::fmt::Debug for BuiltController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BuiltController::Backstepping(c) => c.fmt(f),
+            BuiltController::Linear(c) => c.fmt(f),
+            BuiltController::Own(c) => write!(f, "Own({})", c.name()),
+        }
+    }
 }
 
 impl BuiltController {
@@ -67,6 +86,7 @@ impl BuiltController {
         match self {
             BuiltController::Backstepping(c) => c,
             BuiltController::Linear(c) => c,
+            BuiltController::Own(c) => c.as_ref(),
         }
     }
 
@@ -74,18 +94,19 @@ impl BuiltController {
     pub fn backstepping(&self) -> Option<&Backstepping> {
         match self {
             BuiltController::Backstepping(c) => Some(c),
-            BuiltController::Linear(_) => None,
+            _ => None,
         }
     }
 }
 
 impl ControllerKind {
     /// As `kind` names it in a scenario file.
-    pub fn label(&self) -> &'static str {
+    pub fn label(&self) -> &str {
         match self {
             ControllerKind::Blf { .. } => "blf",
             ControllerKind::Backstepping { .. } => "backstepping",
             ControllerKind::Linear { .. } => "linear",
+            ControllerKind::Registered { kind, .. } => kind,
         }
     }
 }
@@ -126,21 +147,23 @@ impl ControllerEntry {
     }
 
     /// The controller, with `scenario`'s `[controller]` filling in what this entry leaves.
-    pub fn build(&self, scenario: &Scenario) -> BuiltController {
+    /// Only a registered kind's factory can refuse (with what it says): one whose scenario
+    /// validated builds unless the factory answers differently for the same input.
+    pub fn build(&self, scenario: &Scenario) -> Result<BuiltController, String> {
         let spec = &scenario.controller;
         let gains = self.gains.over(&spec.gains);
-        match self.kind {
-            ControllerKind::Blf { eq28 } => BuiltController::Backstepping(Backstepping {
+        Ok(match &self.kind {
+            &ControllerKind::Blf { eq28 } => BuiltController::Backstepping(Backstepping {
                 eq28: eq28.unwrap_or(spec.eq28),
                 ..Backstepping::proposed(spec.model, gains)
             }),
-            ControllerKind::Backstepping { barrier } => {
+            &ControllerKind::Backstepping { barrier } => {
                 BuiltController::Backstepping(Backstepping {
                     barrier: barrier.unwrap_or(spec.baseline),
                     ..Backstepping::baseline(spec.model, gains)
                 })
             }
-            ControllerKind::Linear {
+            &ControllerKind::Linear {
                 poles_per_s,
                 yaw_poles_per_s,
             } => BuiltController::Linear(LinearFeedback::with_poles(
@@ -150,7 +173,12 @@ impl ControllerEntry {
                 poles_per_s,
                 yaw_poles_per_s,
             )),
-        }
+            ControllerKind::Registered { kind, params } => {
+                let factory = super::registry::factory(kind)
+                    .ok_or_else(|| format!("no registered controller kind `{kind}`"))?;
+                BuiltController::Own(factory(scenario, params)?)
+            }
+        })
     }
 }
 

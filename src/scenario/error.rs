@@ -77,6 +77,10 @@ fn find_key<'a>(lines: impl Iterator<Item = (usize, &'a str)>, path: &str) -> Op
         let line = raw_line.split('#').next().unwrap_or("").trim();
         if line.starts_with('[') {
             let name = line.trim_matches(|c| c == '[' || c == ']').trim();
+            if name == path {
+                // The path names a table: its header.
+                return Some(i + 1);
+            }
             in_table = name == table;
             // Inline keys of a parent table (`force_m_s2 = {...}`) are not searched.
             continue;

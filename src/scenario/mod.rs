@@ -11,6 +11,7 @@ mod feasibility;
 mod files;
 pub mod keys;
 pub mod raw;
+pub mod registry;
 mod validate;
 
 pub use crate::control::layout::{barrier_index, error_label};
@@ -24,6 +25,7 @@ pub use feasibility::{
 };
 pub use files::{inline_csv, read_scenario_file, MAX_CSV_BYTES};
 pub use keys::Override;
+pub use registry::{Factory, OwnController, Registry, RegistryError};
 
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
 use crate::disturbance::Environment;

@@ -401,26 +401,15 @@ impl Default for RawController {
     }
 }
 
-/// A controller kind of `[[controllers]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RawControllerKind {
-    /// The proposed controller: barrier Lyapunov functions (Steps 1–6).
-    Blf,
-    /// The same backstepping with quadratic (or unit) Lyapunov terms: the paper's baseline.
-    Backstepping,
-    /// The observers and linearization with linear feedback on each chain.
-    Linear,
-}
-
 /// One `[[controllers]]` entry.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawControllerEntry {
     /// Directory name, legend and column of this controller in every output.
     pub name: String,
-    /// What it is.
-    pub kind: RawControllerKind,
+    /// What it is: `blf`, `backstepping`, `linear` or a registered kind
+    /// ([`super::registry`]).
+    pub kind: String,
     /// Eq. (28) form (`blf` only; absent: `[controller].eq28`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eq28: Option<Eq28Form>,
@@ -437,6 +426,9 @@ pub struct RawControllerEntry {
     /// `[controllers.gains]`: gains of `[controller]` this controller sets otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<RawGains>,
+    /// `[controllers.params]`: a registered kind's settings, read by its factory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params: Option<toml::Table>,
 }
 
 /// `[controllers.gains]`: any of `[controller]`'s gains (the barrier bounds are the
@@ -464,21 +456,19 @@ pub struct RawGains {
 /// The controllers of a scenario without `[[controllers]]`: the paper's pair, `blf` and
 /// `backstepping`, configured by `[controller]`.
 pub fn default_controllers() -> Vec<RawControllerEntry> {
-    [
-        ("blf", RawControllerKind::Blf),
-        ("backstepping", RawControllerKind::Backstepping),
-    ]
-    .into_iter()
-    .map(|(name, kind)| RawControllerEntry {
-        name: name.into(),
-        kind,
-        eq28: None,
-        barrier: None,
-        poles_per_s: None,
-        yaw_poles_per_s: None,
-        gains: None,
-    })
-    .collect()
+    ["blf", "backstepping"]
+        .into_iter()
+        .map(|name| RawControllerEntry {
+            name: name.into(),
+            kind: name.into(),
+            eq28: None,
+            barrier: None,
+            poles_per_s: None,
+            yaw_poles_per_s: None,
+            gains: None,
+            params: None,
+        })
+        .collect()
 }
 
 /// Integrator names.

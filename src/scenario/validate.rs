@@ -344,7 +344,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         settling_time_s: c.non_negative("metrics.settling_time_s", m.settling_time_s)?,
         tolerance_m: c.positive("metrics.tolerance_m", m.tolerance_m)?,
     };
-    Ok(Scenario {
+    let scenario = Scenario {
         notes,
         overrides: Vec::new(),
         name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
@@ -381,7 +381,9 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         metrics,
         sampled_comparison,
         source: text.to_string(),
-    })
+    };
+    controllers::check_registered(&c, &scenario)?;
+    Ok(scenario)
 }
 
 /// `[controller_model]`: the plant's parameters with the keys the table overrides.

@@ -7,8 +7,8 @@ use crate::scenario::controllers::{
     ControllerEntry, ControllerKind, GainOverrides, LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S,
     MAX_CONTROLLERS,
 };
-use crate::scenario::raw::{default_controllers, RawControllerEntry, RawControllerKind, RawGains};
-use crate::scenario::ScenarioError;
+use crate::scenario::raw::{default_controllers, RawControllerEntry, RawGains};
+use crate::scenario::{registry, Scenario, ScenarioError};
 
 /// Longest controller name, characters.
 const MAX_NAME: usize = 32;
@@ -99,34 +99,52 @@ fn only_for(
     Ok(())
 }
 
+/// Refuses the keys of the kinds `r` is not: `mine` lists those it takes.
+fn foreign_keys(
+    c: &Checker,
+    path: &str,
+    r: &RawControllerEntry,
+    mine: &[&str],
+) -> Result<(), ScenarioError> {
+    let owners = [
+        (
+            "eq28",
+            r.eq28.is_some(),
+            "kind = \"blf\" (the baseline's Eq. (28) is the corrected one)",
+        ),
+        (
+            "barrier",
+            r.barrier.is_some(),
+            "kind = \"backstepping\" (a blf's Lyapunov terms are its barriers)",
+        ),
+        ("poles_per_s", r.poles_per_s.is_some(), "kind = \"linear\""),
+        (
+            "yaw_poles_per_s",
+            r.yaw_poles_per_s.is_some(),
+            "kind = \"linear\"",
+        ),
+        (
+            "params",
+            r.params.is_some(),
+            "a registered kind (the built-in kinds take their own keys)",
+        ),
+    ];
+    for (key, given, owner) in owners {
+        if !mine.contains(&key) {
+            only_for(c, path, key, given, owner)?;
+        }
+    }
+    Ok(())
+}
+
 fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKind, ScenarioError> {
-    let linear_keys = r.poles_per_s.is_some() || r.yaw_poles_per_s.is_some();
-    let key = if r.poles_per_s.is_some() {
-        "poles_per_s"
-    } else {
-        "yaw_poles_per_s"
-    };
-    match r.kind {
-        RawControllerKind::Blf => {
-            only_for(
-                c,
-                path,
-                "barrier",
-                r.barrier.is_some(),
-                "kind = \"backstepping\": a blf's Lyapunov terms are its barriers",
-            )?;
-            only_for(c, path, key, linear_keys, "kind = \"linear\"")?;
+    match r.kind.as_str() {
+        "blf" => {
+            foreign_keys(c, path, r, &["eq28"])?;
             Ok(ControllerKind::Blf { eq28: r.eq28 })
         }
-        RawControllerKind::Backstepping => {
-            only_for(
-                c,
-                path,
-                "eq28",
-                r.eq28.is_some(),
-                "kind = \"blf\" (the baseline's Eq. (28) is the corrected one)",
-            )?;
-            only_for(c, path, key, linear_keys, "kind = \"linear\"")?;
+        "backstepping" => {
+            foreign_keys(c, path, r, &["barrier"])?;
             if r.barrier == Some(BarrierKind::Logarithmic) {
                 return Err(c.fail(
                     &format!("{path}.barrier"),
@@ -135,68 +153,102 @@ fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKin
             }
             Ok(ControllerKind::Backstepping { barrier: r.barrier })
         }
-        RawControllerKind::Linear => {
-            only_for(c, path, "eq28", r.eq28.is_some(), "kind = \"blf\"")?;
-            only_for(
-                c,
-                path,
-                "barrier",
-                r.barrier.is_some(),
-                "kind = \"backstepping\"",
-            )?;
-            if let Some(g) = &r.gains {
-                let backstepping_gain = [
-                    ("k", g.k.is_some()),
-                    ("epsilon", g.epsilon.is_some()),
-                    ("lambda_s", g.lambda_s.is_some()),
-                ]
-                .into_iter()
-                .find(|(_, given)| *given);
-                if let Some((gain, _)) = backstepping_gain {
-                    return Err(c.fail(
-                        &format!("{path}.gains.{gain}"),
-                        "a gain of the backstepping steps; a linear controller takes l1_per_s and l2_per_s (its observers) here and its feedback from poles_per_s".into(),
-                    ));
-                }
+        "linear" => linear(c, path, r),
+        other if registry::factory(other).is_some() => {
+            foreign_keys(c, path, r, &["params"])?;
+            if r.gains.is_some() {
+                return Err(c.fail(
+                    &format!("{path}.gains"),
+                    "applies to the built-in kinds; a registered kind takes its settings from [controllers.params]".into(),
+                ));
             }
-            let poles = |key: &str,
-                         v: &Option<Vec<f64>>,
-                         default: &[f64]|
-             -> Result<Vec<f64>, ScenarioError> {
-                let v = v.clone().unwrap_or_else(|| default.to_vec());
-                if v.len() != default.len() {
-                    return Err(c.fail(
-                        &format!("{path}.{key}"),
-                        format!(
-                            "needs exactly {} pole rates, got {}",
-                            default.len(),
-                            v.len()
-                        ),
-                    ));
-                }
-                for (i, p) in v.iter().enumerate() {
-                    c.within(
-                        &format!("{path}.{key}[{i}]"),
-                        *p,
-                        1e-3,
-                        1e3,
-                        "1/s (the poles −p_i lie in the left half-plane)",
-                    )?;
-                }
-                Ok(v)
-            };
-            let p = poles("poles_per_s", &r.poles_per_s, &LINEAR_POLES_PER_S)?;
-            let q = poles(
-                "yaw_poles_per_s",
-                &r.yaw_poles_per_s,
-                &LINEAR_YAW_POLES_PER_S,
-            )?;
-            Ok(ControllerKind::Linear {
-                poles_per_s: [p[0], p[1], p[2], p[3]],
-                yaw_poles_per_s: [q[0], q[1]],
+            Ok(ControllerKind::Registered {
+                kind: other.to_string(),
+                params: r.params.clone().unwrap_or_default(),
             })
         }
+        other => {
+            let registered: String = registry::registered_kinds()
+                .iter()
+                .map(|k| format!(", {k}"))
+                .collect();
+            Err(c.fail(
+                &format!("{path}.kind"),
+                format!("unknown controller kind `{other}`: the kinds are blf, backstepping, linear{registered}"),
+            ))
+        }
     }
+}
+
+/// `kind = "linear"`: its poles, and of `[controllers.gains]` the observers' only.
+fn linear(
+    c: &Checker,
+    path: &str,
+    r: &RawControllerEntry,
+) -> Result<ControllerKind, ScenarioError> {
+    foreign_keys(c, path, r, &["poles_per_s", "yaw_poles_per_s"])?;
+    if let Some(g) = &r.gains {
+        let backstepping_gain = [
+            ("k", g.k.is_some()),
+            ("epsilon", g.epsilon.is_some()),
+            ("lambda_s", g.lambda_s.is_some()),
+        ]
+        .into_iter()
+        .find(|(_, given)| *given);
+        if let Some((gain, _)) = backstepping_gain {
+            return Err(c.fail(
+                &format!("{path}.gains.{gain}"),
+                "a gain of the backstepping steps; a linear controller takes l1_per_s and l2_per_s (its observers) here and its feedback from poles_per_s".into(),
+            ));
+        }
+    }
+    let poles =
+        |key: &str, v: &Option<Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
+            let v = v.clone().unwrap_or_else(|| default.to_vec());
+            if v.len() != default.len() {
+                return Err(c.fail(
+                    &format!("{path}.{key}"),
+                    format!(
+                        "needs exactly {} pole rates, got {}",
+                        default.len(),
+                        v.len()
+                    ),
+                ));
+            }
+            for (i, p) in v.iter().enumerate() {
+                c.within(
+                    &format!("{path}.{key}[{i}]"),
+                    *p,
+                    1e-3,
+                    1e3,
+                    "1/s (the poles −p_i lie in the left half-plane)",
+                )?;
+            }
+            Ok(v)
+        };
+    let p = poles("poles_per_s", &r.poles_per_s, &LINEAR_POLES_PER_S)?;
+    let q = poles(
+        "yaw_poles_per_s",
+        &r.yaw_poles_per_s,
+        &LINEAR_YAW_POLES_PER_S,
+    )?;
+    Ok(ControllerKind::Linear {
+        poles_per_s: [p[0], p[1], p[2], p[3]],
+        yaw_poles_per_s: [q[0], q[1]],
+    })
+}
+
+/// Each registered kind's factory on the validated `scenario`: what it refuses names the
+/// entry's `params`.
+pub(super) fn check_registered(c: &Checker, scenario: &Scenario) -> Result<(), ScenarioError> {
+    for (i, entry) in scenario.controllers.iter().enumerate() {
+        if matches!(entry.kind, ControllerKind::Registered { .. }) {
+            if let Err(e) = entry.build(scenario) {
+                return Err(c.fail(&format!("controllers[{i}].params"), e));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn gains(c: &Checker, path: &str, g: &RawGains) -> Result<GainOverrides, ScenarioError> {
