@@ -1,6 +1,8 @@
 //! `kind = "linear"`: the observers and linearization with linear feedback, against the
 //! closed loop's transfer function (`docs/derivation.md` §10) and as a scenario's entry.
 
+mod common;
+
 use helictl::control::gains_of_poles;
 use helictl::experiment::{run_comparison, run_kept};
 use helictl::scenario::{ControllerKind, Scenario};
@@ -20,26 +22,9 @@ fn gains_are_the_coefficients_of_the_pole_polynomial() {
 /// A hover at its setpoint under d1 = [A sin ωt, 0, 0] (no other disturbance), flown by
 /// the linear controller alone with poles `p` and observer gain l1.
 fn hover(amplitude: f64, rate: f64, poles: [f64; 4], l1: f64) -> String {
+    let force = format!("[{{ amplitude = {amplitude}, angular_rate_rad_s = {rate} }}]");
     format!(
-        r#"
-[initial]
-position_m = [0.0, 0.0, -5.0]
-attitude_rad = [0.0, 0.0, 0.0]
-
-[reference]
-kind = "setpoint"
-position_m = [0.0, 0.0, -5.0]
-
-[disturbance.force_m_s2]
-x = [{{ amplitude = {amplitude}, angular_rate_rad_s = {rate} }}]
-y = []
-z = []
-
-[disturbance.moment_n_m]
-x = []
-y = []
-z = []
-
+        r#"{}
 [controller]
 l1_per_s = {l1}
 
@@ -51,7 +36,11 @@ poles_per_s = [{}, {}, {}, {}]
 [simulation]
 horizon_s = 60.0
 "#,
-        poles[0], poles[1], poles[2], poles[3]
+        common::hover_at(-5.0, &force),
+        poles[0],
+        poles[1],
+        poles[2],
+        poles[3]
     )
 }
 

@@ -2,32 +2,18 @@
 //! the specification's σ and autocorrelations (issue #19's numbers). The field alone is
 //! tested in `tests/dryden_field.rs`; here the helicopter flies through it.
 
+mod common;
+
 use helictl::disturbance::dryden::{intensities_m_s, scales_m};
 use helictl::experiment::run_kept;
 use helictl::scenario::Scenario;
 use std::sync::atomic::AtomicBool;
 
-const HOVER: &str = r#"
-name = "turbulent-hover"
-
-[initial]
-position_m = [0.0, 0.0, 10.0]
-attitude_rad = [0.0, 0.0, 0.0]
-
-[reference]
-kind = "setpoint"
-position_m = [0.0, 0.0, 10.0]
-
-[disturbance.force_m_s2]
-x = []
-y = []
-z = []
-
-[disturbance.moment_n_m]
-x = []
-y = []
-z = []
-
+/// The hover, in a mean wind of 8 m/s at 20 ft, flown by the baseline (which has no
+/// barrier to stop at in the gusts of a long flight).
+fn hover() -> String {
+    common::hover_at(10.0, "[]")
+        + r#"
 [wind]
 speed_20ft_m_s = 8.0
 direction_rad = 0.0
@@ -48,7 +34,8 @@ integrator = "rk4"
 step_s = 0.01
 horizon_s = 6000.0
 output_rate_hz = 10.0
-"#;
+"#
+}
 
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
@@ -69,7 +56,7 @@ fn autocorrelation(x: &[f64], lag: usize) -> f64 {
 
 #[test]
 fn a_long_hover_logs_the_specifications_statistics() {
-    let scenario = Scenario::from_toml(HOVER).unwrap();
+    let scenario = Scenario::from_toml(&hover()).unwrap();
     let built = scenario.controllers[0].build(&scenario).unwrap();
     let run = run_kept(&scenario, built.controller(), &AtomicBool::new(false)).unwrap();
     assert!(

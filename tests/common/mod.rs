@@ -129,3 +129,30 @@ pub fn assert_same_tree(a: &std::path::Path, b: &std::path::Path) {
         );
     }
 }
+
+/// A hover at rest, level, at its setpoint (0, 0, `z_m`) (z down), with d1 = [`force_x`,
+/// 0, 0] (a TOML list of sinusoids, `[]` for none) and no moment: the start of a scenario
+/// whose other tables follow.
+pub fn hover_at(z_m: f64, force_x: &str) -> String {
+    format!(
+        r#"
+[initial]
+position_m = [0.0, 0.0, {z_m:?}]
+attitude_rad = [0.0, 0.0, 0.0]
+
+[reference]
+kind = "setpoint"
+position_m = [0.0, 0.0, {z_m:?}]
+
+[disturbance.force_m_s2]
+x = {force_x}
+y = []
+z = []
+
+[disturbance.moment_n_m]
+x = []
+y = []
+z = []
+"#
+    )
+}
