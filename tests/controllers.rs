@@ -302,3 +302,22 @@ fn montecarlo_flies_every_controller_on_the_same_draws() {
         "{e}"
     );
 }
+
+/// The start is checked against the first BLF's own gains; a scenario without a BLF has no
+/// barrier to start inside and is reported, not refused.
+#[test]
+fn the_start_is_judged_by_the_first_blf() {
+    let steep = "[[controllers]]\nname = \"blf\"\nkind = \"blf\"\n[controllers.gains]\nk = [0.01, 0.42, 0.22, 0.059, 3.5, 3.3]\n";
+    let e = run_comparison(&Scenario::from_toml(&paper_plus(steep, 1.0)).unwrap()).unwrap_err();
+    assert_eq!(e.path, "controller.bounds.kb2_m_s[0]", "{e}");
+    // Its e2x(0) = −α1(0): with k1 = 0.01, e1x(0) = −8 m and kb1 = 10 m,
+    // α1 = 0.01 · 36 · 8 + (1/2)(8/36) = 2.991 m/s.
+    assert!(e.message.contains("2.991"), "{e}");
+    let tight = paper_plus(&entries(&[("backstepping", "backstepping")]), 1.0)
+        .replace("kb2_m_s = [2.4, 2.4, 2.4]", "kb2_m_s = [1.0, 1.0, 1.0]");
+    let c = run_comparison(&Scenario::from_toml(&tight).unwrap()).unwrap();
+    let e2x = &c.feasibility.entries[3];
+    assert_eq!((e2x.name.as_str(), e2x.bound), ("e2[x]", 1.0));
+    assert!(e2x.usage() > 1.0);
+    assert!(c.run("backstepping").unwrap().metrics.stop_time_s.is_none());
+}

@@ -49,9 +49,22 @@ pub(super) fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
     let spec = MonteCarloSpec::from_toml(&scenario.source)
         .and_then(|spec| spec.check(&scenario, &scenario.source).map(|()| spec))
         .with_context(|| format!("invalid scenario {}", path.display()))?;
-    say!("scenario `{}` is valid; barriers at t = 0:", scenario.name);
+    let flown: Vec<String> = scenario
+        .controllers
+        .iter()
+        .map(|c| format!("{} ({})", c.name, c.kind.label()))
+        .collect();
+    say!(
+        "scenario `{}` is valid; it flies {}",
+        scenario.name,
+        flown.join(", ")
+    );
     for note in &scenario.notes {
         say!("  WARNING: {note}");
+    }
+    match scenario.first_blf() {
+        Some(i) => say!("barriers at t = 0 of {}:", scenario.controllers[i].name),
+        None => say!("barriers at t = 0 (no blf controller flies: reported, not required):"),
     }
     for e in &feasibility.entries {
         say!(

@@ -33,11 +33,21 @@ pub struct Feasibility {
     pub entries: Vec<FeasibilityEntry>,
 }
 
+/// The BLF controller whose barriers the start is checked against: the scenario's first
+/// (its own gains and Eq. (28) form), else the paper's with `[controller]`'s.
+fn judged_blf(scenario: &Scenario) -> crate::control::Backstepping {
+    scenario
+        .first_blf()
+        .and_then(|i| scenario.controllers[i].build(scenario).ok())
+        .and_then(|c| c.backstepping().copied())
+        .unwrap_or_else(|| scenario.proposed_controller())
+}
+
 /// What the proposed controller sees at t = 0 with `bounds`: the run's own first controller
 /// evaluation (its initial filter states, the sensors' bias and, for sampled data, the first
 /// noise draw). `Err` is the cause the run would stop with there.
 fn errors_at_start(scenario: &Scenario, bounds: &BarrierBounds) -> Result<[f64; 14], StopCause> {
-    let mut controller = scenario.proposed_controller();
+    let mut controller = judged_blf(scenario);
     controller.gains.bounds = *bounds;
     let cl = scenario.closed_loop(&controller);
     let y0 = cl.initial_state(0.0, &scenario.initial)?;
@@ -152,14 +162,31 @@ fn from_array(a: &[f64; 14]) -> BarrierBounds {
     }
 }
 
-/// e1(0)..e6(0) of the proposed controller as its run's first evaluation computes them, or
-/// the refusal of an infeasible start naming every infeasible barrier (the first one's
-/// bound as the key) and the smallest bound each needs.
+/// e1(0)..e6(0) of the scenario's first BLF controller (else the paper's) as its run's
+/// first evaluation computes them, or the refusal of an infeasible start naming every
+/// infeasible barrier (the first one's bound as the key) and the smallest bound each needs.
+/// A scenario that flies no BLF is not refused: it has no barrier to start inside.
 pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioError> {
     let s = start(scenario, SUGGESTED_MARGIN)?;
     let Some(first) = s.infeasible.first() else {
         return Ok(Feasibility { entries: s.entries });
     };
+    if scenario.first_blf().is_none() {
+        // No controller of the scenario has barriers to start inside: the start is
+        // reported against the scenario's bounds (usage ≥ 1 where a BLF could not start),
+        // not refused.
+        let original = scenario.controller.gains.bounds.to_array();
+        let entries = s
+            .entries
+            .into_iter()
+            .enumerate()
+            .map(|(i, e)| FeasibilityEntry {
+                bound: original[i],
+                ..e
+            })
+            .collect();
+        return Ok(Feasibility { entries });
+    }
     let all: Vec<String> = s
         .infeasible
         .iter()
