@@ -345,6 +345,6 @@ pub(super) fn write_study_files(
         &serde_json::to_vec_pretty(&file)?,
     )?;
     write_new(&dir.join("scenario.toml"), scenario_toml.as_bytes())?;
-    crate::plot::montecarlo_figures(summary, &dir.join("figures"))?;
+    crate::plot::montecarlo_figures(&summary.values(), &dir.join("figures"))?;
     Ok(s)
 }

@@ -441,7 +441,7 @@ pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summ
         &tx.path().join("summary.json"),
         &serde_json::to_vec_pretty(&summary)?,
     )?;
-    crate::plot::montecarlo_figures(&builder, &tx.path().join("figures"))?;
+    crate::plot::montecarlo_figures(&builder.values(), &tx.path().join("figures"))?;
     tx.commit()?;
     Ok(summary)
 }

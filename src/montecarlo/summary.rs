@@ -2,7 +2,7 @@
 //! merge of shards summarises exactly like one run).
 
 use super::RunRow;
-use crate::output::metrics::Status;
+use crate::output::metrics::{distribution, Status};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -99,17 +99,7 @@ pub fn worst_error_after_settling(row: &RunRow) -> f64 {
         .fold(f64::NAN, f64::max)
 }
 
-/// The metrics whose distributions are summarised and drawn, with `worst_error_after_settling`
-/// as the first.
-pub const DISTRIBUTIONS: [&str; 7] = [
-    "max_abs_e1_after_settling_worst_axis_m",
-    "max_usage",
-    "peak_thrust_accel_n_s2",
-    "peak_tail_thrust_n",
-    "peak_flapping_rad_0",
-    "peak_flapping_rad_1",
-    "peak_torque_n_m",
-];
+pub use crate::output::metrics::DISTRIBUTIONS;
 
 /// One controller's counts and the values of its [`DISTRIBUTIONS`], run by run.
 #[derive(Debug, Clone, Default)]
@@ -138,6 +128,15 @@ pub struct SummaryBuilder {
 }
 
 impl SummaryBuilder {
+    /// Each controller's name and values of the [`DISTRIBUTIONS`], in the order first seen
+    /// (what the distribution figures draw).
+    pub fn values(&self) -> Vec<(&str, &[Vec<f64>; DISTRIBUTIONS.len()])> {
+        self.controllers
+            .iter()
+            .map(|(name, t)| (name.as_str(), &t.values))
+            .collect()
+    }
+
     /// Takes in one row.
     pub fn push(&mut self, r: &RunRow) {
         if self.current.as_ref().is_none_or(|(run, _)| *run != r.run) {
@@ -177,7 +176,7 @@ impl SummaryBuilder {
             *t.stops.entry(kind).or_insert(0) += 1;
         }
         for (k, key) in DISTRIBUTIONS.iter().enumerate() {
-            t.values[k].push(if k == 0 {
+            t.values[k].push(if k == distribution::WORST_ERROR_AFTER_SETTLING {
                 worst_error_after_settling(r)
             } else {
                 num(r, key)

@@ -2,7 +2,8 @@
 
 use super::panels::drawing_error;
 use super::{controller_color, render_png_svg, Drawable, LIMIT};
-use crate::montecarlo::{SummaryBuilder, DISTRIBUTIONS};
+use crate::output::metrics::distribution::*;
+use crate::output::metrics::DISTRIBUTIONS;
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -118,17 +119,19 @@ impl Drawable for Hist<'_> {
     }
 }
 
+/// One controller's name and its values of each of the [`DISTRIBUTIONS`], run by run
+/// (`montecarlo::SummaryBuilder::values`).
+pub type ControllerValues<'a> = (&'a str, &'a [Vec<f64>; DISTRIBUTIONS.len()]);
+
 /// Draws the distribution figures of a Monte Carlo study into `dir` (new files): the
 /// worst-axis error after settling and the barrier usage as histograms, the key metrics as
 /// box plots, one series per controller. Returns the PNG paths.
-pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<PathBuf>> {
-    let series = |key: &str| -> Vec<Series> {
-        let k = DISTRIBUTIONS.iter().position(|d| *d == key).unwrap_or(0);
-        summary
-            .controllers
+pub fn montecarlo_figures(controllers: &[ControllerValues], dir: &Path) -> Result<Vec<PathBuf>> {
+    let series = |k: usize| -> Vec<Series> {
+        controllers
             .iter()
             .enumerate()
-            .map(|(i, (c, t))| (c.clone(), controller_color(i), t.values[k].clone()))
+            .map(|(i, (c, values))| (c.to_string(), controller_color(i), values[k].clone()))
             .collect()
     };
     let figures = [
@@ -138,7 +141,7 @@ pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<Pa
                 title: "Monte Carlo — worst-axis max |e1| after the settling time",
                 x_label: "max |e1| after settling [m]",
                 limit: None,
-                series: series(DISTRIBUTIONS[0]),
+                series: series(WORST_ERROR_AFTER_SETTLING),
             },
         ),
         (
@@ -147,7 +150,7 @@ pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<Pa
                 title: "Monte Carlo — largest barrier usage |e|/kb of each run",
                 x_label: "max |e|/kb [-]",
                 limit: Some(1.0),
-                series: series("max_usage"),
+                series: series(MAX_USAGE),
             },
         ),
     ];
@@ -160,8 +163,8 @@ pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<Pa
     let boxes = Boxes {
         panels: BOX_METRICS
             .iter()
-            .map(|(key, label)| {
-                let mut per_controller = series(key);
+            .map(|(k, label)| {
+                let mut per_controller = series(*k);
                 for s in &mut per_controller {
                     s.2.retain(|v| v.is_finite());
                 }
@@ -175,14 +178,14 @@ pub fn montecarlo_figures(summary: &SummaryBuilder, dir: &Path) -> Result<Vec<Pa
     Ok(out)
 }
 
-/// Key metrics for the box plots: (entry of [`DISTRIBUTIONS`], axis label).
-const BOX_METRICS: [(&str, &str); 6] = [
-    (DISTRIBUTIONS[0], "max |e1| after settling [m]"),
-    ("max_usage", "max |e|/kb [-]"),
-    ("peak_thrust_accel_n_s2", "peak |T_M2| [N/s²]"),
-    ("peak_tail_thrust_n", "peak |T_T| [N]"),
-    ("peak_flapping_rad_0", "peak |a| [rad]"),
-    ("peak_flapping_rad_1", "peak |b| [rad]"),
+/// Key metrics for the box plots: (index into [`DISTRIBUTIONS`], axis label).
+const BOX_METRICS: [(usize, &str); 6] = [
+    (WORST_ERROR_AFTER_SETTLING, "max |e1| after settling [m]"),
+    (MAX_USAGE, "max |e|/kb [-]"),
+    (PEAK_THRUST_ACCEL, "peak |T_M2| [N/s²]"),
+    (PEAK_TAIL_THRUST, "peak |T_T| [N]"),
+    (PEAK_FLAP_A, "peak |a| [rad]"),
+    (PEAK_FLAP_B, "peak |b| [rad]"),
 ];
 
 /// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.

@@ -13,7 +13,7 @@ mod table;
 mod wind;
 
 pub use figures::{render_figures, Figure, FIGURES, SAMPLED_FIGURE};
-pub use histogram::montecarlo_figures;
+pub use histogram::{montecarlo_figures, ControllerValues};
 pub use report::write_report;
 pub use table::RunTable;
 pub use wind::WIND_FIGURE;

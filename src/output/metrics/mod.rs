@@ -198,4 +198,33 @@ impl PartialEq<&str> for Status {
 }
 pub use accumulator::MetricsAccumulator;
 
+/// The metrics whose distributions a Monte Carlo summarises (`summary.json`) and draws, by
+/// their key in `runs.csv` ([`distribution`] names the indices); the first is the worst
+/// axis of `max_abs_e1_after_settling_m`.
+pub const DISTRIBUTIONS: [&str; 7] = [
+    "max_abs_e1_after_settling_worst_axis_m",
+    "max_usage",
+    "peak_thrust_accel_n_s2",
+    "peak_tail_thrust_n",
+    "peak_flapping_rad_0",
+    "peak_flapping_rad_1",
+    "peak_torque_n_m",
+];
+
+/// Indices into [`DISTRIBUTIONS`].
+pub mod distribution {
+    /// Worst axis of max |e1| after the settling time, m.
+    pub const WORST_ERROR_AFTER_SETTLING: usize = 0;
+    /// Largest barrier usage |e|/kb.
+    pub const MAX_USAGE: usize = 1;
+    /// Peak |T_M2|, N/s².
+    pub const PEAK_THRUST_ACCEL: usize = 2;
+    /// Peak |T_T|, N.
+    pub const PEAK_TAIL_THRUST: usize = 3;
+    /// Peak |a|, rad.
+    pub const PEAK_FLAP_A: usize = 4;
+    /// Peak |b|, rad.
+    pub const PEAK_FLAP_B: usize = 5;
+}
+
 mod accumulator;
