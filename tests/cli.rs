@@ -222,3 +222,83 @@ fn the_readme_replay_example_works() {
     assert!(csv.lines().nth(1).unwrap().starts_with("0,0,0,-10,"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A scenario's controllers through the command line: `run` writes one directory and one
+/// column each, `check` lists them, `montecarlo --controllers` selects by name and refuses
+/// a name the scenario lacks, naming those it has.
+#[test]
+fn the_command_line_flies_a_scenarios_controllers() {
+    let dir = scratch("controllers");
+    let scenario = dir.join("three.toml");
+    let montecarlo = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
+    std::fs::write(
+        &scenario,
+        montecarlo.replace("controller_rate_hz = 1000.0", "controller_rate_hz = 1000.0\nhorizon_s = 1.0")
+            + "\n[[controllers]]\nname = \"blf\"\nkind = \"blf\"\n\n[[controllers]]\nname = \"unit\"\nkind = \"backstepping\"\nbarrier = \"unit\"\n\n[[controllers]]\nname = \"lin\"\nkind = \"linear\"\n",
+    )
+    .unwrap();
+    let path = scenario.to_str().unwrap();
+    let check = helictl(&["check", path]);
+    assert!(check.status.success(), "{}", text(&check.stderr));
+    assert!(text(&check.stdout).contains("flies blf (blf), unit (backstepping), lin (linear)"));
+
+    let out = dir.join("run");
+    let run = helictl(&["run", path, "--no-plots", "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let header = text(&run.stdout)
+        .lines()
+        .find(|l| l.starts_with("metric"))
+        .map(str::to_string)
+        .unwrap();
+    for name in ["blf", "unit", "lin"] {
+        assert!(header.contains(name), "{header}");
+        assert!(out.join(name).join("timeseries.csv").is_file(), "{name}");
+    }
+
+    let mc = dir.join("mc");
+    let chosen = helictl(&[
+        "montecarlo",
+        path,
+        "--runs",
+        "3",
+        "--controllers",
+        "lin,blf",
+        "--out",
+        mc.to_str().unwrap(),
+    ]);
+    assert!(chosen.status.success(), "{}", text(&chosen.stderr));
+    let rows = std::fs::read_to_string(mc.join("runs.csv")).unwrap();
+    let controllers: Vec<&str> = rows
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap())
+        .collect();
+    assert_eq!(
+        controllers,
+        ["blf", "lin"].repeat(3),
+        "the scenario's order"
+    );
+    let summary = std::fs::read_to_string(mc.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"controllers\": \"lin,blf\""),
+        "{summary}"
+    );
+
+    let unknown = helictl(&[
+        "montecarlo",
+        path,
+        "--runs",
+        "3",
+        "--controllers",
+        "lqr",
+        "--out",
+        dir.join("mc2").to_str().unwrap(),
+    ]);
+    assert_eq!(unknown.status.code(), Some(1));
+    let e = text(&unknown.stderr);
+    assert!(
+        e.contains("no controller `lqr`") && e.contains("blf, unit, lin"),
+        "{e}"
+    );
+    assert!(!dir.join("mc2").exists(), "nothing written");
+}
