@@ -5,6 +5,7 @@
 //!
 //! State layout (16): δ1 [0..3], δ2 [3..6], x2c [6..9], x3c [9..12], x4c [12..15], x6c [15].
 
+use super::{set_vec, vec_at, DELTA1, DELTA2};
 use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
 use super::{Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
@@ -13,24 +14,10 @@ use crate::num::{tr_mul, Checks, Real, M3, V3};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
-const DELTA1: usize = 0;
-const DELTA2: usize = 3;
 const X2C: usize = 6;
 const X3C: usize = 9;
 const X4C: usize = 12;
 const X6C: usize = 15;
-
-#[inline(always)]
-fn vec_at<T: Real>(s: &[T], i: usize) -> V3<T> {
-    V3::new(s[i], s[i + 1], s[i + 2])
-}
-
-#[inline(always)]
-fn set_vec<T: Real>(s: &mut [T], i: usize, v: &V3<T>) {
-    s[i] = v[0];
-    s[i + 1] = v[1];
-    s[i + 2] = v[2];
-}
 
 /// One [`Backstepping`] controller per lane, as Steps 1–6 compute with it: its model, gains
 /// and bounds over `T`, with the squares and halves the equations use taken once.

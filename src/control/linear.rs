@@ -2,6 +2,7 @@
 //! observers, Eq. (7) and (9), and its linearization, Eq. (5)–(6), closed by linear feedback
 //! on each chain of integrators, with no barriers and no filters (`docs/derivation.md` §10).
 
+use super::{set_vec, vec_at, DELTA1, DELTA2};
 use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
 use crate::control::BarrierBounds;
 use crate::linearization::{ExtendedInput, Linearization};
@@ -9,10 +10,6 @@ use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
-
-/// Where the observer states sit in [`ControllerState`]: δ1 at 0..3, δ2 at 3..6.
-const DELTA1: usize = 0;
-const DELTA2: usize = 3;
 
 /// Linear feedback on the linearized outputs with the observers' estimates compensated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,16 +77,6 @@ impl LinearFeedback {
     }
 }
 
-fn vec_at(s: &ControllerState, i: usize) -> Vec3 {
-    Vec3::new(s[i], s[i + 1], s[i + 2])
-}
-
-fn set_vec(s: &mut ControllerState, i: usize, v: &Vec3) {
-    s[i] = v.x;
-    s[i + 1] = v.y;
-    s[i + 2] = v.z;
-}
-
 impl Controller for LinearFeedback {
     fn name(&self) -> &str {
         "linear"
@@ -106,9 +93,13 @@ impl Controller for LinearFeedback {
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
         let (force, moment) = self.observers();
         let mut state = ControllerState::zeros();
-        set_vec(&mut state, DELTA1, &force.initial_state(&lin.outputs.x2));
         set_vec(
-            &mut state,
+            state.as_mut_slice(),
+            DELTA1,
+            &force.initial_state(&lin.outputs.x2),
+        );
+        set_vec(
+            state.as_mut_slice(),
             DELTA2,
             &moment.initial_state(&plant.body_rate_rad_s),
         );
@@ -130,8 +121,8 @@ impl Controller for LinearFeedback {
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
         let x = &lin.outputs;
         let (force, moment) = self.observers();
-        let d1_hat = force.estimate(&vec_at(state, DELTA1), &x.x2);
-        let d2_hat = moment.estimate(&vec_at(state, DELTA2), &plant.body_rate_rad_s);
+        let d1_hat = force.estimate(&vec_at(state.as_slice(), DELTA1), &x.x2);
+        let d2_hat = moment.estimate(&vec_at(state.as_slice(), DELTA2), &plant.body_rate_rad_s);
         let command = match applied {
             Some(a) => *a,
             None => {
@@ -145,12 +136,12 @@ impl Controller for LinearFeedback {
         };
         let mut state_derivative = ControllerState::zeros();
         set_vec(
-            &mut state_derivative,
+            state_derivative.as_mut_slice(),
             DELTA1,
             &force.derivative(&x.x3, &d1_hat),
         );
         set_vec(
-            &mut state_derivative,
+            state_derivative.as_mut_slice(),
             DELTA2,
             &moment.derivative(&plant.body_rate_rad_s, &command.torque_n_m, &d2_hat),
         );

@@ -37,6 +37,26 @@ pub const CONTROLLER_STATES: usize = 16;
 /// The internal states of a controller (observers, filters).
 pub type ControllerState<T = f64> = nalgebra::SVector<T, CONTROLLER_STATES>;
 
+/// Where every built-in controller keeps its observers' states in [`ControllerState`]: δ1
+/// of Eq. (7) at 0..3, δ2 of Eq. (9) at 3..6.
+pub(crate) const DELTA1: usize = 0;
+/// See [`DELTA1`].
+pub(crate) const DELTA2: usize = 3;
+
+/// The 3-vector at `i..i + 3` of a controller state.
+#[inline(always)]
+pub(crate) fn vec_at<T: Real>(s: &[T], i: usize) -> V3<T> {
+    V3::new(s[i], s[i + 1], s[i + 2])
+}
+
+/// Writes `v` at `i..i + 3` of a controller state.
+#[inline(always)]
+pub(crate) fn set_vec<T: Real>(s: &mut [T], i: usize, v: &V3<T>) {
+    s[i] = v[0];
+    s[i + 1] = v[1];
+    s[i + 2] = v[2];
+}
+
 /// What the controller measures: the plant and the thrust extension of Eq. (4).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Measurement<T: Real = f64> {
