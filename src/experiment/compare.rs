@@ -3,7 +3,7 @@
 
 use super::{run_streamed, ControllerRun, Halt, Interrupted, StoppedBeside};
 use crate::output::verdicts::{self, Verdict};
-use crate::scenario::{check_feasibility, Feasibility, Scenario, ScenarioError};
+use crate::scenario::{check_feasibility, BuiltController, Feasibility, Scenario, ScenarioError};
 use crate::sim::{Integrator, SimulationSettings};
 use serde::Serialize;
 use std::path::Path;
@@ -177,19 +177,19 @@ fn first_cause<T>(results: &[&anyhow::Result<T>]) -> Option<String> {
     first
 }
 
-fn compare(
+/// Every controller's run (each in its thread, its time series into `dir` when given) and
+/// the sampled-data run of the reference controller.
+type Flown = (
+    Vec<anyhow::Result<super::Streamed>>,
+    Option<anyhow::Result<super::Streamed>>,
+);
+
+fn fly(
     scenario: &Scenario,
-    feasibility: Feasibility,
+    controllers: &[(&str, BuiltController)],
     dir: Option<&Path>,
-    stop: &AtomicBool,
-) -> anyhow::Result<Comparison> {
-    let mut controllers = Vec::with_capacity(scenario.controllers.len());
-    for (i, e) in scenario.controllers.iter().enumerate() {
-        let built = e
-            .build(scenario)
-            .map_err(|why| anyhow::anyhow!("`controllers[{i}]` ({}): {why}", e.name))?;
-        controllers.push((e.name.as_str(), built));
-    }
+    halt: Halt,
+) -> Flown {
     let reference = reference_index(scenario);
     let sampled_scenario = scenario.sampled_comparison.map(|settings| Scenario {
         simulation: settings,
@@ -197,13 +197,8 @@ fn compare(
     });
     let csv = |name: &str| dir.map(|d| d.join(name).join("timeseries.csv"));
     let keep = dir.is_none();
-    let failed = AtomicBool::new(false);
-    let halt = Halt {
-        failed: &failed,
-        stop,
-    };
     let sampled_name = super::sampled_directory(controllers[reference].0);
-    let (mut runs, sampled) = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = controllers
             .iter()
             .map(|(name, c)| {
@@ -218,7 +213,7 @@ fn compare(
             let path = csv(&sampled_name);
             run_streamed(sc, name, c.controller(), path.as_deref(), keep, halt)
         });
-        let runs: Vec<_> = handles
+        let runs = handles
             .into_iter()
             .map(|h| {
                 h.join()
@@ -226,7 +221,28 @@ fn compare(
             })
             .collect();
         (runs, sampled)
-    });
+    })
+}
+
+fn compare(
+    scenario: &Scenario,
+    feasibility: Feasibility,
+    dir: Option<&Path>,
+    stop: &AtomicBool,
+) -> anyhow::Result<Comparison> {
+    let mut controllers = Vec::with_capacity(scenario.controllers.len());
+    for (i, e) in scenario.controllers.iter().enumerate() {
+        let built = e
+            .build(scenario)
+            .map_err(|why| anyhow::anyhow!("`controllers[{i}]` ({}): {why}", e.name))?;
+        controllers.push((e.name.as_str(), built));
+    }
+    let failed = AtomicBool::new(false);
+    let halt = Halt {
+        failed: &failed,
+        stop,
+    };
+    let (runs, sampled) = fly(scenario, &controllers, dir, halt);
     let all: Vec<&anyhow::Result<_>> = runs.iter().chain(sampled.as_ref()).collect();
     match first_cause(&all) {
         // No write failed: the runs stopped because they were asked to.
@@ -236,9 +252,23 @@ fn compare(
         Some(e) => anyhow::bail!(e),
         None => {}
     }
+    let flown: Vec<super::Streamed> = runs.into_iter().collect::<anyhow::Result<_>>()?;
+    let mut comparison = conclude(scenario, feasibility, flown, sampled.transpose()?);
+    comparison.streamed = dir.is_some();
+    Ok(comparison)
+}
+
+/// What the runs show: the reference controller's position against each other one's and
+/// its sampled-data run's, the verdicts, the warnings.
+fn conclude(
+    scenario: &Scenario,
+    feasibility: Feasibility,
+    flown: Vec<super::Streamed>,
+    sampled: Option<super::Streamed>,
+) -> Comparison {
+    let reference = reference_index(scenario);
     let settling_s = scenario.metrics.settling_time_s;
-    let flown: Vec<super::Streamed> = runs.drain(..).collect::<anyhow::Result<_>>()?;
-    let sampled = match (sampled.transpose()?, scenario.sampled_comparison.as_ref()) {
+    let sampled = match (sampled, scenario.sampled_comparison.as_ref()) {
         (Some(run), Some(settings)) => controller_rate_hz(settings).map(|rate| {
             let d = PositionDifference::of(&run.positions, &flown[reference].positions, settling_s);
             SampledComparison {
@@ -250,11 +280,12 @@ fn compare(
         }),
         _ => None,
     };
+    let name = |j: usize| scenario.controllers[j].name.clone();
     let position_differences = (0..flown.len())
         .filter(|&j| j != reference)
         .map(|j| PairDifference {
-            of: controllers[reference].0.to_string(),
-            minus: controllers[j].0.to_string(),
+            of: name(reference),
+            minus: name(j),
             difference: PositionDifference::of(
                 &flown[reference].positions,
                 &flown[j].positions,
@@ -278,7 +309,7 @@ fn compare(
     if let Some(sc) = &sampled {
         warnings.extend(sampled_warning(sc));
     }
-    Ok(Comparison {
+    Comparison {
         scenario: scenario.clone(),
         feasibility,
         runs,
@@ -286,8 +317,8 @@ fn compare(
         sampled,
         position_differences,
         warnings,
-        streamed: dir.is_some(),
-    })
+        streamed: false,
+    }
 }
 
 fn sampled_warning(sc: &SampledComparison) -> Option<String> {
