@@ -32,7 +32,7 @@ pub struct Registry {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RegistryError {
     /// The name is a built-in kind's, or not a plain lower-case name.
-    #[error("`{0}` cannot name a registered controller kind: it must be lower-case letters, digits and -, starting with a letter, and not a built-in kind (blf, backstepping, linear)")]
+    #[error("`{0}` cannot name a registered controller kind: it must be lower-case letters, digits and -, starting with a letter, and not a built-in kind ({kinds})", kinds = BUILT_IN_KINDS.join(", "))]
     Name(String),
     /// The name is registered twice.
     #[error("the controller kind `{0}` is registered twice")]

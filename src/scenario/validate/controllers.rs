@@ -168,13 +168,14 @@ fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKin
             })
         }
         other => {
-            let registered: String = registry::registered_kinds()
-                .iter()
-                .map(|k| format!(", {k}"))
-                .collect();
+            let mut kinds: Vec<String> = registry::BUILT_IN_KINDS.map(String::from).to_vec();
+            kinds.extend(registry::registered_kinds());
             Err(c.fail(
                 &format!("{path}.kind"),
-                format!("unknown controller kind `{other}`: the kinds are blf, backstepping, linear{registered}"),
+                format!(
+                    "unknown controller kind `{other}`: the kinds are {}",
+                    kinds.join(", ")
+                ),
             ))
         }
     }
