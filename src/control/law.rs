@@ -5,7 +5,8 @@
 //!
 //! State layout (16): δ1 [0..3], δ2 [3..6], x2c [6..9], x3c [9..12], x4c [12..15], x6c [15].
 
-use super::{set_vec, vec_at, DELTA1, DELTA2};
+use super::observers::Observers;
+use super::{set_vec, vec_at};
 use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
 use super::{Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
@@ -150,16 +151,16 @@ impl<T: Real> BacksteppingLaw<T> {
         }
     }
 
-    fn force_observer(&self) -> ForceObserver<T> {
-        ForceObserver {
-            gain_per_s: self.l1_per_s,
-        }
-    }
-
-    fn moment_observer(&self) -> MomentObserver<T> {
-        MomentObserver {
-            gain_per_s: self.l2_per_s,
-            inertia_kg_m2: self.model.inertia_kg_m2,
+    #[inline(always)]
+    fn observers(&self) -> Observers<T> {
+        Observers {
+            force: ForceObserver {
+                gain_per_s: self.l1_per_s,
+            },
+            moment: MomentObserver {
+                gain_per_s: self.l2_per_s,
+                inertia_kg_m2: self.model.inertia_kg_m2,
+            },
         }
     }
 
@@ -190,12 +191,8 @@ impl<T: Real> BacksteppingLaw<T> {
         measurement: &Measurement<T>,
         state: &mut [T],
     ) {
-        let delta1 = self.force_observer().initial_state(&x.x2);
-        let delta2 = self
-            .moment_observer()
-            .initial_state(&measurement.plant.body_rate_rad_s);
-        set_vec(state, DELTA1, &delta1);
-        set_vec(state, DELTA2, &delta2);
+        self.observers()
+            .initialize(&x.x2, &measurement.plant.body_rate_rad_s, state);
     }
 
     /// Steps 1–6 on the outputs x1..x6 and the controller's `state` (16 values). With
@@ -217,12 +214,9 @@ impl<T: Real> BacksteppingLaw<T> {
         let half = &self.half_epsilon;
         let plant = &measurement.plant;
 
-        let d1_hat = self
-            .force_observer()
-            .estimate(&vec_at(state, DELTA1), &x.x2);
-        let d2_hat = self
-            .moment_observer()
-            .estimate(&vec_at(state, DELTA2), &plant.body_rate_rad_s);
+        let (d1_hat, d2_hat) = self
+            .observers()
+            .estimates(&x.x2, &plant.body_rate_rad_s, state);
 
         // Step 1, Eq. (13).
         let e1 = x.x1;
@@ -368,19 +362,12 @@ impl<T: Real> BacksteppingLaw<T> {
         applied: &ExtendedInput<T>,
         ds: &mut [T],
     ) {
-        set_vec(
+        self.observers().derivatives_into(
+            &x.x3,
+            &measurement.plant.body_rate_rad_s,
+            &applied.torque_n_m,
+            (&c.d1_hat, &c.d2_hat),
             ds,
-            DELTA1,
-            &self.force_observer().derivative(&x.x3, &c.d1_hat),
-        );
-        set_vec(
-            ds,
-            DELTA2,
-            &self.moment_observer().derivative(
-                &measurement.plant.body_rate_rad_s,
-                &applied.torque_n_m,
-                &c.d2_hat,
-            ),
         );
         set_vec(ds, X2C, &c.filter_rates[0]);
         set_vec(ds, X3C, &c.filter_rates[1]);

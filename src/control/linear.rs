@@ -2,7 +2,7 @@
 //! observers, Eq. (7) and (9), and its linearization, Eq. (5)–(6), closed by linear feedback
 //! on each chain of integrators, with no barriers and no filters (`docs/derivation.md` §10).
 
-use super::{set_vec, vec_at, DELTA1, DELTA2};
+use super::observers::Observers;
 use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
 use crate::control::BarrierBounds;
 use crate::linearization::{ExtendedInput, Linearization};
@@ -64,16 +64,16 @@ impl LinearFeedback {
         }
     }
 
-    fn observers(&self) -> (ForceObserver, MomentObserver) {
-        (
-            ForceObserver {
+    fn observers(&self) -> Observers<f64> {
+        Observers {
+            force: ForceObserver {
                 gain_per_s: self.l1_per_s,
             },
-            MomentObserver {
+            moment: MomentObserver {
                 gain_per_s: self.l2_per_s,
                 inertia_kg_m2: Vec3::from(self.params.inertia_kg_m2),
             },
-        )
+        }
     }
 }
 
@@ -91,17 +91,11 @@ impl Controller for LinearFeedback {
     ) -> Result<ControllerState, ControlError> {
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
-        let (force, moment) = self.observers();
         let mut state = ControllerState::zeros();
-        set_vec(
+        self.observers().initialize(
+            &lin.outputs.x2,
+            &plant.body_rate_rad_s,
             state.as_mut_slice(),
-            DELTA1,
-            &force.initial_state(&lin.outputs.x2),
-        );
-        set_vec(
-            state.as_mut_slice(),
-            DELTA2,
-            &moment.initial_state(&plant.body_rate_rad_s),
         );
         Ok(state)
     }
@@ -120,9 +114,8 @@ impl Controller for LinearFeedback {
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
         let x = &lin.outputs;
-        let (force, moment) = self.observers();
-        let d1_hat = force.estimate(&vec_at(state.as_slice(), DELTA1), &x.x2);
-        let d2_hat = moment.estimate(&vec_at(state.as_slice(), DELTA2), &plant.body_rate_rad_s);
+        let observers = self.observers();
+        let (d1_hat, d2_hat) = observers.estimates(&x.x2, &plant.body_rate_rad_s, state.as_slice());
         let command = match applied {
             Some(a) => *a,
             None => {
@@ -135,15 +128,12 @@ impl Controller for LinearFeedback {
             }
         };
         let mut state_derivative = ControllerState::zeros();
-        set_vec(
+        observers.derivatives_into(
+            &x.x3,
+            &plant.body_rate_rad_s,
+            &command.torque_n_m,
+            (&d1_hat, &d2_hat),
             state_derivative.as_mut_slice(),
-            DELTA1,
-            &force.derivative(&x.x3, &d1_hat),
-        );
-        set_vec(
-            state_derivative.as_mut_slice(),
-            DELTA2,
-            &moment.derivative(&plant.body_rate_rad_s, &command.torque_n_m, &d2_hat),
         );
         let mut telemetry = Telemetry::of_outputs(*x, &self.bounds);
         telemetry.force_estimate_m_s2 = d1_hat;

@@ -17,6 +17,7 @@ mod gains;
 mod law;
 pub mod layout;
 mod linear;
+mod observers;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
@@ -36,12 +37,6 @@ pub const CONTROLLER_STATES: usize = 16;
 
 /// The internal states of a controller (observers, filters).
 pub type ControllerState<T = f64> = nalgebra::SVector<T, CONTROLLER_STATES>;
-
-/// Where every built-in controller keeps its observers' states in [`ControllerState`]: δ1
-/// of Eq. (7) at 0..3, δ2 of Eq. (9) at 3..6.
-pub(crate) const DELTA1: usize = 0;
-/// See [`DELTA1`].
-pub(crate) const DELTA2: usize = 3;
 
 /// The 3-vector at `i..i + 3` of a controller state.
 #[inline(always)]
