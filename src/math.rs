@@ -28,6 +28,18 @@ pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
 
+/// The angle of the point (`x`, `y`), in (−π, π] (libm's, as the trigonometry).
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
+/// Arc sine of `x` in [−π/2, π/2] (libm's).
+#[inline]
+pub fn asin(x: f64) -> f64 {
+    libm::asin(x)
+}
+
 /// Square root.
 #[inline]
 pub fn sqrt(x: f64) -> f64 {

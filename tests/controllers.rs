@@ -227,9 +227,9 @@ fn one_to_eight_controllers_write_and_redraw() {
     }
 }
 
-/// The Monte Carlo of a scenario with four controllers (one not a backstepping one: flown
-/// outside the SIMD lanes).
-fn four() -> (Scenario, MonteCarloSpec) {
+/// The Monte Carlo of a scenario with five controllers (two not backstepping ones, flown
+/// outside the SIMD lanes: a linear one and a discrete-time, actuator-level cascade).
+fn five() -> (Scenario, MonteCarloSpec) {
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
         .unwrap()
         .replace(
@@ -239,7 +239,8 @@ fn four() -> (Scenario, MonteCarloSpec) {
         + "\n[metrics]\nsettling_time_s = 1.0\n\n"
         + &entries(&[("blf", "blf"), ("backstepping", "backstepping")])
         + "[[controllers]]\nname = \"stiff\"\nkind = \"blf\"\n[controllers.gains]\nk = [0.0056, 0.5, 0.22, 0.059, 3.5, 3.3]\n"
-        + "\n[[controllers]]\nname = \"linear\"\nkind = \"linear\"\n";
+        + "\n[[controllers]]\nname = \"linear\"\nkind = \"linear\"\n"
+        + "\n[[controllers]]\nname = \"pid\"\nkind = \"cascade-pid\"\n";
     (
         Scenario::from_toml(&text).unwrap(),
         MonteCarloSpec::from_toml(&text).unwrap(),
@@ -251,18 +252,23 @@ fn four() -> (Scenario, MonteCarloSpec) {
 /// equal runs flown one by one.
 #[test]
 fn montecarlo_flies_every_controller_on_the_same_draws() {
-    let (base, spec) = four();
+    let (base, spec) = five();
     let all = montecarlo::run(&base, &spec, 4, 7, Shard::WHOLE, 2, &|| {}).unwrap();
-    assert_eq!(all.len(), 16);
+    assert_eq!(all.len(), 20);
     for (i, r) in all.iter().enumerate() {
-        assert_eq!(r.run, (i / 4) as u64);
+        assert_eq!(r.run, (i / 5) as u64);
         assert_eq!(
             r.controller,
-            ["blf", "backstepping", "stiff", "linear"][i % 4]
+            ["blf", "backstepping", "stiff", "linear", "pid"][i % 5]
         );
-        assert_eq!(r.sampled, all[4 * (i / 4)].sampled);
+        assert_eq!(r.sampled, all[5 * (i / 5)].sampled);
     }
-    let chosen = Controllers::Named(vec!["stiff".into(), "linear".into(), "blf".into()]);
+    let chosen = Controllers::Named(vec![
+        "stiff".into(),
+        "linear".into(),
+        "blf".into(),
+        "pid".into(),
+    ]);
     let some =
         montecarlo::run_controllers(&base, &spec, 4, 7, Shard::WHOLE, 2, &chosen, &|| {}).unwrap();
     let of_all: Vec<_> = all
@@ -292,7 +298,12 @@ fn montecarlo_flies_every_controller_on_the_same_draws() {
         .collect();
     assert_eq!(
         pairs,
-        [("blf", "backstepping"), ("blf", "stiff"), ("blf", "linear")]
+        [
+            ("blf", "backstepping"),
+            ("blf", "stiff"),
+            ("blf", "linear"),
+            ("blf", "pid")
+        ]
     );
     let e = Controllers::Named(vec!["lqr".into()])
         .select(&base)

@@ -3,7 +3,7 @@
 //! switch on: ideal and biased sensors, told actuator limits, held commands, both
 //! controllers.
 
-use helictl::control::Controller;
+use helictl::control::{Command, Controller};
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller, run_controller};
 use helictl::linearization::ExtendedInput;
 use helictl::reference::Reference;
@@ -36,11 +36,14 @@ fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
     for sample in run.samples.iter().step_by(every) {
         let hold = held(sample);
         for h in [None, Some(&hold)] {
-            let Ok(full) = cl.evaluate_with(sample.t_s, &sample.state, h, offset.as_ref()) else {
+            let hc = h.map(|e| Command::Extended(*e));
+            let Ok(full) =
+                cl.evaluate_with(sample.t_s, &sample.state, hc.as_ref(), offset.as_ref())
+            else {
                 continue;
             };
             let (derivative, command) = cl
-                .derivative(sample.t_s, &sample.state, h, offset.as_ref())
+                .derivative(sample.t_s, &sample.state, hc.as_ref(), offset.as_ref())
                 .expect("the hot path fails where the full evaluation does");
             let same = derivative
                 .iter()
@@ -51,7 +54,7 @@ fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
                 "{name}: derivative differs at t = {} (hold {h:?})",
                 sample.t_s
             );
-            let expected = h.copied().unwrap_or(full.evaluation.command);
+            let expected = Command::Extended(h.copied().unwrap_or(full.evaluation.command));
             assert_eq!(command, expected, "{name}: command at t = {}", sample.t_s);
 
             let (m, c) = unpack(&sample.state);
@@ -110,4 +113,60 @@ fn hot_path_with_biased_attitude_sensors() {
     });
     let controller = proposed_controller(&s);
     assert!(check("biased", &controller, &s) >= 20);
+}
+
+/// A discrete-time, actuator-level controller (the cascade of `four-controllers.toml`, with
+/// noisy sensors and actuator limits): between samples its states do not move, and the hot
+/// path gives the full evaluation's bits with the command it holds and with another.
+#[test]
+fn hot_path_of_a_discrete_actuator_level_controller() {
+    let mut s = scenario("four-controllers");
+    s.simulation.horizon_s = 3.0;
+    s.simulation.output_interval_s = 1e-3;
+    s.sensors = Some(helictl::sim::digital::SensorModel {
+        noise_sd: helictl::model::PlantState {
+            position_m: Vector3::new(0.01, 0.01, 0.01),
+            ..Default::default()
+        },
+        seed: 3,
+        ..Default::default()
+    });
+    s.actuators = Some(helictl::sim::digital::ActuatorLimits {
+        thrust_n: Some([40.0, 90.0]),
+        flap_a_rad: Some([-0.05, 0.05]),
+        ..Default::default()
+    });
+    let built = s
+        .controller_named("cascade-pid")
+        .unwrap()
+        .build(&s)
+        .unwrap();
+    let controller = built.controller();
+    let run = run_controller(&s, controller);
+    assert_eq!(run.status, helictl::sim::RunStatus::Completed);
+    let cl = closed_loop(&s, controller);
+    let mut checked = 0;
+    for sample in run.samples.iter().step_by(37) {
+        let (_, c) = unpack(&sample.state);
+        let Some(Command::Rotor(own)) = controller.held_command(&c) else {
+            panic!("the cascade holds actuator commands");
+        };
+        let other = Command::Rotor(helictl::model::RotorInputs {
+            main_thrust_n: own.main_thrust_n + 2.0,
+            flap_b_rad: own.flap_b_rad - 0.01,
+            ..own
+        });
+        for h in [None, Some(&other)] {
+            let full = cl
+                .evaluate_with(sample.t_s, &sample.state, h, None)
+                .unwrap();
+            let (derivative, command) = cl.derivative(sample.t_s, &sample.state, h, None).unwrap();
+            assert_eq!(derivative, full.derivative, "t = {}", sample.t_s);
+            assert_eq!(command, h.copied().unwrap_or(Command::Rotor(own)));
+            let states = &derivative.as_slice()[helictl::sim::CLOSED_LOOP_STATES - 16..];
+            assert!(states.iter().all(|d| *d == 0.0), "discrete states move");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
 }

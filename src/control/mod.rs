@@ -7,12 +7,16 @@
 //! * [`LinearFeedback`] is "NDO + feedback linearization": the same observers and
 //!   linearization with linear feedback on each chain.
 //!
-//! A controller is a continuous-time system with its own states (observers, filters): it
-//! reads time, the measured plant state and the reference, and returns the extended input
-//! `[T_M2; τ]` and the derivative of its states. Nothing here allocates.
+//! A controller is a system with its own states (observers, filters, integrators): it reads
+//! time, the measured plant state and the reference. A continuous-time one (the default)
+//! returns the extended input `[T_M2; τ]` and the derivative of its states; a discrete-time
+//! one ([`Timing::Discrete`], e.g. [`CascadePid`]) updates its states at each controller
+//! sample and holds a [`Command`] until the next: `[T_M2; τ]`, or the actuators
+//! `[T_M, T_T, a, b]` themselves. Nothing here allocates.
 
 mod backstepping;
 mod barrier;
+mod cascade;
 mod gains;
 mod law;
 pub mod layout;
@@ -21,13 +25,14 @@ mod observers;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
+pub use cascade::{CascadeGains, CascadeLimits, CascadePid};
 pub use gains::{BacksteppingGains, BarrierBounds};
 pub use law::{BacksteppingLaw, Cascade, LawChecks, LawPoint};
 pub use linear::{gains_of_poles, LinearFeedback};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;
-use crate::model::{Attitude, ModelError, PlantState, ThrustState};
+use crate::model::{Attitude, ModelError, PlantState, RotorInputs, ThrustState};
 use crate::num::{Real, V3};
 use crate::reference::ReferenceSample;
 
@@ -244,10 +249,42 @@ pub struct Stage {
     pub attitude: Option<Attitude>,
 }
 
+/// When a controller computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Timing {
+    /// A continuous-time system: evaluated at every integrator stage (or held by a
+    /// sampled-data loop), its states integrated with the plant.
+    #[default]
+    Continuous,
+    /// A discrete-time system: [`Controller::update`] at each controller sample (the
+    /// scenario's controller rate; sampled-data RK4 only), its states constant between
+    /// samples and its [`Controller::held_command`] held until the next.
+    Discrete,
+}
+
+/// What a controller commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// The extended input `[T_M2; τ]` of Eq. (4).
+    Extended(ExtendedInput),
+    /// The actuators `[T_M, T_T, a, b]`: `main_thrust_n` is the main rotor's thrust command,
+    /// which the rotor's thrust follows through [`crate::model::ThrustServo`]; T_T, a, b act
+    /// at once (`docs/derivation.md` §11).
+    Rotor(RotorInputs),
+}
+
+impl From<ExtendedInput> for Command {
+    fn from(input: ExtendedInput) -> Self {
+        Command::Extended(input)
+    }
+}
+
 /// A feedback controller for the extended plant of Eq. (4).
 ///
 /// Implement it to compare your own controller with the paper's on the same plant,
-/// scenario and metrics.
+/// scenario and metrics. A continuous-time controller implements `initial_state` and
+/// `evaluate`; a discrete-time one also `timing`, `update` and `held_command` (its
+/// `evaluate` then gives the telemetry at a point; its state derivative is not used).
 pub trait Controller {
     /// Short name used in file names and tables (e.g. `"blf"`).
     fn name(&self) -> &str;
@@ -292,6 +329,35 @@ pub trait Controller {
             state_derivative: e.state_derivative,
             attitude: None,
         })
+    }
+
+    /// Continuous-time (the default) or discrete-time.
+    fn timing(&self) -> Timing {
+        Timing::Continuous
+    }
+
+    /// A discrete-time controller's update at a controller sample: its next state from the
+    /// state at the previous sample (`period_s` ago, or the initial state at the first).
+    /// The command it holds until the next sample is [`Controller::held_command`] of it.
+    fn update(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        period_s: f64,
+    ) -> Result<ControllerState, ControlError> {
+        let _ = (t_s, measurement, reference, state, period_s);
+        Err(ControlError::External {
+            what: "a continuous-time controller has no discrete update",
+        })
+    }
+
+    /// The command a discrete-time controller holds in `state` (what its last update
+    /// computed). A continuous-time controller's is its [`Evaluation::command`]: `None`.
+    fn held_command(&self, state: &ControllerState) -> Option<Command> {
+        let _ = state;
+        None
     }
 
     /// This controller as the paper's [`Backstepping`], if it is one: a simulation may then

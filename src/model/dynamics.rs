@@ -114,3 +114,34 @@ pub fn thrust_derivative<T: Real>(thrust: &ThrustState<T>, thrust_accel_n_s2: T)
         thrust_rate_n_s: thrust_accel_n_s2,
     }
 }
+
+/// How the main rotor's thrust follows a thrust command `T_c` from an actuator-level
+/// controller: the second-order lag T̈_M = ω² (T_c − T_M) − 2ζω Ṫ_M, driving Eq. (4)'s
+/// T_M2 (`docs/derivation.md` §11): the collective servo and the rotor's inflow together.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrustServo {
+    /// Natural frequency ω, rad/s.
+    pub natural_rad_s: f64,
+    /// Damping ratio ζ.
+    pub damping: f64,
+}
+
+impl Default for ThrustServo {
+    /// ω = 20 rad/s, ζ = 0.7: a 10–90 % rise in about 0.1 s, the order of a small
+    /// helicopter's collective servo and rotor inflow.
+    fn default() -> Self {
+        Self {
+            natural_rad_s: 20.0,
+            damping: 0.7,
+        }
+    }
+}
+
+impl ThrustServo {
+    /// T_M2 = ω² (T_c − T_M) − 2ζω T_M1 (§11), N/s².
+    #[inline]
+    pub fn thrust_accel_n_s2(&self, command_n: f64, thrust: &ThrustState) -> f64 {
+        let w = self.natural_rad_s;
+        w * w * (command_n - thrust.thrust_n) - 2.0 * self.damping * w * thrust.thrust_rate_n_s
+    }
+}

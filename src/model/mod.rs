@@ -18,6 +18,7 @@ mod prepared;
 pub mod rotor;
 mod state;
 
+pub use dynamics::ThrustServo;
 pub use kinematics::{Attitude, SINGULAR_COS};
 pub use params::{ForceModel, HelicopterParams};
 pub use prepared::Prepared;

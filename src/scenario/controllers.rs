@@ -6,7 +6,8 @@
 use super::registry::OwnController;
 use super::Scenario;
 use crate::control::{
-    Backstepping, BacksteppingGains, BarrierKind, Controller, Eq28Form, LinearFeedback,
+    Backstepping, BacksteppingGains, BarrierKind, CascadeGains, CascadeLimits, CascadePid,
+    Controller, Eq28Form, LinearFeedback,
 };
 
 /// Most controllers one scenario flies.
@@ -43,6 +44,14 @@ pub enum ControllerKind {
         /// Rates of the yaw chain's poles, 1/s.
         yaw_poles_per_s: [f64; 2],
     },
+    /// The actuator-level, discrete-time cascade ([`CascadePid`]), at the scenario's
+    /// controller rate.
+    CascadePid {
+        /// Its loops' gains.
+        gains: CascadeGains,
+        /// Its saturations.
+        limits: CascadeLimits,
+    },
     /// A kind a crate registered, with its `[controllers.params]`.
     Registered {
         /// The kind's name.
@@ -66,6 +75,8 @@ pub enum BuiltController {
     Backstepping(Backstepping),
     /// `linear`.
     Linear(LinearFeedback),
+    /// `cascade-pid`.
+    CascadePid(CascadePid),
     /// A registered kind's.
     Own(OwnController),
 }
@@ -75,6 +86,7 @@ impl std::fmt::Debug for BuiltController {
         match self {
             BuiltController::Backstepping(c) => c.fmt(f),
             BuiltController::Linear(c) => c.fmt(f),
+            BuiltController::CascadePid(c) => c.fmt(f),
             BuiltController::Own(c) => write!(f, "Own({})", c.name()),
         }
     }
@@ -86,6 +98,7 @@ impl BuiltController {
         match self {
             BuiltController::Backstepping(c) => c,
             BuiltController::Linear(c) => c,
+            BuiltController::CascadePid(c) => c,
             BuiltController::Own(c) => c.as_ref(),
         }
     }
@@ -106,6 +119,7 @@ impl ControllerKind {
             ControllerKind::Blf { .. } => "blf",
             ControllerKind::Backstepping { .. } => "backstepping",
             ControllerKind::Linear { .. } => "linear",
+            ControllerKind::CascadePid { .. } => "cascade-pid",
             ControllerKind::Registered { kind, .. } => kind,
         }
     }
@@ -173,6 +187,14 @@ impl ControllerEntry {
                 poles_per_s,
                 yaw_poles_per_s,
             )),
+            &ControllerKind::CascadePid { gains: g, limits } => {
+                BuiltController::CascadePid(CascadePid {
+                    params: spec.model,
+                    bounds: gains.bounds,
+                    gains: g,
+                    limits,
+                })
+            }
             ControllerKind::Registered { kind, params } => {
                 let factory = super::registry::factory(kind)
                     .ok_or_else(|| format!("no registered controller kind `{kind}`"))?;

@@ -407,7 +407,7 @@ impl Default for RawController {
 pub struct RawControllerEntry {
     /// Directory name, legend and column of this controller in every output.
     pub name: String,
-    /// What it is: `blf`, `backstepping`, `linear` or a registered kind
+    /// What it is: `blf`, `backstepping`, `linear`, `cascade-pid` or a registered kind
     /// ([`super::registry`]).
     pub kind: String,
     /// Eq. (28) form (`blf` only; absent: `[controller].eq28`).
@@ -429,6 +429,54 @@ pub struct RawControllerEntry {
     /// `[controllers.params]`: a registered kind's settings, read by its factory.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub params: Option<toml::Table>,
+    /// `[controllers.pid]`: a `cascade-pid`'s gains and limits (each absent one its default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pid: Option<RawPid>,
+}
+
+/// `[controllers.pid]` of a `cascade-pid` (`control::CascadeGains`, `CascadeLimits`).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPid {
+    /// K_p, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_per_s: Option<f64>,
+    /// K_v, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_per_s: Option<f64>,
+    /// K_vi, 1/s².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_integral_per_s2: Option<f64>,
+    /// K_a, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude_per_s: Option<f64>,
+    /// K_ψ, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_per_s: Option<f64>,
+    /// K_ω, 1/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_per_s: Option<f64>,
+    /// K_ωi, 1/s².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_integral_per_s2: Option<f64>,
+    /// Largest velocity correction, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_limit_m_s: Option<f64>,
+    /// Largest acceleration correction, m/s².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_limit_m_s2: Option<f64>,
+    /// Largest slew rate of the acceleration command, m/s³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jerk_limit_m_s3: Option<f64>,
+    /// Largest roll and pitch command, rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tilt_limit_rad: Option<f64>,
+    /// Largest body-rate command, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_limit_rad_s: Option<f64>,
+    /// Thrust command range in multiples of m g.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust_per_hover: Option<[f64; 2]>,
 }
 
 /// `[controllers.gains]`: any of `[controller]`'s gains (the barrier bounds are the
@@ -467,6 +515,7 @@ pub fn default_controllers() -> Vec<RawControllerEntry> {
             yaw_poles_per_s: None,
             gains: None,
             params: None,
+            pid: None,
         })
         .collect()
 }

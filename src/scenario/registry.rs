@@ -20,7 +20,7 @@ pub type OwnController = Box<dyn Controller + Send + Sync>;
 pub type Factory = fn(&Scenario, &toml::Table) -> Result<OwnController, String>;
 
 /// The kinds built in, which no registered kind may take.
-pub const BUILT_IN_KINDS: [&str; 3] = ["blf", "backstepping", "linear"];
+pub const BUILT_IN_KINDS: [&str; 4] = ["blf", "backstepping", "linear", "cascade-pid"];
 
 /// Registered controller kinds, by name.
 #[derive(Debug, Clone, Default)]

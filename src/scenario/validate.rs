@@ -382,6 +382,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         sampled_comparison,
         source: text.to_string(),
     };
+    controllers::check_discrete(&c, &scenario)?;
     controllers::check_registered(&c, &scenario)?;
     Ok(scenario)
 }

@@ -6,7 +6,9 @@
 
 use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
-use crate::control::{Controller, ControllerState, Evaluation, Measurement, CONTROLLER_STATES};
+use crate::control::{
+    Command, Controller, ControllerState, Evaluation, Measurement, Timing, CONTROLLER_STATES,
+};
 use crate::disturbance::{
     DrydenField, DrydenFieldSpec, Environment, TimeDisturbance, Turbulence, Wind,
 };
@@ -14,7 +16,7 @@ use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_derivative};
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
-use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustState};
+use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustServo, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
 use std::cell::{Ref, RefCell};
 
@@ -65,6 +67,8 @@ pub struct ClosedLoop<'a> {
     pub actuators: Option<ActuatorLimits>,
     /// Bias and noise of what the controller reads (noise only under sampled data).
     pub sensors: Option<SensorModel>,
+    /// How the rotor's thrust follows an actuator-level controller's thrust command.
+    pub thrust_servo: ThrustServo,
     /// The functions of time alone at the last time asked for (RK4 asks each time twice).
     /// Borrowed only by a [`Point`], which lives within one right-hand-side call: the
     /// `borrow_mut` in `at_time` never meets a live borrow.
@@ -122,6 +126,7 @@ impl<'a> ClosedLoop<'a> {
             actuator_model: plant,
             actuators: None,
             sensors: None,
+            thrust_servo: ThrustServo::default(),
             time_cache: RefCell::new(TimeSample {
                 t_s: f64::NAN,
                 reference: ReferenceSample::default(),
@@ -222,13 +227,14 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// The right-hand side at (`t_s`, `y`). `hold` is the command held by a sampled-data
-    /// controller; `None` applies the command computed now (continuous-time control). The
-    /// controller reads the state plus the sensors' constant bias.
+    /// controller; `None` applies the command computed now (continuous-time control) or, for
+    /// a discrete-time controller, the one it holds in its state. The controller reads the
+    /// state plus the sensors' constant bias.
     pub fn evaluate(
         &self,
         t_s: f64,
         y: &ClosedLoopState,
-        hold: Option<&ExtendedInput>,
+        hold: Option<&Command>,
     ) -> Result<Evaluated, StopCause> {
         let bias = self.sensors.map(|s| s.bias);
         self.evaluate_with(t_s, y, hold, bias.as_ref())
@@ -239,23 +245,41 @@ impl<'a> ClosedLoop<'a> {
         &self,
         t_s: f64,
         y: &ClosedLoopState,
-        hold: Option<&ExtendedInput>,
+        hold: Option<&Command>,
         sensor_offset: Option<&PlantState>,
     ) -> Result<Evaluated, StopCause> {
         let point = self.point(t_s, y, sensor_offset)?;
-        let mut evaluation = self
-            .controller
-            .evaluate(
-                t_s,
-                &point.measured,
-                &point.time.reference,
-                &point.controller,
-                hold,
-            )
-            .map_err(StopCause::Controller)?;
-        let commanded = *hold.unwrap_or(&evaluation.command);
-        let actuation = self.actuate(&point, &commanded)?;
-        if let Some(d) = self.observer_correction(&point, &commanded, &actuation)? {
+        let evaluate = |applied: Option<&ExtendedInput>| {
+            self.controller
+                .evaluate(
+                    t_s,
+                    &point.measured,
+                    &point.time.reference,
+                    &point.controller,
+                    applied,
+                )
+                .map_err(StopCause::Controller)
+        };
+        let (mut evaluation, commanded, actuation) = match self.held(&point, hold)? {
+            Some(Command::Extended(e)) => {
+                let evaluation = evaluate(Some(&e))?;
+                (evaluation, e, self.actuate_extended(&point, &e)?)
+            }
+            Some(Command::Rotor(r)) => {
+                let actuation = self.actuate_rotor(&point, &r);
+                let mut evaluation = evaluate(Some(&actuation.applied))?;
+                evaluation.command = actuation.applied;
+                (evaluation, actuation.applied, actuation)
+            }
+            None => {
+                let evaluation = evaluate(None)?;
+                let actuation = self.actuate_extended(&point, &evaluation.command)?;
+                (evaluation, evaluation.command, actuation)
+            }
+        };
+        if self.is_discrete() {
+            evaluation.state_derivative = ControllerState::zeros();
+        } else if let Some(d) = self.observer_correction(&point, &commanded, &actuation)? {
             evaluation.state_derivative = d;
         }
         let (derivative, d1_m_s2, d2_n_m) =
@@ -271,17 +295,33 @@ impl<'a> ClosedLoop<'a> {
         })
     }
 
-    /// d(state)/dt and the controller's command (`hold` when given), equal bit for bit to
+    /// d(state)/dt and the command in force (`hold` when given), equal bit for bit to
     /// [`ClosedLoop::evaluate_with`]'s: the integrators' hot path (no telemetry; a held
-    /// stage computes no control law).
+    /// stage computes no control law, a discrete-time controller's none at all).
     pub fn derivative(
         &self,
         t_s: f64,
         y: &ClosedLoopState,
-        hold: Option<&ExtendedInput>,
+        hold: Option<&Command>,
         sensor_offset: Option<&PlantState>,
-    ) -> Result<(ClosedLoopState, ExtendedInput), StopCause> {
+    ) -> Result<(ClosedLoopState, Command), StopCause> {
         let point = self.point(t_s, y, sensor_offset)?;
+        if self.is_discrete() {
+            // Its states are constant between samples; the plant flies the held command.
+            let command = self.held(&point, hold)?.ok_or_else(no_held_command)?;
+            let actuation = match &command {
+                Command::Extended(e) => self.actuate_extended(&point, e)?,
+                Command::Rotor(r) => self.actuate_rotor(&point, r),
+            };
+            let zero = ControllerState::zeros();
+            let derivative = self.plant_side(&point, &actuation, &zero, None).0;
+            return Ok((derivative, command));
+        }
+        let extended = match hold {
+            Some(Command::Extended(e)) => Some(e),
+            Some(Command::Rotor(_)) => return Err(rotor_hold_of_continuous()),
+            None => None,
+        };
         let stage = self
             .controller
             .stage(
@@ -289,10 +329,10 @@ impl<'a> ClosedLoop<'a> {
                 &point.measured,
                 &point.time.reference,
                 &point.controller,
-                hold,
+                extended,
             )
             .map_err(StopCause::Controller)?;
-        let actuation = self.actuate(&point, &stage.command)?;
+        let actuation = self.actuate_extended(&point, &stage.command)?;
         let state_derivative = self
             .observer_correction(&point, &stage.command, &actuation)?
             .unwrap_or(stage.state_derivative);
@@ -305,7 +345,60 @@ impl<'a> ClosedLoop<'a> {
         let derivative = self
             .plant_side(&point, &actuation, &state_derivative, attitude.as_ref())
             .0;
-        Ok((derivative, stage.command))
+        Ok((derivative, Command::Extended(stage.command)))
+    }
+
+    /// True for a discrete-time controller ([`Timing::Discrete`]).
+    pub fn is_discrete(&self) -> bool {
+        self.controller.timing() == Timing::Discrete
+    }
+
+    /// A discrete-time controller's update at the controller sample (`t_s`, `y`): its new
+    /// states written into `y`, and the command it holds from now (the controller reads
+    /// the state plus `sensor_offset`).
+    pub fn sample_discrete(
+        &self,
+        t_s: f64,
+        y: &mut ClosedLoopState,
+        sensor_offset: Option<&PlantState>,
+        period_s: f64,
+    ) -> Result<Command, StopCause> {
+        let next = {
+            let point = self.point(t_s, y, sensor_offset)?;
+            self.controller
+                .update(
+                    t_s,
+                    &point.measured,
+                    &point.time.reference,
+                    &point.controller,
+                    period_s,
+                )
+                .map_err(StopCause::Controller)?
+        };
+        if !next.iter().all(|v| v.is_finite()) {
+            return Err(StopCause::NotFinite {
+                what: "controller state after its update",
+            });
+        }
+        y.fixed_rows_mut::<CONTROLLER_STATES>(CONTROLLER)
+            .copy_from(&next);
+        self.controller
+            .held_command(&next)
+            .ok_or_else(no_held_command)
+    }
+
+    /// The command in force at `point`: `hold`, or a discrete-time controller's own.
+    fn held(&self, point: &Point, hold: Option<&Command>) -> Result<Option<Command>, StopCause> {
+        if let Some(h) = hold {
+            return Ok(Some(*h));
+        }
+        if !self.is_discrete() {
+            return Ok(None);
+        }
+        self.controller
+            .held_command(&point.controller)
+            .map(Some)
+            .ok_or_else(no_held_command)
     }
 
     /// Checks and splits `y`, and gathers what the controller reads at `t_s`.
@@ -346,7 +439,11 @@ impl<'a> ClosedLoop<'a> {
 
     /// The rotor inputs for `commanded` and what the plant receives after the limits.
     #[inline(always)]
-    fn actuate(&self, point: &Point, commanded: &ExtendedInput) -> Result<Actuation, StopCause> {
+    fn actuate_extended(
+        &self,
+        point: &Point,
+        commanded: &ExtendedInput,
+    ) -> Result<Actuation, StopCause> {
         let thrust = &point.truth.thrust;
         let rotor_cmd =
             rotor_inputs_for_torque(&self.actuator_model, thrust.thrust_n, &commanded.torque_n_m)
@@ -370,6 +467,35 @@ impl<'a> ClosedLoop<'a> {
                 }
             }
         })
+    }
+
+    /// What the plant receives for the actuator command `commanded` (§11): the rotor's
+    /// thrust (the state T_M, within its limits) follows the thrust command through the
+    /// servo, T_T, a and b (within theirs) act at once; `applied` is the extended input
+    /// they amount to.
+    fn actuate_rotor(&self, point: &Point, commanded: &RotorInputs) -> Actuation {
+        let thrust = &point.truth.thrust;
+        let demanded = RotorInputs {
+            main_thrust_n: thrust.thrust_n,
+            ..*commanded
+        };
+        let accel = self
+            .thrust_servo
+            .thrust_accel_n_s2(commanded.main_thrust_n, thrust);
+        let (rotor, accel) = match &self.actuators {
+            None => (demanded, accel),
+            Some(limits) => (
+                limits.limit_rotor(&demanded),
+                limits.limit_thrust_accel(thrust.thrust_rate_n_s, accel),
+            ),
+        };
+        Actuation {
+            rotor,
+            applied: ExtendedInput {
+                thrust_accel_n_s2: accel,
+                torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
+            },
+        }
     }
 
     /// The controller's state derivative again when told limits changed the input: the
@@ -427,6 +553,18 @@ impl<'a> ClosedLoop<'a> {
         );
         (derivative, d1, d2)
     }
+}
+
+fn no_held_command() -> StopCause {
+    StopCause::Controller(crate::control::ControlError::External {
+        what: "a discrete-time controller holds no command",
+    })
+}
+
+fn rotor_hold_of_continuous() -> StopCause {
+    StopCause::Controller(crate::control::ControlError::External {
+        what: "a continuous-time controller was held on actuator commands",
+    })
 }
 
 /// One point of the right-hand side: the true and measured states and the time signals.

@@ -20,7 +20,7 @@ use super::digital::SensorNoise;
 use super::dop853::{Dop853, Dop853Error, Dop853Settings};
 use super::rk4::rk4_step_between;
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause};
-use crate::control::Measurement;
+use crate::control::{Command, Measurement};
 use crate::linearization::ExtendedInput;
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 
@@ -106,7 +106,7 @@ pub(super) fn log_sample(
     cl: &ClosedLoop,
     t_s: f64,
     y: &ClosedLoopState,
-    hold: Option<&ExtendedInput>,
+    hold: Option<&Command>,
     sensor_offset: Option<&crate::model::PlantState>,
     row: bool,
 ) -> Result<LogSample, StopCause> {
@@ -257,6 +257,21 @@ fn simulate_on(
         rhs_evaluations: 0,
         steps: 0,
     };
+    let sampled = matches!(
+        settings.integrator,
+        Integrator::Rk4 {
+            controller_period_steps: Some(_),
+            ..
+        }
+    );
+    if cl.is_discrete() && !sampled {
+        let cause = StopCause::Integrator(format!(
+            "{} is a discrete-time controller: it needs controller samples (RK4 with a controller period)",
+            cl.controller.name()
+        ));
+        result.status = RunStatus::Stopped { t_s: 0.0, cause };
+        return result;
+    }
     let y0 = match cl.initial_state(0.0, initial) {
         Ok(y) => y,
         Err(cause) => {
@@ -310,6 +325,59 @@ fn simulate_on(
     result
 }
 
+/// The command computed at a controller sample and, for a continuous-time controller, the
+/// evaluation that computed it (the point's own when that command is applied at once). A
+/// discrete-time controller's update changes its states in `y`.
+fn sample_command(
+    cl: &ClosedLoop,
+    t_s: f64,
+    y: &mut ClosedLoopState,
+    offset: Option<&crate::model::PlantState>,
+    period_s: f64,
+) -> Result<(Command, Option<Evaluated>), StopCause> {
+    if cl.is_discrete() {
+        return Ok((cl.sample_discrete(t_s, y, offset, period_s)?, None));
+    }
+    let evaluated = cl.evaluate_with(t_s, y, None, offset)?;
+    Ok((
+        Command::Extended(evaluated.evaluation.command),
+        Some(evaluated),
+    ))
+}
+
+/// `next` after the rate limits on (T_T, a, b), per sample: each moves from the previous
+/// sample's by at most rate × period. An extended input's moment is turned into (T_T, a, b)
+/// at this sample's T_M and back. Also whether the limits changed it.
+fn slew(
+    cl: &ClosedLoop,
+    y: &ClosedLoopState,
+    previous_rotor: &mut Option<crate::model::RotorInputs>,
+    next: Command,
+    period_s: f64,
+) -> (Command, bool) {
+    let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) else {
+        return (next, false);
+    };
+    match next {
+        Command::Rotor(cmd) => {
+            let moved = limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, period_s);
+            *previous_rotor = Some(moved);
+            (Command::Rotor(moved), moved != cmd)
+        }
+        Command::Extended(mut input) => {
+            let thrust = y[crate::model::PlantState::DIM];
+            let Ok(cmd) = rotor_inputs_for_torque(&cl.actuator_model, thrust, &input.torque_n_m)
+            else {
+                return (next, false);
+            };
+            let moved = limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, period_s);
+            *previous_rotor = Some(moved);
+            input.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
+            (Command::Extended(input), moved != cmd)
+        }
+    }
+}
+
 /// Longest computation delay, in samples.
 pub const MAX_DELAY_SAMPLES: u32 = 16;
 
@@ -326,10 +394,10 @@ fn run_rk4(
 ) {
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
-    let mut hold: Option<ExtendedInput> = None;
+    let mut hold: Option<Command> = None;
     // Commands waiting out the computation delay (ring buffer, no allocation).
     let delay = delay.min(MAX_DELAY_SAMPLES) as usize;
-    let mut pending = [ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1];
+    let mut pending = [Command::Extended(ExtendedInput::default()); MAX_DELAY_SAMPLES as usize + 1];
     let mut samples_taken = 0usize;
     let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
     let mut previous_rotor: Option<crate::model::RotorInputs> = None;
@@ -345,31 +413,17 @@ fn run_rk4(
                 offset = Some(n.next_offset());
             }
             evaluations += 1;
-            match cl.evaluate_with(t, &y, None, offset.as_ref()) {
-                Ok(evaluated) => {
+            let period_s = h * f64::from(p);
+            match sample_command(cl, t, &mut y, offset.as_ref(), period_s) {
+                Ok((command, evaluated)) => {
                     let slot = samples_taken % pending.len();
-                    pending[slot] = evaluated.evaluation.command;
+                    pending[slot] = command;
                     let due = samples_taken.saturating_sub(delay) % pending.len();
-                    let mut next = pending[due];
-                    let mut slewed = false;
-                    if let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) {
-                        // Rate limits per sample on (T_T, a, b): hold the moment of the
-                        // slewed inputs at this sample's T_M.
-                        let thrust = y[crate::model::PlantState::DIM];
-                        if let Ok(cmd) =
-                            rotor_inputs_for_torque(&cl.actuator_model, thrust, &next.torque_n_m)
-                        {
-                            let moved =
-                                limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, h * f64::from(p));
-                            slewed = moved != cmd;
-                            previous_rotor = Some(moved);
-                            next.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
-                        }
-                    }
+                    let (next, slewed) = slew(cl, &y, &mut previous_rotor, pending[due], period_s);
                     hold = Some(next);
                     samples_taken += 1;
                     if delay == 0 && !slewed {
-                        here = Some(evaluated);
+                        here = evaluated;
                     }
                 }
                 Err(cause) => {

@@ -2,13 +2,14 @@
 //! kind's choices its own, gains in range. Errors name `controllers[i].<key>`.
 
 use super::Checker;
-use crate::control::BarrierKind;
+use crate::control::{BarrierKind, CascadeGains, CascadeLimits};
 use crate::scenario::controllers::{
     ControllerEntry, ControllerKind, GainOverrides, LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S,
     MAX_CONTROLLERS,
 };
-use crate::scenario::raw::{default_controllers, RawControllerEntry, RawGains};
+use crate::scenario::raw::{default_controllers, RawControllerEntry, RawGains, RawPid};
 use crate::scenario::{registry, Scenario, ScenarioError};
+use crate::sim::Integrator;
 
 /// Longest controller name, characters.
 const MAX_NAME: usize = 32;
@@ -128,6 +129,7 @@ fn foreign_keys(
             r.params.is_some(),
             "a registered kind (the built-in kinds take their own keys)",
         ),
+        ("pid", r.pid.is_some(), "kind = \"cascade-pid\""),
     ];
     for (key, given, owner) in owners {
         if !mine.contains(&key) {
@@ -154,6 +156,7 @@ fn kind(c: &Checker, path: &str, r: &RawControllerEntry) -> Result<ControllerKin
             Ok(ControllerKind::Backstepping { barrier: r.barrier })
         }
         "linear" => linear(c, path, r),
+        "cascade-pid" => cascade(c, path, r),
         other if registry::factory(other).is_some() => {
             foreign_keys(c, path, r, &["params"])?;
             if r.gains.is_some() {
@@ -237,6 +240,148 @@ fn linear(
         poles_per_s: [p[0], p[1], p[2], p[3]],
         yaw_poles_per_s: [q[0], q[1]],
     })
+}
+
+/// `kind = "cascade-pid"`: `[controllers.pid]`, each key absent its default.
+fn cascade(
+    c: &Checker,
+    path: &str,
+    r: &RawControllerEntry,
+) -> Result<ControllerKind, ScenarioError> {
+    foreign_keys(c, path, r, &["pid"])?;
+    if r.gains.is_some() {
+        return Err(c.fail(
+            &format!("{path}.gains"),
+            "applies to the backstepping and linear kinds; a cascade-pid takes its gains from [controllers.pid]".into(),
+        ));
+    }
+    let pid = r.pid.clone().unwrap_or_default();
+    let (g, l) = (CascadeGains::default(), CascadeLimits::default());
+    let key = |k: &str| format!("{path}.pid.{k}");
+    let gain = |k: &str, v: Option<f64>, default: f64, unit: &str| {
+        c.within(&key(k), v.unwrap_or(default), 0.0, 1e4, unit)
+    };
+    let gains = CascadeGains {
+        position_per_s: gain(
+            "position_per_s",
+            pid.position_per_s,
+            g.position_per_s,
+            "1/s",
+        )?,
+        velocity_per_s: gain(
+            "velocity_per_s",
+            pid.velocity_per_s,
+            g.velocity_per_s,
+            "1/s",
+        )?,
+        velocity_integral_per_s2: gain(
+            "velocity_integral_per_s2",
+            pid.velocity_integral_per_s2,
+            g.velocity_integral_per_s2,
+            "1/s²",
+        )?,
+        attitude_per_s: gain(
+            "attitude_per_s",
+            pid.attitude_per_s,
+            g.attitude_per_s,
+            "1/s",
+        )?,
+        yaw_per_s: gain("yaw_per_s", pid.yaw_per_s, g.yaw_per_s, "1/s")?,
+        rate_per_s: gain("rate_per_s", pid.rate_per_s, g.rate_per_s, "1/s")?,
+        rate_integral_per_s2: gain(
+            "rate_integral_per_s2",
+            pid.rate_integral_per_s2,
+            g.rate_integral_per_s2,
+            "1/s²",
+        )?,
+    };
+    Ok(ControllerKind::CascadePid {
+        gains,
+        limits: cascade_limits(c, path, &pid, &l)?,
+    })
+}
+
+fn cascade_limits(
+    c: &Checker,
+    path: &str,
+    pid: &RawPid,
+    l: &CascadeLimits,
+) -> Result<CascadeLimits, ScenarioError> {
+    let key = |k: &str| format!("{path}.pid.{k}");
+    let thrust = pid.thrust_per_hover.unwrap_or(l.thrust_per_hover);
+    for (i, v) in thrust.iter().enumerate() {
+        c.within(
+            &format!("{}[{i}]", key("thrust_per_hover")),
+            *v,
+            0.01,
+            10.0,
+            "× m g",
+        )?;
+    }
+    if thrust[0] >= thrust[1] {
+        return Err(c.fail(
+            &key("thrust_per_hover"),
+            format!("[{}, {}] is not a range (min < max)", thrust[0], thrust[1]),
+        ));
+    }
+    Ok(CascadeLimits {
+        speed_m_s: c.within(
+            &key("speed_limit_m_s"),
+            pid.speed_limit_m_s.unwrap_or(l.speed_m_s),
+            1e-3,
+            1e3,
+            "m/s",
+        )?,
+        accel_m_s2: c.within(
+            &key("accel_limit_m_s2"),
+            pid.accel_limit_m_s2.unwrap_or(l.accel_m_s2),
+            1e-3,
+            1e3,
+            "m/s²",
+        )?,
+        jerk_m_s3: c.within(
+            &key("jerk_limit_m_s3"),
+            pid.jerk_limit_m_s3.unwrap_or(l.jerk_m_s3),
+            1e-3,
+            1e4,
+            "m/s³",
+        )?,
+        tilt_rad: c.within(
+            &key("tilt_limit_rad"),
+            pid.tilt_limit_rad.unwrap_or(l.tilt_rad),
+            1e-3,
+            1.4,
+            "rad (below 80°)",
+        )?,
+        rate_rad_s: c.within(
+            &key("rate_limit_rad_s"),
+            pid.rate_limit_rad_s.unwrap_or(l.rate_rad_s),
+            1e-3,
+            1e3,
+            "rad/s",
+        )?,
+        thrust_per_hover: thrust,
+    })
+}
+
+/// A discrete-time kind needs controller samples: sampled-data RK4.
+pub(super) fn check_discrete(c: &Checker, scenario: &Scenario) -> Result<(), ScenarioError> {
+    let sampled = matches!(
+        scenario.simulation.integrator,
+        Integrator::Rk4 {
+            controller_period_steps: Some(_),
+            ..
+        }
+    );
+    for (i, entry) in scenario.controllers.iter().enumerate() {
+        if matches!(entry.kind, ControllerKind::CascadePid { .. }) && !sampled {
+            return Err(c.fail(
+                &format!("controllers[{i}].kind"),
+                "cascade-pid is a discrete-time controller: it runs at the controller rate, so the scenario needs simulation.integrator = \"rk4\" with controller_rate_hz".into(),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Each registered kind's factory on the validated `scenario`: what it refuses names the

@@ -31,7 +31,7 @@ use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
 use super::{SimulationSettings, Sink, StopCause};
-use crate::control::{Backstepping, Measurement};
+use crate::control::{Backstepping, Command, Measurement};
 use crate::linearization::ExtendedInput;
 use crate::model::PlantState;
 use crate::num::{LaneFlags, Lanes, Real, V3};
@@ -408,8 +408,8 @@ pub fn simulate_lanes_counted<const N: usize>(
             let evaluated = if failed.failed(i) {
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
-                let hold_i = (!sampled).then_some(&hold[i]);
-                match cl.evaluate_with(t, &y_i, hold_i, offsets[i].as_ref()) {
+                let hold_i = (!sampled).then_some(Command::Extended(hold[i]));
+                match cl.evaluate_with(t, &y_i, hold_i.as_ref(), offsets[i].as_ref()) {
                     Ok(evaluated) => {
                         set_lane(&mut k1, i, &evaluated.derivative);
                         evaluated
@@ -483,7 +483,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&stage, i);
             let k1_i = Some(lane_of(&k1, i));
-            let hold_i = Some(hold[i]);
+            let hold_i = Some(Command::Extended(hold[i]));
             let offset_i = offsets[i];
             let mut evaluations = 0u64;
             let step = rk4_step_between(t, t_next, &y_i, k1_i.as_ref(), |t, y| {
