@@ -205,6 +205,16 @@ fn the_cascade_holds_hover_against_a_step_force() {
     let (m, c) = unpack(&last.state);
     let error = m.plant.position_m - Vector3::new(0.0, 0.0, -5.0);
     assert!(error.amax() < 1e-3, "error at the end {error:?}");
+    // At rest under d1 the rotor's force cancels it: (T/m) R e3 = g e3 + d1, so with ψ = 0
+    // θ = atan2(d1x, g + d1z), φ = asin(−d1y / |f|), T = m |f| (§11 (d)).
+    let g = s.plant.gravity_m_s2;
+    let f = Vector3::new(1.0, -0.5, g + 0.8);
+    let att = m.plant.attitude_rad;
+    assert!((att[1] - f[0].atan2(f[2])).abs() < 1e-5, "pitch {att:?}");
+    assert!((att[0] - (-f[1] / f.norm()).asin()).abs() < 1e-5, "roll {att:?}");
+    assert!(att[2].abs() < 1e-5, "yaw {att:?}");
+    let thrust = s.plant.mass_kg * f.norm();
+    assert!((m.thrust.thrust_n - thrust).abs() < 1e-4, "{} vs {thrust}", m.thrust.thrust_n);
     let k_vi = helictl::control::CascadeGains::default().velocity_integral_per_s2;
     for (axis, d) in [1.0, -0.5, 0.8].into_iter().enumerate() {
         let expected = -d / k_vi;
@@ -213,6 +223,39 @@ fn the_cascade_holds_hover_against_a_step_force() {
             "velocity integral {axis}: {} against {expected}",
             c[axis]
         );
+    }
+}
+
+/// A hover under d1x = A sin ωt: the position error's steady amplitude is that of the outer
+/// loops' transfer function with the inner loops taken as exact, §11 (h) (measured 0.2 %
+/// off at ω = 0.5, 0.8 % at 1 rad/s; 11 % at 2 rad/s, where the inner loops' lag shows),
+/// |E/D| = ω / |(jω)³ + K_v (jω)² + (K_v K_p + K_vi) jω + K_vi K_p|.
+#[test]
+fn the_cascade_rejects_a_sinusoidal_force_as_its_outer_loops_predict() {
+    let g = helictl::control::CascadeGains::default();
+    for (amplitude, w) in [(1.5, 0.5), (1.0, 1.0)] {
+        let force = format!("[{{ amplitude = {amplitude}, angular_rate_rad_s = {w} }}]");
+        let text = format!(
+            "name = \"sine\"\n{}{SAMPLED}horizon_s = 60.0\n\n[[controllers]]\nname = \"pid\"\nkind = \"cascade-pid\"\n",
+            common::hover_at(-5.0, &force)
+        );
+        let s = Scenario::from_toml(&text).unwrap();
+        let built = s.controllers[0].build(&s).unwrap();
+        let run = run_controller(&s, built.controller());
+        assert_eq!(run.status, RunStatus::Completed);
+        let measured = run
+            .samples
+            .iter()
+            .filter(|x| x.t_s >= 30.0)
+            .map(|x| x.state[0].abs())
+            .fold(0.0, f64::max);
+        let (re, im) = (
+            g.velocity_integral_per_s2 * g.position_per_s - g.velocity_per_s * w * w,
+            (g.velocity_per_s * g.position_per_s + g.velocity_integral_per_s2) * w - w * w * w,
+        );
+        let predicted = amplitude * w / (re * re + im * im).sqrt();
+        let off = (measured - predicted).abs() / predicted;
+        assert!(off < 0.03, "ω = {w}: {measured} m against {predicted} m ({off})");
     }
 }
 
