@@ -211,10 +211,17 @@ fn the_cascade_holds_hover_against_a_step_force() {
     let f = Vector3::new(1.0, -0.5, g + 0.8);
     let att = m.plant.attitude_rad;
     assert!((att[1] - f[0].atan2(f[2])).abs() < 1e-5, "pitch {att:?}");
-    assert!((att[0] - (-f[1] / f.norm()).asin()).abs() < 1e-5, "roll {att:?}");
+    assert!(
+        (att[0] - (-f[1] / f.norm()).asin()).abs() < 1e-5,
+        "roll {att:?}"
+    );
     assert!(att[2].abs() < 1e-5, "yaw {att:?}");
     let thrust = s.plant.mass_kg * f.norm();
-    assert!((m.thrust.thrust_n - thrust).abs() < 1e-4, "{} vs {thrust}", m.thrust.thrust_n);
+    assert!(
+        (m.thrust.thrust_n - thrust).abs() < 1e-4,
+        "{} vs {thrust}",
+        m.thrust.thrust_n
+    );
     let k_vi = helictl::control::CascadeGains::default().velocity_integral_per_s2;
     for (axis, d) in [1.0, -0.5, 0.8].into_iter().enumerate() {
         let expected = -d / k_vi;
@@ -255,7 +262,10 @@ fn the_cascade_rejects_a_sinusoidal_force_as_its_outer_loops_predict() {
         );
         let predicted = amplitude * w / (re * re + im * im).sqrt();
         let off = (measured - predicted).abs() / predicted;
-        assert!(off < 0.03, "ω = {w}: {measured} m against {predicted} m ({off})");
+        assert!(
+            off < 0.03,
+            "ω = {w}: {measured} m against {predicted} m ({off})"
+        );
     }
 }
 
