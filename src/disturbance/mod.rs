@@ -18,7 +18,7 @@ mod gust;
 mod sinusoid;
 mod wind;
 
-pub use drag::Drag;
+pub use drag::{Drag, DragOf};
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
 pub use dryden_field::{DrydenField, DrydenFieldSpec};
 pub use gust::DiscreteGust;

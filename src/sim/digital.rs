@@ -38,10 +38,55 @@ pub struct ActuatorLimits {
     pub flap_rate_rad_s: Option<f64>,
 }
 
+/// A range's bounds, ±∞ when there is none (`v.clamp(−∞, ∞)` is `v`, NaN included).
+fn bounds(range: Option<[f64; 2]>) -> [f64; 2] {
+    range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY])
+}
+
 fn clamp(v: f64, range: Option<[f64; 2]>) -> f64 {
-    match range {
-        Some([lo, hi]) => v.clamp(lo, hi),
-        None => v,
+    let [lo, hi] = bounds(range);
+    v.clamp(lo, hi)
+}
+
+/// The magnitude limits of `N` runs, lane by lane: [`ActuatorLimits::limit_rotor`] of each
+/// run on its lane (the same clamps, the same bits), gathered once for a batch.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneLimits<const N: usize> {
+    /// [lo, hi] of T_M, T_T, a, b, per lane.
+    ranges: [[[f64; 2]; N]; 4],
+    /// Each run's limits (for the T_M rate and `told`).
+    pub runs: [ActuatorLimits; N],
+}
+
+impl<const N: usize> LaneLimits<N> {
+    /// The limits of each run.
+    pub fn new(runs: [ActuatorLimits; N]) -> Self {
+        let ranges = [
+            core::array::from_fn(|i| bounds(runs[i].thrust_n)),
+            core::array::from_fn(|i| bounds(runs[i].tail_thrust_n)),
+            core::array::from_fn(|i| bounds(runs[i].flap_a_rad)),
+            core::array::from_fn(|i| bounds(runs[i].flap_b_rad)),
+        ];
+        Self { ranges, runs }
+    }
+
+    /// Each lane's [`ActuatorLimits::limit_rotor`].
+    #[inline(always)]
+    pub fn limit_rotor(
+        &self,
+        r: &RotorInputs<crate::num::Lanes<N>>,
+    ) -> RotorInputs<crate::num::Lanes<N>> {
+        let clamp = |v: crate::num::Lanes<N>, ranges: &[[f64; 2]; N]| {
+            crate::num::Lanes(core::array::from_fn(|i| {
+                v.0[i].clamp(ranges[i][0], ranges[i][1])
+            }))
+        };
+        RotorInputs {
+            main_thrust_n: clamp(r.main_thrust_n, &self.ranges[0]),
+            tail_thrust_n: clamp(r.tail_thrust_n, &self.ranges[1]),
+            flap_a_rad: clamp(r.flap_a_rad, &self.ranges[2]),
+            flap_b_rad: clamp(r.flap_b_rad, &self.ranges[3]),
+        }
     }
 }
 

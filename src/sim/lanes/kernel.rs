@@ -11,6 +11,7 @@
 
 use crate::control::CONTROLLER_STATES;
 use crate::control::{Backstepping, BacksteppingLaw, Measurement, TrackingErrors};
+use crate::disturbance::DragOf;
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
@@ -18,7 +19,7 @@ use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs
 use crate::num::{Checks, LaneFlags, Lanes, Real, M3, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
-use crate::sim::digital::ActuatorLimits;
+use crate::sim::digital::LaneLimits;
 
 /// A closed-loop state per lane.
 pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
@@ -141,7 +142,7 @@ pub struct Imperfect<'a, const N: usize> {
     pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
     /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
     /// has them in every lane or in none).
-    pub actuators: Option<&'a [ActuatorLimits; N]>,
+    pub actuators: Option<&'a LaneLimits<N>>,
 }
 
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when
@@ -233,7 +234,7 @@ pub fn derivative<const N: usize>(
 /// the limits and it differs from the command, the command elsewhere).
 #[inline(never)]
 fn limited<const N: usize>(
-    limits: &[ActuatorLimits; N],
+    limits: &LaneLimits<N>,
     actuator: &Prepared<Lanes<N>>,
     thrust: &ThrustState<Lanes<N>>,
     command: &ExtendedInput<Lanes<N>>,
@@ -243,20 +244,9 @@ fn limited<const N: usize>(
     ExtendedInput<Lanes<N>>,
     ExtendedInput<Lanes<N>>,
 ) {
-    let mut rotor = *rotor_command;
+    let rotor = limits.limit_rotor(rotor_command);
     let mut thrust_accel = command.thrust_accel_n_s2;
-    for (i, l) in limits.iter().enumerate() {
-        let lane = RotorInputs {
-            main_thrust_n: rotor.main_thrust_n.0[i],
-            tail_thrust_n: rotor.tail_thrust_n.0[i],
-            flap_a_rad: rotor.flap_a_rad.0[i],
-            flap_b_rad: rotor.flap_b_rad.0[i],
-        };
-        let out = l.limit_rotor(&lane);
-        rotor.main_thrust_n.0[i] = out.main_thrust_n;
-        rotor.tail_thrust_n.0[i] = out.tail_thrust_n;
-        rotor.flap_a_rad.0[i] = out.flap_a_rad;
-        rotor.flap_b_rad.0[i] = out.flap_b_rad;
+    for (i, l) in limits.runs.iter().enumerate() {
         thrust_accel.0[i] =
             l.limit_thrust_accel(thrust.thrust_rate_n_s.0[i], command.thrust_accel_n_s2.0[i]);
     }
@@ -265,7 +255,7 @@ fn limited<const N: usize>(
         torque_n_m: torque(actuator, &rotor),
     };
     let mut observed = *command;
-    for (i, l) in limits.iter().enumerate() {
+    for (i, l) in limits.runs.iter().enumerate() {
         let lane_of = |x: &ExtendedInput<Lanes<N>>| ExtendedInput {
             thrust_accel_n_s2: x.thrust_accel_n_s2.0[i],
             torque_n_m: lane3(&x.torque_n_m, i),
@@ -280,8 +270,10 @@ fn limited<const N: usize>(
     (rotor, applied, observed)
 }
 
-/// Each lane's (d1, d2) with its wind's drag at its state: the scalar closed loop's
-/// `Environment::add_state_dependent`, lane by lane.
+/// Each lane's (d1, d2) with its wind's drag at its state (`Environment::add_state_dependent`
+/// of each run): the air's velocity lane by lane (each run's wind and turbulence), the drag
+/// on the lanes ([`DragOf`], the scalar path's arithmetic). A batch with wind has it in
+/// every lane (`batchable`).
 #[inline(never)]
 fn with_wind<const N: usize>(
     runs: &[super::LaneRun; N],
@@ -289,28 +281,32 @@ fn with_wind<const N: usize>(
     plant: &PlantState<Lanes<N>>,
     rotation: &M3<Lanes<N>>,
 ) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
-    let (mut d1, mut d2) = (time.d1_m_s2, time.d2_n_m);
-    let lane = lane3;
+    let mut relative = V3::<Lanes<N>>::zeros();
+    let mut drag = DragOf {
+        half_rho_cd: Lanes::splat(0.0),
+        area_m2: V3::zeros(),
+        center_of_pressure_m: V3::zeros(),
+        mass_kg: Lanes::splat(1.0),
+    };
     for (i, run) in runs.iter().enumerate() {
-        let state = PlantState {
-            position_m: lane(&plant.position_m, i),
-            velocity_m_s: lane(&plant.velocity_m_s, i),
-            attitude_rad: lane(&plant.attitude_rad, i),
-            body_rate_rad_s: lane(&plant.body_rate_rad_s, i),
-        };
         let cl = run.closed_loop;
+        let Some(wind) = cl.disturbance().wind.as_ref() else {
+            continue;
+        };
         let uvw = cl.turbulence_uvw(time.t_s);
-        let time_part = (lane(&d1, i), lane(&d2, i));
-        let r = || crate::math::Mat3::from_fn(|j, k| rotation[(j, k)].0[i]);
-        let (a, b) = cl
-            .disturbance()
-            .add_state_dependent_with(time.t_s, &state, r, time_part, &uvw);
+        let air = wind.velocity_m_s(time.t_s, &lane3(&plant.position_m, i), &uvw);
+        let v = lane3(&plant.velocity_m_s, i) - air;
+        let d = DragOf::of(&wind.drag);
+        drag.half_rho_cd.0[i] = d.half_rho_cd;
+        drag.mass_kg.0[i] = d.mass_kg;
         for k in 0..3 {
-            d1[k].0[i] = a[k];
-            d2[k].0[i] = b[k];
+            relative[k].0[i] = v[k];
+            drag.area_m2[k].0[i] = d.area_m2[k];
+            drag.center_of_pressure_m[k].0[i] = d.center_of_pressure_m[k];
         }
     }
-    (d1, d2)
+    let (f, m) = drag.force_and_moment(&relative, rotation);
+    (time.d1_m_s2 + f, time.d2_n_m + m)
 }
 
 /// Lane `i` of a vector of lanes.

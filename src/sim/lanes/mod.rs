@@ -26,7 +26,7 @@ use signals::{reference_of_lane, time_signals, time_signals_into, zero_signals, 
 /// Runs per Monte Carlo batch.
 pub const LANES: usize = 4;
 
-use super::digital::{ActuatorLimits, SensorNoise};
+use super::digital::{LaneLimits, SensorNoise};
 use super::rk4::rk4_step_between;
 use super::run::logged as logged_sample;
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
@@ -62,14 +62,15 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
 /// per batch the same for all (the configuration branches: the barrier kind of Eq. (11)–(36)'s
-/// weights, the form of Eq. (28), the plant's force model, sensors or none, actuator limits or
-/// none). The one rule that splits a set of runs into batches.
+/// weights, the form of Eq. (28), the plant's force model, wind or none, sensors or none,
+/// actuator limits or none). The one rule that splits a set of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     let key = |r: &LaneRun| {
         (
             r.controller.barrier,
             r.controller.eq28,
             r.closed_loop.plant.force_model,
+            r.closed_loop.disturbance().wind.is_some(),
             r.closed_loop.sensors.is_some(),
             r.closed_loop.actuators.is_some(),
         )
@@ -345,10 +346,11 @@ pub fn simulate_lanes_counted<const N: usize>(
     let mut offsets: [Option<PlantState>; N] =
         core::array::from_fn(|i| runs[i].closed_loop.sensors.map(|s| s.bias));
     let mut offset_lanes = offset_lanes_of(&offsets);
-    let limits: Option<[ActuatorLimits; N]> = runs[0]
-        .closed_loop
-        .actuators
-        .map(|_| core::array::from_fn(|i| runs[i].closed_loop.actuators.unwrap_or_default()));
+    let limits: Option<LaneLimits<N>> = runs[0].closed_loop.actuators.map(|_| {
+        LaneLimits::new(core::array::from_fn(|i| {
+            runs[i].closed_loop.actuators.unwrap_or_default()
+        }))
+    });
     let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
         time_signals_into(runs, &sources, t_s, Some(row), out)
     };
