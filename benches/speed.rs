@@ -284,12 +284,13 @@ fn montecarlo(c: &mut Criterion) {
     g.finish();
 }
 
-/// What turbulence costs a run: the paper helix for 10 s, sampled-data RK4 at 1 kHz (the
-/// scalar path, as every windy run), in a 5 m/s mean wind without turbulence, with the
-/// series drawn before the run, and with the filters in the loop. Divide by the run's
-/// 40,000 evaluations for the cost per evaluation.
+/// What turbulence costs a run: the paper helix for 10 s, sampled-data RK4 at 1 kHz (on one
+/// SIMD lane, as every single sampled-data run of the paper's controllers), in a 5 m/s mean
+/// wind without turbulence, with the series drawn before the run, and with the filters in
+/// the loop. Divide the differences by the run's 40,000 evaluations for the cost per
+/// evaluation.
 fn turbulence(c: &mut Criterion) {
-    let mut g = c.benchmark_group("helix 10 s in wind, RK4 1 kHz sampled (scalar path)");
+    let mut g = c.benchmark_group("helix 10 s in wind, RK4 1 kHz sampled (one lane)");
     g.sample_size(10);
     let base = "[simulation]\nhorizon_s = 10.0\nintegrator = \"rk4\"\nstep_s = 0.001\ncontroller_rate_hz = 1000.0\n[wind]\nspeed_20ft_m_s = 5.0\nground_z_m = 20.0\n";
     for (name, turbulence) in [
@@ -310,5 +311,75 @@ fn turbulence(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, core, runs, numpy_baseline, montecarlo, turbulence);
+/// The realistic Monte Carlo of #16 and #19 against the paper's, the same draws: the paper
+/// Monte Carlo plus a 5 m/s mean wind with Dryden turbulence from it, drag, sensor noise and
+/// actuator magnitude limits. The baseline controller flies both (at these noise levels the
+/// BLF stops on e4 within 30 ms, which would flatter the realistic rate). The ratio of the
+/// two times is the realistic rate as a fraction of the paper's.
+fn montecarlo_realistic(c: &mut Criterion) {
+    use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard};
+    let paper = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
+    let realistic = format!("{paper}{REALISTIC}");
+    let mut g = c.benchmark_group("montecarlo 60 s, RK4 1 kHz, backstepping, 8 runs, 1 thread");
+    g.sample_size(10);
+    for (name, text) in [("paper", paper.clone()), ("realistic", realistic)] {
+        let base = Scenario::from_toml(&text).unwrap();
+        let spec = MonteCarloSpec::from_toml(&text).unwrap();
+        let chosen = Controllers::Named(vec!["backstepping".into()]);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                helictl::montecarlo::run_controllers(
+                    &base,
+                    &spec,
+                    8,
+                    1,
+                    Shard::WHOLE,
+                    1,
+                    &chosen,
+                    &|| {},
+                )
+                .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+/// What `montecarlo_realistic` adds to the paper Monte Carlo.
+const REALISTIC: &str = r#"
+[wind]
+speed_20ft_m_s = 5.0
+direction_rad = 0.8
+ground_z_m = 20.0
+
+[wind.turbulence]
+severity = "from-mean-wind"
+seed = 1
+
+[wind.drag]
+area_m2 = [0.2, 0.5, 0.7]
+
+[sensors]
+seed = 3
+position_noise_m = [0.002, 0.002, 0.002]
+velocity_noise_m_s = [0.002, 0.002, 0.002]
+attitude_noise_rad = [0.0002, 0.0002, 0.0002]
+body_rate_noise_rad_s = [0.0005, 0.0005, 0.0005]
+
+[actuators]
+thrust_n = [20.0, 160.0]
+tail_thrust_n = [-20.0, 20.0]
+flap_a_rad = [-0.3, 0.3]
+flap_b_rad = [-0.3, 0.3]
+"#;
+
+criterion_group!(
+    benches,
+    core,
+    runs,
+    numpy_baseline,
+    montecarlo,
+    montecarlo_realistic,
+    turbulence
+);
 criterion_main!(benches);

@@ -166,12 +166,16 @@ impl<'a> ClosedLoop<'a> {
         let Some((wind, spec)) = self.in_loop_turbulence() else {
             return;
         };
-        let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
         let mut field = self.turbulence.borrow_mut();
         let Some(f) = field.as_mut() else {
             return;
         };
-        while t_s >= f.next_grid_s() - 1e-6 * spec.interval_s {
+        let due = |f: &DrydenField| t_s >= f.next_grid_s() - 1e-6 * spec.interval_s;
+        if !due(f) {
+            return;
+        }
+        let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
+        while due(f) {
             let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
             f.reach_grid_point(air.altitude_m, air.airspeed_m_s);
         }

@@ -135,9 +135,9 @@ impl<const N: usize> Default for LaneTelemetry<N> {
 /// What departs from the ideal loop, per lane.
 #[derive(Clone, Copy, Default)]
 pub struct Imperfect<'a, const N: usize> {
-    /// The runs, when they fly through wind (its drag depends on each lane's state:
-    /// `Environment::add_state_dependent` of each run, lane by lane).
-    pub wind: Option<&'a [super::LaneRun<'a>; N]>,
+    /// The runs and their drag models, when they fly through wind (its drag depends on each
+    /// lane's state: `Environment::add_state_dependent` of each run).
+    pub wind: Option<(&'a [super::LaneRun<'a>; N], &'a DragOf<Lanes<N>>)>,
     /// What the sensors add to the true state (bias, and noise drawn at the last sample).
     pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
     /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
@@ -201,7 +201,7 @@ pub fn derivative<const N: usize>(
     };
     let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
-        Some(runs) => with_wind(runs, time, &truth, &true_attitude.rotation()),
+        Some((runs, drag)) => with_wind(runs, drag, time, &truth, &true_attitude.rotation()),
     };
     let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
@@ -277,17 +277,12 @@ fn limited<const N: usize>(
 #[inline(never)]
 fn with_wind<const N: usize>(
     runs: &[super::LaneRun; N],
+    drag: &DragOf<Lanes<N>>,
     time: &LaneTimeSignals<N>,
     plant: &PlantState<Lanes<N>>,
     rotation: &M3<Lanes<N>>,
 ) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
     let mut relative = V3::<Lanes<N>>::zeros();
-    let mut drag = DragOf {
-        half_rho_cd: Lanes::splat(0.0),
-        area_m2: V3::zeros(),
-        center_of_pressure_m: V3::zeros(),
-        mass_kg: Lanes::splat(1.0),
-    };
     for (i, run) in runs.iter().enumerate() {
         let cl = run.closed_loop;
         let Some(wind) = cl.disturbance().wind.as_ref() else {
@@ -296,17 +291,39 @@ fn with_wind<const N: usize>(
         let uvw = cl.turbulence_uvw(time.t_s);
         let air = wind.velocity_m_s(time.t_s, &lane3(&plant.position_m, i), &uvw);
         let v = lane3(&plant.velocity_m_s, i) - air;
-        let d = DragOf::of(&wind.drag);
-        drag.half_rho_cd.0[i] = d.half_rho_cd;
-        drag.mass_kg.0[i] = d.mass_kg;
         for k in 0..3 {
             relative[k].0[i] = v[k];
-            drag.area_m2[k].0[i] = d.area_m2[k];
-            drag.center_of_pressure_m[k].0[i] = d.center_of_pressure_m[k];
         }
     }
     let (f, m) = drag.force_and_moment(&relative, rotation);
     (time.d1_m_s2 + f, time.d2_n_m + m)
+}
+
+/// One lane's drag model.
+pub type DragOf1 = DragOf<Lanes<1>>;
+
+/// The drag models of `runs`, lane by lane ([`with_wind`]); a lane without wind gets none
+/// (no batch mixes them: `batchable`).
+pub fn drag_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> DragOf<Lanes<N>> {
+    let mut drag = DragOf {
+        half_rho_cd: Lanes::splat(0.0),
+        area_m2: V3::zeros(),
+        center_of_pressure_m: V3::zeros(),
+        mass_kg: Lanes::splat(1.0),
+    };
+    for (i, run) in runs.iter().enumerate() {
+        let Some(wind) = run.closed_loop.disturbance().wind.as_ref() else {
+            continue;
+        };
+        let d = DragOf::of(&wind.drag);
+        drag.half_rho_cd.0[i] = d.half_rho_cd;
+        drag.mass_kg.0[i] = d.mass_kg;
+        for k in 0..3 {
+            drag.area_m2[k].0[i] = d.area_m2[k];
+            drag.center_of_pressure_m[k].0[i] = d.center_of_pressure_m[k];
+        }
+    }
+    drag
 }
 
 /// Lane `i` of a vector of lanes.

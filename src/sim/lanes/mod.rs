@@ -93,6 +93,7 @@ pub struct OneLane<'a> {
     run: LaneRun<'a>,
     model: LaneModel<1>,
     sources: TimeSources<'a, 1>,
+    drag: kernel::DragOf1,
 }
 
 impl<'a> OneLane<'a> {
@@ -104,6 +105,7 @@ impl<'a> OneLane<'a> {
         (kernel_takes(&run) && ideal).then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
+            drag: kernel::drag_lanes(core::array::from_ref(&run)),
             run,
         })
     }
@@ -117,7 +119,7 @@ impl<'a> OneLane<'a> {
         let mut failed = LaneFlags::default();
         let runs = core::array::from_ref(&self.run);
         let imperfect = kernel::Imperfect {
-            wind: has_wind(runs).then_some(runs),
+            wind: has_wind(runs).then_some((runs, &self.drag)),
             ..Default::default()
         };
         kernel::derivative(
@@ -339,7 +341,8 @@ pub fn simulate_lanes_counted<const N: usize>(
         ..shared
     };
     let sources = TimeSources::new(runs, shared);
-    let wind = has_wind(runs).then_some(runs);
+    let drag = kernel::drag_lanes(runs);
+    let wind = has_wind(runs).then_some((runs, &drag));
     // What each run's sensors add (the bias, plus noise drawn at each sample).
     let mut noise: [Option<SensorNoise>; N] =
         core::array::from_fn(|i| runs[i].closed_loop.sensors.as_ref().map(SensorNoise::new));
