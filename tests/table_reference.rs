@@ -164,3 +164,61 @@ fn a_csv_reference_needs_its_file() {
     let error = format!("{:#}", read_scenario_file(&path).unwrap_err());
     assert!(error.contains("reference.smoothing"), "{error}");
 }
+
+/// A Monte Carlo of a tabulated flight fits the table once (`montecarlo::template`): each
+/// draw's scenario is the one its own source reads back to (the same reference samples,
+/// the same settings), a draw whose horizon outruns the rows is refused naming
+/// `reference.t_s`, and a variation inside `[reference]` draws the slow way, as before.
+#[test]
+fn montecarlo_draws_of_a_table_are_the_scenarios_their_sources_read_back_to() {
+    use helictl::montecarlo::MonteCarloSpec;
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replacen(
+            "[simulation]",
+            "[reference]\nkind = \"csv\"\npath = \"flight.csv\"\n\n[simulation]",
+            1,
+        );
+    let path = write_pair(dir.path(), &text, &helix_csv(0.1, 60.0));
+    let text = read_scenario_file(&path).unwrap();
+    let base = Scenario::from_toml(&text).unwrap();
+    let spec = MonteCarloSpec::from_toml(&text).unwrap();
+    for run in 0..3 {
+        let (drawn, values) = spec.sample(&base, 5, run).unwrap();
+        let again = Scenario::from_toml(&drawn.source).unwrap();
+        for t in [0.0, 7.31, 59.99] {
+            assert_eq!(
+                drawn.reference.sample(t),
+                again.reference.sample(t),
+                "t = {t}"
+            );
+        }
+        assert_eq!(drawn.initial, again.initial);
+        assert_eq!(drawn.plant, again.plant);
+        assert_eq!(drawn.simulation, again.simulation);
+        assert!(
+            values.iter().any(|(k, _)| k == "plant.mass_kg"),
+            "{values:?}"
+        );
+    }
+    // The template's path: the table comes last in a draw's source.
+    let (drawn, _) = spec.sample(&base, 5, 0).unwrap();
+    assert!(drawn.source.rfind("[reference]") > drawn.source.rfind("[simulation]"));
+    // The rows stop at 60 s: a draw of a longer flight is refused, as loading it is.
+    let longer = text.clone()
+        + "\n[[montecarlo.vary]]\nkey = \"simulation.horizon_s\"\ndistribution = \"choice\"\nvalues = [61.0]\n";
+    let base_longer = Scenario::from_toml(&longer).unwrap();
+    let spec_longer = MonteCarloSpec::from_toml(&longer).unwrap();
+    let e = spec_longer.sample(&base_longer, 5, 0).unwrap_err().1;
+    assert_eq!(e.path, "reference.t_s", "{e}");
+    assert!(e.message.contains("61"), "{e}");
+    // A variation of a reference key: every draw parses the table itself.
+    let shifted = text.clone()
+        + "\n[[montecarlo.vary]]\nkey = \"reference.t_s[0]\"\ndistribution = \"choice\"\nvalues = [0.0]\n";
+    let base = Scenario::from_toml(&shifted).unwrap();
+    let spec = MonteCarloSpec::from_toml(&shifted).unwrap();
+    let (drawn, _) = spec.sample(&base, 5, 0).unwrap();
+    assert_eq!(drawn.reference.sample(3.0), base.reference.sample(3.0));
+    assert!(drawn.source.rfind("[reference]") < drawn.source.rfind("[simulation]"));
+}

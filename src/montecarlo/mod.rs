@@ -16,6 +16,7 @@ mod rows;
 mod spec;
 mod study;
 mod summary;
+mod template;
 mod worst;
 
 pub use fly::{fly_into, fly_to, resume_to, Outcome, StudyConfig};

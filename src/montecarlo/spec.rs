@@ -1,5 +1,6 @@
 //! `[montecarlo]`: what varies and how, and the per-run draw.
 
+use super::template::TemplateCache;
 use crate::scenario::keys::{get, materialize, paper_document, parse_path, set};
 use crate::scenario::{Scenario, ScenarioError};
 use rand::rngs::ChaCha8Rng;
@@ -92,10 +93,29 @@ pub struct Variation {
 }
 
 /// The `[montecarlo]` table of a scenario.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct MonteCarloSpec {
     /// The varied keys, drawn in this order.
     pub vary: Vec<Variation>,
+    /// What its draws share with the base scenario (a table reference, fitted once).
+    template: TemplateCache,
+}
+
+impl MonteCarloSpec {
+    /// The spec that varies `vary`, in this order.
+    pub fn new(vary: Vec<Variation>) -> Self {
+        Self {
+            vary,
+            template: TemplateCache::default(),
+        }
+    }
+}
+
+impl PartialEq for MonteCarloSpec {
+    /// The same variations (the cache is not part of the spec).
+    fn eq(&self, other: &Self) -> bool {
+        self.vary == other.vary
+    }
 }
 
 #[derive(Deserialize)]
@@ -203,7 +223,7 @@ impl MonteCarloSpec {
                 distribution,
             });
         }
-        Ok(Self { vary })
+        Ok(Self::new(vary))
     }
 
     /// The scenario of run `index`, and the values drawn for it (as written in the file).
@@ -240,6 +260,7 @@ impl MonteCarloSpec {
             // values: an error is blamed on the first variation that makes it.
             let first = MonteCarloSpec {
                 vary: self.vary[..=i].to_vec(),
+                template: self.template.clone(),
             };
             for value in v.distribution.representatives() {
                 let mut values = nominal[..=i].to_vec();
@@ -274,9 +295,15 @@ impl MonteCarloSpec {
         s: u64,
         values: &[toml::Value],
     ) -> Result<(Scenario, Vec<(String, String)>), (Vec<(String, String)>, ScenarioError)> {
-        let mut doc: toml::Value = match base.source.parse::<toml::Table>() {
-            Ok(t) => toml::Value::Table(t),
-            Err(e) => return Err((Vec::new(), fail(String::new(), e.message().to_string()))),
+        let template = self
+            .template
+            .for_base(base, self.vary.iter().map(|v| v.key.as_str()));
+        let mut doc: toml::Value = match template {
+            Some(t) => toml::Value::Table(t.doc.clone()),
+            None => match base.source.parse::<toml::Table>() {
+                Ok(t) => toml::Value::Table(t),
+                Err(e) => return Err((Vec::new(), fail(String::new(), e.message().to_string()))),
+            },
         };
         let fallback = paper_document();
         let mut drawn = Vec::new();
@@ -341,6 +368,12 @@ impl MonteCarloSpec {
         }
         if let Some(t) = doc.as_table_mut() {
             t.remove("montecarlo");
+        }
+        if let (Some(template), toml::Value::Table(table)) = (template, &doc) {
+            return template
+                .scenario(table)
+                .map(|sc| (sc, drawn.clone()))
+                .map_err(|e| (drawn, e));
         }
         let text = match &doc {
             toml::Value::Table(t) => toml::to_string(t).unwrap_or_default(),

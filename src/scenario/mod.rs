@@ -13,6 +13,7 @@ pub mod keys;
 pub mod raw;
 pub mod registry;
 mod validate;
+pub use validate::table_covers;
 
 pub use crate::control::layout::{barrier_index, error_label};
 pub use controllers::{

@@ -118,6 +118,22 @@ impl Checker<'_> {
 mod controllers;
 mod reference;
 
+/// A table reference must cover the flight, t = 0 … `horizon_s`; any other reference does.
+pub fn table_covers(reference: &ReferenceKind, horizon_s: f64) -> Result<(), String> {
+    if let ReferenceKind::Table(table) = reference {
+        let (first, last) = table.range_s();
+        if first > 0.0 || last < horizon_s {
+            return Err(format!(
+                "the rows cover t = {} … {} s, but the flight runs from 0 to {} s",
+                short(first),
+                short(last),
+                short(horizon_s)
+            ));
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, ScenarioError> {
     let c = Checker { text };
 
@@ -301,20 +317,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         }
     };
 
-    if let ReferenceKind::Table(table) = &reference {
-        let (first, last) = table.range_s();
-        if first > 0.0 || last < horizon_s {
-            return Err(c.fail(
-                "reference.t_s",
-                format!(
-                    "the rows cover t = {} … {} s, but the flight runs from 0 to {} s",
-                    short(first),
-                    short(last),
-                    short(horizon_s)
-                ),
-            ));
-        }
-    }
+    table_covers(&reference, horizon_s).map_err(|m| c.fail("reference.t_s", m))?;
 
     let mut notes = Vec::new();
     // The RK4 step the in-loop turbulence grid must be a whole number of, when RK4 flies.
