@@ -1,89 +1,49 @@
 //! The metrics table and verdicts printed by `helictl run`: a column per controller.
 
 use super::Comparison;
+use crate::output::metrics::descriptors::{Parts, AXES, METRICS};
 use crate::output::metrics::RunMetrics;
 use std::fmt::Write;
 
-/// Rows of the metrics table: a label, then a cell per run in columns as wide as the
-/// longest controller name (at least 14).
-struct Rows<'a> {
-    s: &'a mut String,
-    runs: &'a [&'a RunMetrics],
-    width: usize,
-}
-
-impl Rows<'_> {
-    fn row(&mut self, label: &str, cell: &dyn Fn(&RunMetrics) -> String) {
-        let _ = write!(self.s, "{label:<44}");
-        for m in self.runs {
-            let _ = write!(self.s, " {:>w$}", cell(m), w = self.width);
-        }
-        self.s.push('\n');
-    }
-
-    /// Three rows, one per axis, of a per-axis metric in `unit`.
-    fn row3(&mut self, name: &str, unit: &str, f: &dyn Fn(&RunMetrics) -> [f64; 3]) {
-        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            self.row(&format!("{name} {axis} [{unit}]"), &|m| {
-                format!("{:.4e}", f(m)[i])
-            });
-        }
-    }
-}
-
+/// The metrics table: a row per metric of [`METRICS`] shown in the terminal (a row per axis
+/// of a per-axis one), a column per run as wide as its widest cell (at least 14).
 fn metric_rows(s: &mut String, runs: &[&RunMetrics]) {
-    let width = runs
+    let values: Vec<serde_json::Value> = runs
         .iter()
-        .map(|m| m.controller.chars().count())
+        .map(|m| serde_json::to_value(m).unwrap_or_default())
+        .collect();
+    let mut rows: Vec<(String, Vec<String>)> = Vec::new();
+    let mut row = |label: String, cell: &dyn Fn(&serde_json::Value) -> String| {
+        rows.push((label, values.iter().map(cell).collect()));
+    };
+    row("metric".into(), &|v| {
+        v["controller"].as_str().unwrap_or("?").to_string()
+    });
+    for metric in METRICS.iter().filter(|m| m.terminal) {
+        match metric.parts {
+            Parts::Axes => {
+                for (i, axis) in AXES.iter().enumerate() {
+                    row(metric.heading(Some(axis)), &|v| {
+                        metric.cell(&v[metric.key], Some(i))
+                    });
+                }
+            }
+            _ => row(metric.heading(None), &|v| metric.cell(&v[metric.key], None)),
+        }
+    }
+    let width = rows
+        .iter()
+        .flat_map(|(_, cells)| cells.iter().map(|c| c.chars().count()))
         .max()
         .unwrap_or(0)
         .max(14);
-    let mut t = Rows { s, runs, width };
-    t.row("metric", &|m| m.controller.clone());
-    t.row("status", &|m| m.status.to_string());
-    t.row("time to ‖e1‖∞ < tolerance [s]", &|m| {
-        m.time_to_tolerance_s
-            .map_or("never".into(), |t| format!("{t:.2}"))
-    });
-    t.row3("max |e1| after settling", "m", &|m| {
-        m.max_abs_e1_after_settling_m
-    });
-    t.row3("RMSE of e1", "m", &|m| m.rmse_e1_m);
-    t.row3("transient position overshoot", "m", &|m| m.overshoot_m);
-    t.row3("overshoot after settling (ripple)", "m", &|m| {
-        m.overshoot_after_settling_m
-    });
-    t.row3("peak velocity error |x2|", "m/s", &|m| {
-        m.peak_velocity_error_m_s
-    });
-    t.row("max usage |e|/kb (all errors)", &|m| {
-        format!("{:.3}", m.max_usage)
-    });
-    t.row("peak |φ|, |θ| [deg]", &|m| {
-        format!(
-            "{:.1}, {:.1}",
-            m.peak_attitude_rad[0].to_degrees(),
-            m.peak_attitude_rad[1].to_degrees()
-        )
-    });
-    t.row("T_M range [N]", &|m| {
-        format!("{:.1}..{:.1}", m.thrust_range_n[0], m.thrust_range_n[1])
-    });
-    t.row("peak |T_T| [N]", &|m| {
-        format!("{:.3}", m.peak_tail_thrust_n)
-    });
-    t.row("peak |a|, |b| [rad]", &|m| {
-        format!(
-            "{:.4}, {:.4}",
-            m.peak_flapping_rad[0], m.peak_flapping_rad[1]
-        )
-    });
-    t.row("observer RMS error d1 [m/s²] after settling", &|m| {
-        format!("{:.2e}", m.force_observer_rms_error_m_s2)
-    });
-    t.row("observer RMS error d2 [N·m] after settling", &|m| {
-        format!("{:.2e}", m.moment_observer_rms_error_n_m)
-    });
+    for (label, cells) in rows {
+        let _ = write!(s, "{label:<44}");
+        for c in cells {
+            let _ = write!(s, " {c:>width$}");
+        }
+        s.push('\n');
+    }
 }
 
 /// max |e|/kb of each constrained error, a column per controller, naming the controllers

@@ -1,6 +1,7 @@
 //! `DIR/report.html`: one self-contained page (figures inlined as SVG, no network).
 
 use super::{Figure, RunDirectory};
+use crate::output::metrics::descriptors::{Parts, AXES, METRICS};
 use anyhow::Result;
 use serde_json::Value;
 use std::fmt::Write;
@@ -35,35 +36,6 @@ fn scalable(svg: &str) -> String {
     let (w, h) = super::figures::SIZE;
     svg.replacen("<svg ", &format!("<svg viewBox=\"0 0 {w} {h}\" "), 1)
 }
-
-const ROWS: [(&str, &str); 17] = [
-    ("status", "status"),
-    ("stop_reason", "stop reason"),
-    ("simulated_until_s", "simulated until [s]"),
-    ("time_to_tolerance_s", "time to ‖e1‖∞ < tolerance [s]"),
-    (
-        "max_abs_e1_after_settling_m",
-        "max |e1| after settling x / y / z [m]",
-    ),
-    ("rmse_e1_m", "RMSE e1 x / y / z [m]"),
-    ("overshoot_m", "position overshoot x / y / z [m]"),
-    ("peak_velocity_error_m_s", "peak |x2| x / y / z [m/s]"),
-    ("peak_attitude_rad", "peak |φ| / |θ| / |ψ − ψ_d| [rad]"),
-    ("max_usage", "max usage |e|/kb"),
-    ("thrust_range_n", "T_M min / max [N]"),
-    ("peak_tail_thrust_n", "peak |T_T| [N]"),
-    ("peak_flapping_rad", "peak |a| / |b| [rad]"),
-    ("peak_thrust_accel_n_s2", "peak |T_M2| [N/s²]"),
-    (
-        "force_observer_rms_error_m_s2",
-        "observer RMS error d1 after settling [m/s²]",
-    ),
-    (
-        "moment_observer_rms_error_n_m",
-        "observer RMS error d2 after settling [N·m]",
-    ),
-    ("rhs_evaluations", "right-hand-side evaluations"),
-];
 
 /// Writes the report for `run` with its `figures` to `path`.
 pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Result<()> {
@@ -140,10 +112,19 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         );
     }
     h.push_str("</tr>\n");
-    for (key, label) in ROWS {
-        let _ = write!(h, "<tr><td>{label}</td>");
+    for metric in &METRICS {
+        let axes = if metric.parts == Parts::Axes {
+            Some(AXES.join(" / "))
+        } else {
+            None
+        };
+        let _ = write!(
+            h,
+            "<tr><td>{}</td>",
+            escape(&metric.heading(axes.as_deref()))
+        );
         for c in &controllers {
-            let _ = write!(h, "<td>{}</td>", num(&c[key]));
+            let _ = write!(h, "<td>{}</td>", escape(&metric.cell(&c[metric.key], None)));
         }
         h.push_str("</tr>\n");
     }

@@ -228,3 +228,4 @@ pub mod distribution {
 }
 
 mod accumulator;
+pub mod descriptors;
