@@ -145,7 +145,11 @@ def run(
     ``evaluate(t, measurement, reference, state) -> (command, state_derivative)``;
     ``command`` is ``[T_M2, tau_x, tau_y, tau_z]`` (N/s^2, N*m), ``measurement`` and
     ``reference`` are dicts keyed by ``measurement_names()`` and ``reference_names()``. An
-    exception in ``evaluate`` stops that run; it is the run's ``stop["exception"]``.
+    exception in ``evaluate`` stops that run; it is the run's ``stop["exception"]``. A
+    discrete-time object has ``update(t, measurement, reference, state, period_s) -> (state,
+    command)`` instead of ``evaluate`` (at most 12 states), called at each controller sample
+    of a sampled-data scenario; with ``commands = "rotor"`` its ``command`` is the actuators
+    ``[T_M, T_T, a, b]`` (N, N, rad, rad).
 
     The interpreter is released while built-in controllers fly; Ctrl-C stops the runs and
     raises ``KeyboardInterrupt``. Runs past the command line's size limits are refused

@@ -1,20 +1,25 @@
 //! A controller written in Python, flown by the Rust closed loop.
 //!
-//! The object has `initial_state() -> list[float]` (at most 16 states) and
+//! A continuous-time object has `initial_state() -> list[float]` (at most 16 states) and
 //! `evaluate(t, measurement, reference, state) -> (command, state_derivative)`, where
 //! `command` is the extended input `[T_M2, tau_x, tau_y, tau_z]` (N/s², N·m) and the dicts
-//! are keyed as in [`crate::signals`]. Its barrier usage is measured on x1..x6 against the
-//! scenario's bounds (`Telemetry::of_outputs`), so it gets every metric of `helictl run`.
-//! An exception (or a malformed return) stops the run; the first is kept for the caller.
+//! are keyed as in [`crate::signals`]. A discrete-time one (it has `update`) has
+//! `initial_state()` (at most 12 states: the command it holds takes the next four) and
+//! `update(t, measurement, reference, state, period_s) -> (state, command)`, called at each
+//! controller sample; `command` is `[T_M2, tau_x, tau_y, tau_z]`, or the actuators
+//! `[T_M, T_T, a, b]` (N, N, rad, rad) when the object's `commands` is `"rotor"`. Its
+//! barrier usage is measured on x1..x6 against the scenario's bounds
+//! (`Telemetry::of_outputs`), so it gets every metric of `helictl run`. An exception (or a
+//! malformed return) stops the run; the first is kept for the caller.
 
 use crate::signals::Names;
 use helictl::control::{
-    BarrierBounds, ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry,
-    CONTROLLER_STATES,
+    BarrierBounds, Command, ControlError, Controller, ControllerState, Evaluation, Measurement,
+    Telemetry, Timing, CONTROLLER_STATES,
 };
 use helictl::linearization::{ExtendedInput, Linearization};
 use helictl::math::Vec3;
-use helictl::model::HelicopterParams;
+use helictl::model::{HelicopterParams, RotorInputs};
 use helictl::reference::ReferenceSample;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -22,6 +27,19 @@ use pyo3::types::PyList;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+
+/// What a discrete-time Python controller commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Commands {
+    /// `[T_M2, tau_x, tau_y, tau_z]`.
+    Extended,
+    /// `[T_M, T_T, a, b]`.
+    Rotor,
+}
+
+/// Slots of the controller state a discrete-time controller's held command takes (after its
+/// own states).
+const HELD_SLOTS: usize = 4;
 
 /// What a failed evaluation tells the closed loop; the exception itself is kept.
 const RAISED: ControlError = ControlError::External {
@@ -34,6 +52,8 @@ pub struct PyController {
     object: Py<PyAny>,
     states: usize,
     initial: ControllerState,
+    /// A discrete-time controller's commands (it has `update`); `None`: continuous-time.
+    discrete: Option<Commands>,
     model: HelicopterParams,
     bounds: BarrierBounds,
     names: Names,
@@ -65,17 +85,27 @@ impl PyController {
         object: &Bound<'_, PyAny>,
         scenario: &helictl::scenario::Scenario,
     ) -> PyResult<Self> {
-        for method in ["initial_state", "evaluate"] {
-            if !object.hasattr(method)? {
+        let discrete = if object.hasattr("update")? {
+            Some(commands_of(name, object)?)
+        } else {
+            None
+        };
+        let methods: &[&str] = match discrete {
+            Some(_) => &["initial_state", "update"],
+            None => &["initial_state", "evaluate"],
+        };
+        for method in methods {
+            if !object.hasattr(*method)? {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                     "controller `{name}` has no method `{method}`"
                 )));
             }
         }
         let initial: Vec<f64> = object.call_method0("initial_state")?.extract()?;
-        if initial.len() > CONTROLLER_STATES {
+        let room = CONTROLLER_STATES - if discrete.is_some() { HELD_SLOTS } else { 0 };
+        if initial.len() > room {
             return Err(PyValueError::new_err(format!(
-                "controller `{name}`: initial_state() gives {} states, at most {CONTROLLER_STATES} fit",
+                "controller `{name}`: initial_state() gives {} states, at most {room} fit",
                 initial.len()
             )));
         }
@@ -92,6 +122,7 @@ impl PyController {
             object: object.clone().unbind(),
             states: initial.len(),
             initial: state,
+            discrete,
             model: scenario.controller.model,
             bounds: scenario.controller.gains.bounds,
             names: Names::new(py),
@@ -122,6 +153,7 @@ impl PyController {
                         object: object.clone_ref(py),
                         states: 0,
                         initial: ControllerState::zeros(),
+                        discrete: None,
                         model: scenario.controller.model,
                         bounds: scenario.controller.gains.bounds,
                         names: Names::new(py),
@@ -193,6 +225,76 @@ impl PyController {
     }
 }
 
+impl PyController {
+    /// One call of `update`: the next states and the command, in the controller state.
+    fn call_update(
+        &self,
+        py: Python<'_>,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        period_s: f64,
+    ) -> PyResult<ControllerState> {
+        let m = self.names.measurement(py, measurement)?;
+        let r = self.names.reference(py, reference)?;
+        let x = PyList::new(py, &state.as_slice()[..self.states])?;
+        let out = self
+            .object
+            .bind(py)
+            .call_method1("update", (t_s, m, r, x, period_s))?;
+        let (next, command): (Vec<f64>, Vec<f64>) = out.extract().map_err(|_| {
+            PyValueError::new_err(format!(
+                "controller `{}`: update() must return (state, command), two sequences of floats",
+                self.name
+            ))
+        })?;
+        if next.len() != self.states || command.len() != HELD_SLOTS {
+            return Err(PyValueError::new_err(format!(
+                "controller `{}` at t = {t_s} s: update() returned {} states ({} states) and {} command values (4: {})",
+                self.name,
+                next.len(),
+                self.states,
+                command.len(),
+                match self.discrete {
+                    Some(Commands::Rotor) => "T_M, T_T, a, b",
+                    _ => "T_M2, tau_x, tau_y, tau_z",
+                }
+            )));
+        }
+        let mut s = ControllerState::zeros();
+        s.as_mut_slice()[..self.states].copy_from_slice(&next);
+        s.as_mut_slice()[self.states..self.states + HELD_SLOTS].copy_from_slice(&command);
+        Ok(s)
+    }
+
+    /// Whether the run must stop before calling Python: an earlier exception, or Ctrl-C.
+    fn refused(&self) -> Result<(), ControlError> {
+        if self.error.borrow().is_some() {
+            return Err(RAISED);
+        }
+        match &self.study {
+            Some(study) if study.stop.load(Ordering::Relaxed) => Err(INTERRUPTED),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// `"extended"` (the default) or `"rotor"`, from the object's `commands`.
+fn commands_of(name: &str, object: &Bound<'_, PyAny>) -> PyResult<Commands> {
+    if !object.hasattr("commands")? {
+        return Ok(Commands::Extended);
+    }
+    let commands: String = object.getattr("commands")?.extract()?;
+    match commands.as_str() {
+        "extended" => Ok(Commands::Extended),
+        "rotor" => Ok(Commands::Rotor),
+        other => Err(PyValueError::new_err(format!(
+            "controller `{name}`: commands = {other:?}; it is \"extended\" ([T_M2, tau_x, tau_y, tau_z]) or \"rotor\" ([T_M, T_T, a, b])"
+        ))),
+    }
+}
+
 impl Controller for PyController {
     fn name(&self) -> &str {
         &self.name
@@ -215,14 +317,7 @@ impl Controller for PyController {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError> {
-        if self.error.borrow().is_some() {
-            return Err(RAISED);
-        }
-        if let Some(study) = &self.study {
-            if study.stop.load(Ordering::Relaxed) {
-                return Err(INTERRUPTED);
-            }
-        }
+        self.refused()?;
         // x1..x6 of Eq. (5) for the barrier usage, with the controllers' model.
         let lin = Linearization::new(
             &self.model,
@@ -230,6 +325,14 @@ impl Controller for PyController {
             &measurement.thrust,
             reference,
         )?;
+        if self.discrete.is_some() {
+            // Telemetry alone: its states move at its samples only.
+            return Ok(Evaluation {
+                command: applied.copied().unwrap_or_default(),
+                state_derivative: ControllerState::zeros(),
+                telemetry: Telemetry::of_outputs(lin.outputs, &self.bounds),
+            });
+        }
         let (command, state_derivative) =
             Python::attach(|py| self.call(py, t_s, measurement, reference, state))
                 .map_err(|e| self.fail(e))?;
@@ -238,6 +341,42 @@ impl Controller for PyController {
             command: applied.copied().unwrap_or(command),
             state_derivative,
             telemetry: Telemetry::of_outputs(lin.outputs, &self.bounds),
+        })
+    }
+
+    fn timing(&self) -> Timing {
+        match self.discrete {
+            Some(_) => Timing::Discrete,
+            None => Timing::Continuous,
+        }
+    }
+
+    fn update(
+        &self,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        period_s: f64,
+    ) -> Result<ControllerState, ControlError> {
+        self.refused()?;
+        Python::attach(|py| self.call_update(py, t_s, measurement, reference, state, period_s))
+            .map_err(|e| self.fail(e))
+    }
+
+    fn held_command(&self, state: &ControllerState) -> Option<Command> {
+        let h = &state.as_slice()[self.states..self.states + HELD_SLOTS];
+        Some(match self.discrete? {
+            Commands::Extended => Command::Extended(ExtendedInput {
+                thrust_accel_n_s2: h[0],
+                torque_n_m: Vec3::new(h[1], h[2], h[3]),
+            }),
+            Commands::Rotor => Command::Rotor(RotorInputs {
+                main_thrust_n: h[0],
+                tail_thrust_n: h[1],
+                flap_a_rad: h[2],
+                flap_b_rad: h[3],
+            }),
         })
     }
 }

@@ -217,3 +217,51 @@ def test_a_scenarios_controllers_fly_by_their_names():
     assert picked["typo"].metrics["rmse_e1_m"] == runs["blf-as-printed"].metrics["rmse_e1_m"]
     with pytest.raises(ValueError, match="blf-as-printed"):
         helictl.run(short(s, 2.0), {"x": "lqr"})
+
+
+class Counting:
+    """A discrete-time, actuator-level controller: counts its updates and holds the hover
+    thrust with T_T = 1e-3 × the count (a tiny moment), a = b = 0."""
+
+    commands = "rotor"
+
+    def __init__(self, thrust_n):
+        self.thrust_n = thrust_n
+        self.periods = set()
+
+    def initial_state(self):
+        return [0.0, -1.0]
+
+    def update(self, t, m, r, state, period_s):
+        self.periods.add(round(period_s, 12))
+        count = state[0] + 1.0
+        return [count, t], [self.thrust_n, 1e-3 * count, 0.0, 0.0]
+
+
+def test_a_discrete_python_controller_updates_at_each_sample_and_commands_the_rotor():
+    s = helictl.Scenario.load(helictl.bundled_scenario("four-controllers"))
+    assert [c["kind"] for c in s.controllers] == ["blf", "backstepping", "linear", "cascade-pid"]
+    s = short(s, 1.0).set("simulation.output_rate_hz", 1000.0)
+    counting = Counting(78.48)
+    runs = helictl.run(s, controllers={"counting": counting, "pid": "cascade-pid"})
+    assert runs["counting"].status == "completed", runs["counting"].stop
+    assert counting.periods == {0.01}
+    ts = runs["counting"].timeseries
+    # 100 Hz: the k-th sample's command (count k + 1) is held for the ten rows from it.
+    expected = 1e-3 * (np.arange(len(ts)) // 10 + 1)
+    assert len(ts) == 1001
+    assert np.array_equal(ts["T_T_N"].to_numpy(), expected)
+    assert runs["pid"].status == "completed"
+    assert runs["pid"].metrics["max_usage"] < 1.0
+
+
+def test_a_discrete_python_controller_is_checked_and_needs_controller_samples():
+    class Wrong(Counting):
+        commands = "torque"
+
+    with pytest.raises(ValueError, match="rotor"):
+        helictl.run(short(helictl.Scenario.paper(), 1.0), controllers={"w": Wrong(78.48)})
+    # The paper flies Dop853 (continuous time): the run stops at t = 0 and says why.
+    runs = helictl.run(short(helictl.Scenario.paper(), 1.0), controllers={"c": Counting(78.48)})
+    assert runs["c"].status == "stopped"
+    assert "discrete-time" in runs["c"].stop["reason"]
