@@ -403,3 +403,57 @@ fn lanes_fly_with_actuator_limits() {
         true,
     );
 }
+
+/// A computation delay flies on the lanes: each lane's commands wait in its own ring buffer
+/// for 1 or 3 samples, with noisy sensors and actuator limits too — every lane its scalar
+/// run, the evaluation counts (the sample's own evaluation and the point's) included; and a
+/// delay that drives the BLF through a barrier stops each lane where its scalar run stops.
+#[test]
+fn lanes_fly_with_a_computation_delay() {
+    let sensors = "\n[sensors]\nseed = 3\nposition_noise_m = [0.001, 0.001, 0.001]\n\
+                   body_rate_noise_rad_s = [0.0002, 0.0002, 0.0002]\n";
+    let limits = "\n[actuators]\ntold = true\nflap_a_rad = [-0.004, 0.004]\n\
+                  thrust_n = [60.0, 95.0]\n";
+    for delay in [1, 3] {
+        let rk4 = |extra: &str| {
+            draws_with(1.0, 1000.0, extra)
+                .into_iter()
+                .map(|mut s| {
+                    if let helictl::sim::Integrator::Rk4 { delay_samples, .. } =
+                        &mut s.simulation.integrator
+                    {
+                        *delay_samples = delay;
+                    }
+                    s
+                })
+                .collect::<Vec<_>>()
+        };
+        for extra in ["", sensors, limits] {
+            let s = rk4(extra);
+            compare(&s, false, true);
+            compare(&s, true, true);
+        }
+    }
+    // At 100 Hz eight samples (80 ms) of delay stop the BLF on e6 and the baseline at the
+    // pitch singularity within a second.
+    let mut slow = draws_at(1.0, 100.0);
+    for s in &mut slow {
+        if let helictl::sim::Integrator::Rk4 { delay_samples, .. } = &mut s.simulation.integrator {
+            *delay_samples = 8;
+        }
+    }
+    let redone = compare(&slow, false, true);
+    assert!(redone.iter().all(|r| *r <= 1), "{redone:?}");
+    compare(&slow, true, true);
+    let c = proposed_controller(&slow[0]);
+    let alone = simulate_reference(
+        &closed_loop(&slow[0], &c),
+        &slow[0].initial,
+        &slow[0].simulation,
+    );
+    assert!(
+        matches!(alone.status, RunStatus::Stopped { .. }),
+        "{:?}",
+        alone.status
+    );
+}

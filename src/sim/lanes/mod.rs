@@ -28,7 +28,7 @@ pub const LANES: usize = 4;
 
 use super::digital::{LaneLimits, SensorNoise};
 use super::rk4::rk4_step_between;
-use super::run::logged as logged_sample;
+use super::run::{logged as logged_sample, MAX_DELAY_SAMPLES};
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Backstepping, Command, Measurement};
@@ -47,17 +47,41 @@ pub struct LaneRun<'a> {
     pub initial: &'a Measurement,
 }
 
-/// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 without
-/// computation delay, and a closed loop the kernel takes ([`kernel_takes`]).
+/// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 (with or without
+/// a computation delay), and a closed loop the kernel takes ([`kernel_takes`]).
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     matches!(
         settings.integrator,
         Integrator::Rk4 {
             controller_period_steps: Some(p),
-            delay_samples: 0,
             ..
         } if p > 0
     ) && kernel_takes(run)
+}
+
+/// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
+/// lanes (the command of sample k is applied from sample k + delay; until then the first).
+struct Pending<const N: usize> {
+    delay: usize,
+    taken: usize,
+    ring: [[ExtendedInput; MAX_DELAY_SAMPLES as usize + 1]; N],
+}
+
+impl<const N: usize> Pending<N> {
+    fn new(delay_samples: u32) -> Self {
+        Self {
+            delay: delay_samples.min(MAX_DELAY_SAMPLES) as usize,
+            taken: 0,
+            ring: [[ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1]; N],
+        }
+    }
+
+    /// Lane `i`'s command of this sample in, the command due now out.
+    fn put(&mut self, i: usize, command: ExtendedInput) -> ExtendedInput {
+        let len = self.ring[i].len();
+        self.ring[i][self.taken % len] = command;
+        self.ring[i][self.taken.saturating_sub(self.delay) % len]
+    }
 }
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
@@ -307,11 +331,12 @@ pub fn simulate_lanes_counted<const N: usize>(
     let Integrator::Rk4 {
         step_s: h,
         controller_period_steps: Some(period),
-        ..
+        delay_samples,
     } = settings.integrator
     else {
         return (results, redone);
     };
+    let mut pending = Pending::<N>::new(delay_samples);
     let mut alive = [true; N];
     let mut start = [ClosedLoopState::zeros(); N];
     for i in 0..N {
@@ -388,8 +413,45 @@ pub fn simulate_lanes_counted<const N: usize>(
             sensor_offset: offset_lanes.as_ref(),
             actuators: limits.as_ref(),
         };
+        // With a computation delay the sample's own command waits: the plant flies the one
+        // due (`run_rk4`: the sample's evaluation, then the point's with the due command).
+        let delayed = sampled && pending.delay > 0;
+        if delayed {
+            let mut failed_now = LaneFlags::<N>::default();
+            let computed = evaluate(
+                &model,
+                signals_t,
+                &y,
+                None,
+                &mut failed_now,
+                &mut k2,
+                None,
+                imperfect,
+            );
+            for i in 0..N {
+                if !alive[i] {
+                    continue;
+                }
+                results[i].rhs_evaluations += 1;
+                let command = if failed_now.failed(i) {
+                    redone[i] += 1;
+                    let cl = runs[i].closed_loop;
+                    match cl.evaluate_with(t, &lane_of(&y, i), None, offsets[i].as_ref()) {
+                        Ok(e) => e.evaluation.command,
+                        Err(cause) => {
+                            stop(&mut results, &mut alive, i, t, cause);
+                            continue;
+                        }
+                    }
+                } else {
+                    command_of(&computed, i)
+                };
+                hold[i] = pending.put(i, command);
+            }
+            pending.taken += 1;
+        }
         let mut failed = LaneFlags::<N>::default();
-        let held_lanes = (!sampled).then(|| kernel::input_of(&hold));
+        let held_lanes = (!sampled || delayed).then(|| kernel::input_of(&hold));
         let command = evaluate(
             &model,
             signals_t,
@@ -413,7 +475,7 @@ pub fn simulate_lanes_counted<const N: usize>(
             let evaluated = if failed.failed(i) {
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
-                let hold_i = (!sampled).then_some(Command::Extended(hold[i]));
+                let hold_i = (!sampled || delayed).then_some(Command::Extended(hold[i]));
                 match cl.evaluate_with(t, &y_i, hold_i.as_ref(), offsets[i].as_ref()) {
                     Ok(evaluated) => {
                         set_lane(&mut k1, i, &evaluated.derivative);
@@ -425,14 +487,14 @@ pub fn simulate_lanes_counted<const N: usize>(
                     }
                 }
             } else {
-                let commanded = if sampled {
+                let commanded = if sampled && !delayed {
                     command_of(&command, i)
                 } else {
                     hold[i]
                 };
                 evaluated_of_lane(&runs[i], &telemetry, &k1, &commanded, signals_t, i)
             };
-            if sampled {
+            if sampled && !delayed {
                 hold[i] = evaluated.evaluation.command;
             }
             broke[i] = sinks[i](&logged_sample(cl, t, &y_i, evaluated, row)).is_break();
