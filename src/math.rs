@@ -40,6 +40,13 @@ pub fn asin(x: f64) -> f64 {
     libm::asin(x)
 }
 
+/// √(x² + y²) without overflow (libm's, the same bits everywhere; the C library's
+/// `hypot` differs between platforms).
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    libm::hypot(x, y)
+}
+
 /// Square root.
 #[inline]
 pub fn sqrt(x: f64) -> f64 {

@@ -222,3 +222,94 @@ fn montecarlo_draws_of_a_table_are_the_scenarios_their_sources_read_back_to() {
     assert_eq!(drawn.reference.sample(3.0), base.reference.sample(3.0));
     assert!(drawn.source.rfind("[reference]") < drawn.source.rfind("[simulation]"));
 }
+
+/// A recorded flight is noisy: the helix at 100 Hz with 5 mm of noise on each position (and
+/// 1 mrad on yaw). Through every row its 4th derivative is ~10¹⁰ m/s⁴ and the start is
+/// refused, naming the barriers; smoothed at τ = 0.5 s (`smoothing_s`) the reference's
+/// derivatives are the helix's to a few per cent of their size, and the BLF flies it as it
+/// flies the analytic helix.
+#[test]
+fn a_noisy_csv_flies_once_smoothed() {
+    let helix = Helix::paper();
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut noise = |sd: f64| {
+        // xorshift, then a sum of 12 uniforms: a seeded, portable near-normal draw.
+        (0..12)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .sum::<f64>()
+            .mul_add(sd, -6.0 * sd)
+    };
+    let mut csv = String::from("t_s,x_m,y_m,z_m,psi_rad\n");
+    for i in 0..=6000 {
+        let t = i as f64 * 0.01;
+        let s = helix.sample(t);
+        let p = s.position[0];
+        let (nx, ny, nz, npsi) = (noise(0.005), noise(0.005), noise(0.005), noise(0.001));
+        writeln!(
+            csv,
+            "{t},{},{},{},{}",
+            p[0] + nx,
+            p[1] + ny,
+            p[2] + nz,
+            s.yaw[0] + npsi
+        )
+        .unwrap();
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let raw = write_pair(dir.path(), CSV_SCENARIO, &csv);
+    let through = Scenario::from_toml(&read_scenario_file(&raw).unwrap()).unwrap();
+    let e = helictl::scenario::check_feasibility(&through).unwrap_err();
+    assert!(e.to_string().contains("kb4"), "{e}");
+
+    let smoothed_path = dir.path().join("smoothed.toml");
+    std::fs::write(&smoothed_path, format!("{CSV_SCENARIO}smoothing_s = 0.5\n")).unwrap();
+    let text = read_scenario_file(&smoothed_path).unwrap();
+    let smoothed = Scenario::from_toml(&text).unwrap();
+    for i in 0..=40 {
+        let t = 10.0 + i as f64;
+        let (a, b) = (helix.sample(t), smoothed.reference.sample(t));
+        for k in 0..5 {
+            let size = helix.radius_m * helix.angular_rate_rad_s.powi(k as i32);
+            let off = (a.position[k] - b.position[k]).amax() / size;
+            let limit = [2e-4, 1e-3, 1e-2, 0.1, 0.6][k];
+            assert!(
+                off < limit,
+                "t = {t}: derivative {k} off by {off} of its size {size}"
+            );
+        }
+    }
+    let analytic =
+        helictl::experiment::run_comparison(&Scenario::from_toml(PAPER_SCENARIO_TOML).unwrap())
+            .unwrap();
+    let flown = helictl::experiment::run_comparison(&smoothed).unwrap();
+    let (a, b) = (
+        &analytic.run("blf").unwrap().metrics,
+        &flown.run("blf").unwrap().metrics,
+    );
+    assert_eq!(b.status, "completed");
+    assert!(b.max_usage < 1.0, "{}", b.max_usage);
+    for axis in 0..3 {
+        assert!(
+            (a.rmse_e1_m[axis] - b.rmse_e1_m[axis]).abs() < 0.01,
+            "{:?} {:?}",
+            a.rmse_e1_m,
+            b.rmse_e1_m
+        );
+    }
+
+    // A negative or too long time scale is refused, naming the key and its line.
+    for bad in ["-0.1", "100.0"] {
+        std::fs::write(
+            &smoothed_path,
+            format!("{CSV_SCENARIO}smoothing_s = {bad}\n"),
+        )
+        .unwrap();
+        let e = Scenario::from_toml(&read_scenario_file(&smoothed_path).unwrap()).unwrap_err();
+        assert_eq!(e.path, "reference.smoothing_s", "{e}");
+    }
+}

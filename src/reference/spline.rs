@@ -104,6 +104,15 @@ const fn falling(j: usize, k: usize) -> f64 {
 impl<const D: usize> Spline<D> {
     /// The spline through `values[i]` at `sites[i]` (strictly increasing, finite).
     pub fn interpolate(sites: &[f64], values: &[[f64; D]]) -> Result<Self, SplineError> {
+        Self::smooth(sites, values, 0.0)
+    }
+
+    /// The smoothing spline of the points at time scale `tau_s`: the curve of this space that
+    /// minimizes Σ_i |s(t_i) − y_i|² + λ ∫ |s⁽⁴⁾(t)|² dt with λ = τ⁸ / h (h the mean spacing
+    /// of the sites), which passes a wave of angular rate ω with gain 1 / (1 + (ωτ)⁸): half
+    /// at ω = 1/τ, 0.996 at half of it (`docs/derivation.md` §9). τ = 0 interpolates.
+    /// Polynomials up to the cubic are kept exactly, whatever τ.
+    pub fn smooth(sites: &[f64], values: &[[f64; D]], tau_s: f64) -> Result<Self, SplineError> {
         let n = sites.len();
         if n < MIN_POINTS || values.len() != n {
             return Err(SplineError::Count {
@@ -119,25 +128,53 @@ impl<const D: usize> Spline<D> {
         if let Some(i) = values.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
             return Err(SplineError::Value { index: i });
         }
+        if tau_s > 0.0 {
+            let spacing = (sites[n - 1] - sites[0]) / (n - 1) as f64;
+            // τ⁸ (the penalty is on the 4th derivative) by squaring: the same bits everywhere.
+            let t2 = tau_s * tau_s;
+            let t4 = t2 * t2;
+            let lambda = t4 * t4 / spacing;
+            let knots = smoothing_knots(sites[0], sites[n - 1], tau_s, spacing);
+            let coefficients = smoothing_coefficients(&knots, sites, values, lambda)?;
+            let basis = knots.len() - ORDER;
+            return Ok(Self::of_coefficients(
+                &knots,
+                basis,
+                sites[n - 1],
+                &coefficients,
+            ));
+        }
         let mut knots = Vec::with_capacity(n + ORDER);
         knots.extend([sites[0]; ORDER]);
         knots.extend_from_slice(&sites[ORDER / 2..n - ORDER / 2]);
         knots.extend([sites[n - 1]; ORDER]);
-        // Row i of the collocation matrix: the basis at t_i, columns span − p … span.
-        let mut band = vec![[0.0; 2 * BAND + 1]; n];
-        for (i, t) in sites.iter().enumerate() {
-            let span = span_of(&knots, *t);
-            let basis = basis_derivatives(&knots, span, *t)[0];
-            for (j, b) in basis.iter().enumerate() {
-                band[i][span - DEGREE + j + BAND - i] = *b;
+        let coefficients = {
+            // Row i of the collocation matrix: the basis at t_i, columns span − p … span.
+            let mut band = vec![[0.0; 2 * BAND + 1]; n];
+            for (i, t) in sites.iter().enumerate() {
+                let span = span_of(&knots, *t);
+                let basis = basis_derivatives(&knots, span, *t)[0];
+                for (j, b) in basis.iter().enumerate() {
+                    band[i][span - DEGREE + j + BAND - i] = *b;
+                }
             }
-        }
-        let coefficients = solve_band(&mut band, values.to_vec())?;
-        // Each knot interval's polynomial in Taylor form at its left end: a sample is then a
-        // Horner evaluation, not the basis recursion.
+            solve_band(&mut band, values.to_vec())?
+        };
+        Ok(Self::of_coefficients(
+            &knots,
+            n,
+            sites[n - 1],
+            &coefficients,
+        ))
+    }
+
+    /// The spline of `coefficients` on `knots` (n basis functions), each knot interval's
+    /// polynomial in Taylor form at its left end: a sample is then a Horner evaluation, not
+    /// the basis recursion.
+    fn of_coefficients(knots: &[f64], n: usize, end: f64, coefficients: &[[f64; D]]) -> Self {
         let pieces = (DEGREE..n)
             .map(|span| {
-                let basis = basis_derivatives(&knots, span, knots[span]);
+                let basis = basis_derivatives(knots, span, knots[span]);
                 let mut piece = [[0.0; ORDER]; D];
                 for (k, row) in basis.iter().enumerate() {
                     for (j, b) in row.iter().enumerate() {
@@ -153,11 +190,11 @@ impl<const D: usize> Spline<D> {
                 piece
             })
             .collect();
-        Ok(Self {
+        Self {
             breaks: knots[DEGREE..n].to_vec(),
-            end: sites[n - 1],
+            end,
             pieces,
-        })
+        }
     }
 
     /// The first and last site.
@@ -251,6 +288,139 @@ fn basis_derivatives(knots: &[f64], span: usize, t: f64) -> [[f64; ORDER]; ORDER
         factor *= (P - k) as f64;
     }
     ders
+}
+
+/// The knots of a smoothing spline of time scale `tau_s` on [`first`, `last`]: the ends
+/// eight times, inside them evenly every τ/4 (but no closer than the sites' `spacing`).
+/// With τ/4 the penalty's weight on a coefficient is about 4⁸ times the data's — the
+/// problem stays well conditioned — while the space still resolves waves far above the
+/// cut-off 1/τ; knots at every site would make it (τ/h)⁸ (4e13 for τ = 0.5 s at 100 Hz).
+fn smoothing_knots(first: f64, last: f64, tau_s: f64, spacing: f64) -> Vec<f64> {
+    let step = (0.25 * tau_s).max(spacing);
+    let intervals = ((last - first) / step).floor().max(1.0) as usize;
+    let mut knots = Vec::with_capacity(intervals + 2 * ORDER);
+    knots.extend([first; ORDER]);
+    let width = (last - first) / intervals as f64;
+    knots.extend((1..intervals).map(|k| first + k as f64 * width));
+    knots.extend([last; ORDER]);
+    knots
+}
+
+/// The smoothing spline's coefficients: the least-squares solution of the stacked system
+/// [B; P] c ≈ [y; 0], B the collocation rows of the sites and P the rows √(λ w_g) N⁽⁴⁾(x_g)
+/// of 4-point Gauss–Legendre on each knot interval (PᵀP is the Gram matrix ∫ N_a⁽⁴⁾ N_b⁽⁴⁾,
+/// exactly: the integrand is of degree 6). Solved by Givens rotations into a banded upper
+/// triangle, row by row (Lawson & Hanson, ch. 27): the normal equations BᵀB + λ PᵀP would
+/// square the condition number.
+fn smoothing_coefficients<const D: usize>(
+    knots: &[f64],
+    sites: &[f64],
+    values: &[[f64; D]],
+    lambda: f64,
+) -> Result<Vec<[f64; D]>, SplineError> {
+    let n = knots.len() - ORDER;
+    let mut triangle = BandedQr::<D>::new(n);
+    // Gauss–Legendre, 4 points on [−1, 1].
+    const NODES: [f64; 4] = [
+        -0.861_136_311_594_052_6,
+        -0.339_981_043_584_856_3,
+        0.339_981_043_584_856_3,
+        0.861_136_311_594_052_6,
+    ];
+    const WEIGHTS: [f64; 4] = [
+        0.347_854_845_137_453_9,
+        0.652_145_154_862_546_1,
+        0.652_145_154_862_546_1,
+        0.347_854_845_137_453_9,
+    ];
+    // Rows in the order of their first column, interval by interval: a rotated row then
+    // meets only triangle rows it can end in (no fill-in runs ahead of it).
+    let mut next_site = 0;
+    for span in DEGREE..n {
+        while next_site < sites.len() && span_of(knots, sites[next_site]) == span {
+            let t = sites[next_site];
+            let basis = basis_derivatives(knots, span, t)[0];
+            triangle.absorb(span - DEGREE, basis, values[next_site]);
+            next_site += 1;
+        }
+        let (a, b) = (knots[span], knots[span + 1]);
+        let half = 0.5 * (b - a);
+        for (x, w) in NODES.iter().zip(WEIGHTS) {
+            let t = a + half * (1.0 + x);
+            let scale = (lambda * w * half).sqrt();
+            let fourth = basis_derivatives(knots, span, t)[DERIVATIVES].map(|v| v * scale);
+            triangle.absorb(span - DEGREE, fourth, [0.0; D]);
+        }
+    }
+    triangle.solve()
+}
+
+/// The upper triangle R (half-width p) and rotated right-hand side of a banded least-squares
+/// problem, built a row at a time.
+struct BandedQr<const D: usize> {
+    /// Row i holds R[i][i ..= i + p].
+    r: Vec<[f64; ORDER]>,
+    z: Vec<[f64; D]>,
+}
+
+impl<const D: usize> BandedQr<D> {
+    fn new(n: usize) -> Self {
+        Self {
+            r: vec![[0.0; ORDER]; n],
+            z: vec![[0.0; D]; n],
+        }
+    }
+
+    /// Rotates the row with `row[j]` in column `first + j` (and right-hand side `rhs`) into
+    /// the triangle, column by column: at column c the row (columns c … c + p) and row c
+    /// of R turn so that the row's entry at c vanishes; it moves on to c + 1 until a row of
+    /// R it meets was empty (it becomes that row) or it runs out. What is left is residual.
+    fn absorb(&mut self, first: usize, mut row: [f64; ORDER], mut rhs: [f64; D]) {
+        let n = self.r.len();
+        let mut c = first;
+        while c < n {
+            if row[0] != 0.0 {
+                let pivot = self.r[c][0];
+                let radius = crate::math::hypot(pivot, row[0]);
+                let (cos, sin) = (pivot / radius, row[0] / radius);
+                for (a, b) in self.r[c].iter_mut().zip(row.iter_mut()) {
+                    (*a, *b) = (cos * *a + sin * *b, cos * *b - sin * *a);
+                }
+                for (a, b) in self.z[c].iter_mut().zip(rhs.iter_mut()) {
+                    (*a, *b) = (cos * *a + sin * *b, cos * *b - sin * *a);
+                }
+                if pivot == 0.0 {
+                    return;
+                }
+            }
+            if row.iter().all(|v| *v == 0.0) {
+                return;
+            }
+            row.rotate_left(1);
+            row[ORDER - 1] = 0.0;
+            c += 1;
+        }
+    }
+
+    /// Back substitution: R c = z.
+    fn solve(self) -> Result<Vec<[f64; D]>, SplineError> {
+        let n = self.r.len();
+        let mut c = self.z;
+        for i in (0..n).rev() {
+            let pivot = self.r[i][0];
+            if pivot == 0.0 || !pivot.is_finite() {
+                return Err(SplineError::Singular { index: i });
+            }
+            let mut x = c[i];
+            for k in 1..ORDER.min(n - i) {
+                for (x, v) in x.iter_mut().zip(c[i + k]) {
+                    *x -= self.r[i][k] * v;
+                }
+            }
+            c[i] = x.map(|x| x / pivot);
+        }
+        Ok(c)
+    }
 }
 
 /// Solves the banded system (row i, column c at `band[i][c − i + BAND]`) for each of the `D`
@@ -364,5 +534,58 @@ mod tests {
             Spline::interpolate(&ok, &nan),
             Err(SplineError::Value { index: 4 })
         );
+    }
+
+    /// A cubic has no 4th derivative: smoothing keeps it exactly (to rounding), derivatives
+    /// included, at any time scale, on uneven sites.
+    #[test]
+    fn smoothing_keeps_a_cubic() {
+        let p = |t: f64| [1.0 - 2.0 * t + 0.7 * t * t + 0.5 * t.powi(3)];
+        let sites: Vec<f64> = (0..40)
+            .map(|i| i as f64 * 0.1 + 0.004 * (i % 3) as f64)
+            .collect();
+        let values: Vec<[f64; 1]> = sites.iter().map(|t| p(*t)).collect();
+        for tau in [0.05, 0.5, 3.0] {
+            let s = Spline::smooth(&sites, &values, tau).unwrap();
+            for i in 0..=200 {
+                let t = sites[0] + (sites[39] - sites[0]) * i as f64 / 200.0;
+                let d = s.derivatives(t)[0];
+                let exact = [
+                    p(t)[0],
+                    -2.0 + 1.4 * t + 1.5 * t * t,
+                    1.4 + 3.0 * t,
+                    3.0,
+                    0.0,
+                ];
+                for k in 0..=4 {
+                    let off = (d[k] - exact[k]).abs();
+                    assert!(off < 1e-6, "τ = {tau}, t = {t}: d{k} off by {off}");
+                }
+            }
+        }
+    }
+
+    /// The smoother's gain at angular rate ω is 1 / (1 + (ωτ)⁸) away from the ends: a sine
+    /// at ω = 1/τ comes out at half its amplitude, one at 1/(2τ) nearly whole, one at 2/τ
+    /// nearly gone (within 2 % of the amplitude).
+    #[test]
+    fn smoothing_passes_waves_with_its_gain() {
+        let h = 0.01;
+        let sites: Vec<f64> = (0..6001).map(|i| i as f64 * h).collect();
+        let tau = 0.5;
+        for w_tau in [0.5, 1.0, 2.0] {
+            let w = w_tau / tau;
+            let values: Vec<[f64; 1]> = sites.iter().map(|t| [(w * t).sin()]).collect();
+            let s = Spline::smooth(&sites, &values, tau).unwrap();
+            let gain = 1.0 / (1.0 + f64::powi(w_tau, 8));
+            let worst = sites[1500..4500]
+                .iter()
+                .map(|t| (s.derivatives(*t)[0][0] - gain * (w * t).sin()).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 0.02,
+                "ω τ = {w_tau}: off the gain {gain} by {worst}"
+            );
+        }
     }
 }

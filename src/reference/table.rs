@@ -86,6 +86,12 @@ fn unwrapped(yaw: &[f64]) -> Vec<f64> {
 impl Table {
     /// The table through `rows` (times strictly increasing, values finite).
     pub fn new(rows: &Rows) -> Result<Self, TableError> {
+        Self::smoothed(rows, 0.0)
+    }
+
+    /// The table of `rows` smoothed at time scale `smoothing_s` ([`Spline::smooth`]: waves
+    /// faster than 1/τ are filtered out, gain 1/(1 + (ωτ)⁸)); 0 passes through every row.
+    pub fn smoothed(rows: &Rows, smoothing_s: f64) -> Result<Self, TableError> {
         let n = rows.t_s.len();
         if n > MAX_ROWS {
             return Err(TableError::TooManyRows(n));
@@ -101,7 +107,7 @@ impl Table {
             .zip(&yaw)
             .map(|(p, psi)| [p[0], p[1], p[2], *psi])
             .collect();
-        let spline = Spline::interpolate(&rows.t_s, &values).map_err(TableError::Spline)?;
+        let spline = Spline::smooth(&rows.t_s, &values, smoothing_s).map_err(TableError::Spline)?;
         Ok(Self { spline })
     }
 

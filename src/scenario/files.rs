@@ -35,9 +35,14 @@ pub fn inline_csv(text: &str, dir: &Path) -> Result<String> {
     if reference.get("kind").and_then(toml::Value::as_str) != Some("csv") {
         return Ok(text.to_string());
     }
-    if let Some(key) = reference.keys().find(|k| *k != "kind" && *k != "path") {
-        bail!("reference.{key}: a csv reference has only `kind` and `path`");
+    if let Some(key) = reference
+        .keys()
+        .find(|k| !["kind", "path", "smoothing_s"].contains(&k.as_str()))
+    {
+        bail!("reference.{key}: a csv reference has only `kind`, `path` and `smoothing_s`");
     }
+    // Its type and range are the table's to check (`reference.smoothing_s`, with its line).
+    let smoothing_s = reference.get("smoothing_s").cloned();
     let Some(name) = reference.get("path").and_then(toml::Value::as_str) else {
         bail!("reference.path: a csv reference names its file (path = \"flight.csv\")");
     };
@@ -55,7 +60,12 @@ pub fn inline_csv(text: &str, dir: &Path) -> Result<String> {
         yaw_rad: rows.yaw_rad,
         source: Some(name.to_string()),
         source_sha256: Some(sha256_hex(&bytes)),
+        smoothing_s: None,
     };
-    doc.insert("reference".into(), toml::Value::try_from(table)?);
+    let mut table = toml::Value::try_from(table)?;
+    if let (Some(s), Some(t)) = (smoothing_s, table.as_table_mut()) {
+        t.insert("smoothing_s".into(), s);
+    }
+    doc.insert("reference".into(), table);
     Ok(toml::to_string(&doc)?)
 }

@@ -156,6 +156,10 @@ pub enum RawReference {
         /// SHA-256 of that file's bytes.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         source_sha256: Option<String>,
+        /// Time scale of the smoothing, s: waves faster than 1/τ rad/s are filtered out
+        /// (`reference::spline`); absent or 0: the curve passes through every row.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        smoothing_s: Option<f64>,
     },
     /// Hold a point.
     Setpoint {

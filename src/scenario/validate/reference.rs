@@ -61,12 +61,16 @@ pub(super) fn reference(c: &Checker, raw: RawReference) -> Result<ReferenceKind,
             t_s,
             position_m,
             yaw_rad,
+            smoothing_s,
             ..
-        } => ReferenceKind::Table(c.table(Rows {
-            t_s,
-            position_m,
-            yaw_rad,
-        })?),
+        } => {
+            let rows = Rows {
+                t_s,
+                position_m,
+                yaw_rad,
+            };
+            ReferenceKind::Table(c.table(rows, smoothing_s.unwrap_or(0.0))?)
+        }
         RawReference::Setpoint {
             position_m,
             yaw_rad,
@@ -114,7 +118,19 @@ impl Checker<'_> {
 
     /// `[reference]` of kind `table`: the spline through its rows (errors name the row; a
     /// CSV file's lines were checked when it was read, `parse_csv`).
-    fn table(&self, rows: Rows) -> Result<Arc<Table>, ScenarioError> {
+    fn table(&self, rows: Rows, smoothing_s: f64) -> Result<Arc<Table>, ScenarioError> {
+        let span = match (rows.t_s.first(), rows.t_s.last()) {
+            (Some(a), Some(b)) if b > a => b - a,
+            _ => f64::INFINITY,
+        };
+        if !(smoothing_s.is_finite() && smoothing_s >= 0.0 && smoothing_s < span) {
+            return Err(self.fail(
+                "reference.smoothing_s",
+                format!(
+                    "must be ≥ 0 s and shorter than the rows' span ({span} s), got {smoothing_s}"
+                ),
+            ));
+        }
         if rows.position_m.len() != rows.t_s.len() {
             return Err(self.fail(
                 "reference.position_m",
@@ -125,18 +141,20 @@ impl Checker<'_> {
                 ),
             ));
         }
-        Table::new(&rows).map(Arc::new).map_err(|e| {
-            let key = match &e {
-                TableError::Spline(SplineError::Sites { index }) => {
-                    format!("reference.t_s[{index}]")
-                }
-                TableError::Spline(SplineError::Value { index }) => {
-                    format!("reference.position_m[{index}]")
-                }
-                TableError::YawCount { .. } => "reference.yaw_rad".to_string(),
-                _ => "reference.t_s".to_string(),
-            };
-            self.fail(&key, e.to_string())
-        })
+        Table::smoothed(&rows, smoothing_s)
+            .map(Arc::new)
+            .map_err(|e| {
+                let key = match &e {
+                    TableError::Spline(SplineError::Sites { index }) => {
+                        format!("reference.t_s[{index}]")
+                    }
+                    TableError::Spline(SplineError::Value { index }) => {
+                        format!("reference.position_m[{index}]")
+                    }
+                    TableError::YawCount { .. } => "reference.yaw_rad".to_string(),
+                    _ => "reference.t_s".to_string(),
+                };
+                self.fail(&key, e.to_string())
+            })
     }
 }
