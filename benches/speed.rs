@@ -205,7 +205,7 @@ fn numpy_baseline(c: &mut Criterion) {
 }
 
 fn montecarlo(c: &mut Criterion) {
-    use helictl::montecarlo::{MonteCarloSpec, Shard};
+    use helictl::montecarlo::MonteCarloSpec;
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
     let base = Scenario::from_toml(&text).unwrap();
     let spec = MonteCarloSpec::from_toml(&text).unwrap();
@@ -214,7 +214,14 @@ fn montecarlo(c: &mut Criterion) {
     for threads in [1, 2] {
         g.bench_function(format!("8 runs, {threads} thread(s)"), |b| {
             b.iter(|| {
-                helictl::montecarlo::run(&base, &spec, 8, 1, Shard::WHOLE, threads, &|| {}).unwrap()
+                helictl::montecarlo::run(
+                    &helictl::montecarlo::StudyConfig {
+                        threads,
+                        ..helictl::montecarlo::StudyConfig::new(&base, &spec, 8, 1)
+                    },
+                    &|| {},
+                )
+                .unwrap()
             })
         });
     }
@@ -317,7 +324,7 @@ fn turbulence(c: &mut Criterion) {
 /// BLF stops on e4 within 30 ms, which would flatter the realistic rate). The ratio of the
 /// two times is the realistic rate as a fraction of the paper's.
 fn montecarlo_realistic(c: &mut Criterion) {
-    use helictl::montecarlo::{Controllers, MonteCarloSpec, Shard};
+    use helictl::montecarlo::{Controllers, MonteCarloSpec};
     let paper = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
     let realistic = format!("{paper}{REALISTIC}");
     let mut g = c.benchmark_group("montecarlo 60 s, RK4 1 kHz, backstepping, 8 runs, 1 thread");
@@ -328,14 +335,12 @@ fn montecarlo_realistic(c: &mut Criterion) {
         let chosen = Controllers::Named(vec!["backstepping".into()]);
         g.bench_function(name, |b| {
             b.iter(|| {
-                helictl::montecarlo::run_controllers(
-                    &base,
-                    &spec,
-                    8,
-                    1,
-                    Shard::WHOLE,
-                    1,
-                    &chosen,
+                helictl::montecarlo::run(
+                    &helictl::montecarlo::StudyConfig {
+                        threads: 1,
+                        controllers: chosen.clone(),
+                        ..helictl::montecarlo::StudyConfig::new(&base, &spec, 8, 1)
+                    },
                     &|| {},
                 )
                 .unwrap()

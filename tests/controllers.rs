@@ -253,7 +253,14 @@ fn five() -> (Scenario, MonteCarloSpec) {
 #[test]
 fn montecarlo_flies_every_controller_on_the_same_draws() {
     let (base, spec) = five();
-    let all = montecarlo::run(&base, &spec, 4, 7, Shard::WHOLE, 2, &|| {}).unwrap();
+    let all = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            ..montecarlo::StudyConfig::new(&base, &spec, 4, 7)
+        },
+        &|| {},
+    )
+    .unwrap();
     assert_eq!(all.len(), 20);
     for (i, r) in all.iter().enumerate() {
         assert_eq!(r.run, (i / 5) as u64);
@@ -269,8 +276,15 @@ fn montecarlo_flies_every_controller_on_the_same_draws() {
         "blf".into(),
         "pid".into(),
     ]);
-    let some =
-        montecarlo::run_controllers(&base, &spec, 4, 7, Shard::WHOLE, 2, &chosen, &|| {}).unwrap();
+    let some = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            controllers: chosen.clone(),
+            ..montecarlo::StudyConfig::new(&base, &spec, 4, 7)
+        },
+        &|| {},
+    )
+    .unwrap();
     let of_all: Vec<_> = all
         .iter()
         .filter(|r| r.controller != "backstepping")
@@ -284,7 +298,17 @@ fn montecarlo_flies_every_controller_on_the_same_draws() {
     let mut alone = Vec::new();
     for k in 1..=4 {
         let shard = Shard { index: k, count: 4 };
-        alone.extend(montecarlo::run(&base, &spec, 4, 7, shard, 1, &|| {}).unwrap());
+        alone.extend(
+            montecarlo::run(
+                &montecarlo::StudyConfig {
+                    shard,
+                    threads: 1,
+                    ..montecarlo::StudyConfig::new(&base, &spec, 4, 7)
+                },
+                &|| {},
+            )
+            .unwrap(),
+        );
     }
     assert_eq!(
         montecarlo::to_csv(&alone).unwrap(),

@@ -23,8 +23,22 @@ fn small() -> (Scenario, MonteCarloSpec, String) {
 #[test]
 fn results_are_identical_with_one_and_two_threads() {
     let (base, spec, _) = small();
-    let one = montecarlo::run(&base, &spec, 6, 11, Shard::WHOLE, 1, &|| {}).unwrap();
-    let two = montecarlo::run(&base, &spec, 6, 11, Shard::WHOLE, 2, &|| {}).unwrap();
+    let one = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            ..montecarlo::StudyConfig::new(&base, &spec, 6, 11)
+        },
+        &|| {},
+    )
+    .unwrap();
+    let two = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            ..montecarlo::StudyConfig::new(&base, &spec, 6, 11)
+        },
+        &|| {},
+    )
+    .unwrap();
     assert_eq!(one.len(), 12, "two controllers per run");
     assert_eq!(
         montecarlo::to_csv(&one).unwrap(),
@@ -38,7 +52,14 @@ fn results_are_identical_with_one_and_two_threads() {
 fn one_controller_alone_gives_its_rows_of_the_comparison() {
     use montecarlo::Controllers;
     let (base, spec, _) = small();
-    let both = montecarlo::run(&base, &spec, 4, 5, Shard::WHOLE, 2, &|| {}).unwrap();
+    let both = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            ..montecarlo::StudyConfig::new(&base, &spec, 4, 5)
+        },
+        &|| {},
+    )
+    .unwrap();
     for (choice, name) in [
         (Controllers::Named(vec!["blf".into()]), "blf"),
         (
@@ -46,9 +67,15 @@ fn one_controller_alone_gives_its_rows_of_the_comparison() {
             "backstepping",
         ),
     ] {
-        let alone =
-            montecarlo::run_controllers(&base, &spec, 4, 5, Shard::WHOLE, 2, &choice, &|| {})
-                .unwrap();
+        let alone = montecarlo::run(
+            &montecarlo::StudyConfig {
+                threads: 2,
+                controllers: choice.clone(),
+                ..montecarlo::StudyConfig::new(&base, &spec, 4, 5)
+            },
+            &|| {},
+        )
+        .unwrap();
         let of_both: Vec<_> = both
             .iter()
             .filter(|r| r.controller == name)
@@ -111,7 +138,14 @@ fn two_shards_merged_equal_one_job_byte_for_byte() {
     montecarlo::merge_to(&dirs, &merged, false).unwrap();
     common::assert_same_tree(&dir.join("whole"), &merged);
     // The rows are those the library's Vec API gives.
-    let rows = montecarlo::run(&base, &spec, 5, 3, Shard::WHOLE, 2, &|| {}).unwrap();
+    let rows = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            ..montecarlo::StudyConfig::new(&base, &spec, 5, 3)
+        },
+        &|| {},
+    )
+    .unwrap();
     assert_eq!(
         std::fs::read(merged.join("runs.csv")).unwrap(),
         montecarlo::to_csv(&rows).unwrap()
@@ -233,14 +267,12 @@ fn mixed_batches_give_each_run_its_own_row() {
     let text = "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 1000.0\nhorizon_s = 1.0\n\n[[montecarlo.vary]]\nkey = \"controller.baseline\"\ndistribution = \"choice\"\nvalues = [\"quadratic\", \"unit\"]\n";
     let base = Scenario::from_toml(text).unwrap();
     let spec = MonteCarloSpec::from_toml(text).unwrap();
-    let rows = montecarlo::run_controllers(
-        &base,
-        &spec,
-        8,
-        4,
-        Shard::WHOLE,
-        1,
-        &montecarlo::Controllers::Named(vec!["backstepping".into()]),
+    let rows = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            controllers: montecarlo::Controllers::Named(vec!["backstepping".into()]),
+            ..montecarlo::StudyConfig::new(&base, &spec, 8, 4)
+        },
         &|| {},
     )
     .unwrap();

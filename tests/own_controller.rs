@@ -65,7 +65,7 @@ fn a_pole_placement_controller_gets_every_metric() {
 #[test]
 fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
     use helictl::control::Controller;
-    use helictl::montecarlo::{self, Controllers, MonteCarloSpec, Shard};
+    use helictl::montecarlo::{self, Controllers, MonteCarloSpec};
     let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
         .unwrap()
         .replace(
@@ -85,21 +85,27 @@ fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
         ))
     };
     let run = |threads| {
-        montecarlo::run_with(&base, &spec, 5, 3, Shard::WHOLE, threads, &mine, &|| {}).unwrap()
+        montecarlo::run_with(
+            &montecarlo::StudyConfig {
+                threads,
+                ..montecarlo::StudyConfig::new(&base, &spec, 5, 3)
+            },
+            &mine,
+            &|| {},
+        )
+        .unwrap()
     };
     let (one, two) = (run(1), run(2));
     assert_eq!(
         montecarlo::to_csv(&one).unwrap(),
         montecarlo::to_csv(&two).unwrap()
     );
-    let built_in = montecarlo::run_controllers(
-        &base,
-        &spec,
-        5,
-        3,
-        Shard::WHOLE,
-        1,
-        &Controllers::Named(vec!["blf".into()]),
+    let built_in = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            controllers: Controllers::Named(vec!["blf".into()]),
+            ..montecarlo::StudyConfig::new(&base, &spec, 5, 3)
+        },
         &|| {},
     )
     .unwrap();
@@ -126,7 +132,15 @@ fn monte_carlo_runs_ones_own_controller_on_the_same_draws() {
     let blf = |s: &Scenario| -> Box<dyn Controller> {
         Box::new(helictl::experiment::proposed_controller(s))
     };
-    let generic = montecarlo::run_with(&base, &spec, 5, 3, Shard::WHOLE, 1, &blf, &|| {}).unwrap();
+    let generic = montecarlo::run_with(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            ..montecarlo::StudyConfig::new(&base, &spec, 5, 3)
+        },
+        &blf,
+        &|| {},
+    )
+    .unwrap();
     for (a, b) in generic.iter().zip(&built_in) {
         if b.status == "infeasible" {
             continue; // the generic path makes no BLF feasibility check

@@ -209,7 +209,7 @@ proptest! {
 fn runs_csv() -> &'static str {
     static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     TEXT.get_or_init(|| {
-        use helictl::montecarlo::{self, MonteCarloSpec, Shard};
+        use helictl::montecarlo::{self, MonteCarloSpec};
         let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
             .unwrap()
             .replace(
@@ -218,7 +218,14 @@ fn runs_csv() -> &'static str {
             );
         let base = Scenario::from_toml(&text).unwrap();
         let spec = MonteCarloSpec::from_toml(&base.source).unwrap();
-        let rows = montecarlo::run(&base, &spec, 3, 1, Shard::WHOLE, 1, &|| {}).unwrap();
+        let rows = montecarlo::run(
+            &montecarlo::StudyConfig {
+                threads: 1,
+                ..montecarlo::StudyConfig::new(&base, &spec, 3, 1)
+            },
+            &|| {},
+        )
+        .unwrap();
         String::from_utf8(montecarlo::to_csv(&rows).unwrap()).unwrap()
     })
 }

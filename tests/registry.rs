@@ -7,7 +7,7 @@
 mod own_controller;
 
 use helictl::experiment::run_comparison;
-use helictl::montecarlo::{self, MonteCarloSpec, Shard};
+use helictl::montecarlo::{self, MonteCarloSpec};
 use helictl::scenario::{Registry, RegistryError, Scenario, PAPER_SCENARIO_TOML};
 
 fn install() {
@@ -84,18 +84,23 @@ fn a_monte_carlo_flies_a_registered_kind_on_the_same_draws() {
         + "\n[[controllers]]\nname = \"blf\"\nkind = \"blf\"\n\n[[controllers]]\nname = \"mine\"\nkind = \"pole-placement\"\n";
     let base = Scenario::from_toml(&text).unwrap();
     let spec = MonteCarloSpec::from_toml(&text).unwrap();
-    let rows = montecarlo::run(&base, &spec, 4, 1, Shard::WHOLE, 2, &|| {}).unwrap();
+    let rows = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 2,
+            ..montecarlo::StudyConfig::new(&base, &spec, 4, 1)
+        },
+        &|| {},
+    )
+    .unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r.controller.as_str()).collect();
     assert_eq!(names, ["blf", "mine"].repeat(4));
     // The draws are those of the BLF alone.
-    let alone = montecarlo::run_controllers(
-        &base,
-        &spec,
-        4,
-        1,
-        Shard::WHOLE,
-        1,
-        &montecarlo::Controllers::Named(vec!["mine".into()]),
+    let alone = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            controllers: montecarlo::Controllers::Named(vec!["mine".into()]),
+            ..montecarlo::StudyConfig::new(&base, &spec, 4, 1)
+        },
         &|| {},
     )
     .unwrap();

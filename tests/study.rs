@@ -317,7 +317,14 @@ fn merge_refuses_damaged_shards() {
     }
     std::fs::write(&csv, &original).unwrap();
     // A shard without its study (a library rows file) is not a shard.
-    let rows = montecarlo::run(&base, &spec, 7, 1, Shard::WHOLE, 1, &|| {}).unwrap();
+    let rows = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            ..montecarlo::StudyConfig::new(&base, &spec, 7, 1)
+        },
+        &|| {},
+    )
+    .unwrap();
     montecarlo::write_rows(&dir.join("rows"), &rows).unwrap();
     let e = merge_error(
         &[parts[0].clone(), dir.join("rows")],
@@ -333,7 +340,14 @@ fn a_hundred_thousand_run_study_holds_no_row_in_memory() {
     // The summary keeps seven numbers per run and controller; rows go to the file.
     let mut b = montecarlo::SummaryBuilder::default();
     let (base, spec) = small();
-    let rows = montecarlo::run(&base, &spec, 1, 1, Shard::WHOLE, 1, &|| {}).unwrap();
+    let rows = montecarlo::run(
+        &montecarlo::StudyConfig {
+            threads: 1,
+            ..montecarlo::StudyConfig::new(&base, &spec, 1, 1)
+        },
+        &|| {},
+    )
+    .unwrap();
     assert_eq!(rows.len(), 2);
     for i in 0..100_000u64 {
         for r in &rows {

@@ -42,6 +42,24 @@ pub struct StudyConfig<'a> {
     pub keep: usize,
 }
 
+impl<'a> StudyConfig<'a> {
+    /// `runs` runs of `base` varied by `spec` from `seed`: the whole study, on all cores,
+    /// every controller, nothing kept. Set the other fields with struct update syntax,
+    /// `StudyConfig { threads: 2, ..StudyConfig::new(&base, &spec, 100, 1) }`.
+    pub fn new(base: &'a Scenario, spec: &'a MonteCarloSpec, runs: u64, seed: u64) -> Self {
+        Self {
+            base,
+            spec,
+            runs,
+            seed,
+            shard: Shard::WHOLE,
+            threads: 0,
+            controllers: Controllers::All,
+            keep: 0,
+        }
+    }
+}
+
 /// What a study flown into a directory gave.
 #[derive(Debug, Clone)]
 pub struct Outcome {

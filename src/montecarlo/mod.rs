@@ -294,44 +294,14 @@ fn infeasible(
         .collect()
 }
 
-/// Runs the shard's part of `runs` runs on `threads` threads (0: all cores), calling
-/// `progress` after each run. Rows come back ordered by run index, then controller.
-pub fn run(
-    base: &Scenario,
-    spec: &MonteCarloSpec,
-    runs: u64,
-    seed: u64,
-    shard: Shard,
-    threads: usize,
-    progress: &(dyn Fn() + Sync),
-) -> anyhow::Result<Vec<RunRow>> {
-    run_controllers(
-        base,
-        spec,
-        runs,
-        seed,
-        shard,
-        threads,
-        &Controllers::All,
-        progress,
-    )
-}
-
-/// [`run`] with a choice of controllers: a run's rows for one controller are the same
-/// whether the others fly too or not.
-#[allow(clippy::too_many_arguments)]
-pub fn run_controllers(
-    base: &Scenario,
-    spec: &MonteCarloSpec,
-    runs: u64,
-    seed: u64,
-    shard: Shard,
-    threads: usize,
-    controllers: &Controllers,
-    progress: &(dyn Fn() + Sync),
-) -> anyhow::Result<Vec<RunRow>> {
-    let flown = controllers.select(base)?;
-    let indices: Vec<u64> = shard.range(runs).collect();
+/// Flies the study `cfg` in memory: its shard's runs on its threads (0: all cores), each
+/// with its `controllers`, calling `progress` after each run (its `keep` is not used). Rows
+/// come back ordered by run index, then controller; a run's rows for one controller are the
+/// same whether the others fly too or not.
+pub fn run(cfg: &StudyConfig, progress: &(dyn Fn() + Sync)) -> anyhow::Result<Vec<RunRow>> {
+    let (base, spec, seed) = (cfg.base, cfg.spec, cfg.seed);
+    let flown = cfg.controllers.select(base)?;
+    let indices: Vec<u64> = cfg.shard.range(cfg.runs).collect();
     let batches: Vec<&[u64]> = indices.chunks(LANES).collect();
     // The time grid's trigonometry, computed once for every batch (when several share it).
     let table = (batches.len() > 1)
@@ -340,7 +310,7 @@ pub fn run_controllers(
             TimeTable::new(&base.simulation, &base.reference, bank.frequencies())
         })
         .flatten();
-    let rows = in_parallel(&batches, threads, |batch| {
+    let rows = in_parallel(&batches, cfg.threads, |batch| {
         let rows = rows_for_batch(base, spec, seed, batch, &flown, table.as_ref());
         for _ in batch.iter() {
             progress();
@@ -367,29 +337,14 @@ fn in_parallel<I: Sync, T: Send>(
 /// every metric of `helictl run` ([`crate::experiment::run_metrics_of`]). The draws are those
 /// of [`run`]: the same runs, seeds and sampled values, comparable row by row with the
 /// built-in controllers'. The barrier feasibility check at t = 0 is the BLF's and is not
-/// made; success is still "completed with every usage below 1".
-#[allow(clippy::too_many_arguments)]
+/// made; success is still "completed with every usage below 1". `cfg`'s `controllers` and
+/// `keep` are not used.
 pub fn run_with(
-    base: &Scenario,
-    spec: &MonteCarloSpec,
-    runs: u64,
-    seed: u64,
-    shard: Shard,
-    threads: usize,
+    cfg: &StudyConfig,
     make_controller: &(dyn Fn(&Scenario) -> Box<dyn Controller> + Sync),
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<RunRow>> {
-    let cfg = StudyConfig {
-        base,
-        spec,
-        runs,
-        seed,
-        shard,
-        threads,
-        controllers: Controllers::All,
-        keep: 0,
-    };
-    run_with_until(&cfg, make_controller, progress, &AtomicBool::new(false))
+    run_with_until(cfg, make_controller, progress, &AtomicBool::new(false))
 }
 
 /// [`run_with`] of the study `cfg` (its `controllers` and `keep` are not used: the
