@@ -184,6 +184,36 @@ impl PyController {
         RAISED
     }
 
+    /// `method(t, measurement, reference, state[, period_s])` of the object: the two
+    /// sequences of floats it returns (`shape` names them for the error).
+    #[allow(clippy::too_many_arguments)]
+    fn call_two(
+        &self,
+        py: Python<'_>,
+        method: &str,
+        t_s: f64,
+        measurement: &Measurement,
+        reference: &ReferenceSample,
+        state: &ControllerState,
+        period_s: Option<f64>,
+        shape: &str,
+    ) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let m = self.names.measurement(py, measurement)?;
+        let r = self.names.reference(py, reference)?;
+        let x = PyList::new(py, &state.as_slice()[..self.states])?;
+        let object = self.object.bind(py);
+        let out = match period_s {
+            Some(p) => object.call_method1(method, (t_s, m, r, x, p))?,
+            None => object.call_method1(method, (t_s, m, r, x))?,
+        };
+        out.extract().map_err(|_| {
+            PyValueError::new_err(format!(
+                "controller `{}`: {method}() must return {shape}, two sequences of floats",
+                self.name
+            ))
+        })
+    }
+
     /// One call of `evaluate`: the command and the state derivative.
     fn call(
         &self,
@@ -193,19 +223,17 @@ impl PyController {
         reference: &ReferenceSample,
         state: &ControllerState,
     ) -> PyResult<(ExtendedInput, ControllerState)> {
-        let m = self.names.measurement(py, measurement)?;
-        let r = self.names.reference(py, reference)?;
-        let x = PyList::new(py, &state.as_slice()[..self.states])?;
-        let out = self
-            .object
-            .bind(py)
-            .call_method1("evaluate", (t_s, m, r, x))?;
-        let (command, derivative): (Vec<f64>, Vec<f64>) = out.extract().map_err(|_| {
-            PyValueError::new_err(format!(
-                "controller `{}`: evaluate() must return (command, state_derivative), two sequences of floats",
-                self.name
-            ))
-        })?;
+        let shape = "(command, state_derivative)";
+        let (command, derivative) = self.call_two(
+            py,
+            "evaluate",
+            t_s,
+            measurement,
+            reference,
+            state,
+            None,
+            shape,
+        )?;
         if command.len() != 4 || derivative.len() != self.states {
             return Err(PyValueError::new_err(format!(
                 "controller `{}` at t = {t_s} s: evaluate() returned {} command values (4: T_M2, tau_x, tau_y, tau_z) and {} state derivatives ({} states)",
@@ -217,11 +245,15 @@ impl PyController {
         }
         let mut dx = ControllerState::zeros();
         dx.as_mut_slice()[..self.states].copy_from_slice(&derivative);
-        let command = ExtendedInput {
-            thrust_accel_n_s2: command[0],
-            torque_n_m: Vec3::new(command[1], command[2], command[3]),
-        };
-        Ok((command, dx))
+        Ok((extended(&command), dx))
+    }
+}
+
+/// `[T_M2, tau_x, tau_y, tau_z]` as the extended input.
+fn extended(v: &[f64]) -> ExtendedInput {
+    ExtendedInput {
+        thrust_accel_n_s2: v[0],
+        torque_n_m: Vec3::new(v[1], v[2], v[3]),
     }
 }
 
@@ -236,19 +268,17 @@ impl PyController {
         state: &ControllerState,
         period_s: f64,
     ) -> PyResult<ControllerState> {
-        let m = self.names.measurement(py, measurement)?;
-        let r = self.names.reference(py, reference)?;
-        let x = PyList::new(py, &state.as_slice()[..self.states])?;
-        let out = self
-            .object
-            .bind(py)
-            .call_method1("update", (t_s, m, r, x, period_s))?;
-        let (next, command): (Vec<f64>, Vec<f64>) = out.extract().map_err(|_| {
-            PyValueError::new_err(format!(
-                "controller `{}`: update() must return (state, command), two sequences of floats",
-                self.name
-            ))
-        })?;
+        let shape = "(state, command)";
+        let (next, command) = self.call_two(
+            py,
+            "update",
+            t_s,
+            measurement,
+            reference,
+            state,
+            Some(period_s),
+            shape,
+        )?;
         if next.len() != self.states || command.len() != HELD_SLOTS {
             return Err(PyValueError::new_err(format!(
                 "controller `{}` at t = {t_s} s: update() returned {} states ({} states) and {} command values (4: {})",
@@ -367,10 +397,7 @@ impl Controller for PyController {
     fn held_command(&self, state: &ControllerState) -> Option<Command> {
         let h = &state.as_slice()[self.states..self.states + HELD_SLOTS];
         Some(match self.discrete? {
-            Commands::Extended => Command::Extended(ExtendedInput {
-                thrust_accel_n_s2: h[0],
-                torque_n_m: Vec3::new(h[1], h[2], h[3]),
-            }),
+            Commands::Extended => Command::Extended(extended(h)),
             Commands::Rotor => Command::Rotor(RotorInputs {
                 main_thrust_n: h[0],
                 tail_thrust_n: h[1],
