@@ -4,7 +4,7 @@ use super::{Scenario, ScenarioError};
 use crate::control::layout::{barrier_index, error_label};
 use crate::control::{BarrierBounds, ControlError};
 use crate::sim::digital::SensorNoise;
-use crate::sim::{Integrator, StopCause};
+use crate::sim::StopCause;
 
 /// One constrained error at t = 0.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,13 +51,7 @@ fn errors_at_start(scenario: &Scenario, bounds: &BarrierBounds) -> Result<[f64; 
     controller.gains.bounds = *bounds;
     let cl = scenario.closed_loop(&controller);
     let y0 = cl.initial_state(0.0, &scenario.initial)?;
-    let sampled = matches!(
-        scenario.simulation.integrator,
-        Integrator::Rk4 {
-            controller_period_steps: Some(_),
-            ..
-        }
-    );
+    let sampled = scenario.simulation.integrator.is_sampled();
     let offset = scenario.sensors.map(|s| {
         if sampled {
             SensorNoise::new(&s).next_offset()

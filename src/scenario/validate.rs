@@ -255,13 +255,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             "simulation.controller_rate_hz",
         )?,
     };
-    let sampled_data = matches!(
-        integrator,
-        Integrator::Rk4 {
-            controller_period_steps: Some(_),
-            ..
-        }
-    );
+    let sampled_data = integrator.is_sampled();
     let integrator = match integrator {
         Integrator::Rk4 {
             step_s,

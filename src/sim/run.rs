@@ -49,6 +49,20 @@ pub enum Integrator {
     },
 }
 
+impl Integrator {
+    /// True for sampled-data control: RK4 with a controller period (the controller samples
+    /// a discrete-time controller needs, where sensor noise is drawn).
+    pub fn is_sampled(&self) -> bool {
+        matches!(
+            self,
+            Integrator::Rk4 {
+                controller_period_steps: Some(_),
+                ..
+            }
+        )
+    }
+}
+
 /// Horizon, log interval and integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationSettings {
@@ -257,14 +271,7 @@ fn simulate_on(
         rhs_evaluations: 0,
         steps: 0,
     };
-    let sampled = matches!(
-        settings.integrator,
-        Integrator::Rk4 {
-            controller_period_steps: Some(_),
-            ..
-        }
-    );
-    if cl.is_discrete() && !sampled {
+    if cl.is_discrete() && !settings.integrator.is_sampled() {
         let cause = StopCause::Integrator(format!(
             "{} is a discrete-time controller: it needs controller samples (RK4 with a controller period)",
             cl.controller.name()

@@ -9,7 +9,6 @@ use crate::scenario::controllers::{
 };
 use crate::scenario::raw::{default_controllers, RawControllerEntry, RawGains, RawPid};
 use crate::scenario::{registry, Scenario, ScenarioError};
-use crate::sim::Integrator;
 
 /// Longest controller name, characters.
 const MAX_NAME: usize = 32;
@@ -366,13 +365,7 @@ fn cascade_limits(
 
 /// A discrete-time kind needs controller samples: sampled-data RK4.
 pub(super) fn check_discrete(c: &Checker, scenario: &Scenario) -> Result<(), ScenarioError> {
-    let sampled = matches!(
-        scenario.simulation.integrator,
-        Integrator::Rk4 {
-            controller_period_steps: Some(_),
-            ..
-        }
-    );
+    let sampled = scenario.simulation.integrator.is_sampled();
     for (i, entry) in scenario.controllers.iter().enumerate() {
         if matches!(entry.kind, ControllerKind::CascadePid { .. }) && !sampled {
             return Err(c.fail(
