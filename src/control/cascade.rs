@@ -107,7 +107,20 @@ pub struct CascadePid {
 
 /// `v` with each component within ±`limit`.
 fn clamp_each(v: &Vec3, limit: f64) -> Vec3 {
-    v.map(|x| x.clamp(-limit, limit))
+    v.map(|x| symmetric(x, limit))
+}
+
+/// `x` within ±|`limit`| (NaN stays NaN; a negative or NaN limit cannot panic, as
+/// `f64::clamp` would: the limits of a controller built in Rust are not validated).
+fn symmetric(x: f64, limit: f64) -> f64 {
+    let l = limit.abs();
+    if x > l {
+        l
+    } else if x < -l {
+        -l
+    } else {
+        x
+    }
 }
 
 /// `angle` in (−π, π].
@@ -161,12 +174,12 @@ impl CascadePid {
         let f_fwd = c_psi * -a_c[0] + s_psi * -a_c[1];
         let f_right = -s_psi * -a_c[0] + c_psi * -a_c[1];
         // R e3 in the heading frame is [sθ cφ, −sφ, cθ cφ].
-        let pitch = atan2(f_fwd, f_z).clamp(-l.tilt_rad, l.tilt_rad);
-        let roll = atan2(-f_right, sqrt(f_fwd * f_fwd + f_z * f_z)).clamp(-l.tilt_rad, l.tilt_rad);
+        let pitch = symmetric(atan2(f_fwd, f_z), l.tilt_rad);
+        let roll = symmetric(atan2(-f_right, sqrt(f_fwd * f_fwd + f_z * f_z)), l.tilt_rad);
         let tilt = (att.c_phi * att.c_theta).max(0.5);
         let hover = prm.mass_kg * g;
         let [lo, hi] = l.thrust_per_hover;
-        let thrust = (prm.mass_kg * f_z / tilt).clamp(lo * hover, hi * hover);
+        let thrust = (prm.mass_kg * f_z / tilt).max(lo * hover).min(hi * hover);
         (thrust, roll, pitch)
     }
 
