@@ -105,6 +105,34 @@ fn core(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The cascade PID of four-controllers.toml: one update at a sample (every loop and the
+    // mixer), and one held stage of its closed loop (the thrust servo, no controller work).
+    let text = std::fs::read_to_string("scenarios/four-controllers.toml").unwrap();
+    let four = Scenario::from_toml(&text).unwrap();
+    let built = four
+        .controller_named("cascade-pid")
+        .unwrap()
+        .build(&four)
+        .unwrap();
+    let cascade = built.controller();
+    let flown = run_controller(&four, cascade);
+    let at = flown.samples[1000];
+    let (cm, cs) = helictl::sim::closed_loop::unpack(&at.state);
+    let cr = four.reference.sample(at.t_s);
+    g.bench_function("cascade-pid update (one controller sample)", |b| {
+        b.iter(|| {
+            cascade
+                .update(at.t_s, black_box(&cm), &cr, &cs, 0.01)
+                .unwrap()
+        })
+    });
+    let ccl = closed_loop(&four, cascade);
+    g.bench_function("closed-loop derivative, cascade-pid held", |b| {
+        b.iter(|| {
+            ccl.derivative(black_box(at.t_s), black_box(&at.state), None, None)
+                .unwrap()
+        })
+    });
     g.finish();
 }
 

@@ -175,3 +175,45 @@ fn lane_batches_allocate_nothing_per_step() {
     assert_eq!(short, long, "0.5 s: {short} allocations, 2 s: {long}");
     assert!(logged > 250, "the sink saw {logged} samples");
 }
+
+/// The discrete-time cascade's update and a sampled-data RK4 step of its closed loop (the
+/// held actuator command, the thrust servo) allocate nothing either.
+#[test]
+fn the_cascade_update_and_its_held_steps_do_not_allocate() {
+    let text = std::fs::read_to_string("scenarios/four-controllers.toml").unwrap();
+    let scenario = Scenario::from_toml(&text).unwrap();
+    let built = scenario
+        .controller_named("cascade-pid")
+        .unwrap()
+        .build(&scenario)
+        .unwrap();
+    let controller = built.controller();
+    let warm = run_controller(&scenario, controller);
+    assert_eq!(warm.status, RunStatus::Completed);
+    let mid = warm.samples[500];
+    let (measurement, state) = helictl::sim::closed_loop::unpack(&mid.state);
+    let reference = scenario.reference.sample(mid.t_s);
+    let cl = closed_loop(&scenario, controller);
+    let n = allocations_during(|| {
+        let mut s = state;
+        for k in 0..1000 {
+            let t = mid.t_s + k as f64 * 0.01;
+            s = controller
+                .update(t, &measurement, &reference, &s, 0.01)
+                .unwrap();
+            std::hint::black_box(controller.held_command(&s));
+        }
+    });
+    assert_eq!(n, 0, "cascade update allocated {n} times in 1000 updates");
+    let mut y = mid.state;
+    let n = allocations_during(|| {
+        for k in 0..1000 {
+            let t = mid.t_s + k as f64 * 1e-3;
+            y = rk4_step(t, &y, 1e-3, |t, y| {
+                cl.derivative(t, y, None, None).map(|(d, _)| d)
+            })
+            .unwrap();
+        }
+    });
+    assert_eq!(n, 0, "the cascade's held RK4 steps allocated {n} times");
+}
