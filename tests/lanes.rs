@@ -457,3 +457,44 @@ fn lanes_fly_with_a_computation_delay() {
         alone.status
     );
 }
+
+/// Per-sample rate limits on T_T, a and b fly on the lanes: each lane slews its own inputs
+/// from its last sample's, and evaluates the point again with the slewed command only when
+/// the limits moved it (the scalar loop's evaluation counts) — alone, with a delay, with
+/// noisy sensors, told and not — every lane its scalar run.
+#[test]
+fn lanes_fly_with_per_sample_rate_limits() {
+    let rates = |told: bool| {
+        format!(
+            "\n[actuators]\ntold = {told}\nflap_rate_rad_s = 0.3\ntail_thrust_rate_n_s = 40.0\n"
+        )
+    };
+    let sensors = "\n[sensors]\nseed = 3\nposition_noise_m = [0.001, 0.001, 0.001]\n";
+    for told in [true, false] {
+        for extra in [String::new(), sensors.to_string()] {
+            let s = draws_with(1.0, 250.0, &format!("{}{extra}", rates(told)));
+            assert!(s
+                .iter()
+                .all(|d| d.actuators.is_some_and(|a| a.has_rotor_rate_limits())));
+            compare(&s, false, true);
+            compare(&s, true, true);
+        }
+    }
+    // The limits bite: the first draw flies otherwise without them.
+    let limited = &draws_with(1.0, 250.0, &rates(true))[0];
+    let free = &draws_at(1.0, 250.0)[0];
+    let end = |s: &Scenario| {
+        let c = proposed_controller(s);
+        let r = simulate_reference(&closed_loop(s, &c), &s.initial, &s.simulation);
+        r.samples.last().unwrap().state
+    };
+    assert!((end(limited) - end(free)).amax() > 1e-3);
+    let mut delayed = draws_with(1.0, 1000.0, &rates(true));
+    for s in &mut delayed {
+        if let helictl::sim::Integrator::Rk4 { delay_samples, .. } = &mut s.simulation.integrator {
+            *delay_samples = 2;
+        }
+    }
+    compare(&delayed, false, true);
+    compare(&delayed, true, true);
+}

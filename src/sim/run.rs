@@ -355,7 +355,7 @@ fn sample_command(
 /// `next` after the rate limits on (T_T, a, b), per sample: each moves from the previous
 /// sample's by at most rate × period. An extended input's moment is turned into (T_T, a, b)
 /// at this sample's T_M and back. Also whether the limits changed it.
-fn slew(
+pub(super) fn slew(
     cl: &ClosedLoop,
     y: &ClosedLoopState,
     previous_rotor: &mut Option<crate::model::RotorInputs>,

@@ -1,7 +1,7 @@
 //! The closed-loop right-hand side of [`ClosedLoop::derivative`] for `N` runs at once:
 //! the core's own functions (`BacksteppingLaw::at`, `Linearization`, the observers,
 //! `rotor::inputs_for_torque`, `dynamics::plant`) at [`Lanes<N>`], wired as the scalar
-//! closed loop wires them for ideal sensors and actuators without wind ([`super::kernel_takes`]).
+//! closed loop wires them, with the sensors, actuator limits and wind of the runs.
 //! Nothing of the equations is written here: each lane computes the bits its run computes
 //! alone (`tests/lanes.rs` checks every logged state, the stop and the evaluation count of
 //! each lane, failures included). Every check of the core is a lane flag here: a flagged

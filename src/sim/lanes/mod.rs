@@ -28,7 +28,7 @@ pub const LANES: usize = 4;
 
 use super::digital::{LaneLimits, SensorNoise};
 use super::rk4::rk4_step_between;
-use super::run::{logged as logged_sample, MAX_DELAY_SAMPLES};
+use super::run::{logged as logged_sample, slew, MAX_DELAY_SAMPLES};
 use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Backstepping, Command, Measurement};
@@ -48,15 +48,17 @@ pub struct LaneRun<'a> {
 }
 
 /// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 (with or without
-/// a computation delay), and a closed loop the kernel takes ([`kernel_takes`]).
+/// a computation delay). The kernel takes every closed loop of a [`Backstepping`] controller
+/// (either force model, either form of Eq. (28), any wind, sensors and actuator limits).
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
+    let _ = run;
     matches!(
         settings.integrator,
         Integrator::Rk4 {
             controller_period_steps: Some(p),
             ..
         } if p > 0
-    ) && kernel_takes(run)
+    )
 }
 
 /// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
@@ -102,15 +104,6 @@ pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
 }
 
-/// Whether the lanes evaluate `run`'s closed loop: a [`Backstepping`] controller (either
-/// force model, either form of Eq. (28), any wind and sensors, actuator limits without
-/// per-sample rate limits on T_T, a, b).
-pub fn kernel_takes(run: &LaneRun) -> bool {
-    !run.closed_loop
-        .actuators
-        .is_some_and(|a| a.has_rotor_rate_limits())
-}
-
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
 /// (Dop853, continuous-time control): bit for bit [`ClosedLoop::derivative`] with no hold.
 pub struct OneLane<'a> {
@@ -121,12 +114,12 @@ pub struct OneLane<'a> {
 }
 
 impl<'a> OneLane<'a> {
-    /// `run` on one lane, if the kernel takes it ([`kernel_takes`]) with ideal sensors and
+    /// `run` on one lane, if it has ideal sensors and
     /// actuators.
     pub fn new(run: LaneRun<'a>) -> Option<Self> {
         let cl = run.closed_loop;
         let ideal = cl.sensors.is_none() && cl.actuators.is_none();
-        (kernel_takes(&run) && ideal).then(|| Self {
+        ideal.then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
             drag: kernel::drag_lanes(core::array::from_ref(&run)),
@@ -337,6 +330,14 @@ pub fn simulate_lanes_counted<const N: usize>(
         return (results, redone);
     };
     let mut pending = Pending::<N>::new(delay_samples);
+    // Per-sample rate limits on (T_T, a, b), and each lane's inputs at the last sample.
+    let rate_limited = runs.iter().any(|r| {
+        r.closed_loop
+            .actuators
+            .is_some_and(|a| a.has_rotor_rate_limits())
+    });
+    let mut previous_rotor: [Option<crate::model::RotorInputs>; N] = [None; N];
+    let mut telemetry_first = LaneTelemetry::default();
     let mut alive = [true; N];
     let mut start = [ClosedLoopState::zeros(); N];
     for i in 0..N {
@@ -413,19 +414,24 @@ pub fn simulate_lanes_counted<const N: usize>(
             sensor_offset: offset_lanes.as_ref(),
             actuators: limits.as_ref(),
         };
-        // With a computation delay the sample's own command waits: the plant flies the one
-        // due (`run_rk4`: the sample's evaluation, then the point's with the due command).
-        let delayed = sampled && pending.delay > 0;
-        if delayed {
+        // With a computation delay or per-sample rate limits, the sample's own command is not
+        // what the plant flies at once (`run_rk4`): the sample's evaluation gives it, the
+        // delay and the slew make the command held, and a lane whose held command differs
+        // from it (delayed, or slewed) evaluates the point again with the held one.
+        let second = sampled && (pending.delay > 0 || rate_limited);
+        let mut first_look = [false; N];
+        let mut scalar_first: [Option<super::closed_loop::Evaluated>; N] = [None; N];
+        let mut computed = ExtendedInput::<Lanes<N>>::default();
+        if second {
             let mut failed_now = LaneFlags::<N>::default();
-            let computed = evaluate(
+            computed = evaluate(
                 &model,
                 signals_t,
                 &y,
                 None,
                 &mut failed_now,
                 &mut k2,
-                None,
+                Some(&mut telemetry_first),
                 imperfect,
             );
             for i in 0..N {
@@ -437,7 +443,10 @@ pub fn simulate_lanes_counted<const N: usize>(
                     redone[i] += 1;
                     let cl = runs[i].closed_loop;
                     match cl.evaluate_with(t, &lane_of(&y, i), None, offsets[i].as_ref()) {
-                        Ok(e) => e.evaluation.command,
+                        Ok(e) => {
+                            scalar_first[i] = Some(e);
+                            e.evaluation.command
+                        }
                         Err(cause) => {
                             stop(&mut results, &mut alive, i, t, cause);
                             continue;
@@ -446,12 +455,24 @@ pub fn simulate_lanes_counted<const N: usize>(
                 } else {
                     command_of(&computed, i)
                 };
-                hold[i] = pending.put(i, command);
+                let due = pending.put(i, command);
+                let period_s = h * f64::from(period);
+                let (next, slewed) = slew(
+                    runs[i].closed_loop,
+                    &lane_of(&y, i),
+                    &mut previous_rotor[i],
+                    Command::Extended(due),
+                    period_s,
+                );
+                if let Command::Extended(e) = next {
+                    hold[i] = e;
+                }
+                first_look[i] = pending.delay == 0 && !slewed;
             }
             pending.taken += 1;
         }
         let mut failed = LaneFlags::<N>::default();
-        let held_lanes = (!sampled || delayed).then(|| kernel::input_of(&hold));
+        let held_lanes = (!sampled || second).then(|| kernel::input_of(&hold));
         let command = evaluate(
             &model,
             signals_t,
@@ -469,13 +490,26 @@ pub fn simulate_lanes_counted<const N: usize>(
             if !alive[i] {
                 continue;
             }
-            results[i].rhs_evaluations += 1;
             let cl = runs[i].closed_loop;
             let y_i = lane_of(&y, i);
-            let evaluated = if failed.failed(i) {
+            let evaluated = if first_look[i] {
+                // The sample's own evaluation is the point's (its command flies at once).
+                match scalar_first[i] {
+                    Some(evaluated) => {
+                        set_lane(&mut k1, i, &evaluated.derivative);
+                        evaluated
+                    }
+                    None => {
+                        set_lane(&mut k1, i, &lane_of(&k2, i));
+                        let own = command_of(&computed, i);
+                        evaluated_of_lane(&runs[i], &telemetry_first, &k1, &own, signals_t, i)
+                    }
+                }
+            } else if failed.failed(i) {
+                results[i].rhs_evaluations += 1;
                 // The scalar path names the cause (or finds none).
                 redone[i] += 1;
-                let hold_i = (!sampled || delayed).then_some(Command::Extended(hold[i]));
+                let hold_i = (!sampled || second).then_some(Command::Extended(hold[i]));
                 match cl.evaluate_with(t, &y_i, hold_i.as_ref(), offsets[i].as_ref()) {
                     Ok(evaluated) => {
                         set_lane(&mut k1, i, &evaluated.derivative);
@@ -487,14 +521,15 @@ pub fn simulate_lanes_counted<const N: usize>(
                     }
                 }
             } else {
-                let commanded = if sampled && !delayed {
+                results[i].rhs_evaluations += 1;
+                let commanded = if sampled && !second {
                     command_of(&command, i)
                 } else {
                     hold[i]
                 };
                 evaluated_of_lane(&runs[i], &telemetry, &k1, &commanded, signals_t, i)
             };
-            if sampled && !delayed {
+            if sampled && !second {
                 hold[i] = evaluated.evaluation.command;
             }
             broke[i] = sinks[i](&logged_sample(cl, t, &y_i, evaluated, row)).is_break();
