@@ -340,3 +340,28 @@ fn assert_same_files_then_remove(a: &std::path::Path, b: &std::path::Path, files
     let _ = std::fs::remove_dir_all(a);
     let _ = std::fs::remove_dir_all(b);
 }
+
+/// Settings built in Rust with a controller period of zero steps stop at t = 0 and say why
+/// (the loop would divide by it); a scenario's period is validated before.
+#[test]
+fn a_controller_period_of_zero_steps_stops_instead_of_panicking() {
+    let mut s = helictl::scenario::Scenario::paper();
+    s.simulation.horizon_s = 0.1;
+    s.simulation.integrator = helictl::sim::Integrator::Rk4 {
+        step_s: 1e-3,
+        controller_period_steps: Some(0),
+        delay_samples: 0,
+    };
+    let c = helictl::experiment::proposed_controller(&s);
+    let run = helictl::experiment::run_controller(&s, &c);
+    match &run.status {
+        helictl::sim::RunStatus::Stopped { t_s, cause } => {
+            assert_eq!(*t_s, 0.0);
+            assert!(
+                cause.to_string().contains("controller_period_steps = 0"),
+                "{cause}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

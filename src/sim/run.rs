@@ -50,16 +50,33 @@ pub enum Integrator {
 }
 
 impl Integrator {
-    /// True for sampled-data control: RK4 with a controller period (the controller samples
-    /// a discrete-time controller needs, where sensor noise is drawn).
+    /// True for sampled-data control: RK4 with a controller period of at least one step (the
+    /// controller samples a discrete-time controller needs, where sensor noise is drawn).
     pub fn is_sampled(&self) -> bool {
         matches!(
             self,
             Integrator::Rk4 {
-                controller_period_steps: Some(_),
+                controller_period_steps: Some(p),
+                ..
+            } if *p > 0
+        )
+    }
+
+    /// Why these settings cannot fly, if they cannot: a controller period of zero steps
+    /// (a scenario's is validated; one built in Rust may not be).
+    fn refusal(&self) -> Option<StopCause> {
+        matches!(
+            self,
+            Integrator::Rk4 {
+                controller_period_steps: Some(0),
                 ..
             }
         )
+        .then(|| {
+            StopCause::Integrator(
+                "controller_period_steps = 0: a controller period is at least one RK4 step".into(),
+            )
+        })
     }
 }
 
@@ -271,6 +288,10 @@ fn simulate_on(
         rhs_evaluations: 0,
         steps: 0,
     };
+    if let Some(cause) = settings.integrator.refusal() {
+        result.status = RunStatus::Stopped { t_s: 0.0, cause };
+        return result;
+    }
     if cl.is_discrete() && !settings.integrator.is_sampled() {
         let cause = StopCause::Integrator(format!(
             "{} is a discrete-time controller: it needs controller samples (RK4 with a controller period)",

@@ -52,13 +52,7 @@ pub struct LaneRun<'a> {
 /// (either force model, either form of Eq. (28), any wind, sensors and actuator limits).
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     let _ = run;
-    matches!(
-        settings.integrator,
-        Integrator::Rk4 {
-            controller_period_steps: Some(p),
-            ..
-        } if p > 0
-    )
+    settings.integrator.is_sampled()
 }
 
 /// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
@@ -329,6 +323,16 @@ pub fn simulate_lanes_counted<const N: usize>(
     else {
         return (results, redone);
     };
+    if period == 0 {
+        // No controller samples (`eligible` refuses such settings): nothing flies.
+        for r in &mut results {
+            r.status = RunStatus::Stopped {
+                t_s: 0.0,
+                cause: StopCause::Integrator("controller_period_steps = 0".into()),
+            };
+        }
+        return (results, redone);
+    }
     let mut pending = Pending::<N>::new(delay_samples);
     // Per-sample rate limits on (T_T, a, b), and each lane's inputs at the last sample.
     let rate_limited = runs.iter().any(|r| {
