@@ -13,6 +13,7 @@
 //! with the scalar cause and time, or carries it on). [`eligible`] says which runs it takes;
 //! Monte Carlo uses it for those and the scalar loop for the rest.
 
+mod batch;
 mod kernel;
 mod signals;
 mod sinusoids;
@@ -21,20 +22,16 @@ mod table;
 pub use signals::Shared;
 pub use table::TimeTable;
 
-use signals::{reference_of_lane, time_signals, time_signals_into, zero_signals, TimeSources};
+use signals::{reference_of_lane, time_signals, TimeSources};
 
 /// Runs per Monte Carlo batch.
 pub const LANES: usize = 4;
 
-use super::digital::{LaneLimits, SensorNoise};
-use super::rk4::rk4_step_between;
-use super::run::{logged as logged_sample, slew, MAX_DELAY_SAMPLES};
-use super::{ClosedLoop, ClosedLoopState, Integrator, RunResult, RunStatus};
+use super::{ClosedLoop, ClosedLoopState, RunResult};
 use super::{SimulationSettings, Sink, StopCause};
-use crate::control::{Backstepping, Command, Measurement};
+use crate::control::{Backstepping, Measurement};
 use crate::linearization::ExtendedInput;
-use crate::model::PlantState;
-use crate::num::{LaneFlags, Lanes, Real, V3};
+use crate::num::{LaneFlags, Lanes, V3};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
@@ -53,31 +50,6 @@ pub struct LaneRun<'a> {
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     let _ = run;
     settings.integrator.is_sampled()
-}
-
-/// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
-/// lanes (the command of sample k is applied from sample k + delay; until then the first).
-struct Pending<const N: usize> {
-    delay: usize,
-    taken: usize,
-    ring: [[ExtendedInput; MAX_DELAY_SAMPLES as usize + 1]; N],
-}
-
-impl<const N: usize> Pending<N> {
-    fn new(delay_samples: u32) -> Self {
-        Self {
-            delay: delay_samples.min(MAX_DELAY_SAMPLES) as usize,
-            taken: 0,
-            ring: [[ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1]; N],
-        }
-    }
-
-    /// Lane `i`'s command of this sample in, the command due now out.
-    fn put(&mut self, i: usize, command: ExtendedInput) -> ExtendedInput {
-        let len = self.ring[i].len();
-        self.ring[i][self.taken % len] = command;
-        self.ring[i][self.taken.saturating_sub(self.delay) % len]
-    }
 }
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
@@ -279,13 +251,6 @@ fn command_of<const N: usize>(input: &ExtendedInput<Lanes<N>>, i: usize) -> Exte
     }
 }
 
-/// `out = y + k · c` lane by lane.
-fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<N>, c: Lanes<N>) {
-    for j in 0..out.len() {
-        out[j] = y[j] + k[j] * c;
-    }
-}
-
 /// Simulates the `LANES` runs over `settings` (every run [`eligible`]; `settings` shared),
 /// handing lane i's samples (every point, rows marked) to `sinks[i]`. The results equal `simulate_with`'s for
 /// each run, bit for bit, whatever `shared` offers.
@@ -307,331 +272,16 @@ pub fn simulate_lanes_counted<const N: usize>(
     shared: Shared,
     sinks: &mut [&mut Sink; N],
 ) -> ([RunResult; N], [u64; N]) {
-    let mut redone = [0u64; N];
-    let mut results: [RunResult; N] = core::array::from_fn(|i| RunResult {
-        controller: runs[i].closed_loop.controller.name().to_string(),
-        samples: Vec::new(),
-        status: RunStatus::Completed,
-        rhs_evaluations: 0,
-        steps: 0,
-    });
-    let Integrator::Rk4 {
-        step_s: h,
-        controller_period_steps: Some(period),
-        delay_samples,
-    } = settings.integrator
-    else {
-        return (results, redone);
+    let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {
+        return (runs.each_ref().map(batch::idle_result), [0; N]);
     };
     if period == 0 {
-        // No controller samples (`eligible` refuses such settings): nothing flies.
-        for r in &mut results {
-            r.status = RunStatus::Stopped {
-                t_s: 0.0,
-                cause: StopCause::Integrator("controller_period_steps = 0".into()),
-            };
-        }
-        return (results, redone);
+        return (batch::no_samples(runs), [0; N]);
     }
-    let mut pending = Pending::<N>::new(delay_samples);
-    // Per-sample rate limits on (T_T, a, b), and each lane's inputs at the last sample.
-    let rate_limited = runs.iter().any(|r| {
-        r.closed_loop
-            .actuators
-            .is_some_and(|a| a.has_rotor_rate_limits())
-    });
-    let mut previous_rotor: [Option<crate::model::RotorInputs>; N] = [None; N];
-    let mut telemetry_first = LaneTelemetry::default();
-    let mut alive = [true; N];
-    let mut start = [ClosedLoopState::zeros(); N];
-    for i in 0..N {
-        match runs[i].closed_loop.initial_state(0.0, runs[i].initial) {
-            Ok(y) => start[i] = y,
-            Err(cause) => {
-                results[i].status = RunStatus::Stopped { t_s: 0.0, cause };
-                alive[i] = false;
-            }
-        }
-    }
-    let model = lane_model(runs);
-    let mut y: LaneState<N> = core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j]));
-    let n_steps = (settings.horizon_s / h).round() as u64;
-    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
-    let mut hold: [ExtendedInput; N] = [ExtendedInput::default(); N];
-    let stop = |results: &mut [RunResult; N],
-                alive: &mut [bool; N],
-                i: usize,
-                t_s: f64,
-                cause: super::StopCause| {
-        results[i].status = RunStatus::Stopped { t_s, cause };
-        alive[i] = false;
-    };
-    let shared = Shared {
-        table: shared.table.filter(|t| t.fits(settings)),
-        ..shared
-    };
-    let sources = TimeSources::new(runs, shared);
-    let drag = kernel::drag_lanes(runs);
-    let wind = has_wind(runs).then_some((runs, &drag));
-    // What each run's sensors add (the bias, plus noise drawn at each sample).
-    let mut noise: [Option<SensorNoise>; N] =
-        core::array::from_fn(|i| runs[i].closed_loop.sensors.as_ref().map(SensorNoise::new));
-    let mut offsets: [Option<PlantState>; N] =
-        core::array::from_fn(|i| runs[i].closed_loop.sensors.map(|s| s.bias));
-    let mut offset_lanes = offset_lanes_of(&offsets);
-    let limits: Option<LaneLimits<N>> = runs[0].closed_loop.actuators.map(|_| {
-        LaneLimits::new(core::array::from_fn(|i| {
-            runs[i].closed_loop.actuators.unwrap_or_default()
-        }))
-    });
-    let signals = |t_s: f64, row: usize, out: &mut LaneTimeSignals<N>| {
-        time_signals_into(runs, &sources, t_s, Some(row), out)
-    };
-    // The signals at t and at t + h alternate between two buffers (filled in place).
-    let (mut buffer_t, mut buffer_next, mut signals_mid) =
-        (zero_signals(), zero_signals(), zero_signals());
-    let (mut signals_t, mut signals_next) = (&mut buffer_t, &mut buffer_next);
-    signals(0.0, 0, signals_t);
-    let zero_state: LaneState<N> = [Lanes::splat(0.0); super::CLOSED_LOOP_STATES];
-    let (mut k1, mut k2, mut k3, mut k4, mut stage) =
-        (zero_state, zero_state, zero_state, zero_state, zero_state);
-    let mut telemetry = LaneTelemetry::default();
-    for k in 0..=n_steps {
-        if !alive.iter().any(|a| *a) {
-            break;
-        }
-        let t = k as f64 * h;
-        let sampled = k % u64::from(period) == 0;
-        let row = k % log_every == 0;
-        // The closed loop at (t, y) as the plant flies it: the command at a sample, each
-        // lane's sample for its sink, and the first RK4 stage of the step from here.
-        if sampled && noise.iter().any(Option::is_some) {
-            for (offset, n) in offsets.iter_mut().zip(&mut noise) {
-                if let Some(n) = n {
-                    *offset = Some(n.next_offset());
-                }
-            }
-            offset_lanes = offset_lanes_of(&offsets);
-        }
-        let imperfect = kernel::Imperfect {
-            wind,
-            sensor_offset: offset_lanes.as_ref(),
-            actuators: limits.as_ref(),
-        };
-        // With a computation delay or per-sample rate limits, the sample's own command is not
-        // what the plant flies at once (`run_rk4`): the sample's evaluation gives it, the
-        // delay and the slew make the command held, and a lane whose held command differs
-        // from it (delayed, or slewed) evaluates the point again with the held one.
-        let second = sampled && (pending.delay > 0 || rate_limited);
-        let mut first_look = [false; N];
-        let mut scalar_first: [Option<super::closed_loop::Evaluated>; N] = [None; N];
-        let mut computed = ExtendedInput::<Lanes<N>>::default();
-        if second {
-            let mut failed_now = LaneFlags::<N>::default();
-            computed = evaluate(
-                &model,
-                signals_t,
-                &y,
-                None,
-                &mut failed_now,
-                &mut k2,
-                Some(&mut telemetry_first),
-                imperfect,
-            );
-            for i in 0..N {
-                if !alive[i] {
-                    continue;
-                }
-                results[i].rhs_evaluations += 1;
-                let command = if failed_now.failed(i) {
-                    redone[i] += 1;
-                    let cl = runs[i].closed_loop;
-                    match cl.evaluate_with(t, &lane_of(&y, i), None, offsets[i].as_ref()) {
-                        Ok(e) => {
-                            scalar_first[i] = Some(e);
-                            e.evaluation.command
-                        }
-                        Err(cause) => {
-                            stop(&mut results, &mut alive, i, t, cause);
-                            continue;
-                        }
-                    }
-                } else {
-                    command_of(&computed, i)
-                };
-                let due = pending.put(i, command);
-                let period_s = h * f64::from(period);
-                let (next, slewed) = slew(
-                    runs[i].closed_loop,
-                    &lane_of(&y, i),
-                    &mut previous_rotor[i],
-                    Command::Extended(due),
-                    period_s,
-                );
-                if let Command::Extended(e) = next {
-                    hold[i] = e;
-                }
-                first_look[i] = pending.delay == 0 && !slewed;
-            }
-            pending.taken += 1;
-        }
-        let mut failed = LaneFlags::<N>::default();
-        let held_lanes = (!sampled || second).then(|| kernel::input_of(&hold));
-        let command = evaluate(
-            &model,
-            signals_t,
-            &y,
-            held_lanes.as_ref(),
-            &mut failed,
-            &mut k1,
-            Some(&mut telemetry),
-            imperfect,
-        );
-        // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
-        // loop's code by several per cent).
-        let mut broke = [false; N];
-        for i in 0..N {
-            if !alive[i] {
-                continue;
-            }
-            let cl = runs[i].closed_loop;
-            let y_i = lane_of(&y, i);
-            let evaluated = if first_look[i] {
-                // The sample's own evaluation is the point's (its command flies at once).
-                match scalar_first[i] {
-                    Some(evaluated) => {
-                        set_lane(&mut k1, i, &evaluated.derivative);
-                        evaluated
-                    }
-                    None => {
-                        set_lane(&mut k1, i, &lane_of(&k2, i));
-                        let own = command_of(&computed, i);
-                        evaluated_of_lane(&runs[i], &telemetry_first, &k1, &own, signals_t, i)
-                    }
-                }
-            } else if failed.failed(i) {
-                results[i].rhs_evaluations += 1;
-                // The scalar path names the cause (or finds none).
-                redone[i] += 1;
-                let hold_i = (!sampled || second).then_some(Command::Extended(hold[i]));
-                match cl.evaluate_with(t, &y_i, hold_i.as_ref(), offsets[i].as_ref()) {
-                    Ok(evaluated) => {
-                        set_lane(&mut k1, i, &evaluated.derivative);
-                        evaluated
-                    }
-                    Err(cause) => {
-                        stop(&mut results, &mut alive, i, t, cause);
-                        continue;
-                    }
-                }
-            } else {
-                results[i].rhs_evaluations += 1;
-                let commanded = if sampled && !second {
-                    command_of(&command, i)
-                } else {
-                    hold[i]
-                };
-                evaluated_of_lane(&runs[i], &telemetry, &k1, &commanded, signals_t, i)
-            };
-            if sampled && !second {
-                hold[i] = evaluated.evaluation.command;
-            }
-            broke[i] = sinks[i](&logged_sample(cl, t, &y_i, evaluated, row)).is_break();
-        }
-        for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
-            stop(&mut results, &mut alive, i, t, StopCause::Aborted);
-        }
-        if k == n_steps || !alive.iter().any(|a| *a) {
-            break;
-        }
-        // rk4_step_between, lane by lane.
-        let t_next = (k + 1) as f64 * h;
-        let hh = t_next - t;
-        let mid = t + 0.5 * hh;
-        // Step 0 is a sample: from here on every lane holds a command.
-        let hold_lanes = kernel::input_of(&hold);
-        let hold_arg = Some(&hold_lanes);
-        let mut failed = LaneFlags::<N>::default();
-        // The three held stages of RK4.
-        let held_stage = |signals: &LaneTimeSignals<N>,
-                          at: &LaneState<N>,
-                          failed: &mut LaneFlags<N>,
-                          out: &mut LaneState<N>| {
-            evaluate(&model, signals, at, hold_arg, failed, out, None, imperfect);
-        };
-        signals(mid, 2 * k as usize + 1, &mut signals_mid);
-        axpy(&mut stage, &y, &k1, Lanes::splat(0.5 * hh));
-        held_stage(&signals_mid, &stage, &mut failed, &mut k2);
-        axpy(&mut stage, &y, &k2, Lanes::splat(0.5 * hh));
-        held_stage(&signals_mid, &stage, &mut failed, &mut k3);
-        signals(t_next, 2 * k as usize + 2, signals_next);
-        axpy(&mut stage, &y, &k3, Lanes::splat(hh));
-        held_stage(signals_next, &stage, &mut failed, &mut k4);
-        let two = Lanes::splat(2.0);
-        let sixth = Lanes::splat(hh / 6.0);
-        // `stage` keeps the state at the start of the step.
-        stage = y;
-        for j in 0..y.len() {
-            y[j] += (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
-        }
-        for i in 0..N {
-            if !alive[i] {
-                set_lane(&mut y, i, &lane_of(&stage, i));
-                continue;
-            }
-            if !failed.failed(i) {
-                results[i].rhs_evaluations += 3;
-                results[i].steps += 1;
-                continue;
-            }
-            // The scalar step, with the scalar counts.
-            redone[i] += 1;
-            let cl = runs[i].closed_loop;
-            let y_i = lane_of(&stage, i);
-            let k1_i = Some(lane_of(&k1, i));
-            let hold_i = Some(Command::Extended(hold[i]));
-            let offset_i = offsets[i];
-            let mut evaluations = 0u64;
-            let step = rk4_step_between(t, t_next, &y_i, k1_i.as_ref(), |t, y| {
-                evaluations += 1;
-                cl.derivative(t, y, hold_i.as_ref(), offset_i.as_ref())
-                    .map(|(d, _)| d)
-            });
-            results[i].rhs_evaluations += evaluations;
-            match step {
-                Ok(next) => {
-                    set_lane(&mut y, i, &next);
-                    results[i].steps += 1;
-                }
-                Err(cause) => {
-                    set_lane(&mut y, i, &y_i);
-                    stop(&mut results, &mut alive, i, t, cause);
-                }
-            }
-        }
-        if wind.is_some() {
-            // The in-loop turbulence of each run draws the grid points the step passed.
-            for i in (0..N).filter(|i| alive[*i]) {
-                runs[i].closed_loop.reached(t_next, &lane_of(&y, i));
-            }
-        }
-        core::mem::swap(&mut signals_t, &mut signals_next);
-    }
-    (results, redone)
-}
-
-/// The sensors' offsets on the lanes (`None` for ideal sensors: a batch has sensors in
-/// every lane or in none).
-fn offset_lanes_of<const N: usize>(
-    offsets: &[Option<PlantState>; N],
-) -> Option<PlantState<Lanes<N>>> {
-    offsets[0]?;
-    let mut values = [[0.0; 12]; N];
-    for (v, o) in values.iter_mut().zip(offsets) {
-        o.unwrap_or_default().write_to(v);
-    }
-    let lanes: [Lanes<N>; 12] = core::array::from_fn(|j| Lanes::from_fn(|i| values[i][j]));
-    Some(PlantState::from_slice(&lanes))
+    let fixed = batch::Fixed::new(runs, settings, shared, step_s, period);
+    let mut flight = batch::Flight::start(runs, delay_samples);
+    batch::fly(&fixed, &mut flight, settings, sinks);
+    flight.finish()
 }
 
 fn set_lane<const N: usize>(y: &mut LaneState<N>, i: usize, v: &ClosedLoopState) {

@@ -1,0 +1,243 @@
+//! The sampled-data loop on lanes: `run::run_rk4` for `N` runs in lockstep, split by concern.
+//!
+//! * [`Fixed`]: what the runs hold over the whole flight (the kernel's data per lane, the
+//!   time sources, drag and actuator limits, the step and the sample period).
+//! * [`Flight`]: what changes (each lane's state, result and held command, the sensors'
+//!   offsets, the computation delay's ring buffers and the slew's last inputs), with one
+//!   file per part of a step: `sample.rs`, a controller sample (the sensors' draw, and the
+//!   sample's own evaluation when a delay or a slew holds another command); `point.rs`, the
+//!   point's evaluation and each lane's sample for its sink; `step.rs`, RK4's three held
+//!   stages, the scalar redo of a flagged lane and the turbulence grid.
+//!
+//! [`fly`] is the loop over the grid that calls them in that order.
+
+mod point;
+mod sample;
+mod step;
+
+use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
+use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
+use super::{lane_model, LaneRun};
+use crate::disturbance::DragOf;
+use crate::linearization::ExtendedInput;
+use crate::model::{PlantState, RotorInputs};
+use crate::num::{Lanes, Real};
+use crate::sim::digital::{LaneLimits, SensorNoise};
+use crate::sim::{
+    ClosedLoopState, Integrator, RunResult, RunStatus, SimulationSettings, Sink, StopCause,
+    CLOSED_LOOP_STATES,
+};
+use sample::{offset_lanes_of, Pending};
+
+/// The loop's shape, from sampled-data RK4 settings: step, period in steps, delay in samples.
+pub(super) fn sampled_rk4(settings: &SimulationSettings) -> Option<(f64, u32, u32)> {
+    match settings.integrator {
+        Integrator::Rk4 {
+            step_s,
+            controller_period_steps: Some(period),
+            delay_samples,
+        } => Some((step_s, period, delay_samples)),
+        _ => None,
+    }
+}
+
+/// What the runs hold over the whole flight.
+pub(super) struct Fixed<'r, 'a, const N: usize> {
+    runs: &'r [LaneRun<'a>; N],
+    model: LaneModel<N>,
+    sources: TimeSources<'r, N>,
+    drag: DragOf<Lanes<N>>,
+    limits: Option<LaneLimits<N>>,
+    /// Any lane with per-sample rate limits on (T_T, a, b).
+    rate_limited: bool,
+    any_wind: bool,
+    step_s: f64,
+    period: u32,
+}
+
+impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
+    pub(super) fn new(
+        runs: &'r [LaneRun<'a>; N],
+        settings: &SimulationSettings,
+        shared: Shared<'r>,
+        step_s: f64,
+        period: u32,
+    ) -> Self {
+        let shared = Shared {
+            table: shared.table.filter(|t| t.fits(settings)),
+            ..shared
+        };
+        let limits = runs[0].closed_loop.actuators.map(|_| {
+            LaneLimits::new(core::array::from_fn(|i| {
+                runs[i].closed_loop.actuators.unwrap_or_default()
+            }))
+        });
+        Self {
+            runs,
+            model: lane_model(runs),
+            sources: TimeSources::new(runs, shared),
+            drag: kernel::drag_lanes(runs),
+            limits,
+            rate_limited: runs.iter().any(|r| {
+                r.closed_loop
+                    .actuators
+                    .is_some_and(|a| a.has_rotor_rate_limits())
+            }),
+            any_wind: super::has_wind(runs),
+            step_s,
+            period,
+        }
+    }
+
+    /// The time signals at `t_s` (grid row `row`) into `out`.
+    #[inline(always)]
+    fn signals(&self, t_s: f64, row: usize, out: &mut LaneTimeSignals<N>) {
+        time_signals_into(self.runs, &self.sources, t_s, Some(row), out)
+    }
+
+    /// What departs from the ideal loop, with the sensors' offsets now.
+    #[inline(always)]
+    fn imperfect<'s>(
+        &'s self,
+        sensor_offset: Option<&'s PlantState<Lanes<N>>>,
+    ) -> kernel::Imperfect<'s, N> {
+        kernel::Imperfect {
+            wind: self.any_wind.then_some((self.runs, &self.drag)),
+            sensor_offset,
+            actuators: self.limits.as_ref(),
+        }
+    }
+}
+
+/// What changes over the flight.
+pub(super) struct Flight<const N: usize> {
+    results: [RunResult; N],
+    /// Steps the scalar path redid per lane.
+    redone: [u64; N],
+    alive: [bool; N],
+    y: LaneState<N>,
+    /// The command each lane holds (from step 0 on, a sample's).
+    hold: [ExtendedInput; N],
+    pending: Pending<N>,
+    /// Each lane's rotor inputs at the last sample (per-sample rate limits).
+    previous_rotor: [Option<RotorInputs>; N],
+    /// What each run's sensors add (the bias, plus noise drawn at each sample).
+    noise: [Option<SensorNoise>; N],
+    offsets: [Option<PlantState>; N],
+    offset_lanes: Option<PlantState<Lanes<N>>>,
+    k: [LaneState<N>; 4],
+    /// An RK4 stage's state; after a step, the state at its start.
+    stage: LaneState<N>,
+    telemetry: LaneTelemetry<N>,
+    /// The telemetry of a sample's own evaluation ([`Flight::sample_commands`]).
+    telemetry_first: LaneTelemetry<N>,
+}
+
+impl<const N: usize> Flight<N> {
+    /// Every lane at t = 0 (a run whose initial state fails stops there).
+    pub(super) fn start(runs: &[LaneRun; N], delay_samples: u32) -> Self {
+        let mut results: [RunResult; N] = core::array::from_fn(|i| idle_result(&runs[i]));
+        let mut alive = [true; N];
+        let mut start = [ClosedLoopState::zeros(); N];
+        for i in 0..N {
+            match runs[i].closed_loop.initial_state(0.0, runs[i].initial) {
+                Ok(y) => start[i] = y,
+                Err(cause) => {
+                    results[i].status = RunStatus::Stopped { t_s: 0.0, cause };
+                    alive[i] = false;
+                }
+            }
+        }
+        let offsets = core::array::from_fn(|i| runs[i].closed_loop.sensors.map(|s| s.bias));
+        let zero: LaneState<N> = [Lanes::splat(0.0); CLOSED_LOOP_STATES];
+        Self {
+            results,
+            redone: [0; N],
+            alive,
+            y: core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j])),
+            hold: [ExtendedInput::default(); N],
+            pending: Pending::new(delay_samples),
+            previous_rotor: [None; N],
+            noise: core::array::from_fn(|i| {
+                runs[i].closed_loop.sensors.as_ref().map(SensorNoise::new)
+            }),
+            offset_lanes: offset_lanes_of(&offsets),
+            offsets,
+            k: [zero; 4],
+            stage: zero,
+            telemetry: LaneTelemetry::default(),
+            telemetry_first: LaneTelemetry::default(),
+        }
+    }
+
+    pub(super) fn any_alive(&self) -> bool {
+        self.alive.iter().any(|a| *a)
+    }
+
+    pub(super) fn finish(self) -> ([RunResult; N], [u64; N]) {
+        (self.results, self.redone)
+    }
+
+    fn stop(&mut self, i: usize, t_s: f64, cause: StopCause) {
+        self.results[i].status = RunStatus::Stopped { t_s, cause };
+        self.alive[i] = false;
+    }
+}
+
+/// A run's result before it flies: completed, nothing counted.
+pub(super) fn idle_result(run: &LaneRun) -> RunResult {
+    RunResult {
+        controller: run.closed_loop.controller.name().to_string(),
+        samples: Vec::new(),
+        status: RunStatus::Completed,
+        rhs_evaluations: 0,
+        steps: 0,
+    }
+}
+
+/// Every run stopped at t = 0 by settings without controller samples (`eligible` refuses
+/// them: nothing flies).
+pub(super) fn no_samples<const N: usize>(runs: &[LaneRun; N]) -> [RunResult; N] {
+    core::array::from_fn(|i| RunResult {
+        status: RunStatus::Stopped {
+            t_s: 0.0,
+            cause: StopCause::Integrator("controller_period_steps = 0".into()),
+        },
+        ..idle_result(&runs[i])
+    })
+}
+
+/// The loop: for each grid point, the sensors' draw at a sample, the point's evaluation and
+/// its samples, then the step to the next point.
+pub(super) fn fly<const N: usize>(
+    fixed: &Fixed<N>,
+    flight: &mut Flight<N>,
+    settings: &SimulationSettings,
+    sinks: &mut [&mut Sink; N],
+) {
+    let h = fixed.step_s;
+    let n_steps = (settings.horizon_s / h).round() as u64;
+    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
+    // The signals at t and at t + h alternate between two buffers (filled in place).
+    let (mut buffer_t, mut buffer_next, mut signals_mid) =
+        (zero_signals(), zero_signals(), zero_signals());
+    let (mut signals_t, mut signals_next) = (&mut buffer_t, &mut buffer_next);
+    fixed.signals(0.0, 0, signals_t);
+    for k in 0..=n_steps {
+        if !flight.any_alive() {
+            break;
+        }
+        let t = k as f64 * h;
+        let sampled = k % u64::from(fixed.period) == 0;
+        if sampled {
+            flight.draw_offsets();
+        }
+        flight.log_point(fixed, t, sampled, k % log_every == 0, signals_t, sinks);
+        if k == n_steps || !flight.any_alive() {
+            break;
+        }
+        flight.step(fixed, k, &mut signals_mid, signals_next);
+        flight.advance_turbulence(fixed, (k + 1) as f64 * h);
+        core::mem::swap(&mut signals_t, &mut signals_next);
+    }
+}

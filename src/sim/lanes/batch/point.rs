@@ -1,0 +1,126 @@
+//! A grid point: the closed loop as the plant flies it there, each lane's sample for its
+//! sink, and the first RK4 stage of the step from there.
+
+use super::sample::SampleLook;
+use super::{Fixed, Flight};
+use crate::control::Command;
+use crate::num::LaneFlags;
+use crate::sim::closed_loop::Evaluated;
+use crate::sim::lanes::kernel::{self, LaneTimeSignals};
+use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_lane};
+use crate::sim::run::logged as logged_sample;
+use crate::sim::{ClosedLoopState, Sink, StopCause};
+
+impl<const N: usize> Flight<N> {
+    /// The closed loop at (`t_s`, y) as the plant flies it, step `step` of the grid: the
+    /// command at a sample, each lane's sample for its sink, and the first RK4 stage (`k[0]`)
+    /// of the step from here. A sink that asks to stop stops its lane.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn log_point(
+        &mut self,
+        fixed: &Fixed<N>,
+        t_s: f64,
+        sampled: bool,
+        row: bool,
+        signals: &LaneTimeSignals<N>,
+        sinks: &mut [&mut Sink; N],
+    ) {
+        let second = sampled && self.second_look(fixed);
+        let look = if second {
+            self.sample_commands(fixed, t_s, signals)
+        } else {
+            SampleLook::none()
+        };
+        let mut failed = LaneFlags::<N>::default();
+        let held_lanes = (!sampled || second).then(|| kernel::input_of(&self.hold));
+        let command = evaluate(
+            &fixed.model,
+            signals,
+            &self.y,
+            held_lanes.as_ref(),
+            &mut failed,
+            &mut self.k[0],
+            Some(&mut self.telemetry),
+            fixed.imperfect(self.offset_lanes.as_ref()),
+        );
+        // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
+        // loop's code by several per cent).
+        let mut broke = [false; N];
+        for i in 0..N {
+            if !self.alive[i] {
+                continue;
+            }
+            let y_i = lane_of(&self.y, i);
+            let evaluated = if look.first_look[i] {
+                self.sample_point(fixed, &look, signals, i)
+            } else if failed.failed(i) {
+                self.results[i].rhs_evaluations += 1;
+                let hold_i = (!sampled || second).then_some(Command::Extended(self.hold[i]));
+                match self.scalar_point(fixed, i, t_s, &y_i, hold_i) {
+                    Ok(evaluated) => evaluated,
+                    Err(cause) => {
+                        self.stop(i, t_s, cause);
+                        continue;
+                    }
+                }
+            } else {
+                self.results[i].rhs_evaluations += 1;
+                let commanded = if sampled && !second {
+                    command_of(&command, i)
+                } else {
+                    self.hold[i]
+                };
+                let run = &fixed.runs[i];
+                evaluated_of_lane(run, &self.telemetry, &self.k[0], &commanded, signals, i)
+            };
+            if sampled && !second {
+                self.hold[i] = evaluated.evaluation.command;
+            }
+            let cl = fixed.runs[i].closed_loop;
+            broke[i] = sinks[i](&logged_sample(cl, t_s, &y_i, evaluated, row)).is_break();
+        }
+        for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
+            self.stop(i, t_s, StopCause::Aborted);
+        }
+    }
+
+    /// Lane `i`'s point when the sample's own evaluation is the point's (its command flies
+    /// at once): that evaluation, its derivative the first RK4 stage.
+    pub(super) fn sample_point(
+        &mut self,
+        fixed: &Fixed<N>,
+        look: &SampleLook<N>,
+        signals: &LaneTimeSignals<N>,
+        i: usize,
+    ) -> Evaluated {
+        match look.scalar_first[i] {
+            Some(evaluated) => {
+                set_lane(&mut self.k[0], i, &evaluated.derivative);
+                evaluated
+            }
+            None => {
+                let first = lane_of(&self.k[1], i);
+                set_lane(&mut self.k[0], i, &first);
+                let own = command_of(&look.computed, i);
+                let run = &fixed.runs[i];
+                evaluated_of_lane(run, &self.telemetry_first, &self.k[0], &own, signals, i)
+            }
+        }
+    }
+
+    /// Lane `i`'s point through the scalar path, which names the cause (or finds none).
+    pub(super) fn scalar_point(
+        &mut self,
+        fixed: &Fixed<N>,
+        i: usize,
+        t_s: f64,
+        y_i: &ClosedLoopState,
+        hold: Option<Command>,
+    ) -> Result<Evaluated, StopCause> {
+        self.redone[i] += 1;
+        let cl = fixed.runs[i].closed_loop;
+        let evaluated = cl.evaluate_with(t_s, y_i, hold.as_ref(), self.offsets[i].as_ref())?;
+        set_lane(&mut self.k[0], i, &evaluated.derivative);
+        Ok(evaluated)
+    }
+}

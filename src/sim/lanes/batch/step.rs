@@ -1,0 +1,117 @@
+//! A step: RK4's three held stages on the lanes, a flagged lane's step redone by the scalar
+//! path, and the turbulence grid points the step passed.
+
+use super::{Fixed, Flight};
+use crate::control::Command;
+use crate::num::{LaneFlags, Lanes, Real};
+use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
+use crate::sim::lanes::{evaluate, lane_of, set_lane};
+use crate::sim::rk4::rk4_step_between;
+
+impl<const N: usize> Flight<N> {
+    /// The RK4 step from step `k`'s time to the next with every lane's held command, its
+    /// three held stages on the lanes; a lane flagged in them is redone by the scalar path.
+    pub(super) fn step(
+        &mut self,
+        fixed: &Fixed<N>,
+        k: u64,
+        signals_mid: &mut LaneTimeSignals<N>,
+        signals_next: &mut LaneTimeSignals<N>,
+    ) {
+        let h = fixed.step_s;
+        let t = k as f64 * h;
+        let t_next = (k + 1) as f64 * h;
+        let hh = t_next - t;
+        let mid = t + 0.5 * hh;
+        // Step 0 is a sample: from here on every lane holds a command.
+        let hold_lanes = kernel::input_of(&self.hold);
+        let imperfect = fixed.imperfect(self.offset_lanes.as_ref());
+        let mut failed = LaneFlags::<N>::default();
+        let [k1, k2, k3, k4] = &mut self.k;
+        let stage = &mut self.stage;
+        let y = &mut self.y;
+        let mut held_stage =
+            |signals: &LaneTimeSignals<N>, at: &LaneState<N>, out: &mut LaneState<N>| {
+                let model = &fixed.model;
+                evaluate(
+                    model,
+                    signals,
+                    at,
+                    Some(&hold_lanes),
+                    &mut failed,
+                    out,
+                    None,
+                    imperfect,
+                );
+            };
+        fixed.signals(mid, 2 * k as usize + 1, signals_mid);
+        axpy(stage, y, k1, Lanes::splat(0.5 * hh));
+        held_stage(signals_mid, stage, k2);
+        axpy(stage, y, k2, Lanes::splat(0.5 * hh));
+        held_stage(signals_mid, stage, k3);
+        fixed.signals(t_next, 2 * k as usize + 2, signals_next);
+        axpy(stage, y, k3, Lanes::splat(hh));
+        held_stage(signals_next, stage, k4);
+        let two = Lanes::splat(2.0);
+        let sixth = Lanes::splat(hh / 6.0);
+        // `stage` keeps the state at the start of the step.
+        *stage = *y;
+        for j in 0..y.len() {
+            y[j] += (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
+        }
+        for i in 0..N {
+            if !self.alive[i] {
+                set_lane(&mut self.y, i, &lane_of(&self.stage, i));
+            } else if failed.failed(i) {
+                self.redo_step(fixed, i, t, t_next);
+            } else {
+                self.results[i].rhs_evaluations += 3;
+                self.results[i].steps += 1;
+            }
+        }
+    }
+
+    /// Lane `i`'s step from `t_s` to `t_next_s` by the scalar path, with the scalar counts.
+    pub(super) fn redo_step(&mut self, fixed: &Fixed<N>, i: usize, t_s: f64, t_next_s: f64) {
+        self.redone[i] += 1;
+        let cl = fixed.runs[i].closed_loop;
+        let y_i = lane_of(&self.stage, i);
+        let k1_i = Some(lane_of(&self.k[0], i));
+        let hold_i = Some(Command::Extended(self.hold[i]));
+        let offset_i = self.offsets[i];
+        let mut evaluations = 0u64;
+        let step = rk4_step_between(t_s, t_next_s, &y_i, k1_i.as_ref(), |t, y| {
+            evaluations += 1;
+            cl.derivative(t, y, hold_i.as_ref(), offset_i.as_ref())
+                .map(|(d, _)| d)
+        });
+        self.results[i].rhs_evaluations += evaluations;
+        match step {
+            Ok(next) => {
+                set_lane(&mut self.y, i, &next);
+                self.results[i].steps += 1;
+            }
+            Err(cause) => {
+                set_lane(&mut self.y, i, &y_i);
+                self.stop(i, t_s, cause);
+            }
+        }
+    }
+
+    /// The in-loop turbulence of each run draws the grid points the step to `t_s` passed.
+    pub(super) fn advance_turbulence(&self, fixed: &Fixed<N>, t_s: f64) {
+        if !fixed.any_wind {
+            return;
+        }
+        for i in (0..N).filter(|i| self.alive[*i]) {
+            fixed.runs[i].closed_loop.reached(t_s, &lane_of(&self.y, i));
+        }
+    }
+}
+
+/// `out = y + k · c` lane by lane.
+fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<N>, c: Lanes<N>) {
+    for j in 0..out.len() {
+        out[j] = y[j] + k[j] * c;
+    }
+}
