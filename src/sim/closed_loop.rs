@@ -163,6 +163,14 @@ impl<'a> ClosedLoop<'a> {
     /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
     /// interval whose grid point it passed (within a millionth of an interval).
     pub fn reached(&self, t_s: f64, y: &ClosedLoopState) {
+        self.reached_with(t_s, || {
+            PlantState::from_slice(&y.as_slice()[..PlantState::DIM])
+        });
+    }
+
+    /// [`ClosedLoop::reached`] with the plant's state at the point from `plant`, called only
+    /// when a grid point is due (a batch of lanes builds no state off the grid).
+    pub fn reached_with(&self, t_s: f64, plant: impl FnOnce() -> PlantState) {
         let Some((wind, spec)) = self.in_loop_turbulence() else {
             return;
         };
@@ -174,7 +182,7 @@ impl<'a> ClosedLoop<'a> {
         if !due(f) {
             return;
         }
-        let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
+        let plant = plant();
         while due(f) {
             let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
             f.reach_grid_point(air.altitude_m, air.airspeed_m_s);

@@ -12,6 +12,7 @@
 
 use crate::math::Vec3;
 use crate::model::{PlantState, RotorInputs};
+use crate::num::Lanes;
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -45,15 +46,30 @@ fn bounds(range: Option<[f64; 2]>) -> [f64; 2] {
 
 fn clamp(v: f64, range: Option<[f64; 2]>) -> f64 {
     let [lo, hi] = bounds(range);
-    v.clamp(lo, hi)
+    clamp_to(v, lo, hi)
+}
+
+/// `v` limited to [lo, hi]: `f64::clamp`'s steps and bits (NaN stays NaN), without its
+/// panic on a range a Rust caller did not validate (lo > hi gives hi), and a select the
+/// lanes vectorize.
+#[inline(always)]
+fn clamp_to(v: f64, lo: f64, hi: f64) -> f64 {
+    let v = if v < lo { lo } else { v };
+    if v > hi {
+        hi
+    } else {
+        v
+    }
 }
 
 /// The magnitude limits of `N` runs, lane by lane: [`ActuatorLimits::limit_rotor`] of each
 /// run on its lane (the same clamps, the same bits), gathered once for a batch.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneLimits<const N: usize> {
-    /// [lo, hi] of T_M, T_T, a, b, per lane.
-    ranges: [[[f64; 2]; N]; 4],
+    /// Lower bounds of T_M, T_T, a, b, per lane.
+    lo: [Lanes<N>; 4],
+    /// Upper bounds of T_M, T_T, a, b, per lane.
+    hi: [Lanes<N>; 4],
     /// Each run's limits (for the T_M rate and `told`).
     pub runs: [ActuatorLimits; N],
 }
@@ -61,31 +77,31 @@ pub struct LaneLimits<const N: usize> {
 impl<const N: usize> LaneLimits<N> {
     /// The limits of each run.
     pub fn new(runs: [ActuatorLimits; N]) -> Self {
-        let ranges = [
+        let ranges: [[[f64; 2]; N]; 4] = [
             core::array::from_fn(|i| bounds(runs[i].thrust_n)),
             core::array::from_fn(|i| bounds(runs[i].tail_thrust_n)),
             core::array::from_fn(|i| bounds(runs[i].flap_a_rad)),
             core::array::from_fn(|i| bounds(runs[i].flap_b_rad)),
         ];
-        Self { ranges, runs }
+        Self {
+            lo: ranges.map(|r| Lanes(r.map(|[lo, _]| lo))),
+            hi: ranges.map(|r| Lanes(r.map(|[_, hi]| hi))),
+            runs,
+        }
     }
 
     /// Each lane's [`ActuatorLimits::limit_rotor`].
     #[inline(always)]
-    pub fn limit_rotor(
-        &self,
-        r: &RotorInputs<crate::num::Lanes<N>>,
-    ) -> RotorInputs<crate::num::Lanes<N>> {
-        let clamp = |v: crate::num::Lanes<N>, ranges: &[[f64; 2]; N]| {
-            crate::num::Lanes(core::array::from_fn(|i| {
-                v.0[i].clamp(ranges[i][0], ranges[i][1])
-            }))
+    pub fn limit_rotor(&self, r: &RotorInputs<Lanes<N>>) -> RotorInputs<Lanes<N>> {
+        let clamp = |v: Lanes<N>, j: usize| {
+            let (lo, hi) = (&self.lo[j], &self.hi[j]);
+            Lanes(core::array::from_fn(|i| clamp_to(v.0[i], lo.0[i], hi.0[i])))
         };
         RotorInputs {
-            main_thrust_n: clamp(r.main_thrust_n, &self.ranges[0]),
-            tail_thrust_n: clamp(r.tail_thrust_n, &self.ranges[1]),
-            flap_a_rad: clamp(r.flap_a_rad, &self.ranges[2]),
-            flap_b_rad: clamp(r.flap_b_rad, &self.ranges[3]),
+            main_thrust_n: clamp(r.main_thrust_n, 0),
+            tail_thrust_n: clamp(r.tail_thrust_n, 1),
+            flap_a_rad: clamp(r.flap_a_rad, 2),
+            flap_b_rad: clamp(r.flap_b_rad, 3),
         }
     }
 }
@@ -114,7 +130,7 @@ impl ActuatorLimits {
         period_s: f64,
     ) -> RotorInputs {
         let step = |from: f64, to: f64, rate: Option<f64>| match rate {
-            Some(r) => from + (to - from).clamp(-r * period_s, r * period_s),
+            Some(r) => from + clamp_to(to - from, -r * period_s, r * period_s),
             None => to,
         };
         RotorInputs {
@@ -197,4 +213,74 @@ impl SensorNoise {
 /// `state + offset`, component by component ([`PlantState::offset_by`]).
 pub fn offset_state(state: &PlantState, offset: &PlantState) -> PlantState {
     state.offset_by(offset)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The clamp gives `f64::clamp`'s bits wherever that is defined (NaN, ±0, ±∞ included),
+    /// on one run and on lanes, and does not panic where it is not (lo > hi, NaN bounds).
+    #[test]
+    fn clamp_is_f64_clamp_without_its_panics() {
+        let values = [
+            -2.5,
+            -0.0,
+            0.0,
+            1.0,
+            3.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let ranges = [
+            [-1.0, 2.0],
+            [0.0, 0.0],
+            [-0.0, 0.0],
+            [f64::NEG_INFINITY, 1.0],
+        ];
+        for v in values {
+            for [lo, hi] in ranges {
+                assert_eq!(clamp_to(v, lo, hi).to_bits(), v.clamp(lo, hi).to_bits());
+            }
+        }
+        assert_eq!(clamp_to(0.0, 5.0, 1.0), 1.0);
+        assert_eq!(clamp_to(0.0, f64::NAN, f64::NAN), 0.0);
+        let limits = ActuatorLimits {
+            thrust_n: Some([80.0, 20.0]),
+            flap_a_rad: Some([-0.1, 0.1]),
+            tail_thrust_rate_n_s: Some(-1.0),
+            ..Default::default()
+        };
+        let command = RotorInputs {
+            main_thrust_n: 50.0,
+            tail_thrust_n: 3.0,
+            flap_a_rad: f64::NAN,
+            flap_b_rad: 0.2,
+        };
+        let one = limits.limit_rotor(&command);
+        assert_eq!(one.main_thrust_n, 20.0);
+        assert!(one.flap_a_rad.is_nan());
+        assert_eq!(one.flap_b_rad, 0.2);
+        let lanes = LaneLimits::<2>::new([limits, ActuatorLimits::default()]);
+        let wide = |x: f64| Lanes([x, x]);
+        let both = lanes.limit_rotor(&RotorInputs {
+            main_thrust_n: wide(50.0),
+            tail_thrust_n: wide(3.0),
+            flap_a_rad: wide(f64::NAN),
+            flap_b_rad: wide(0.2),
+        });
+        assert_eq!(both.main_thrust_n.0, [20.0, 50.0]);
+        assert!(both.flap_a_rad.0.iter().all(|a| a.is_nan()));
+        // A negative rate limit slews to the nearest bound instead of panicking.
+        let moved = limits.slew(
+            &command,
+            &RotorInputs {
+                tail_thrust_n: 9.0,
+                ..command
+            },
+            0.01,
+        );
+        assert!(moved.tail_thrust_n.is_finite());
+    }
 }

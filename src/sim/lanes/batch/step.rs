@@ -3,6 +3,7 @@
 
 use super::{Fixed, Flight};
 use crate::control::Command;
+use crate::model::PlantState;
 use crate::num::{LaneFlags, Lanes, Real};
 use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
 use crate::sim::lanes::{evaluate, lane_of, set_lane};
@@ -104,7 +105,9 @@ impl<const N: usize> Flight<N> {
             return;
         }
         for i in (0..N).filter(|i| self.alive[*i]) {
-            fixed.runs[i].closed_loop.reached(t_s, &lane_of(&self.y, i));
+            let plant =
+                || PlantState::from_slice(&core::array::from_fn::<f64, 12, _>(|j| self.y[j].0[i]));
+            fixed.runs[i].closed_loop.reached_with(t_s, plant);
         }
     }
 }
