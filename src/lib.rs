@@ -10,7 +10,7 @@
 //!   pure mathematics on fixed-size `nalgebra` types, free of I/O and heap allocation, and
 //!   `#![no_std]` when built with `--no-default-features`: fit for a flight computer;
 //! * the **std layer** (feature `std`, on by default) — [`disturbance`], [`scenario`],
-//!   [`sim`], [`output`], [`plot`] — scenario files, closed-loop simulation, CSV/JSON output,
+//!   [`sim`], [`output`], [`plot`], [`files`] — scenario files, closed-loop simulation, CSV/JSON output,
 //!   figures and the HTML report.
 //!
 //! Every function that implements an equation of the paper names it (`Eq. (18)`); the
@@ -46,6 +46,8 @@ pub mod cli;
 pub mod disturbance;
 #[cfg(feature = "std")]
 pub mod experiment;
+#[cfg(feature = "std")]
+pub mod files;
 #[cfg(feature = "std")]
 pub mod montecarlo;
 #[cfg(feature = "std")]

@@ -41,7 +41,7 @@ fn a_csv_helix_flies_as_the_analytic_helix() {
     let path = write_pair(dir.path(), CSV_SCENARIO, &csv);
     let text = read_scenario_file(&path).unwrap();
     assert!(text.contains("source = \"flight.csv\""), "{}", &text[..400]);
-    let sha = helictl::output::files::sha256_hex(csv.as_bytes());
+    let sha = helictl::files::sha256_hex(csv.as_bytes());
     assert!(text.contains(&format!("source_sha256 = \"{sha}\"")));
     std::fs::remove_file(dir.path().join("flight.csv")).unwrap();
     let tabulated = Scenario::from_toml(&text).unwrap();

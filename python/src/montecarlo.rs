@@ -6,12 +6,12 @@ use crate::controller::{PyController, Study};
 use crate::errors::to_py;
 use crate::interrupt::{detached_on, detached_or_interrupted};
 use helictl::control::Controller;
+use helictl::files::{read_bounded, MAX_TABLE_BYTES};
 use helictl::montecarlo::{
     fly_into, fly_to, merge_to, Controllers, MonteCarloSpec, Shard, StudyConfig,
 };
 use helictl::montecarlo::{run_with_until, to_csv_with, RunRow};
-use helictl::output::files::{read_bounded, MAX_TABLE_BYTES};
-use helictl::output::limits;
+use helictl::scenario::limits;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};

@@ -12,8 +12,8 @@ use helictl::experiment::{
     baseline_controller, proposed_controller, run_comparison_until, run_kept, run_warnings,
     sampled_directory, ControllerRun,
 };
-use helictl::output::limits;
 use helictl::scenario::check_feasibility;
+use helictl::scenario::limits;
 use helictl::scenario::BuiltController;
 use helictl::sim::RunStatus;
 use pyo3::exceptions::PyValueError;

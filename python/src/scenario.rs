@@ -2,7 +2,7 @@
 //! overrides applied to it, in order.
 
 use crate::errors::scenario_error;
-use helictl::output::files::{read_bounded, MAX_SCENARIO_BYTES};
+use helictl::files::{read_bounded, MAX_SCENARIO_BYTES};
 use helictl::scenario::{check_feasibility, inline_csv, Override, Scenario, PAPER_SCENARIO_TOML};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;

@@ -255,7 +255,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
                 ExitCode::SUCCESS
             }),
     };
-    if result.is_err() && transaction::abandoned() {
+    if result.is_err() && crate::files::abandoned() {
         // An interrupt abandoned the output and this failure is its consequence: the
         // handler owns the exit (its message, code 130); give it a moment, then exit so.
         std::thread::sleep(std::time::Duration::from_secs(2));

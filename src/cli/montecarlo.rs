@@ -3,7 +3,7 @@
 
 use super::{parse_overrides, LISTENING, STOP};
 use crate::montecarlo::{Controllers, MonteCarloSpec, Shard, StudyConfig};
-use crate::output::limits;
+use crate::scenario::limits;
 use crate::scenario::{read_scenario_file, Scenario};
 use anyhow::{bail, Context, Result};
 

@@ -1,8 +1,8 @@
 //! `helictl replay`: the open-loop plant driven by logged inputs.
 
+use crate::files::{read_bounded, replace_file, MAX_TABLE_BYTES};
 use crate::model::{HelicopterParams, PlantState};
-use crate::output::files::{read_bounded, replace_file, MAX_TABLE_BYTES};
-use crate::output::limits;
+use crate::scenario::limits;
 use crate::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;

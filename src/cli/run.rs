@@ -3,8 +3,8 @@
 use super::load_scenario;
 use crate::experiment::{run_to, summary_table};
 use crate::montecarlo::MonteCarloSpec;
-use crate::output::limits;
 use crate::scenario::check_feasibility;
+use crate::scenario::limits;
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::PathBuf;

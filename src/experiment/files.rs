@@ -2,7 +2,7 @@
 //! `DIR/scenario.toml`, figures and report, written as one transaction.
 
 use super::{Comparison, RunResult};
-use crate::output::files::write_new;
+use crate::files::write_new;
 use crate::output::metrics::RunMetrics;
 use crate::output::timeseries;
 use crate::output::transaction::OutputDir;
@@ -14,7 +14,7 @@ use std::path::Path;
 struct MetricsFile<'a> {
     scenario: &'a str,
     provenance: crate::output::provenance::Provenance,
-    settings: &'a crate::scenario::MetricsSettings,
+    settings: &'a crate::output::metrics::MetricsSettings,
     controllers: Vec<&'a RunMetrics>,
     /// The controller the others are compared with (the first BLF, else the first).
     reference_controller: &'a str,

@@ -8,7 +8,7 @@ use super::study::{read_study, Study, SummaryFile};
 use super::summary::SummaryBuilder;
 use super::worst::WorstRuns;
 use super::{rows_for_batch, Controllers, MonteCarloSpec, RunRow, Shard, Summary};
-use crate::output::files::{create_new, open_bounded, write_new, MAX_TABLE_BYTES};
+use crate::files::{create_new, open_bounded, write_new, MAX_TABLE_BYTES};
 use crate::output::transaction::OutputDir;
 use crate::scenario::Scenario;
 use crate::sim::lanes::{TimeTable, LANES};
@@ -111,9 +111,9 @@ pub fn resume_to(
             study.git_commit
         );
     }
-    let text = crate::output::files::read_bounded(
+    let text = crate::files::read_bounded(
         &previous.join("scenario.toml"),
-        crate::output::files::MAX_SCENARIO_BYTES,
+        crate::files::MAX_SCENARIO_BYTES,
     )?;
     if super::rows::sha256_hex(text.as_bytes()) != study.scenario_sha256 {
         bail!(
@@ -239,7 +239,7 @@ pub fn fly_into(
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         t => t,
     }
-    .min(crate::output::limits::MAX_THREADS)
+    .min(crate::scenario::limits::MAX_THREADS)
     .min(batches.max(1) as usize);
     let failed = AtomicBool::new(false);
     let halt = || stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed);

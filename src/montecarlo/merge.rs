@@ -7,7 +7,7 @@ use super::study::{read_study, Study};
 use super::summary::SummaryBuilder;
 use super::worst::{worst_directory, WorstRuns};
 use super::{fly::write_study_files, Shard};
-use crate::output::files::{open_bounded, read_bounded, MAX_SCENARIO_BYTES, MAX_TABLE_BYTES};
+use crate::files::{open_bounded, read_bounded, MAX_SCENARIO_BYTES, MAX_TABLE_BYTES};
 use crate::output::transaction::{inspect, OutputDir, Previous};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -191,8 +191,7 @@ fn copy_rows(
         copy: &mut hashing,
     };
     let create = |sampled: &[String]| -> Result<RowWriter<_>> {
-        let file =
-            std::io::BufWriter::new(crate::output::files::create_new(&out.join("runs.csv"))?);
+        let file = std::io::BufWriter::new(crate::files::create_new(&out.join("runs.csv"))?);
         Ok(RowWriter::new(file, sampled)?)
     };
     let shard = format!("shard {}", s.study.shard);
@@ -267,7 +266,7 @@ fn carry_worst(shards: &[ShardDir], runs: &[u64], out: &Path) -> Result<()> {
         }
         for f in files {
             let (src, dst) = (s.dir.join(f), out.join(f));
-            crate::output::files::check_not_abandoned(&dst)?;
+            crate::files::check_not_abandoned(&dst)?;
             if let Some(d) = dst.parent() {
                 std::fs::create_dir_all(d)?;
             }

@@ -385,7 +385,7 @@ pub fn run_with_until(
 /// summary.
 pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summary> {
     let tx = crate::output::transaction::OutputDir::begin(dir)?;
-    crate::output::files::write_new(&tx.path().join("runs.csv"), &to_csv(rows)?)?;
+    crate::files::write_new(&tx.path().join("runs.csv"), &to_csv(rows)?)?;
     let mut sorted: Vec<&RunRow> = rows.iter().collect();
     sorted.sort_by_key(|r| r.run);
     let mut builder = SummaryBuilder::default();
@@ -393,7 +393,7 @@ pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summ
         builder.push(r);
     }
     let summary = builder.finish();
-    crate::output::files::write_new(
+    crate::files::write_new(
         &tx.path().join("summary.json"),
         &serde_json::to_vec_pretty(&summary)?,
     )?;

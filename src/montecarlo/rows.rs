@@ -72,7 +72,7 @@ fn barrier_columns(error: &str) -> [String; 2] {
 pub fn metric_columns() -> Vec<String> {
     let template = MetricsAccumulator::for_any_controller(
         &crate::control::BarrierBounds::default(),
-        &crate::scenario::MetricsSettings {
+        &crate::output::metrics::MetricsSettings {
             settling_time_s: 0.0,
             tolerance_m: 0.0,
         },
@@ -135,7 +135,7 @@ impl<W: Write> Write for Hashing<W> {
     }
 }
 
-pub use crate::output::files::{hex, sha256_hex};
+pub use crate::files::{hex, sha256_hex};
 
 /// Writes rows under a fixed header, hashing the bytes: the one writer of `runs.csv`.
 pub struct RowWriter<W: Write> {

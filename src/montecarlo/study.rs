@@ -90,7 +90,7 @@ struct StudyOnly {
 /// Reads the study of the Monte Carlo output `dir` (its `summary.json`).
 pub fn read_study(dir: &Path) -> Result<Study> {
     let path = dir.join("summary.json");
-    let text = crate::output::files::read_bounded(&path, MAX_SUMMARY_BYTES)?;
+    let text = crate::files::read_bounded(&path, MAX_SUMMARY_BYTES)?;
     let s: StudyOnly = serde_json::from_str(&text).with_context(|| {
         format!(
             "{}: not the summary of a Monte Carlo output of this helictl (no valid `study`)",

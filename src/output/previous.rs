@@ -44,7 +44,7 @@ pub fn inspect(target: &Path) -> Result<Previous> {
     }
     let manifest = target.join(MANIFEST);
     let listed = match fs::symlink_metadata(&manifest) {
-        Ok(m) if m.is_file() => super::files::read_bounded(&manifest, 64 << 20)?
+        Ok(m) if m.is_file() => crate::files::read_bounded(&manifest, 64 << 20)?
             .lines()
             .map(PathBuf::from)
             .filter(|p| is_safe_relative(p))

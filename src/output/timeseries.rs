@@ -139,7 +139,7 @@ pub struct TimeseriesWriter {
 impl TimeseriesWriter {
     /// Starts `path` (new; directories created) with the header.
     pub fn create(path: &std::path::Path) -> anyhow::Result<Self> {
-        let file = std::io::BufWriter::new(crate::output::files::create_new(path)?);
+        let file = std::io::BufWriter::new(crate::files::create_new(path)?);
         let mut writer = csv::Writer::from_writer(file);
         writer
             .write_record(header())

@@ -17,31 +17,22 @@ use super::previous::{list_files, MAX_ENTRIES};
 use anyhow::{bail, Context, Result};
 use std::fs;
 use std::path::{Component, Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// Staging directories in flight and their locks; held while a commit swaps, so an
 /// interrupt removes either the new result before the swap or the old one after it.
 static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
 
-/// Set once the staging directories are being abandoned: no new file may be created.
-static ABANDONED: AtomicBool = AtomicBool::new(false);
-
 /// Removes every staging directory in flight and its lock (for a Ctrl-C / SIGTERM handler
 /// that then exits): the directories being written keep their previous result. Writers
-/// still running create no new file from here on ([`abandoned`]).
+/// still running create no new file from here on ([`crate::files::abandoned`]).
 pub fn abandon_all() {
-    ABANDONED.store(true, Ordering::SeqCst);
+    crate::files::refuse_new_files();
     let active = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
     for (staging, lock) in active.iter() {
         remove_until_gone(staging);
         let _ = fs::remove_file(lock);
     }
-}
-
-/// True once [`abandon_all`] has begun.
-pub fn abandoned() -> bool {
-    ABANDONED.load(Ordering::SeqCst)
 }
 
 /// Removes `dir`, again while a writer that was past its last check adds to it (bounded).
@@ -134,7 +125,7 @@ impl OutputDir {
         };
         for f in files.iter().filter(|f| listed.contains(f)) {
             let (from, to) = (self.target.join(f), self.staging.join(f));
-            super::files::check_not_abandoned(&to)?;
+            crate::files::check_not_abandoned(&to)?;
             if let Some(dir) = to.parent() {
                 fs::create_dir_all(dir)?;
             }
@@ -149,7 +140,7 @@ impl OutputDir {
     pub fn commit(mut self) -> Result<()> {
         let files = list_files(&self.staging)?;
         let text: String = files.iter().map(|p| format!("{}\n", p.display())).collect();
-        super::files::write_new(&self.staging.join(MANIFEST), text.as_bytes())?;
+        crate::files::write_new(&self.staging.join(MANIFEST), text.as_bytes())?;
         sync_dir(&self.staging);
         let swapped = {
             let _interrupts_wait = ACTIVE.lock().unwrap_or_else(|p| p.into_inner());
@@ -280,7 +271,7 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let target = root.path().join("out");
         let tx = OutputDir::begin(&target).unwrap();
-        super::super::files::write_new(&tx.path().join("a.txt"), b"one").unwrap();
+        crate::files::write_new(&tx.path().join("a.txt"), b"one").unwrap();
         tx.commit().unwrap();
         assert_eq!(fs::read(target.join("a.txt")).unwrap(), b"one");
         assert_eq!(
@@ -290,7 +281,7 @@ mod tests {
         // A transaction dropped without commit leaves the previous result.
         let tx = OutputDir::begin(&target).unwrap();
         assert_eq!(tx.previous(), &Previous::Result(vec!["a.txt".into()]));
-        super::super::files::write_new(&tx.path().join("b.txt"), b"two").unwrap();
+        crate::files::write_new(&tx.path().join("b.txt"), b"two").unwrap();
         drop(tx);
         assert_eq!(fs::read(target.join("a.txt")).unwrap(), b"one");
         assert!(!target.join("b.txt").exists());
@@ -316,7 +307,7 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let target = root.path().join("out");
         let tx = OutputDir::begin(&target).unwrap();
-        super::super::files::write_new(&tx.path().join("a.txt"), b"one").unwrap();
+        crate::files::write_new(&tx.path().join("a.txt"), b"one").unwrap();
         tx.commit().unwrap();
         // As a process killed after renaming the previous result aside leaves it.
         let aside = root.path().join(".out.helictl-previous-abc");

@@ -2,7 +2,7 @@
 //! judged (the data it needs do not exist), and names the data it used.
 
 use super::metrics::RunMetrics;
-use crate::scenario::MetricsSettings;
+use crate::output::metrics::MetricsSettings;
 use serde::Serialize;
 
 /// The outcome of a claim.

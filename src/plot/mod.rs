@@ -74,7 +74,7 @@ pub(crate) fn render_png_svg(
     use anyhow::Context;
     use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
     register_font();
-    crate::output::files::check_not_abandoned(png)?;
+    crate::files::check_not_abandoned(png)?;
     if let Some(dir) = png.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
@@ -91,7 +91,7 @@ pub(crate) fn render_png_svg(
         figure.draw_on(&root)?;
         root.present().map_err(panels::drawing_error)?;
     }
-    crate::output::files::write_new(svg, text.as_bytes())?;
+    crate::files::write_new(svg, text.as_bytes())?;
     Ok((text, curves))
 }
 
@@ -124,7 +124,7 @@ impl RunDirectory {
     /// Reads `dir` as written by `helictl run`.
     pub fn load(dir: &std::path::Path) -> anyhow::Result<Self> {
         use anyhow::Context;
-        let metrics: serde_json::Value = serde_json::from_str(&crate::output::files::read_bounded(
+        let metrics: serde_json::Value = serde_json::from_str(&crate::files::read_bounded(
             &dir.join("metrics.json"),
             MAX_JSON_BYTES,
         )?)
@@ -163,9 +163,9 @@ impl RunDirectory {
             sampled,
             runs,
             primary,
-            scenario_toml: crate::output::files::read_bounded(
+            scenario_toml: crate::files::read_bounded(
                 &dir.join("scenario.toml"),
-                crate::output::files::MAX_SCENARIO_BYTES,
+                crate::files::MAX_SCENARIO_BYTES,
             )?,
             metrics,
         })

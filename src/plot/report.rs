@@ -170,6 +170,6 @@ pub fn write_report(run: &RunDirectory, figures: &[Figure], path: &Path) -> Resu
         "<h2>Scenario</h2>\n<pre>{}</pre>\n</body></html>",
         escape(&run.scenario_toml)
     );
-    crate::output::files::write_new(path, h.as_bytes())?;
+    crate::files::write_new(path, h.as_bytes())?;
     Ok(())
 }

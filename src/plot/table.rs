@@ -15,7 +15,7 @@ pub struct RunTable {
 impl RunTable {
     /// Reads a CSV written by [`crate::output::timeseries::to_csv`].
     pub fn load(path: &Path, controller: &str) -> Result<Self> {
-        let file = crate::output::files::open_bounded(path, crate::output::files::MAX_TABLE_BYTES)?;
+        let file = crate::files::open_bounded(path, crate::files::MAX_TABLE_BYTES)?;
         Self::read(file, controller).with_context(|| format!("{}", path.display()))
     }
 

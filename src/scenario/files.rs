@@ -4,7 +4,7 @@
 //! `scenario.toml` of a result — then needs no file but itself, and says what made it.
 
 use super::raw::RawReference;
-use crate::output::files::{open_bounded, read_bounded, sha256_hex, MAX_SCENARIO_BYTES};
+use crate::files::{open_bounded, read_bounded, sha256_hex, MAX_SCENARIO_BYTES};
 use crate::reference::parse_csv;
 use anyhow::{anyhow, bail, Context, Result};
 use std::io::Read;

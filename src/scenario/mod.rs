@@ -10,6 +10,7 @@ mod error;
 mod feasibility;
 mod files;
 pub mod keys;
+pub mod limits;
 pub mod raw;
 pub mod registry;
 mod validate;
@@ -31,6 +32,7 @@ pub use registry::{Factory, OwnController, Registry, RegistryError};
 use crate::control::{BacksteppingGains, BarrierKind, Eq28Form, Measurement};
 use crate::disturbance::Environment;
 use crate::model::HelicopterParams;
+use crate::output::metrics::MetricsSettings;
 use crate::reference::ReferenceKind;
 use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::SimulationSettings;
@@ -50,15 +52,6 @@ pub struct ControllerSpec {
     /// The controllers' model of the plant (equal to the plant unless `[controller_model]`
     /// says otherwise).
     pub model: HelicopterParams,
-}
-
-/// Settings of the run metrics.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct MetricsSettings {
-    /// Time after which the run is "after the transient", s.
-    pub settling_time_s: f64,
-    /// Position tolerance of the accuracy claim, m.
-    pub tolerance_m: f64,
 }
 
 /// A validated scenario: everything a run needs.

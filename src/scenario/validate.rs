@@ -3,7 +3,7 @@
 use super::error::short;
 use super::error::{locate, ScenarioError};
 use super::raw::{RawIntegrator, RawScenario, RawSensors, RawTurbulence, RawWind, TurbulenceModel};
-use super::{ControllerSpec, MetricsSettings, Scenario};
+use super::{ControllerSpec, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{
     Drag, DrydenFieldSpec, DrydenTurbulence, Environment, MeanWind, Severity, Shear, Sinusoid,
@@ -12,6 +12,7 @@ use crate::disturbance::{
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
+use crate::output::metrics::MetricsSettings;
 use crate::reference::ReferenceKind;
 use crate::sim::digital::{ActuatorLimits, SensorModel};
 use crate::sim::run::MAX_DELAY_SAMPLES;

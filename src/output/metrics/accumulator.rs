@@ -8,7 +8,7 @@ use super::{
 };
 use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind, ControlError};
 use crate::math::Vec3;
-use crate::scenario::MetricsSettings;
+use crate::output::metrics::MetricsSettings;
 use crate::sim::{LogSample, RunStatus, StopCause};
 
 /// The time mean of `K` signals over the points pushed: the trapezoidal integral over the

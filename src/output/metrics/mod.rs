@@ -1,7 +1,6 @@
 //! Metrics of one run and the verdicts on the paper's claims.
 
 use crate::control::{BacksteppingGains, BarrierKind};
-use crate::scenario::MetricsSettings;
 use crate::sim::RunResult;
 use serde::Serialize;
 
@@ -197,6 +196,15 @@ impl PartialEq<&str> for Status {
     }
 }
 pub use accumulator::MetricsAccumulator;
+
+/// Settings of the run metrics.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MetricsSettings {
+    /// Time after which the run is "after the transient", s.
+    pub settling_time_s: f64,
+    /// Position tolerance of the accuracy claim, m.
+    pub tolerance_m: f64,
+}
 
 /// The metrics whose distributions a Monte Carlo summarises (`summary.json`) and draws, by
 /// their key in `runs.csv` ([`distribution`] names the indices); the first is the worst

@@ -1,10 +1,11 @@
 //! Single files: inputs read with a size limit, new files inside a staging directory, and
 //! single-file outputs (`replay --out`) replaced atomically without following a link.
-//! Directories of results are transactions ([`super::transaction`]).
+//! Directories of results are transactions ([`crate::output::transaction`]).
 
 use anyhow::{bail, Context, Result};
 use std::io::{Read, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Largest scenario file read, bytes.
 pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
@@ -73,9 +74,24 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Set once the outputs being written are abandoned (an interrupt): no new file may be
+/// created.
+static ABANDONED: AtomicBool = AtomicBool::new(false);
+
+/// From now on no new file is created ([`check_not_abandoned`] refuses): the first thing an
+/// interrupt does (`output::transaction::abandon_all`).
+pub fn refuse_new_files() {
+    ABANDONED.store(true, Ordering::SeqCst);
+}
+
+/// True once [`refuse_new_files`] was called.
+pub fn abandoned() -> bool {
+    ABANDONED.load(Ordering::SeqCst)
+}
+
 /// Refuses to start a file once an interrupt abandons the outputs being written.
 pub fn check_not_abandoned(path: &Path) -> Result<()> {
-    if super::transaction::abandoned() {
+    if abandoned() {
         bail!("not writing {}: interrupted", path.display());
     }
     Ok(())

@@ -3,7 +3,7 @@
 //! it (`--allow-large` lifts these limits; the hard ones of the scenario's validation, such
 //! as the turbulence series length, stay).
 
-use crate::scenario::Scenario;
+use super::Scenario;
 use crate::sim::Integrator;
 use anyhow::{bail, Result};
 
