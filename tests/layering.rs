@@ -5,75 +5,36 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-/// Each top-level module and what it may use besides itself.
-const ALLOWED: &[(&str, &[&str])] = &[
-    ("math", &["num"]),
-    ("num", &["math"]),
-    ("model", &["math", "num"]),
-    ("observer", &["math", "num"]),
-    ("reference", &["math", "num"]),
-    ("linearization", &["math", "num", "model", "reference"]),
-    (
-        "control",
-        &[
-            "math",
-            "num",
-            "model",
-            "reference",
-            "linearization",
-            "observer",
-        ],
-    ),
-    ("streams", &[]),
-    ("files", &[]),
-    ("disturbance", &["math", "num", "model", "streams"]),
-    (
-        "sim",
-        &[
-            "math",
-            "num",
-            "model",
-            "reference",
-            "linearization",
-            "observer",
-            "control",
-            "disturbance",
-            "streams",
-        ],
-    ),
-    (
-        "output",
-        &[
-            "math",
-            "num",
-            "model",
-            "reference",
-            "linearization",
-            "observer",
-            "control",
-            "disturbance",
-            "sim",
-            "files",
-        ],
-    ),
-    (
-        "scenario",
-        &[
-            "math",
-            "num",
-            "model",
-            "reference",
-            "linearization",
-            "observer",
-            "control",
-            "disturbance",
-            "sim",
-            "streams",
-            "files",
-            "output",
-        ],
-    ),
+/// The layers from the bottom up: a module uses only modules of the layers below its own
+/// (and itself), besides the pairs of [`PEERS`].
+const LAYERS: &[&[&str]] = &[
+    &["math", "num"],
+    &["model", "observer", "reference", "streams", "files"],
+    &["linearization"],
+    &["control"],
+    &["disturbance"],
+    &["sim"],
+    &["output"],
+    &["scenario"],
 ];
+
+/// Modules of one layer that use each other: the numeric primitives (`math` computes at a
+/// `num::Real`, `num` takes its libm functions from `math`).
+const PEERS: &[(&str, &str)] = &[("math", "num"), ("num", "math")];
+
+/// The layer of `module`, if the table has it.
+fn layer_of(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|layer| layer.contains(&module))
+}
+
+/// Whether `module` may use `used`.
+fn may_use(module: &str, used: &str) -> bool {
+    let below = match (layer_of(module), layer_of(used)) {
+        (Some(m), Some(u)) => u < m,
+        _ => false,
+    };
+    used == module || below || PEERS.contains(&(module, used))
+}
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -121,13 +82,13 @@ fn every_module_uses_only_the_layers_below_it() {
     let mut checked = BTreeSet::new();
     for file in &files {
         let module = module_of(&src, file);
-        let Some((_, allowed)) = ALLOWED.iter().find(|(m, _)| *m == module) else {
+        if layer_of(&module).is_none() {
             continue;
-        };
+        }
         checked.insert(module.clone());
         let text = std::fs::read_to_string(file).unwrap();
         for (line, used) in uses(&text) {
-            if used != module && !allowed.contains(&used.as_str()) {
+            if !may_use(&module, &used) {
                 violations.push(format!(
                     "{}:{line}: {module} uses crate::{used}",
                     file.strip_prefix(&src).unwrap().display()
@@ -135,9 +96,10 @@ fn every_module_uses_only_the_layers_below_it() {
             }
         }
     }
+    let listed = LAYERS.iter().map(|l| l.len()).sum::<usize>();
     assert_eq!(
+        listed,
         checked.len(),
-        ALLOWED.len(),
         "a module of the table has no files: {checked:?}"
     );
     assert!(violations.is_empty(), "{}", violations.join("\n"));
