@@ -16,6 +16,10 @@ const LAYERS: &[&[&str]] = &[
     &["sim"],
     &["output"],
     &["scenario"],
+    &["plot"],
+    &["experiment"],
+    &["montecarlo"],
+    &["cli"],
 ];
 
 /// Modules of one layer that use each other: the numeric primitives (`math` computes at a
