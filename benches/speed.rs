@@ -309,7 +309,7 @@ fn montecarlo(c: &mut Criterion) {
             b.iter(|| {
                 run_metrics_lanes(
                     std::array::from_fn(|i| &draws[i]),
-                    std::array::from_fn(|i| &blf[i]),
+                    std::array::from_fn(|i| &blf[i] as &dyn helictl::control::Controller),
                     table,
                 )
                 .unwrap()

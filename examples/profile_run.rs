@@ -104,7 +104,7 @@ fn monte_carlo_batch(n: usize) {
         let t = std::time::Instant::now();
         let metrics = helictl::experiment::run_metrics_lanes(
             std::array::from_fn(|i| &draws[i]),
-            std::array::from_fn(|i| &blf[i]),
+            std::array::from_fn(|i| &blf[i] as &dyn helictl::control::Controller),
             table.as_ref(),
         );
         best = best.min(t.elapsed());

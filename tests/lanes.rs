@@ -1,9 +1,12 @@
 //! The lane engine gives every run the scalar engine's results, bit for bit: the log, the
 //! status (stop time and cause), the evaluation count — failures included.
 
+use helictl::control::{Controller, RealLaw};
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
 use helictl::montecarlo::MonteCarloSpec;
 use helictl::scenario::Scenario;
+use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind};
+use helictl::scenario::{LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S};
 use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, Shared, TimeTable, LANES};
 use helictl::sim::{simulate, simulate_reference, simulate_reference_with, LogSample, RunStatus};
 
@@ -43,14 +46,24 @@ fn compare(scenarios: &[Scenario], baseline: bool, shared_reference: bool) -> [u
             }
         })
         .collect();
+    let controllers: Vec<&dyn Controller> = controllers.iter().map(|c| c as _).collect();
+    compare_controllers(scenarios, &controllers, shared_reference)
+}
+
+/// [`compare`] with any controllers whose law is written over `Real`.
+fn compare_controllers(
+    scenarios: &[Scenario],
+    controllers: &[&dyn Controller],
+    shared_reference: bool,
+) -> [u64; LANES] {
     let loops: Vec<_> = scenarios
         .iter()
-        .zip(&controllers)
-        .map(|(s, c)| closed_loop(s, c))
+        .zip(controllers)
+        .map(|(s, c)| closed_loop(s, *c))
         .collect();
     let runs: [LaneRun; LANES] = std::array::from_fn(|i| LaneRun {
         closed_loop: &loops[i],
-        controller: &controllers[i],
+        controller: controllers[i].real_law().unwrap(),
         initial: &scenarios[i].initial,
     });
     let settings = scenarios[0].simulation;
@@ -307,7 +320,7 @@ fn a_batch_mixing_configuration_branches_is_refused() {
         let runs: Vec<LaneRun> = (0..LANES)
             .map(|i| LaneRun {
                 closed_loop: &loops[i],
-                controller: &controllers[i],
+                controller: RealLaw::Backstepping(&controllers[i]),
                 initial: &s[i].initial,
             })
             .collect();
@@ -327,6 +340,72 @@ fn a_batch_mixing_configuration_branches_is_refused() {
     let mut mixed = draws(1.0);
     mixed[1].sensors = Some(Default::default());
     assert!(!batch_of(&mixed, &|_, _| ()));
+    // The linear baseline beside the BLF: two laws, two batches.
+    let s = draws(1.0);
+    let (blf, linear) = (proposed_controller(&s[0]), linear_of(&s[1]));
+    let (a, b) = (closed_loop(&s[0], &blf), closed_loop(&s[1], &linear));
+    let run = |closed_loop, controller| LaneRun {
+        closed_loop,
+        controller,
+        initial: &s[0].initial,
+    };
+    let linears = [
+        run(&b, RealLaw::Linear(&linear)),
+        run(&b, RealLaw::Linear(&linear)),
+    ];
+    assert!(batchable(&linears, &s[0].simulation));
+    let mixed = [
+        run(&a, RealLaw::Backstepping(&blf)),
+        run(&b, RealLaw::Linear(&linear)),
+    ];
+    assert!(!batchable(&mixed, &s[0].simulation));
+}
+
+/// The scenario's linear baseline (`kind = "linear"`, its default poles).
+fn linear_of(s: &Scenario) -> helictl::control::LinearFeedback {
+    let entry = ControllerEntry {
+        name: "linear".into(),
+        kind: ControllerKind::Linear {
+            poles_per_s: LINEAR_POLES_PER_S,
+            yaw_poles_per_s: LINEAR_YAW_POLES_PER_S,
+        },
+        gains: Default::default(),
+    };
+    match entry.build(s).unwrap() {
+        BuiltController::Linear(l) => l,
+        _ => unreachable!("a linear entry builds a linear controller"),
+    }
+}
+
+/// The linear baseline ("NDO + feedback linearization") flies on the lanes too: the
+/// Monte Carlo draws, then through wind and turbulence with noisy sensors, actuator limits,
+/// a computation delay and rate limits — every lane bit for bit its scalar run.
+#[test]
+fn lanes_fly_the_linear_baseline() {
+    let fly = |scenarios: &[Scenario]| {
+        let linear: Vec<_> = scenarios.iter().map(linear_of).collect();
+        let controllers: Vec<&dyn Controller> = linear.iter().map(|c| c as _).collect();
+        compare_controllers(scenarios, &controllers, false)
+    };
+    assert_eq!(fly(&draws(3.0)), [0; LANES]);
+    let realistic = "\n[wind]\nspeed_20ft_m_s = 5.0\ndirection_rad = 0.8\nground_z_m = 20.0\n\
+        [wind.turbulence]\nseverity = \"from-mean-wind\"\nseed = 1\n\
+        [wind.drag]\narea_m2 = [0.2, 0.5, 0.7]\n\
+        [sensors]\nseed = 3\nposition_noise_m = [0.002, 0.002, 0.002]\n\
+        attitude_noise_rad = [0.0002, 0.0002, 0.0002]\n\
+        [actuators]\nthrust_n = [20.0, 160.0]\nflap_a_rad = [-0.3, 0.3]\n\
+        flap_rate_rad_s = 2.0\n";
+    let mut scenarios = draws_with(3.0, 250.0, realistic);
+    for s in &mut scenarios {
+        if let helictl::sim::Integrator::Rk4 { delay_samples, .. } = &mut s.simulation.integrator {
+            *delay_samples = 2;
+        }
+    }
+    assert_eq!(
+        fly(&scenarios),
+        [0; LANES],
+        "the realistic runs fly through"
+    );
 }
 
 /// Wind flies on the lanes: each lane's drag at its own state, its in-loop Dryden filters

@@ -111,7 +111,7 @@ fn controller_and_integrator_steps_do_not_allocate() {
     // Dop853 on one lane of the kernel (what `simulate_with` uses for this run).
     let run = LaneRun {
         closed_loop: &cl,
-        controller: &controller,
+        controller: helictl::control::RealLaw::Backstepping(&controller),
         initial: &scenario.initial,
     };
     let one_lane = OneLane::new(run).expect("the kernel takes the paper's controller");
@@ -133,7 +133,7 @@ fn lane_batches_allocate_nothing_per_step() {
     let cl = closed_loop(&scenario, &controller);
     let runs: [LaneRun; LANES] = std::array::from_fn(|_| LaneRun {
         closed_loop: &cl,
-        controller: &controller,
+        controller: helictl::control::RealLaw::Backstepping(&controller),
         initial: &scenario.initial,
     });
     let mut logged = 0usize;

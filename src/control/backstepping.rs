@@ -109,8 +109,8 @@ impl Controller for Backstepping {
         Some(barrier + filters)
     }
 
-    fn as_backstepping(&self) -> Option<&Backstepping> {
-        Some(self)
+    fn real_law(&self) -> Option<super::RealLaw<'_>> {
+        Some(super::RealLaw::Backstepping(self))
     }
 
     fn name(&self) -> &str {

@@ -2,12 +2,14 @@
 //! observers, Eq. (7) and (9), and its linearization, Eq. (5)–(6), closed by linear feedback
 //! on each chain of integrators, with no barriers and no filters (`docs/derivation.md` §10).
 
+use super::law::{Cascade, LawChecks, LawPoint};
 use super::observers::Observers;
 use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
+use super::{RealLaw, TrackingErrors, CONTROLLER_STATES};
 use crate::control::BarrierBounds;
-use crate::linearization::{ExtendedInput, Linearization};
-use crate::math::Vec3;
-use crate::model::HelicopterParams;
+use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
+use crate::model::{Attitude, HelicopterParams, Prepared};
+use crate::num::{FirstCause, Real, V3};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
@@ -63,16 +65,128 @@ impl LinearFeedback {
             yaw_gains: gains_of_poles(&yaw_poles_per_s),
         }
     }
+}
 
-    fn observers(&self) -> Observers<f64> {
-        Observers {
-            force: ForceObserver {
-                gain_per_s: self.l1_per_s,
+/// One [`LinearFeedback`] per lane, as its law computes with it: written once over [`Real`]
+/// (the controller computes it at `f64`, the Monte Carlo lanes at `Lanes<N>`, the same
+/// operations in the same order). Its state is the observers' δ1, δ2; the rest stays zero.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearLaw<T: Real> {
+    /// The controller's model of the plant.
+    pub model: Prepared<T>,
+    observers: Observers<T>,
+    position_gains: [T; 4],
+    yaw_gains: [T; 2],
+}
+
+impl<T: Real> LinearLaw<T> {
+    /// Lane i from `controllers(i)`.
+    #[inline(always)]
+    pub fn gather<'a>(controllers: impl Fn(usize) -> &'a LinearFeedback) -> Self {
+        let c = &controllers;
+        let g = |f: &dyn Fn(&LinearFeedback) -> f64| T::from_fn(|i| f(c(i)));
+        let model = Prepared::gather(|i| &c(i).params);
+        Self {
+            observers: Observers {
+                force: ForceObserver {
+                    gain_per_s: g(&|x| x.l1_per_s),
+                },
+                moment: MomentObserver {
+                    gain_per_s: g(&|x| x.l2_per_s),
+                    inertia_kg_m2: model.inertia_kg_m2,
+                },
             },
-            moment: MomentObserver {
-                gain_per_s: self.l2_per_s,
-                inertia_kg_m2: Vec3::from(self.params.inertia_kg_m2),
+            model,
+            position_gains: core::array::from_fn(|j| g(&|x| x.position_gains[j])),
+            yaw_gains: core::array::from_fn(|j| g(&|x| x.yaw_gains[j])),
+        }
+    }
+
+    /// x1..x6, the attitude, the estimates and the command in force (`docs/derivation.md`
+    /// §10): u1 = −(k0 x1 + k1 x2 + k2 (x3 + d̂1) + k3 x4) + M d̂2, u2 = −(c0 x5 + c1 x6) − n·d̂2
+    /// through the inverse of Eq. (6); with `applied` (a held stage) x1..x6 suffice and the
+    /// command is `applied`. Its [`Cascade`] holds the errors e_j = x_j (no virtual controls,
+    /// no filters) and the estimates.
+    #[inline(always)]
+    pub fn at(
+        &self,
+        measurement: &Measurement<T>,
+        reference: &ReferenceSample<T>,
+        state: &[T],
+        applied: Option<&ExtendedInput<T>>,
+        checks: &mut impl LawChecks<T>,
+    ) -> LawPoint<T> {
+        let (plant, thrust) = (&measurement.plant, &measurement.thrust);
+        let attitude = Attitude::flagged(&plant.attitude_rad, checks);
+        let lin = applied
+            .is_none()
+            .then(|| Linearization::at(&self.model, plant, thrust, reference, attitude));
+        let x = match &lin {
+            Some(lin) => lin.outputs,
+            None => LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude),
+        };
+        let (d1_hat, d2_hat) = self
+            .observers
+            .estimates(&x.x2, &plant.body_rate_rad_s, state);
+        let (mut u1, mut u2) = (V3::zeros(), T::zero());
+        let command = match &lin {
+            Some(lin) => {
+                let k = &self.position_gains;
+                u1 = -(x.x1 * k[0] + x.x2 * k[1] + (x.x3 + d1_hat) * k[2] + x.x4 * k[3])
+                    + lin.torque_to_x4 * d2_hat;
+                let c = &self.yaw_gains;
+                u2 = -(c[0] * x.x5 + c[1] * x.x6) - lin.torque_to_x6.dot(&d2_hat);
+                lin.inverse_flagged(&u1, u2, checks)
+            }
+            None => applied.copied().unwrap_or_default(),
+        };
+        let zero = V3::zeros();
+        LawPoint {
+            outputs: x,
+            attitude,
+            cascade: Cascade {
+                u1,
+                u2,
+                errors: TrackingErrors {
+                    e1: x.x1,
+                    e2: x.x2,
+                    e3: x.x3,
+                    e4: x.x4,
+                    e5: x.x5,
+                    e6: x.x6,
+                },
+                gamma: [zero; 3],
+                gamma6: T::zero(),
+                filter_rates: [zero; 3],
+                filter_rate_yaw: T::zero(),
+                d1_hat,
+                d2_hat,
+                alpha: ([zero; 3], T::zero()),
             },
+            command,
+        }
+    }
+
+    /// δ̇1, δ̇2 of Eq. (7), (9) with the `applied` input into `ds`, zero for the rest of its
+    /// [`CONTROLLER_STATES`] values.
+    #[inline(always)]
+    pub fn state_derivative_into(
+        &self,
+        point: &LawPoint<T>,
+        measurement: &Measurement<T>,
+        applied: &ExtendedInput<T>,
+        ds: &mut [T],
+    ) {
+        let c = &point.cascade;
+        self.observers.derivatives_into(
+            &point.outputs.x3,
+            &measurement.plant.body_rate_rad_s,
+            &applied.torque_n_m,
+            (&c.d1_hat, &c.d2_hat),
+            ds,
+        );
+        for d in &mut ds[6..CONTROLLER_STATES] {
+            *d = T::zero();
         }
     }
 }
@@ -92,7 +206,7 @@ impl Controller for LinearFeedback {
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
         let mut state = ControllerState::zeros();
-        self.observers().initialize(
+        LinearLaw::<f64>::gather(|_| self).observers.initialize(
             &lin.outputs.x2,
             &plant.body_rate_rad_s,
             state.as_mut_slice(),
@@ -100,9 +214,8 @@ impl Controller for LinearFeedback {
         Ok(state)
     }
 
-    /// u1, u2 of `docs/derivation.md` §10 through the decoupling inverse; a held
-    /// evaluation (`applied` given) keeps the applied input, and the observers integrate
-    /// with the input in force.
+    /// [`LinearLaw::at`] at `f64`; a held evaluation (`applied` given) keeps the applied
+    /// input, and the observers integrate with the input in force.
     fn evaluate(
         &self,
         _t_s: f64,
@@ -111,37 +224,35 @@ impl Controller for LinearFeedback {
         state: &ControllerState,
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError> {
-        let (plant, thrust) = (&measurement.plant, &measurement.thrust);
-        let lin = Linearization::new(&self.params, plant, thrust, reference)?;
-        let x = &lin.outputs;
-        let observers = self.observers();
-        let (d1_hat, d2_hat) = observers.estimates(&x.x2, &plant.body_rate_rad_s, state.as_slice());
-        let command = match applied {
-            Some(a) => *a,
-            None => {
-                let k = &self.position_gains;
-                let u1 = -(x.x1 * k[0] + x.x2 * k[1] + (x.x3 + d1_hat) * k[2] + x.x4 * k[3])
-                    + lin.torque_to_x4 * d2_hat;
-                let c = &self.yaw_gains;
-                let u2 = -(c[0] * x.x5 + c[1] * x.x6) - lin.torque_to_x6.dot(&d2_hat);
-                lin.inverse(&u1, u2)?
-            }
-        };
+        let law = LinearLaw::<f64>::gather(|_| self);
+        let mut checks = FirstCause::<ControlError>::new();
+        let point = law.at(
+            measurement,
+            reference,
+            state.as_slice(),
+            applied,
+            &mut checks,
+        );
+        let point = checks.result(point)?;
         let mut state_derivative = ControllerState::zeros();
-        observers.derivatives_into(
-            &x.x3,
-            &plant.body_rate_rad_s,
-            &command.torque_n_m,
-            (&d1_hat, &d2_hat),
+        let command = point.command;
+        law.state_derivative_into(
+            &point,
+            measurement,
+            &command,
             state_derivative.as_mut_slice(),
         );
-        let mut telemetry = Telemetry::of_outputs(*x, &self.bounds);
-        telemetry.force_estimate_m_s2 = d1_hat;
-        telemetry.moment_estimate_n_m = d2_hat;
+        let mut telemetry = Telemetry::of_outputs(point.outputs, &self.bounds);
+        telemetry.force_estimate_m_s2 = point.cascade.d1_hat;
+        telemetry.moment_estimate_n_m = point.cascade.d2_hat;
         Ok(Evaluation {
             command,
             state_derivative,
             telemetry,
         })
+    }
+
+    fn real_law(&self) -> Option<RealLaw<'_>> {
+        Some(RealLaw::Linear(self))
     }
 }

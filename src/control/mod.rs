@@ -22,13 +22,15 @@ mod law;
 pub mod layout;
 mod linear;
 mod observers;
+mod real_law;
 
 pub use backstepping::{Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
 pub use cascade::{CascadeGains, CascadeLimits, CascadePid};
 pub use gains::{BacksteppingGains, BarrierBounds};
 pub use law::{BacksteppingLaw, Cascade, LawChecks, LawPoint};
-pub use linear::{gains_of_poles, LinearFeedback};
+pub use linear::{gains_of_poles, LinearFeedback, LinearLaw};
+pub use real_law::{Law, LawConfiguration, RealLaw};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;
@@ -360,9 +362,10 @@ pub trait Controller {
         None
     }
 
-    /// This controller as the paper's [`Backstepping`], if it is one: a simulation may then
-    /// evaluate it with its transcription onto SIMD lanes (`sim::lanes`, the same bits).
-    fn as_backstepping(&self) -> Option<&Backstepping> {
+    /// This controller's law written over [`Real`], if it is one of those ([`RealLaw`]: the
+    /// backstepping family, the linear baseline): a simulation may then compute it on SIMD
+    /// lanes (`sim::lanes`, the same bits).
+    fn real_law(&self) -> Option<RealLaw<'_>> {
         None
     }
 
@@ -372,5 +375,12 @@ pub trait Controller {
     fn lyapunov(&self, telemetry: &Telemetry) -> Option<f64> {
         let _ = telemetry;
         None
+    }
+}
+
+impl dyn Controller + '_ {
+    /// This controller as the paper's [`Backstepping`], if it is one ([`Controller::real_law`]).
+    pub fn as_backstepping(&self) -> Option<&Backstepping> {
+        self.real_law()?.backstepping()
     }
 }

@@ -234,15 +234,19 @@ pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMe
 /// ([`lanes::TimeTable`]; the same metrics with or without).
 pub fn run_metrics_lanes(
     scenarios: [&Scenario; lanes::LANES],
-    controllers: [&Backstepping; lanes::LANES],
+    controllers: [&dyn Controller; lanes::LANES],
     table: Option<&lanes::TimeTable>,
 ) -> Option<[RunMetrics; lanes::LANES]> {
     let settings = scenarios[0].simulation;
+    let laws: Vec<_> = controllers
+        .iter()
+        .map(|c| c.real_law())
+        .collect::<Option<_>>()?;
     let loops: [ClosedLoop; lanes::LANES] =
         std::array::from_fn(|i| closed_loop(scenarios[i], controllers[i]));
     let runs: [lanes::LaneRun; lanes::LANES] = std::array::from_fn(|i| lanes::LaneRun {
         closed_loop: &loops[i],
-        controller: controllers[i],
+        controller: laws[i],
         initial: &scenarios[i].initial,
     });
     let same_settings = scenarios.iter().all(|s| s.simulation == settings);
@@ -256,13 +260,8 @@ pub fn run_metrics_lanes(
             .then_some(&scenarios[0].reference),
         table,
     };
-    let mut accs: [MetricsAccumulator; lanes::LANES] = std::array::from_fn(|i| {
-        MetricsAccumulator::new(
-            &controllers[i].gains,
-            controllers[i].barrier,
-            &scenarios[i].metrics,
-        )
-    });
+    let mut accs: [MetricsAccumulator; lanes::LANES] =
+        std::array::from_fn(|i| accumulator_for(scenarios[i], controllers[i]));
     let results = {
         let mut pushes = accs.each_mut().map(|acc| {
             move |s: &crate::sim::LogSample| {

@@ -33,7 +33,6 @@ pub use summary::{
 };
 pub use worst::{worst_directory, WorstRuns};
 
-use crate::control::Backstepping;
 use crate::control::Controller;
 use crate::experiment::{run_metrics, run_metrics_lanes, run_metrics_of};
 use crate::output::metrics::{RunMetrics, Status};
@@ -199,11 +198,7 @@ pub(crate) fn rows_for_batch(
             let mut out = Vec::with_capacity(feasible.len());
             for chunk in feasible.chunks(LANES) {
                 let together = <[_; LANES]>::try_from(chunk).ok().and_then(|runs| {
-                    let cs: Vec<&Backstepping> = runs
-                        .iter()
-                        .map(|(_, built)| built[k].backstepping())
-                        .collect::<Option<_>>()?;
-                    let cs: [&Backstepping; LANES] = cs.try_into().ok()?;
+                    let cs = runs.map(|(_, built)| built[k].controller() as &dyn Controller);
                     run_metrics_lanes(runs.map(|(s, _)| s), cs, table)
                 });
                 match together {

@@ -103,7 +103,7 @@ impl BuiltController {
         }
     }
 
-    /// The backstepping controller, if it is one (SIMD lanes fly those).
+    /// The backstepping controller, if it is one (Theorem 1's conditions are its).
     pub fn backstepping(&self) -> Option<&Backstepping> {
         match self {
             BuiltController::Backstepping(c) => Some(c),

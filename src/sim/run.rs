@@ -242,7 +242,7 @@ pub fn simulate_with(
     settings: &SimulationSettings,
     sink: &mut Sink,
 ) -> RunResult {
-    if let Some(controller) = cl.controller.as_backstepping() {
+    if let Some(controller) = cl.controller.real_law() {
         let run = super::lanes::LaneRun {
             closed_loop: cl,
             controller,
@@ -328,7 +328,7 @@ fn simulate_on(
             max_steps,
         } => {
             let one_lane = lane_kernel
-                .then(|| cl.controller.as_backstepping())
+                .then(|| cl.controller.real_law())
                 .flatten()
                 .and_then(|controller| {
                     super::lanes::OneLane::new(super::lanes::LaneRun {

@@ -1,5 +1,5 @@
 //! The closed-loop right-hand side of [`ClosedLoop::derivative`] for `N` runs at once:
-//! the core's own functions (`BacksteppingLaw::at`, `Linearization`, the observers,
+//! the core's own functions (the controller's `control::Law`, `Linearization`, the observers,
 //! `rotor::inputs_for_torque`, `dynamics::plant`) at [`Lanes<N>`], wired as the scalar
 //! closed loop wires them, with the sensors, actuator limits and wind of the runs.
 //! Nothing of the equations is written here: each lane computes the bits its run computes
@@ -10,7 +10,7 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 
 use crate::control::CONTROLLER_STATES;
-use crate::control::{Backstepping, BacksteppingLaw, Measurement, TrackingErrors};
+use crate::control::{Law, Measurement, RealLaw, TrackingErrors};
 use crate::disturbance::DragOf;
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::model::dynamics::{plant, thrust_derivative};
@@ -31,8 +31,8 @@ pub struct LaneModel<const N: usize> {
     pub plant: Prepared<Lanes<N>>,
     /// The rotor model the controller inverts (`ClosedLoop::actuator_model`).
     pub actuator: Prepared<Lanes<N>>,
-    /// The controller.
-    pub controller: BacksteppingLaw<Lanes<N>>,
+    /// The controller's law.
+    pub controller: Law<Lanes<N>>,
 }
 
 impl<const N: usize> LaneModel<N> {
@@ -40,14 +40,14 @@ impl<const N: usize> LaneModel<N> {
     pub fn gather<'a>(
         plant: impl Fn(usize) -> &'a HelicopterParams,
         actuator: impl Fn(usize) -> &'a HelicopterParams,
-        controller: impl Fn(usize) -> &'a Backstepping,
+        controller: impl Fn(usize) -> RealLaw<'a>,
     ) -> Self {
         let force_model = plant(0).force_model;
         debug_assert!((0..N).all(|i| plant(i).force_model == force_model));
         Self {
             plant: Prepared::gather(plant),
             actuator: Prepared::gather(actuator),
-            controller: BacksteppingLaw::gather(controller),
+            controller: Law::gather(controller),
         }
     }
 }
@@ -209,8 +209,7 @@ pub fn derivative<const N: usize>(
     dy[THRUST] = thrust_rate.thrust_n;
     dy[THRUST + 1] = thrust_rate.thrust_rate_n_s;
     law.state_derivative_into(
-        &point.outputs,
-        &point.cascade,
+        &point,
         &measurement,
         &observed,
         &mut dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES],

@@ -29,7 +29,7 @@ pub const LANES: usize = 4;
 
 use super::{ClosedLoop, ClosedLoopState, RunResult};
 use super::{SimulationSettings, Sink, StopCause};
-use crate::control::{Backstepping, Measurement};
+use crate::control::{Measurement, RealLaw};
 use crate::linearization::ExtendedInput;
 use crate::num::{LaneFlags, Lanes, V3};
 use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
@@ -38,29 +38,29 @@ use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
 pub struct LaneRun<'a> {
     /// Plant, controller, reference and disturbances.
     pub closed_loop: &'a ClosedLoop<'a>,
-    /// The controller of `closed_loop`, by type.
-    pub controller: &'a Backstepping,
+    /// The law of `closed_loop`'s controller ([`crate::control::Controller::real_law`]).
+    pub controller: RealLaw<'a>,
     /// The plant's initial state.
     pub initial: &'a Measurement,
 }
 
 /// Whether [`simulate_lanes`] takes `run` with `settings`: sampled-data RK4 (with or without
-/// a computation delay). The kernel takes every closed loop of a [`Backstepping`] controller
-/// (either force model, either form of Eq. (28), any wind, sensors and actuator limits).
+/// a computation delay). The kernel takes every closed loop of a controller whose law is
+/// written over `Real` ([`RealLaw`]: the backstepping family and the linear baseline; either
+/// force model, either form of Eq. (28), any wind, sensors and actuator limits).
 pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     let _ = run;
     settings.integrator.is_sampled()
 }
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
-/// per batch the same for all (the configuration branches: the barrier kind of Eq. (11)–(36)'s
-/// weights, the form of Eq. (28), the plant's force model, wind or none, sensors or none,
+/// per batch the same for all (the configuration branches: the law, its barrier kind of
+/// Eq. (11)–(36)'s weights and form of Eq. (28), the plant's force model, wind or none, sensors or none,
 /// actuator limits or none). The one rule that splits a set of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     let key = |r: &LaneRun| {
         (
-            r.controller.barrier,
-            r.controller.eq28,
+            r.controller.configuration(),
             r.closed_loop.plant.force_model,
             r.closed_loop.disturbance().wind.is_some(),
             r.closed_loop.sensors.is_some(),
@@ -224,7 +224,7 @@ fn evaluated_of_lane<const N: usize>(
             telemetry: Telemetry {
                 outputs,
                 errors,
-                usage: errors.usage(&run.controller.gains.bounds),
+                usage: errors.usage(run.controller.bounds()),
                 filter_errors: telemetry.gamma.0.each_ref().map(v),
                 filter_error_yaw: telemetry.gamma.1 .0[i],
                 force_estimate_m_s2: v(&telemetry.estimates.0),
