@@ -364,4 +364,19 @@ fn a_controller_period_of_zero_steps_stops_instead_of_panicking() {
         }
         other => panic!("{other:?}"),
     }
+    // The lanes, called with such settings directly, stop the same way.
+    let cl = helictl::experiment::closed_loop(&s, &c);
+    let lane = helictl::sim::lanes::LaneRun {
+        closed_loop: &cl,
+        controller: helictl::control::RealLaw::Backstepping(&c),
+        initial: &s.initial,
+    };
+    let mut sink = |_: &helictl::sim::LogSample| helictl::sim::Flow::Continue(());
+    let [on_lanes] = helictl::sim::lanes::simulate_lanes(
+        &[lane],
+        &s.simulation,
+        helictl::sim::lanes::Shared::default(),
+        &mut [&mut sink],
+    );
+    assert_eq!(on_lanes.status, run.status);
 }

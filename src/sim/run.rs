@@ -64,7 +64,7 @@ impl Integrator {
 
     /// Why these settings cannot fly, if they cannot: a controller period of zero steps
     /// (a scenario's is validated; one built in Rust may not be).
-    fn refusal(&self) -> Option<StopCause> {
+    pub(crate) fn refusal(&self) -> Option<StopCause> {
         matches!(
             self,
             Integrator::Rk4 {

@@ -272,12 +272,12 @@ pub fn simulate_lanes_counted<const N: usize>(
     shared: Shared,
     sinks: &mut [&mut Sink; N],
 ) -> ([RunResult; N], [u64; N]) {
+    if let Some(cause) = settings.integrator.refusal() {
+        return (batch::refused(runs, cause), [0; N]);
+    }
     let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {
         return (runs.each_ref().map(batch::idle_result), [0; N]);
     };
-    if period == 0 {
-        return (batch::no_samples(runs), [0; N]);
-    }
     let fixed = batch::Fixed::new(runs, settings, shared, step_s, period);
     let mut flight = batch::Flight::start(runs, delay_samples);
     batch::fly(&fixed, &mut flight, settings, sinks);

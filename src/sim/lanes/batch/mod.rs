@@ -195,13 +195,12 @@ pub(super) fn idle_result(run: &LaneRun) -> RunResult {
     }
 }
 
-/// Every run stopped at t = 0 by settings without controller samples (`eligible` refuses
-/// them: nothing flies).
-pub(super) fn no_samples<const N: usize>(runs: &[LaneRun; N]) -> [RunResult; N] {
+/// Every run stopped at t = 0 with `cause` (settings that cannot fly, `Integrator::refusal`).
+pub(super) fn refused<const N: usize>(runs: &[LaneRun; N], cause: StopCause) -> [RunResult; N] {
     core::array::from_fn(|i| RunResult {
         status: RunStatus::Stopped {
             t_s: 0.0,
-            cause: StopCause::Integrator("controller_period_steps = 0".into()),
+            cause: cause.clone(),
         },
         ..idle_result(&runs[i])
     })
