@@ -3,7 +3,7 @@
 //! on each chain of integrators, with no barriers and no filters (`docs/derivation.md` §10).
 
 use super::law::{Cascade, LawChecks, LawPoint};
-use super::observers::Observers;
+use super::observers::{Observers, OBSERVER_STATES};
 use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
 use super::{RealLaw, TrackingErrors, CONTROLLER_STATES};
 use crate::control::BarrierBounds;
@@ -185,7 +185,7 @@ impl<T: Real> LinearLaw<T> {
             (&c.d1_hat, &c.d2_hat),
             ds,
         );
-        for d in &mut ds[6..CONTROLLER_STATES] {
+        for d in &mut ds[OBSERVER_STATES..CONTROLLER_STATES] {
             *d = T::zero();
         }
     }

@@ -10,6 +10,8 @@ use crate::observer::{ForceObserver, MomentObserver};
 pub(crate) const DELTA1: usize = 0;
 /// Where it keeps δ2 of Eq. (9): 3..6.
 pub(crate) const DELTA2: usize = 3;
+/// How many states the two observers take: the first ones of the controller's state.
+pub(crate) const OBSERVER_STATES: usize = DELTA2 + 3;
 
 /// Both observers of one controller.
 #[derive(Debug, Clone, Copy)]

@@ -12,10 +12,9 @@ use crate::sim::run::logged as logged_sample;
 use crate::sim::{ClosedLoopState, Sink, StopCause};
 
 impl<const N: usize> Flight<N> {
-    /// The closed loop at (`t_s`, y) as the plant flies it, step `step` of the grid: the
-    /// command at a sample, each lane's sample for its sink, and the first RK4 stage (`k[0]`)
-    /// of the step from here. A sink that asks to stop stops its lane.
-    #[allow(clippy::too_many_arguments)]
+    /// The closed loop at (`t_s`, y) as the plant flies it: the command at a sample
+    /// (`sampled`), each lane's sample for its sink (a log row if `row`), and the first RK4
+    /// stage (`k[0]`) of the step from here. A sink that asks to stop stops its lane.
     pub(super) fn log_point(
         &mut self,
         fixed: &Fixed<N>,
