@@ -8,6 +8,7 @@ use helictl::scenario::Scenario;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind};
 use helictl::scenario::{LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S};
 use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, Shared, TimeTable, LANES};
+use helictl::sim::run::Points;
 use helictl::sim::{simulate, simulate_reference, simulate_reference_with, LogSample, RunStatus};
 
 fn draws(horizon_s: f64) -> Vec<Scenario> {
@@ -91,32 +92,24 @@ fn compare_with(
     settings: &helictl::sim::SimulationSettings,
     shared: Shared,
 ) -> [u64; LANES] {
-    let mut logs: [Vec<LogSample>; LANES] = std::array::from_fn(|_| Vec::new());
-    let [a, b, c, d] = &mut logs;
-    let (mut sa, mut sb, mut sc, mut sd) = (
-        |s: &LogSample| {
-            a.push(*s);
-            helictl::sim::Flow::Continue(())
-        },
-        |s: &LogSample| {
-            b.push(*s);
-            helictl::sim::Flow::Continue(())
-        },
-        |s: &LogSample| {
-            c.push(*s);
-            helictl::sim::Flow::Continue(())
-        },
-        |s: &LogSample| {
-            d.push(*s);
-            helictl::sim::Flow::Continue(())
-        },
-    );
-    let (results, redone) = simulate_lanes_counted(
-        runs,
-        settings,
-        shared,
-        &mut [&mut sa, &mut sb, &mut sc, &mut sd],
-    );
+    let (results, redone, logs) = fly_lanes(runs, settings, shared, Points::Every);
+    // A sink that takes the rows alone gets the same rows of the same runs.
+    let (row_results, row_redone, rows) = fly_lanes(runs, settings, shared, Points::Rows);
+    for i in 0..LANES {
+        assert_eq!(row_results[i].status, results[i].status, "lane {i}");
+        assert_eq!(row_results[i].rhs_evaluations, results[i].rhs_evaluations);
+        assert_eq!(row_results[i].steps, results[i].steps, "lane {i}");
+        assert_eq!(row_redone[i], redone[i], "lane {i}");
+        let every_row: Vec<&LogSample> = logs[i].iter().filter(|s| s.row).collect();
+        assert_eq!(rows[i].len(), every_row.len(), "lane {i}");
+        assert!(
+            rows[i].iter().all(|s| s.row),
+            "lane {i}: a point between rows"
+        );
+        for (r, e) in rows[i].iter().zip(every_row) {
+            same_sample(r, e);
+        }
+    }
     for i in 0..LANES {
         // Every point, rows of the log or not.
         let mut points = Vec::new();
@@ -151,6 +144,40 @@ fn compare_with(
         }
     }
     redone
+}
+
+/// A sink that keeps every sample it is handed in `log`.
+fn keep(log: &mut Vec<LogSample>) -> impl FnMut(&LogSample) -> helictl::sim::Flow + '_ {
+    move |s: &LogSample| {
+        log.push(*s);
+        helictl::sim::Flow::Continue(())
+    }
+}
+
+/// The lanes' results, redone steps and the samples each sink was handed.
+fn fly_lanes(
+    runs: &[LaneRun; LANES],
+    settings: &helictl::sim::SimulationSettings,
+    shared: Shared,
+    points: Points,
+) -> (
+    [helictl::sim::RunResult; LANES],
+    [u64; LANES],
+    [Vec<LogSample>; LANES],
+) {
+    let mut logs: [Vec<LogSample>; LANES] = std::array::from_fn(|_| Vec::new());
+    let [a, b, c, d] = &mut logs;
+    let (results, redone) = {
+        let (mut sa, mut sb, mut sc, mut sd) = (keep(a), keep(b), keep(c), keep(d));
+        simulate_lanes_counted(
+            runs,
+            settings,
+            shared,
+            points,
+            &mut [&mut sa, &mut sb, &mut sc, &mut sd],
+        )
+    };
+    (results, redone, logs)
 }
 
 /// Every field of two logged samples, bit for bit (`{:?}` of an `f64` is its shortest

@@ -100,6 +100,17 @@ pub type Flow = core::ops::ControlFlow<()>;
 /// [`LogSample::row`] are the log (the time series at the output rate); metrics read all.
 pub type Sink<'a> = dyn FnMut(&LogSample) -> Flow + 'a;
 
+/// Which points a run hands its sink.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Points {
+    /// Every point the integrator accepts, rows marked (what metrics read).
+    #[default]
+    Every,
+    /// The log's rows alone ([`LogSample::row`]): between them the loops build no sample
+    /// (no telemetry, no V of Eq. (37)); the rows and the run are the same bits.
+    Rows,
+}
+
 /// One instant of a run.
 #[derive(Debug, Clone, Copy)]
 pub struct LogSample {
@@ -190,7 +201,9 @@ pub fn simulate(
     initial: &Measurement,
     settings: &SimulationSettings,
 ) -> RunResult {
-    keeping_the_log(settings, |sink| simulate_with(cl, initial, settings, sink))
+    keeping_the_log(settings, |sink| {
+        simulate_points(cl, initial, settings, Points::Rows, sink)
+    })
 }
 
 /// [`simulate`] always on the scalar reference path ([`simulate_reference_with`]).
@@ -200,7 +213,7 @@ pub fn simulate_reference(
     settings: &SimulationSettings,
 ) -> RunResult {
     keeping_the_log(settings, |sink| {
-        simulate_reference_with(cl, initial, settings, sink)
+        simulate_on(cl, initial, settings, Points::Rows, sink, false)
     })
 }
 
@@ -242,6 +255,17 @@ pub fn simulate_with(
     settings: &SimulationSettings,
     sink: &mut Sink,
 ) -> RunResult {
+    simulate_points(cl, initial, settings, Points::Every, sink)
+}
+
+/// [`simulate_with`] handing `sink` the `points` asked for.
+pub fn simulate_points(
+    cl: &ClosedLoop,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+    points: Points,
+    sink: &mut Sink,
+) -> RunResult {
     if let Some(controller) = cl.controller.real_law() {
         let run = super::lanes::LaneRun {
             closed_loop: cl,
@@ -249,16 +273,17 @@ pub fn simulate_with(
             initial,
         };
         if super::lanes::eligible(&run, settings) {
-            let [result] = super::lanes::simulate_lanes(
+            let ([result], _) = super::lanes::simulate_lanes_counted(
                 &[run],
                 settings,
                 super::lanes::Shared::default(),
+                points,
                 &mut [sink],
             );
             return result;
         }
     }
-    simulate_on(cl, initial, settings, sink, true)
+    simulate_on(cl, initial, settings, points, sink, true)
 }
 
 /// [`simulate_with`] always on the scalar path written as the equations read (the reference
@@ -269,7 +294,7 @@ pub fn simulate_reference_with(
     settings: &SimulationSettings,
     sink: &mut Sink,
 ) -> RunResult {
-    simulate_on(cl, initial, settings, sink, false)
+    simulate_on(cl, initial, settings, Points::Every, sink, false)
 }
 
 /// The loops of `run_rk4` and `run_dop853`; with `lane_kernel`, Dop853 evaluates the paper's
@@ -278,6 +303,7 @@ fn simulate_on(
     cl: &ClosedLoop,
     initial: &Measurement,
     settings: &SimulationSettings,
+    points: Points,
     sink: &mut Sink,
     lane_kernel: bool,
 ) -> RunResult {
@@ -316,9 +342,8 @@ fn simulate_on(
             cl,
             y0,
             settings,
-            step_s,
-            controller_period_steps,
-            delay_samples,
+            (step_s, controller_period_steps, delay_samples),
+            points,
             &mut result,
             sink,
         ),
@@ -341,10 +366,9 @@ fn simulate_on(
                 cl,
                 y0,
                 settings,
-                rtol,
-                atol,
-                max_steps,
+                (rtol, atol, max_steps),
                 one_lane,
+                points,
                 &mut result,
                 sink,
             )
@@ -409,14 +433,14 @@ pub(super) fn slew(
 /// Longest computation delay, in samples.
 pub const MAX_DELAY_SAMPLES: u32 = 16;
 
-#[allow(clippy::too_many_arguments)]
+/// Sampled-data (or plain) RK4 with step `h`, a controller `period` in steps and a `delay`
+/// in samples.
 fn run_rk4(
     cl: &ClosedLoop,
     mut y: ClosedLoopState,
     settings: &SimulationSettings,
-    h: f64,
-    period: Option<u32>,
-    delay: u32,
+    (h, period, delay): (f64, Option<u32>, u32),
+    points: Points,
     result: &mut RunResult,
     sink: &mut Sink,
 ) {
@@ -460,20 +484,30 @@ fn run_rk4(
                 }
             }
         }
-        let here = match here {
-            Some(evaluated) => evaluated,
+        let row = k % log_every == 0;
+        // The first stage of the step from here, and the sample when the sink wants it.
+        let first = match here {
+            Some(evaluated) => Ok((evaluated.derivative, Some(evaluated))),
+            None if row || points == Points::Every => {
+                evaluations += 1;
+                cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref())
+                    .map(|e| (e.derivative, Some(e)))
+            }
             None => {
                 evaluations += 1;
-                match cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref()) {
-                    Ok(evaluated) => evaluated,
-                    Err(cause) => {
-                        result.status = RunStatus::Stopped { t_s: t, cause };
-                        break;
-                    }
-                }
+                cl.derivative(t, &y, hold.as_ref(), offset.as_ref())
+                    .map(|(derivative, _)| (derivative, None))
             }
         };
-        if sink(&logged(cl, t, &y, here, k % log_every == 0)).is_break() {
+        let (k1, here) = match first {
+            Ok(first) => first,
+            Err(cause) => {
+                result.status = RunStatus::Stopped { t_s: t, cause };
+                break;
+            }
+        };
+        let wanted = here.filter(|_| row || points == Points::Every);
+        if wanted.is_some_and(|e| sink(&logged(cl, t, &y, e, row)).is_break()) {
             result.status = RunStatus::Stopped {
                 t_s: t,
                 cause: StopCause::Aborted,
@@ -484,7 +518,7 @@ fn run_rk4(
             break;
         }
         let t_next = (k + 1) as f64 * h;
-        let step = rk4_step_between(t, t_next, &y, Some(&here.derivative), |t, y| {
+        let step = rk4_step_between(t, t_next, &y, Some(&k1), |t, y| {
             evaluations += 1;
             cl.derivative(t, y, hold.as_ref(), offset.as_ref())
                 .map(|(derivative, _)| derivative)
@@ -504,15 +538,16 @@ fn run_rk4(
     result.rhs_evaluations = evaluations;
 }
 
+/// Dop853 with tolerances `rtol`, `atol` and at most `max_steps` steps, landing on every
+/// output time (and every grid point of in-loop turbulence).
 #[allow(clippy::too_many_arguments)]
 fn run_dop853(
     cl: &ClosedLoop,
     y0: ClosedLoopState,
     settings: &SimulationSettings,
-    rtol: f64,
-    atol: f64,
-    max_steps: u32,
+    (rtol, atol, max_steps): (f64, f64, u32),
     one_lane: Option<super::lanes::OneLane>,
+    points: Points,
     result: &mut RunResult,
     sink: &mut Sink,
 ) {
@@ -542,11 +577,11 @@ fn run_dop853(
                     target,
                     one_lane.as_ref(),
                     &bias,
-                    sink,
+                    (points, &mut *sink),
                     result,
                 )?;
                 let y = *solver.state();
-                if grid {
+                if grid && points == Points::Every {
                     let sample = log_sample(cl, target, &y, None, bias.as_ref(), false)
                         .map_err(|cause| (target, cause))?;
                     if sink(&sample).is_break() {
@@ -596,10 +631,13 @@ fn advance_dop853(
     target: f64,
     one_lane: Option<&super::lanes::OneLane>,
     bias: &Option<crate::model::PlantState>,
-    sink: &mut Sink,
+    (points, sink): (Points, &mut Sink),
     result: &mut RunResult,
 ) -> Result<(), (f64, StopCause)> {
     let mut point = |t: f64, y: &ClosedLoopState| -> Result<(), StopCause> {
+        if points == Points::Rows {
+            return Ok(());
+        }
         let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;
         match sink(&sample) {
             Flow::Continue(()) => Ok(()),

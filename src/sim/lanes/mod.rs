@@ -27,6 +27,7 @@ use signals::{reference_of_lane, time_signals, TimeSources};
 /// Runs per Monte Carlo batch.
 pub const LANES: usize = 4;
 
+use super::run::Points;
 use super::{ClosedLoop, ClosedLoopState, RunResult};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Measurement, RealLaw};
@@ -260,16 +261,17 @@ pub fn simulate_lanes<const N: usize>(
     shared: Shared,
     sinks: &mut [&mut Sink; N],
 ) -> [RunResult; N] {
-    simulate_lanes_counted(runs, settings, shared, sinks).0
+    simulate_lanes_counted(runs, settings, shared, Points::Every, sinks).0
 }
 
-/// [`simulate_lanes`], and per lane how many steps (controller samples and RK4 steps) the
-/// scalar path redid because the lane failed a check there: a run that flies through has
-/// none, a run that stops has the one it stops in.
+/// [`simulate_lanes`] handing the sinks the `points` asked for, and per lane how many steps
+/// (controller samples and RK4 steps) the scalar path redid because the lane failed a check
+/// there: a run that flies through has none, a run that stops has the one it stops in.
 pub fn simulate_lanes_counted<const N: usize>(
     runs: &[LaneRun; N],
     settings: &SimulationSettings,
     shared: Shared,
+    points: Points,
     sinks: &mut [&mut Sink; N],
 ) -> ([RunResult; N], [u64; N]) {
     if let Some(cause) = settings.integrator.refusal() {
@@ -278,7 +280,7 @@ pub fn simulate_lanes_counted<const N: usize>(
     let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {
         return (runs.each_ref().map(batch::idle_result), [0; N]);
     };
-    let fixed = batch::Fixed::new(runs, settings, shared, step_s, period);
+    let fixed = batch::Fixed::new(runs, settings, shared, (step_s, period), points);
     let mut flight = batch::Flight::start(runs, delay_samples);
     batch::fly(&fixed, &mut flight, settings, sinks);
     flight.finish()

@@ -23,6 +23,7 @@ use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
+use crate::sim::run::Points;
 use crate::sim::{
     ClosedLoopState, Integrator, RunResult, RunStatus, SimulationSettings, Sink, StopCause,
     CLOSED_LOOP_STATES,
@@ -53,6 +54,8 @@ pub(super) struct Fixed<'r, 'a, const N: usize> {
     any_wind: bool,
     step_s: f64,
     period: u32,
+    /// Which points the sinks are handed.
+    points: Points,
 }
 
 impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
@@ -60,8 +63,8 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
         runs: &'r [LaneRun<'a>; N],
         settings: &SimulationSettings,
         shared: Shared<'r>,
-        step_s: f64,
-        period: u32,
+        (step_s, period): (f64, u32),
+        points: Points,
     ) -> Self {
         let shared = Shared {
             table: shared.table.filter(|t| t.fits(settings)),
@@ -86,6 +89,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
             any_wind: super::has_wind(runs),
             step_s,
             period,
+            points,
         }
     }
 

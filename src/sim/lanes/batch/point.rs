@@ -8,7 +8,7 @@ use crate::num::LaneFlags;
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::{self, LaneTimeSignals};
 use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_lane};
-use crate::sim::run::logged as logged_sample;
+use crate::sim::run::{logged as logged_sample, Points};
 use crate::sim::{ClosedLoopState, Sink, StopCause};
 
 impl<const N: usize> Flight<N> {
@@ -32,6 +32,8 @@ impl<const N: usize> Flight<N> {
         };
         let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled || second).then(|| kernel::input_of(&self.hold));
+        // Between the rows of a sink that takes rows alone, no sample is built.
+        let wanted = row || fixed.points == Points::Every;
         let command = evaluate(
             &fixed.model,
             signals,
@@ -39,7 +41,7 @@ impl<const N: usize> Flight<N> {
             held_lanes.as_ref(),
             &mut failed,
             &mut self.k[0],
-            Some(&mut self.telemetry),
+            wanted.then_some(&mut self.telemetry),
             fixed.imperfect(self.offset_lanes.as_ref()),
         );
         // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
@@ -47,6 +49,13 @@ impl<const N: usize> Flight<N> {
         let mut broke = [false; N];
         for i in 0..N {
             if !self.alive[i] {
+                continue;
+            }
+            if !wanted && !look.first_look[i] && !failed.failed(i) {
+                self.results[i].rhs_evaluations += 1;
+                if sampled && !second {
+                    self.hold[i] = command_of(&command, i);
+                }
                 continue;
             }
             let y_i = lane_of(&self.y, i);
@@ -76,7 +85,7 @@ impl<const N: usize> Flight<N> {
                 self.hold[i] = evaluated.evaluation.command;
             }
             let cl = fixed.runs[i].closed_loop;
-            broke[i] = sinks[i](&logged_sample(cl, t_s, &y_i, evaluated, row)).is_break();
+            broke[i] = wanted && sinks[i](&logged_sample(cl, t_s, &y_i, evaluated, row)).is_break();
         }
         for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
             self.stop(i, t_s, StopCause::Aborted);
