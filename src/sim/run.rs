@@ -111,6 +111,13 @@ pub enum Points {
     Rows,
 }
 
+impl Points {
+    /// Whether the sink takes a point that is a row of the log (`row`) or not.
+    pub fn wants(self, row: bool) -> bool {
+        row || self == Points::Every
+    }
+}
+
 /// One instant of a run.
 #[derive(Debug, Clone, Copy)]
 pub struct LogSample {
@@ -485,10 +492,11 @@ fn run_rk4(
             }
         }
         let row = k % log_every == 0;
+        let wanted = points.wants(row);
         // The first stage of the step from here, and the sample when the sink wants it.
         let first = match here {
             Some(evaluated) => Ok((evaluated.derivative, Some(evaluated))),
-            None if row || points == Points::Every => {
+            None if wanted => {
                 evaluations += 1;
                 cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref())
                     .map(|e| (e.derivative, Some(e)))
@@ -506,8 +514,8 @@ fn run_rk4(
                 break;
             }
         };
-        let wanted = here.filter(|_| row || points == Points::Every);
-        if wanted.is_some_and(|e| sink(&logged(cl, t, &y, e, row)).is_break()) {
+        let handed = here.filter(|_| wanted);
+        if handed.is_some_and(|e| sink(&logged(cl, t, &y, e, row)).is_break()) {
             result.status = RunStatus::Stopped {
                 t_s: t,
                 cause: StopCause::Aborted,
@@ -581,7 +589,7 @@ fn run_dop853(
                     result,
                 )?;
                 let y = *solver.state();
-                if grid && points == Points::Every {
+                if grid && points.wants(false) {
                     let sample = log_sample(cl, target, &y, None, bias.as_ref(), false)
                         .map_err(|cause| (target, cause))?;
                     if sink(&sample).is_break() {
@@ -635,7 +643,7 @@ fn advance_dop853(
     result: &mut RunResult,
 ) -> Result<(), (f64, StopCause)> {
     let mut point = |t: f64, y: &ClosedLoopState| -> Result<(), StopCause> {
-        if points == Points::Rows {
+        if !points.wants(false) {
             return Ok(());
         }
         let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;

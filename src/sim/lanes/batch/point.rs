@@ -8,7 +8,7 @@ use crate::num::LaneFlags;
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::{self, LaneTimeSignals};
 use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_lane};
-use crate::sim::run::{logged as logged_sample, Points};
+use crate::sim::run::logged as logged_sample;
 use crate::sim::{ClosedLoopState, Sink, StopCause};
 
 impl<const N: usize> Flight<N> {
@@ -33,7 +33,7 @@ impl<const N: usize> Flight<N> {
         let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled || second).then(|| kernel::input_of(&self.hold));
         // Between the rows of a sink that takes rows alone, no sample is built.
-        let wanted = row || fixed.points == Points::Every;
+        let wanted = fixed.points.wants(row);
         let command = evaluate(
             &fixed.model,
             signals,
