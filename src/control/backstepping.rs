@@ -1,7 +1,7 @@
 //! The paper's controller as a [`Controller`]: Steps 1–6 (Eq. (11)–(36)) with the observers
 //! of Eq. (7), (9), computed by [`BacksteppingLaw`] at `f64`.
 
-use super::law::LawPoint;
+use super::law::{with_first_cause, LawPoint};
 use super::{
     BacksteppingGains, BacksteppingLaw, BarrierKind, ControlError, Controller, ControllerState,
     Evaluation, Measurement, Stage, Telemetry,
@@ -69,15 +69,10 @@ impl Backstepping {
         applied: Option<&ExtendedInput>,
     ) -> Result<(BacksteppingLaw<f64>, LawPoint<f64>), ControlError> {
         let law = BacksteppingLaw::of(self);
-        let mut checks = FirstCause::<ControlError>::new();
-        let point = law.at(
-            measurement,
-            reference,
-            state.as_slice(),
-            applied,
-            &mut checks,
-        );
-        checks.result((law, point))
+        let point = with_first_cause(|checks| {
+            law.at(measurement, reference, state.as_slice(), applied, checks)
+        })?;
+        Ok((law, point))
     }
 
     fn telemetry(&self, p: &LawPoint<f64>) -> Telemetry {

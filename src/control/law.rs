@@ -11,7 +11,7 @@ use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
 use super::{Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
 use crate::model::{Attitude, ModelError, Prepared};
-use crate::num::{tr_mul, Checks, Real, M3, V3};
+use crate::num::{tr_mul, Checks, FirstCause, Real, M3, V3};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
@@ -386,16 +386,13 @@ impl<T: Real> BacksteppingLaw<T> {
         applied: Option<&ExtendedInput<T>>,
         checks: &mut impl LawChecks<T>,
     ) -> LawPoint<T> {
-        let (plant, thrust) = (&measurement.plant, &measurement.thrust);
-        let attitude = Attitude::flagged(&plant.attitude_rad, checks);
-        // A held stage needs x1..x6 alone; the law needs F, G too.
-        let lin = applied
-            .is_none()
-            .then(|| Linearization::at(&self.model, plant, thrust, reference, attitude));
-        let outputs = match &lin {
-            Some(lin) => lin.outputs,
-            None => LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude),
-        };
+        let (attitude, lin, outputs) = linearized(
+            &self.model,
+            measurement,
+            reference,
+            applied.is_none(),
+            checks,
+        );
         let cascade = self.cascade(measurement, &outputs, lin.as_ref(), state, false, checks);
         let command = match &lin {
             Some(lin) => lin.inverse_flagged(&cascade.u1, cascade.u2, checks),
@@ -408,4 +405,35 @@ impl<T: Real> BacksteppingLaw<T> {
             command,
         }
     }
+}
+
+/// The measured attitude's trigonometry (checked), and x1..x6 of Eq. (5) with F, G of Eq. (6)
+/// when the law is computed (`with_law`); a held stage needs x1..x6 alone. What every law
+/// written over [`Real`] starts from.
+#[inline(always)]
+pub(crate) fn linearized<T: Real>(
+    model: &Prepared<T>,
+    measurement: &Measurement<T>,
+    reference: &ReferenceSample<T>,
+    with_law: bool,
+    checks: &mut impl Checks<T, ModelError>,
+) -> (Attitude<T>, Option<Linearization<T>>, LinearizedOutputs<T>) {
+    let (plant, thrust) = (&measurement.plant, &measurement.thrust);
+    let attitude = Attitude::flagged(&plant.attitude_rad, checks);
+    let lin = with_law.then(|| Linearization::at(model, plant, thrust, reference, attitude));
+    let outputs = match &lin {
+        Some(lin) => lin.outputs,
+        None => LinearizedOutputs::of(model, plant, thrust, reference, &attitude),
+    };
+    (attitude, lin, outputs)
+}
+
+/// A law's point at `f64` with its first failed check as the error.
+#[inline(always)]
+pub(crate) fn with_first_cause<V>(
+    at: impl FnOnce(&mut FirstCause<ControlError>) -> V,
+) -> Result<V, ControlError> {
+    let mut checks = FirstCause::new();
+    let value = at(&mut checks);
+    checks.result(value)
 }

@@ -2,14 +2,14 @@
 //! observers, Eq. (7) and (9), and its linearization, Eq. (5)–(6), closed by linear feedback
 //! on each chain of integrators, with no barriers and no filters (`docs/derivation.md` §10).
 
-use super::law::{Cascade, LawChecks, LawPoint};
+use super::law::{linearized, with_first_cause, Cascade, LawChecks, LawPoint};
 use super::observers::{Observers, OBSERVER_STATES};
 use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
 use super::{RealLaw, TrackingErrors, CONTROLLER_STATES};
 use crate::control::BarrierBounds;
-use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
-use crate::model::{Attitude, HelicopterParams, Prepared};
-use crate::num::{FirstCause, Real, V3};
+use crate::linearization::{ExtendedInput, Linearization};
+use crate::model::{HelicopterParams, Prepared};
+use crate::num::{Real, V3};
 use crate::observer::{ForceObserver, MomentObserver};
 use crate::reference::ReferenceSample;
 
@@ -116,18 +116,16 @@ impl<T: Real> LinearLaw<T> {
         applied: Option<&ExtendedInput<T>>,
         checks: &mut impl LawChecks<T>,
     ) -> LawPoint<T> {
-        let (plant, thrust) = (&measurement.plant, &measurement.thrust);
-        let attitude = Attitude::flagged(&plant.attitude_rad, checks);
-        let lin = applied
-            .is_none()
-            .then(|| Linearization::at(&self.model, plant, thrust, reference, attitude));
-        let x = match &lin {
-            Some(lin) => lin.outputs,
-            None => LinearizedOutputs::of(&self.model, plant, thrust, reference, &attitude),
-        };
-        let (d1_hat, d2_hat) = self
-            .observers
-            .estimates(&x.x2, &plant.body_rate_rad_s, state);
+        let (attitude, lin, x) = linearized(
+            &self.model,
+            measurement,
+            reference,
+            applied.is_none(),
+            checks,
+        );
+        let (d1_hat, d2_hat) =
+            self.observers
+                .estimates(&x.x2, &measurement.plant.body_rate_rad_s, state);
         let (mut u1, mut u2) = (V3::zeros(), T::zero());
         let command = match &lin {
             Some(lin) => {
@@ -225,15 +223,9 @@ impl Controller for LinearFeedback {
         applied: Option<&ExtendedInput>,
     ) -> Result<Evaluation, ControlError> {
         let law = LinearLaw::<f64>::gather(|_| self);
-        let mut checks = FirstCause::<ControlError>::new();
-        let point = law.at(
-            measurement,
-            reference,
-            state.as_slice(),
-            applied,
-            &mut checks,
-        );
-        let point = checks.result(point)?;
+        let point = with_first_cause(|checks| {
+            law.at(measurement, reference, state.as_slice(), applied, checks)
+        })?;
         let mut state_derivative = ControllerState::zeros();
         let command = point.command;
         law.state_derivative_into(
