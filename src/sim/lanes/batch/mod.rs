@@ -127,8 +127,11 @@ pub(super) struct Flight<const N: usize> {
     previous_rotor: [Option<RotorInputs>; N],
     /// What each run's sensors add (the bias, plus noise drawn at each sample).
     noise: [Option<SensorNoise>; N],
+    /// Each lane's offset at this sample, and the same on the lanes.
     offsets: [Option<PlantState>; N],
     offset_lanes: Option<PlantState<Lanes<N>>>,
+    /// RK4's stages k1..k4 (k2 holds a delayed or slewed sample's own derivative until the
+    /// step overwrites it).
     k: [LaneState<N>; 4],
     /// An RK4 stage's state; after a step, the state at its start.
     stage: LaneState<N>,
