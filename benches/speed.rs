@@ -69,10 +69,18 @@ fn core(c: &mut Criterion) {
     g.bench_function("sin_cos (glibc, for comparison)", |b| {
         b.iter(|| black_box(black_box(0.37f64).sin_cos()))
     });
+    let mut derivative = [0.0; 16];
     g.bench_function("controller step (observers + law + inverse + rotor)", |b| {
         b.iter(|| {
             let e = controller
-                .evaluate(mid.t_s, black_box(&m), &reference, &state, None)
+                .evaluate(
+                    mid.t_s,
+                    black_box(&m),
+                    &reference,
+                    state,
+                    None,
+                    &mut derivative,
+                )
                 .unwrap();
             rotor_inputs_for_torque(&controller.params, m.thrust.thrust_n, &e.command.torque_n_m)
                 .unwrap()
@@ -81,15 +89,30 @@ fn core(c: &mut Criterion) {
     g.bench_function("controller stage (hot path: no telemetry)", |b| {
         b.iter(|| {
             controller
-                .stage(mid.t_s, black_box(&m), &reference, &state, None)
+                .stage(
+                    mid.t_s,
+                    black_box(&m),
+                    &reference,
+                    state,
+                    None,
+                    &mut derivative,
+                )
                 .unwrap()
         })
     });
     let hold = mid.evaluated.evaluation.command;
     g.bench_function("controller stage, held command (no law)", |b| {
         b.iter(|| {
+            let held = Some(&hold);
             controller
-                .stage(mid.t_s, black_box(&m), &reference, &state, Some(&hold))
+                .stage(
+                    mid.t_s,
+                    black_box(&m),
+                    &reference,
+                    state,
+                    held,
+                    &mut derivative,
+                )
                 .unwrap()
         })
     });
@@ -118,11 +141,14 @@ fn core(c: &mut Criterion) {
     let flown = run_controller(&four, cascade);
     let at = flown.samples[1000];
     let (cm, cs) = helictl::sim::closed_loop::unpack(&at.state);
+    let cs = &cs[..cascade.states()];
     let cr = four.reference.sample(at.t_s);
+    let mut next = [0.0; 16];
     g.bench_function("cascade-pid update (one controller sample)", |b| {
         b.iter(|| {
+            let next = &mut next[..cs.len()];
             cascade
-                .update(at.t_s, black_box(&cm), &cr, &cs, 0.01)
+                .update(at.t_s, black_box(&cm), &cr, cs, 0.01, next)
                 .unwrap()
         })
     });

@@ -6,7 +6,7 @@
 //!
 //! `cargo run --release --example flight_loop`
 
-use helictl::control::{Backstepping, BacksteppingGains, Controller, Measurement};
+use helictl::control::{Backstepping, BacksteppingGains, Controller, ControllerState, Measurement};
 use helictl::model::dynamics::{plant_derivative, thrust_derivative};
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::model::{HelicopterParams, PlantState, ThrustState};
@@ -25,18 +25,23 @@ fn main() {
         plant: PlantState::at_rest([0.0, 0.0, -4.5], 0.0),
         thrust: ThrustState::hover(&params),
     };
-    let mut state = match controller.initial_state(0.0, &measurement, &reference.sample(0.0)) {
-        Ok(s) => s,
-        Err(e) => return eprintln!("cannot start: {e}"),
-    };
+    // The controller's states (observers, filters): `controller.states()` of them, here the
+    // built-in laws' fixed layout.
+    let mut state = ControllerState::zeros();
+    let start = reference.sample(0.0);
+    if let Err(e) = controller.initial_state(0.0, &measurement, &start, state.as_mut_slice()) {
+        return eprintln!("cannot start: {e}");
+    }
+    let mut state_derivative = ControllerState::zeros();
 
     let dt = 1e-3; // 1 kHz loop
     for k in 0..20_000 {
         let t = k as f64 * dt;
-        // 1. Controller step: reads the state, returns the command and its own derivative.
-        //    (`controller.stage` returns the same two without the telemetry printed below,
-        //    about 20 % cheaper: the call for a loop that logs nothing.)
-        let step = match controller.evaluate(t, &measurement, &reference.sample(t), &state, None) {
+        // 1. Controller step: reads the state, returns the command and writes its own
+        //    derivative. (`controller.stage` gives the same two without the telemetry printed
+        //    below, about 20 % cheaper: the call for a loop that logs nothing.)
+        let (r, ds) = (reference.sample(t), state_derivative.as_mut_slice());
+        let step = match controller.evaluate(t, &measurement, &r, state.as_slice(), None, ds) {
             Ok(s) => s,
             Err(e) => return eprintln!("t = {t:.3} s: {e} — hand over to the safety pilot"),
         };
@@ -50,7 +55,7 @@ fn main() {
             Err(e) => return eprintln!("t = {t:.3} s: {e}"),
         };
         // 3. The controller's own states (observers, filters) advance with the loop.
-        state += step.state_derivative * dt;
+        state += state_derivative * dt;
 
         // Stand-in plant (Euler), no disturbance.
         let zero = helictl::math::Vec3::zeros();

@@ -14,9 +14,7 @@
 //! leaves, and demand larger inputs).
 
 use helictl::control::BarrierBounds;
-use helictl::control::{
-    ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry,
-};
+use helictl::control::{ControlError, Controller, Evaluation, Measurement, Telemetry};
 use helictl::linearization::{ExtendedInput, Linearization};
 use helictl::model::HelicopterParams;
 use helictl::reference::ReferenceSample;
@@ -59,13 +57,18 @@ impl Controller for PolePlacement {
     }
 
     /// No states of its own.
+    fn states(&self) -> usize {
+        0
+    }
+
     fn initial_state(
         &self,
         _t_s: f64,
         _measurement: &Measurement,
         _reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
-        Ok(ControllerState::zeros())
+        _state: &mut [f64],
+    ) -> Result<(), ControlError> {
+        Ok(())
     }
 
     fn evaluate(
@@ -73,8 +76,9 @@ impl Controller for PolePlacement {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        _state: &ControllerState,
+        _state: &[f64],
         _applied: Option<&ExtendedInput>,
+        _derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         // Eq. (5)–(6) at the measured state: x1..x6 and the affine map [u1; u2] = F + G [T_M2; τ].
         let lin = Linearization::new(
@@ -89,7 +93,6 @@ impl Controller for PolePlacement {
         let u2 = -(self.c[0] * x.x5 + self.c[1] * x.x6);
         Ok(Evaluation {
             command: lin.inverse(&u1, u2)?,
-            state_derivative: ControllerState::zeros(),
             telemetry: Telemetry::of_outputs(*x, &self.bounds),
         })
     }

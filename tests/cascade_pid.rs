@@ -6,7 +6,7 @@
 mod common;
 
 use helictl::control::{
-    Command, ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry, Timing,
+    Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
 };
 use helictl::experiment::{closed_loop, run_controller};
 use helictl::linearization::{outputs, ExtendedInput};
@@ -36,29 +36,33 @@ impl Controller for Counting {
     fn timing(&self) -> Timing {
         Timing::Discrete
     }
+    fn states(&self) -> usize {
+        3
+    }
     fn initial_state(
         &self,
         _: f64,
         _: &Measurement,
         _: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
-        Ok(ControllerState::zeros())
+        _: &mut [f64],
+    ) -> Result<(), ControlError> {
+        Ok(())
     }
     fn update(
         &self,
         t_s: f64,
         _: &Measurement,
         _: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         period_s: f64,
-    ) -> Result<ControllerState, ControlError> {
-        let mut next = *state;
-        next[0] += 1.0;
+        next: &mut [f64],
+    ) -> Result<(), ControlError> {
+        next[0] = state[0] + 1.0;
         next[1] = t_s;
         next[2] = period_s;
-        Ok(next)
+        Ok(())
     }
-    fn held_command(&self, state: &ControllerState) -> Option<Command> {
+    fn held_command(&self, state: &[f64]) -> Option<Command> {
         Some(Command::Rotor(RotorInputs {
             main_thrust_n: self.thrust_n,
             tail_thrust_n: 1e-3 * state[0],
@@ -71,13 +75,13 @@ impl Controller for Counting {
         _: f64,
         m: &Measurement,
         r: &ReferenceSample,
-        _: &ControllerState,
+        _: &[f64],
         applied: Option<&ExtendedInput>,
+        _: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         let x = outputs(&self.scenario.plant, &m.plant, &m.thrust, r)?;
         Ok(Evaluation {
             command: applied.copied().unwrap_or_default(),
-            state_derivative: ControllerState::zeros(),
             telemetry: Telemetry::of_outputs(x, &self.scenario.controller.gains.bounds),
         })
     }
@@ -346,9 +350,12 @@ fn the_cascade_mixes_through_the_inverse_of_eq3() {
     let built = s.controllers[0].build(&s).unwrap();
     let c = built.controller();
     let r = s.reference.sample(0.0);
-    let state = c.initial_state(0.0, &s.initial, &r).unwrap();
+    let mut state = vec![0.0; c.states()];
+    c.initial_state(0.0, &s.initial, &r, &mut state).unwrap();
     // At rest on the setpoint the cascade asks for no moment beyond the rotor's torque.
-    let next = c.update(0.0, &s.initial, &r, &state, 0.01).unwrap();
+    let mut next = vec![0.0; c.states()];
+    c.update(0.0, &s.initial, &r, &state, 0.01, &mut next)
+        .unwrap();
     let Some(Command::Rotor(held)) = c.held_command(&next) else {
         panic!("actuator commands");
     };

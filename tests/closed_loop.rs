@@ -149,10 +149,16 @@ fn baseline_matches_blf_for_small_errors() {
     let s = Scenario::from_toml(&text).unwrap();
     let r = s.reference.sample(0.0);
     let (p, b) = (proposed_controller(&s), baseline_controller(&s));
-    let sp = p.initial_state(0.0, &s.initial, &r).unwrap();
-    let sb = b.initial_state(0.0, &s.initial, &r).unwrap();
-    let cp = p.evaluate(0.0, &s.initial, &r, &sp, None).unwrap();
-    let cb = b.evaluate(0.0, &s.initial, &r, &sb, None).unwrap();
+    let (mut sp, mut sb) = ([0.0; 16], [0.0; 16]);
+    p.initial_state(0.0, &s.initial, &r, &mut sp).unwrap();
+    b.initial_state(0.0, &s.initial, &r, &mut sb).unwrap();
+    let mut derivative = [0.0; 16];
+    let cp = p
+        .evaluate(0.0, &s.initial, &r, &sp, None, &mut derivative)
+        .unwrap();
+    let cb = b
+        .evaluate(0.0, &s.initial, &r, &sb, None, &mut derivative)
+        .unwrap();
     let rel = (cp.command.torque_n_m - cb.command.torque_n_m).norm() / cp.command.torque_n_m.norm();
     assert!(rel < 1e-2, "relative torque difference {rel}");
     let rel_t = (cp.command.thrust_accel_n_s2 - cb.command.thrust_accel_n_s2).abs()

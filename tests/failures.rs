@@ -233,7 +233,7 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
 /// underflows, and the run reports the controller's own error at that time.
 #[test]
 fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
-    use helictl::control::{ControlError, Controller, ControllerState, Evaluation, Measurement};
+    use helictl::control::{ControlError, Controller, Evaluation, Measurement};
     use helictl::linearization::ExtendedInput;
     use helictl::reference::ReferenceSample;
 
@@ -242,21 +242,26 @@ fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
         fn name(&self) -> &str {
             "fails"
         }
+        fn states(&self) -> usize {
+            self.0.states()
+        }
         fn initial_state(
             &self,
             t: f64,
             m: &Measurement,
             r: &ReferenceSample,
-        ) -> Result<ControllerState, ControlError> {
-            self.0.initial_state(t, m, r)
+            state: &mut [f64],
+        ) -> Result<(), ControlError> {
+            self.0.initial_state(t, m, r, state)
         }
         fn evaluate(
             &self,
             t: f64,
             m: &Measurement,
             r: &ReferenceSample,
-            s: &ControllerState,
+            s: &[f64],
             applied: Option<&ExtendedInput>,
+            derivative: &mut [f64],
         ) -> Result<Evaluation, ControlError> {
             if t > 1.0 {
                 return Err(ControlError::BarrierReached {
@@ -266,7 +271,7 @@ fn a_persistent_rhs_failure_underflows_dop853_and_reports_its_cause() {
                     bound: 3.8,
                 });
             }
-            self.0.evaluate(t, m, r, s, applied)
+            self.0.evaluate(t, m, r, s, applied, derivative)
         }
     }
     let s = common::paper_with("horizon_s = 3.0");

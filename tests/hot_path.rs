@@ -37,7 +37,7 @@ fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
         let hold = held(sample);
         for h in [None, Some(&hold)] {
             let hc = h.map(|e| Command::Extended(*e));
-            let Ok(full) =
+            let Ok((full_derivative, full)) =
                 cl.evaluate_with(sample.t_s, &sample.state, hc.as_ref(), offset.as_ref())
             else {
                 continue;
@@ -47,7 +47,7 @@ fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
                 .expect("the hot path fails where the full evaluation does");
             let same = derivative
                 .iter()
-                .zip(full.derivative.iter())
+                .zip(full_derivative.iter())
                 .all(|(a, b)| a.to_bits() == b.to_bits());
             assert!(
                 same,
@@ -58,13 +58,17 @@ fn check(name: &str, controller: &dyn Controller, s: &Scenario) -> usize {
             assert_eq!(command, expected, "{name}: command at t = {}", sample.t_s);
 
             let (m, c) = unpack(&sample.state);
+            let c = &c[..controller.states()];
             let reference = s.reference.sample(sample.t_s);
             if offset.is_none() {
+                let (mut de, mut ds) = (vec![0.0; c.len()], vec![0.0; c.len()]);
                 let e = controller
-                    .evaluate(sample.t_s, &m, &reference, &c, h)
+                    .evaluate(sample.t_s, &m, &reference, c, h, &mut de)
                     .unwrap();
-                let st = controller.stage(sample.t_s, &m, &reference, &c, h).unwrap();
-                assert_eq!(st.state_derivative, e.state_derivative, "{name}: stage");
+                let st = controller
+                    .stage(sample.t_s, &m, &reference, c, h, &mut ds)
+                    .unwrap();
+                assert_eq!(ds, de, "{name}: stage");
                 assert_eq!(
                     st.command,
                     h.copied().unwrap_or(e.command),
@@ -148,7 +152,7 @@ fn hot_path_of_a_discrete_actuator_level_controller() {
     let mut checked = 0;
     for sample in run.samples.iter().step_by(37) {
         let (_, c) = unpack(&sample.state);
-        let Some(Command::Rotor(own)) = controller.held_command(&c) else {
+        let Some(Command::Rotor(own)) = controller.held_command(&c[..controller.states()]) else {
             panic!("the cascade holds actuator commands");
         };
         let other = Command::Rotor(helictl::model::RotorInputs {
@@ -157,11 +161,11 @@ fn hot_path_of_a_discrete_actuator_level_controller() {
             ..own
         });
         for h in [None, Some(&other)] {
-            let full = cl
+            let (full_derivative, _) = cl
                 .evaluate_with(sample.t_s, &sample.state, h, None)
                 .unwrap();
             let (derivative, command) = cl.derivative(sample.t_s, &sample.state, h, None).unwrap();
-            assert_eq!(derivative, full.derivative, "t = {}", sample.t_s);
+            assert_eq!(derivative, full_derivative, "t = {}", sample.t_s);
             assert_eq!(command, h.copied().unwrap_or(Command::Rotor(own)));
             let states = &derivative.as_slice()[helictl::sim::CLOSED_LOOP_STATES - 16..];
             assert!(states.iter().all(|d| *d == 0.0), "discrete states move");

@@ -58,11 +58,12 @@ fn controller_and_integrator_steps_do_not_allocate() {
     let reference = scenario.reference.sample(mid.t_s);
     let cl = closed_loop(&scenario, &controller);
 
+    let mut derivative = [0.0; 16];
     let n = allocations_during(|| {
         for k in 0..1000 {
             let t = mid.t_s + k as f64 * 1e-6;
             let e = controller
-                .evaluate(t, &measurement, &reference, &state, None)
+                .evaluate(t, &measurement, &reference, state, None, &mut derivative)
                 .unwrap();
             let rotor = rotor_inputs_for_torque(
                 &controller.params,
@@ -80,7 +81,7 @@ fn controller_and_integrator_steps_do_not_allocate() {
         for k in 0..1000 {
             let t = mid.t_s + k as f64 * 1e-3;
             y = rk4_step(t, &y, 1e-3, |t, y| {
-                cl.evaluate(t, y, None).map(|e| e.derivative)
+                cl.evaluate(t, y, None).map(|(derivative, _)| derivative)
             })
             .unwrap();
         }
@@ -195,13 +196,16 @@ fn the_cascade_update_and_its_held_steps_do_not_allocate() {
     let reference = scenario.reference.sample(mid.t_s);
     let cl = closed_loop(&scenario, controller);
     let n = allocations_during(|| {
-        let mut s = state;
+        let (mut s, mut next) = ([0.0; 16], [0.0; 16]);
+        let n = controller.states();
+        s[..n].copy_from_slice(&state[..n]);
         for k in 0..1000 {
             let t = mid.t_s + k as f64 * 0.01;
-            s = controller
-                .update(t, &measurement, &reference, &s, 0.01)
+            controller
+                .update(t, &measurement, &reference, &s[..n], 0.01, &mut next[..n])
                 .unwrap();
-            std::hint::black_box(controller.held_command(&s));
+            s = next;
+            std::hint::black_box(controller.held_command(&s[..n]));
         }
     });
     assert_eq!(n, 0, "cascade update allocated {n} times in 1000 updates");

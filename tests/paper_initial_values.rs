@@ -21,8 +21,12 @@ fn paper_start() -> (
 #[test]
 fn controller_output_at_t0_matches_the_reference_values() {
     let (controller, m, r) = paper_start();
-    let state = controller.initial_state(0.0, &m, &r).unwrap();
-    let eval = controller.evaluate(0.0, &m, &r, &state, None).unwrap();
+    let mut state = [0.0; 16];
+    controller.initial_state(0.0, &m, &r, &mut state).unwrap();
+    let mut derivative = [0.0; 16];
+    let eval = controller
+        .evaluate(0.0, &m, &r, &state, None, &mut derivative)
+        .unwrap();
     let e2 = eval.telemetry.errors.e2;
     let rotor = rotor::rotor_inputs_for_torque(
         &controller.params,

@@ -141,13 +141,13 @@ def run(
     ``[[controllers]]`` (without them ``"blf"`` and ``"backstepping"``) and, when the scenario
     asks for one, ``"<first blf>-sampled"``. Otherwise ``{name: controller}``, where a
     controller is ``"blf"`` or ``"backstepping"`` (built in), the name of one of the
-    scenario's ``[[controllers]]``, or a Python object with ``initial_state() -> list[float]`` (at most 16 states) and
+    scenario's ``[[controllers]]``, or a Python object with ``initial_state() -> list[float]`` (any number of states) and
     ``evaluate(t, measurement, reference, state) -> (command, state_derivative)``;
     ``command`` is ``[T_M2, tau_x, tau_y, tau_z]`` (N/s^2, N*m), ``measurement`` and
     ``reference`` are dicts keyed by ``measurement_names()`` and ``reference_names()``. An
     exception in ``evaluate`` stops that run; it is the run's ``stop["exception"]``. A
     discrete-time object has ``update(t, measurement, reference, state, period_s) -> (state,
-    command)`` instead of ``evaluate`` (at most 12 states), called at each controller sample
+    command)`` instead of ``evaluate`` (any number of states), called at each controller sample
     of a sampled-data scenario; with ``commands = "rotor"`` its ``command`` is the actuators
     ``[T_M, T_T, a, b]`` (N, N, rad, rad).
 

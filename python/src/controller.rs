@@ -1,10 +1,10 @@
 //! A controller written in Python, flown by the Rust closed loop.
 //!
-//! A continuous-time object has `initial_state() -> list[float]` (at most 16 states) and
+//! A continuous-time object has `initial_state() -> list[float]` (any number of states) and
 //! `evaluate(t, measurement, reference, state) -> (command, state_derivative)`, where
 //! `command` is the extended input `[T_M2, tau_x, tau_y, tau_z]` (N/s², N·m) and the dicts
 //! are keyed as in [`crate::signals`]. A discrete-time one (it has `update`) has
-//! `initial_state()` (at most 12 states: the command it holds takes the next four) and
+//! `initial_state()` (any number: the command it holds takes four more) and
 //! `update(t, measurement, reference, state, period_s) -> (state, command)`, called at each
 //! controller sample; `command` is `[T_M2, tau_x, tau_y, tau_z]`, or the actuators
 //! `[T_M, T_T, a, b]` (N, N, rad, rad) when the object's `commands` is `"rotor"`. Its
@@ -14,8 +14,7 @@
 
 use crate::signals::Names;
 use helictl::control::{
-    BarrierBounds, Command, ControlError, Controller, ControllerState, Evaluation, Measurement,
-    Telemetry, Timing, CONTROLLER_STATES,
+    BarrierBounds, Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
 };
 use helictl::linearization::{ExtendedInput, Linearization};
 use helictl::math::Vec3;
@@ -51,7 +50,7 @@ pub struct PyController {
     name: String,
     object: Py<PyAny>,
     states: usize,
-    initial: ControllerState,
+    initial: Vec<f64>,
     /// A discrete-time controller's commands (it has `update`); `None`: continuous-time.
     discrete: Option<Commands>,
     model: HelicopterParams,
@@ -102,26 +101,17 @@ impl PyController {
             }
         }
         let initial: Vec<f64> = object.call_method0("initial_state")?.extract()?;
-        let room = CONTROLLER_STATES - if discrete.is_some() { HELD_SLOTS } else { 0 };
-        if initial.len() > room {
-            return Err(PyValueError::new_err(format!(
-                "controller `{name}`: initial_state() gives {} states, at most {room} fit",
-                initial.len()
-            )));
-        }
         if let Some(i) = initial.iter().position(|v| !v.is_finite()) {
             return Err(PyValueError::new_err(format!(
                 "controller `{name}`: initial_state()[{i}] = {} is not finite",
                 initial[i]
             )));
         }
-        let mut state = ControllerState::zeros();
-        state.as_mut_slice()[..initial.len()].copy_from_slice(&initial);
         Ok(Self {
             name: name.to_string(),
             object: object.clone().unbind(),
             states: initial.len(),
-            initial: state,
+            initial,
             discrete,
             model: scenario.controller.model,
             bounds: scenario.controller.gains.bounds,
@@ -152,7 +142,7 @@ impl PyController {
                         name: name.to_string(),
                         object: object.clone_ref(py),
                         states: 0,
-                        initial: ControllerState::zeros(),
+                        initial: Vec::new(),
                         discrete: None,
                         model: scenario.controller.model,
                         bounds: scenario.controller.gains.bounds,
@@ -194,13 +184,13 @@ impl PyController {
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         period_s: Option<f64>,
         shape: &str,
     ) -> PyResult<(Vec<f64>, Vec<f64>)> {
         let m = self.names.measurement(py, measurement)?;
         let r = self.names.reference(py, reference)?;
-        let x = PyList::new(py, &state.as_slice()[..self.states])?;
+        let x = PyList::new(py, &state[..self.states])?;
         let object = self.object.bind(py);
         let out = match period_s {
             Some(p) => object.call_method1(method, (t_s, m, r, x, p))?,
@@ -214,17 +204,18 @@ impl PyController {
         })
     }
 
-    /// One call of `evaluate`: the command and the state derivative.
+    /// One call of `evaluate`: the command; the state derivative into `derivative`.
     fn call(
         &self,
         py: Python<'_>,
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
-    ) -> PyResult<(ExtendedInput, ControllerState)> {
+        state: &[f64],
+        derivative: &mut [f64],
+    ) -> PyResult<ExtendedInput> {
         let shape = "(command, state_derivative)";
-        let (command, derivative) = self.call_two(
+        let (command, returned) = self.call_two(
             py,
             "evaluate",
             t_s,
@@ -234,18 +225,17 @@ impl PyController {
             None,
             shape,
         )?;
-        if command.len() != 4 || derivative.len() != self.states {
+        if command.len() != 4 || returned.len() != self.states {
             return Err(PyValueError::new_err(format!(
                 "controller `{}` at t = {t_s} s: evaluate() returned {} command values (4: T_M2, tau_x, tau_y, tau_z) and {} state derivatives ({} states)",
                 self.name,
                 command.len(),
-                derivative.len(),
+                returned.len(),
                 self.states
             )));
         }
-        let mut dx = ControllerState::zeros();
-        dx.as_mut_slice()[..self.states].copy_from_slice(&derivative);
-        Ok((extended(&command), dx))
+        derivative[..self.states].copy_from_slice(&returned);
+        Ok(extended(&command))
     }
 }
 
@@ -258,16 +248,18 @@ fn extended(v: &[f64]) -> ExtendedInput {
 }
 
 impl PyController {
-    /// One call of `update`: the next states and the command, in the controller state.
+    /// One call of `update`: the next states and the command, into `next`.
+    #[allow(clippy::too_many_arguments)]
     fn call_update(
         &self,
         py: Python<'_>,
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         period_s: f64,
-    ) -> PyResult<ControllerState> {
+        out: &mut [f64],
+    ) -> PyResult<()> {
         let shape = "(state, command)";
         let (next, command) = self.call_two(
             py,
@@ -292,10 +284,9 @@ impl PyController {
                 }
             )));
         }
-        let mut s = ControllerState::zeros();
-        s.as_mut_slice()[..self.states].copy_from_slice(&next);
-        s.as_mut_slice()[self.states..self.states + HELD_SLOTS].copy_from_slice(&command);
-        Ok(s)
+        out[..self.states].copy_from_slice(&next);
+        out[self.states..self.states + HELD_SLOTS].copy_from_slice(&command);
+        Ok(())
     }
 
     /// Whether the run must stop before calling Python: an earlier exception, or Ctrl-C.
@@ -330,13 +321,25 @@ impl Controller for PyController {
         &self.name
     }
 
+    /// Its own states, and after them the command a discrete-time one holds.
+    fn states(&self) -> usize {
+        self.states
+            + if self.discrete.is_some() {
+                HELD_SLOTS
+            } else {
+                0
+            }
+    }
+
     fn initial_state(
         &self,
         _t_s: f64,
         _measurement: &Measurement,
         _reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
-        Ok(self.initial)
+        state: &mut [f64],
+    ) -> Result<(), ControlError> {
+        state[..self.initial.len()].copy_from_slice(&self.initial);
+        Ok(())
     }
 
     fn evaluate(
@@ -344,8 +347,9 @@ impl Controller for PyController {
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         self.refused()?;
         // x1..x6 of Eq. (5) for the barrier usage, with the controllers' model.
@@ -359,17 +363,15 @@ impl Controller for PyController {
             // Telemetry alone: its states move at its samples only.
             return Ok(Evaluation {
                 command: applied.copied().unwrap_or_default(),
-                state_derivative: ControllerState::zeros(),
                 telemetry: Telemetry::of_outputs(lin.outputs, &self.bounds),
             });
         }
-        let (command, state_derivative) =
-            Python::attach(|py| self.call(py, t_s, measurement, reference, state))
+        let command =
+            Python::attach(|py| self.call(py, t_s, measurement, reference, state, derivative))
                 .map_err(|e| self.fail(e))?;
         Ok(Evaluation {
             // A held evaluation (sampled data, between samples) applies the held input.
             command: applied.copied().unwrap_or(command),
-            state_derivative,
             telemetry: Telemetry::of_outputs(lin.outputs, &self.bounds),
         })
     }
@@ -386,16 +388,19 @@ impl Controller for PyController {
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         period_s: f64,
-    ) -> Result<ControllerState, ControlError> {
+        next: &mut [f64],
+    ) -> Result<(), ControlError> {
         self.refused()?;
-        Python::attach(|py| self.call_update(py, t_s, measurement, reference, state, period_s))
-            .map_err(|e| self.fail(e))
+        Python::attach(|py| {
+            self.call_update(py, t_s, measurement, reference, state, period_s, next)
+        })
+        .map_err(|e| self.fail(e))
     }
 
-    fn held_command(&self, state: &ControllerState) -> Option<Command> {
-        let h = &state.as_slice()[self.states..self.states + HELD_SLOTS];
+    fn held_command(&self, state: &[f64]) -> Option<Command> {
+        let h = state.get(self.states..self.states + HELD_SLOTS)?;
         Some(match self.discrete? {
             Commands::Extended => Command::Extended(extended(h)),
             Commands::Rotor => Command::Rotor(RotorInputs {

@@ -149,12 +149,6 @@ def test_a_controller_is_checked_before_the_run():
     with pytest.raises(TypeError, match="evaluate"):
         helictl.run(helictl.Scenario.paper(), controllers={"x": NoEvaluate()})
 
-    class TooMany(Raises):
-        def initial_state(self):
-            return [0.0] * 17
-
-    with pytest.raises(ValueError, match="at most 16"):
-        helictl.run(helictl.Scenario.paper(), controllers={"x": TooMany(1.0, None)})
     with pytest.raises(ValueError, match="built-in"):
         helictl.run(helictl.Scenario.paper(), controllers={"x": "pid"})
 
@@ -177,6 +171,46 @@ def test_the_state_is_integrated_with_the_derivative_returned():
     clock = Clock()
     helictl.run(short(helictl.Scenario.paper(), 1.0), controllers={"clock": clock})
     assert clock.worst < 1e-9
+
+
+def test_a_controller_may_have_many_states():
+    class Clocks:
+        """40 states with derivatives 1, 2, ..., 40: state i must read (i + 1) t at every call."""
+
+        def __init__(self):
+            self.worst, self.calls = 0.0, 0
+
+        def initial_state(self):
+            return [0.0] * 40
+
+        def evaluate(self, t, m, r, state):
+            self.calls += 1
+            self.worst = max(self.worst, max(abs(x - (i + 1) * t) for i, x in enumerate(state)))
+            return [0.0, 0.0, 0.0, 0.0], [float(i + 1) for i in range(40)]
+
+    clocks = Clocks()
+    run = helictl.run(short(helictl.Scenario.paper(), 0.5), controllers={"clocks": clocks})["clocks"]
+    assert run.status == "completed"
+    assert clocks.calls > 100 and clocks.worst < 1e-9
+
+    class Counter:
+        """A discrete-time controller of 30 states: each update adds k + 1 to state k."""
+        commands = "extended"
+
+        def initial_state(self):
+            return [0.0] * 30
+
+        def update(self, t, m, r, state, period_s):
+            self.last = list(state)
+            return [x + k + 1 for k, x in enumerate(state)], [0.0, 0.0, 0.0, 0.0]
+
+    sampled = short(helictl.Scenario.paper(), 0.5).set("simulation.integrator", "rk4")
+    sampled = sampled.set("simulation.controller_rate_hz", 100.0)
+    counter = Counter()
+    run = helictl.run(sampled, controllers={"counter": counter})["counter"]
+    assert run.status == "completed"
+    # The last update (at t = 0.5 s, the 51st) read the states of 50 updates.
+    assert counter.last == [50.0 * (k + 1) for k in range(30)]
 
 
 def test_linearize_gives_eq5_at_a_known_state():

@@ -3,8 +3,8 @@
 
 use super::law::{with_first_cause, LawPoint};
 use super::{
-    BacksteppingGains, BacksteppingLaw, BarrierKind, ControlError, Controller, ControllerState,
-    Evaluation, Measurement, Stage, Telemetry,
+    BacksteppingGains, BacksteppingLaw, BarrierKind, ControlError, Controller, Evaluation,
+    Measurement, Stage, Telemetry, CONTROLLER_STATES,
 };
 use crate::linearization::{ExtendedInput, Linearization};
 use crate::model::HelicopterParams;
@@ -65,13 +65,12 @@ impl Backstepping {
         &self,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
     ) -> Result<(BacksteppingLaw<f64>, LawPoint<f64>), ControlError> {
         let law = BacksteppingLaw::of(self);
-        let point = with_first_cause(|checks| {
-            law.at(measurement, reference, state.as_slice(), applied, checks)
-        })?;
+        let point =
+            with_first_cause(|checks| law.at(measurement, reference, state, applied, checks))?;
         Ok((law, point))
     }
 
@@ -115,22 +114,27 @@ impl Controller for Backstepping {
         }
     }
 
+    /// The observers, x2c, x3c, x4c and x6c: the whole layout of the built-in laws.
+    fn states(&self) -> usize {
+        CONTROLLER_STATES
+    }
+
     fn initial_state(
         &self,
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
+        state: &mut [f64],
+    ) -> Result<(), ControlError> {
         let law = BacksteppingLaw::of(self);
         let mut checks = FirstCause::<ControlError>::new();
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::flagged(&law.model, plant, thrust, reference, &mut checks);
-        let mut state = ControllerState::zeros();
-        law.initial_observers(&lin.outputs, measurement, state.as_mut_slice());
+        law.initial_observers(&lin.outputs, measurement, state);
         let x = &lin.outputs;
-        let c = law.cascade(measurement, x, None, state.as_slice(), true, &mut checks);
-        BacksteppingLaw::initial_filters(&c, state.as_mut_slice());
-        checks.result(state)
+        let c = law.cascade(measurement, x, None, state, true, &mut checks);
+        BacksteppingLaw::initial_filters(&c, state);
+        checks.result(())
     }
 
     /// A held evaluation (`applied` given) computes no new command: its `command` is the
@@ -141,13 +145,14 @@ impl Controller for Backstepping {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         let (law, p) = self.point(measurement, reference, state, applied)?;
+        law.state_derivative_into(&p.outputs, &p.cascade, measurement, &p.command, derivative);
         Ok(Evaluation {
             command: p.command,
-            state_derivative: law.state_derivative(&p.outputs, &p.cascade, measurement, &p.command),
             telemetry: self.telemetry(&p),
         })
     }
@@ -158,13 +163,14 @@ impl Controller for Backstepping {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Stage, ControlError> {
         let (law, p) = self.point(measurement, reference, state, applied)?;
+        law.state_derivative_into(&p.outputs, &p.cascade, measurement, &p.command, derivative);
         Ok(Stage {
             command: p.command,
-            state_derivative: law.state_derivative(&p.outputs, &p.cascade, measurement, &p.command),
             attitude: Some(p.attitude),
         })
     }

@@ -6,8 +6,8 @@
 //! [T_M, T_T, a, b] themselves (`docs/derivation.md` §11); no observer, no linearization.
 
 use super::{
-    set_vec, vec_at, BarrierBounds, Command, ControlError, Controller, ControllerState, Evaluation,
-    Measurement, Telemetry, Timing,
+    set_vec, vec_at, BarrierBounds, Command, ControlError, Controller, Evaluation, Measurement,
+    Telemetry, Timing,
 };
 use crate::linearization::{outputs, ExtendedInput};
 use crate::math::{atan2, sin_cos, sqrt, Vec3};
@@ -23,6 +23,8 @@ const RATE_INTEGRAL: usize = 3;
 const HELD: usize = 6;
 /// Where the last acceleration command (m/s²) is.
 const ACCEL_COMMAND: usize = 10;
+/// How many states the cascade keeps.
+const STATES: usize = ACCEL_COMMAND + 3;
 
 /// The loops' gains, each 1/s or 1/s² as its loop's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -231,6 +233,11 @@ impl Controller for CascadePid {
         Timing::Discrete
     }
 
+    /// The two integrals, the held command and the last acceleration command.
+    fn states(&self) -> usize {
+        STATES
+    }
+
     /// Integrals zero; the last acceleration command the acceleration the rotor gives now,
     /// g e3 − (T_M/m) R e3 (a bumpless start); the held command the measured thrust with no
     /// moment, until the first sample (at t = 0) replaces it.
@@ -239,17 +246,17 @@ impl Controller for CascadePid {
         _t_s: f64,
         measurement: &Measurement,
         _reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
+        state: &mut [f64],
+    ) -> Result<(), ControlError> {
         let thrust = measurement.thrust.thrust_n;
         let rotor = rotor_inputs_for_torque(&self.params, thrust, &Vec3::zeros())?;
         let att = Attitude::checked(&measurement.plant.attitude_rad)?;
         let r_e3 = att.rotation().column(2).into_owned();
         let accel =
             Vec3::new(0.0, 0.0, self.params.gravity_m_s2) - r_e3 * (thrust / self.params.mass_kg);
-        let mut state = ControllerState::zeros();
-        write_held(&mut state, &rotor);
-        set_vec(state.as_mut_slice(), ACCEL_COMMAND, &accel);
-        Ok(state)
+        write_held(state, &rotor);
+        set_vec(state, ACCEL_COMMAND, &accel);
+        Ok(())
     }
 
     /// §11 (c)–(g): velocity, thrust and tilt, rates, moments, and the mixer (the inverse
@@ -259,11 +266,11 @@ impl Controller for CascadePid {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        s: &[f64],
         period_s: f64,
-    ) -> Result<ControllerState, ControlError> {
+        next: &mut [f64],
+    ) -> Result<(), ControlError> {
         let att = Attitude::checked(&measurement.plant.attitude_rad)?;
-        let s = state.as_slice();
         let (a_c, velocity_integral) = self.velocity_loop(
             measurement,
             reference,
@@ -276,21 +283,20 @@ impl Controller for CascadePid {
         let (torque, rate_integral) =
             self.rate_loop(measurement, &omega_c, &vec_at(s, RATE_INTEGRAL), period_s);
         let mixed = rotor_inputs_for_torque(&self.params, measurement.thrust.thrust_n, &torque)?;
-        let mut next = ControllerState::zeros();
-        set_vec(next.as_mut_slice(), VELOCITY_INTEGRAL, &velocity_integral);
-        set_vec(next.as_mut_slice(), RATE_INTEGRAL, &rate_integral);
-        set_vec(next.as_mut_slice(), ACCEL_COMMAND, &a_c);
+        set_vec(next, VELOCITY_INTEGRAL, &velocity_integral);
+        set_vec(next, RATE_INTEGRAL, &rate_integral);
+        set_vec(next, ACCEL_COMMAND, &a_c);
         write_held(
-            &mut next,
+            next,
             &RotorInputs {
                 main_thrust_n: thrust_c,
                 ..mixed
             },
         );
-        Ok(next)
+        Ok(())
     }
 
-    fn held_command(&self, state: &ControllerState) -> Option<Command> {
+    fn held_command(&self, state: &[f64]) -> Option<Command> {
         Some(Command::Rotor(RotorInputs {
             main_thrust_n: state[HELD],
             tail_thrust_n: state[HELD + 1],
@@ -307,8 +313,9 @@ impl Controller for CascadePid {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        _state: &ControllerState,
+        _state: &[f64],
         applied: Option<&ExtendedInput>,
+        _derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         let x = outputs(
             &self.params,
@@ -318,13 +325,12 @@ impl Controller for CascadePid {
         )?;
         Ok(Evaluation {
             command: applied.copied().unwrap_or_default(),
-            state_derivative: ControllerState::zeros(),
             telemetry: Telemetry::of_outputs(x, &self.bounds),
         })
     }
 }
 
-fn write_held(state: &mut ControllerState, rotor: &RotorInputs) {
+fn write_held(state: &mut [f64], rotor: &RotorInputs) {
     state[HELD] = rotor.main_thrust_n;
     state[HELD + 1] = rotor.tail_thrust_n;
     state[HELD + 2] = rotor.flap_a_rad;

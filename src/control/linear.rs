@@ -4,8 +4,8 @@
 
 use super::law::{linearized, with_first_cause, Cascade, LawChecks, LawPoint};
 use super::observers::{Observers, OBSERVER_STATES};
-use super::{ControlError, Controller, ControllerState, Evaluation, Measurement, Telemetry};
-use super::{RealLaw, TrackingErrors, CONTROLLER_STATES};
+use super::{ControlError, Controller, Evaluation, Measurement, Telemetry};
+use super::{RealLaw, TrackingErrors};
 use crate::control::BarrierBounds;
 use crate::linearization::{ExtendedInput, Linearization};
 use crate::model::{HelicopterParams, Prepared};
@@ -165,8 +165,9 @@ impl<T: Real> LinearLaw<T> {
         }
     }
 
-    /// δ̇1, δ̇2 of Eq. (7), (9) with the `applied` input into `ds`, zero for the rest of its
-    /// [`CONTROLLER_STATES`] values.
+    /// δ̇1, δ̇2 of Eq. (7), (9) with the `applied` input into `ds`, zero for the rest of it
+    /// (a built-in law's layout of [`CONTROLLER_STATES`] values, or the controller's own
+    /// [`OBSERVER_STATES`]).
     #[inline(always)]
     pub fn state_derivative_into(
         &self,
@@ -183,7 +184,7 @@ impl<T: Real> LinearLaw<T> {
             (&c.d1_hat, &c.d2_hat),
             ds,
         );
-        for d in &mut ds[OBSERVER_STATES..CONTROLLER_STATES] {
+        for d in &mut ds[OBSERVER_STATES..] {
             *d = T::zero();
         }
     }
@@ -194,22 +195,27 @@ impl Controller for LinearFeedback {
         "linear"
     }
 
+    /// The observers' δ1, δ2.
+    fn states(&self) -> usize {
+        OBSERVER_STATES
+    }
+
     /// δ1(0), δ2(0) with d̂1(0) = d̂2(0) = 0, as the BLF's observers start.
     fn initial_state(
         &self,
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError> {
+        state: &mut [f64],
+    ) -> Result<(), ControlError> {
         let (plant, thrust) = (&measurement.plant, &measurement.thrust);
         let lin = Linearization::new(&self.params, plant, thrust, reference)?;
-        let mut state = ControllerState::zeros();
         LinearLaw::<f64>::gather(|_| self).observers.initialize(
             &lin.outputs.x2,
             &plant.body_rate_rad_s,
-            state.as_mut_slice(),
+            state,
         );
-        Ok(state)
+        Ok(())
     }
 
     /// [`LinearLaw::at`] at `f64`; a held evaluation (`applied` given) keeps the applied
@@ -219,29 +225,19 @@ impl Controller for LinearFeedback {
         _t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
         let law = LinearLaw::<f64>::gather(|_| self);
-        let point = with_first_cause(|checks| {
-            law.at(measurement, reference, state.as_slice(), applied, checks)
-        })?;
-        let mut state_derivative = ControllerState::zeros();
+        let point =
+            with_first_cause(|checks| law.at(measurement, reference, state, applied, checks))?;
         let command = point.command;
-        law.state_derivative_into(
-            &point,
-            measurement,
-            &command,
-            state_derivative.as_mut_slice(),
-        );
+        law.state_derivative_into(&point, measurement, &command, derivative);
         let mut telemetry = Telemetry::of_outputs(point.outputs, &self.bounds);
         telemetry.force_estimate_m_s2 = point.cascade.d1_hat;
         telemetry.moment_estimate_n_m = point.cascade.d2_hat;
-        Ok(Evaluation {
-            command,
-            state_derivative,
-            telemetry,
-        })
+        Ok(Evaluation { command, telemetry })
     }
 
     fn real_law(&self) -> Option<RealLaw<'_>> {

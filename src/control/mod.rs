@@ -38,11 +38,12 @@ use crate::model::{Attitude, ModelError, PlantState, RotorInputs, ThrustState};
 use crate::num::{Real, V3};
 use crate::reference::ReferenceSample;
 
-/// Number of controller states the closed loop reserves. A controller uses the first ones it
-/// needs and leaves the rest at zero.
+/// The states the built-in laws' layout holds (the backstepping family uses all of them):
+/// the closed loop's fixed-size state has room for this many, and flies a controller that
+/// declares more ([`Controller::states`]) on a state sized at run time.
 pub const CONTROLLER_STATES: usize = 16;
 
-/// The internal states of a controller (observers, filters).
+/// The internal states of a built-in law (observers, filters), in its fixed layout.
 pub type ControllerState<T = f64> = nalgebra::SVector<T, CONTROLLER_STATES>;
 
 /// The 3-vector at `i..i + 3` of a controller state.
@@ -230,9 +231,6 @@ pub struct Evaluation {
     /// (`applied` given) may skip the law and return the applied input, as the paper's
     /// controllers do: between samples a sampled-data controller computes nothing new.
     pub command: ExtendedInput,
-    /// Time derivative of the controller states (with the applied input, see
-    /// [`Controller::evaluate`]).
-    pub state_derivative: ControllerState,
     /// Internal signals.
     pub telemetry: Telemetry,
 }
@@ -243,8 +241,6 @@ pub struct Stage {
     /// The command computed now, or a copy of the `applied` input when one was given (a
     /// held stage of a sampled-data controller computes no new command).
     pub command: ExtendedInput,
-    /// Time derivative of the controller states.
-    pub state_derivative: ControllerState,
     /// The trigonometry of the measured attitude, if the controller computed it: a
     /// simulation whose sensors are ideal reuses it for the plant (same bits, three
     /// `sin_cos` fewer per stage). `None` is always correct.
@@ -284,22 +280,33 @@ impl From<ExtendedInput> for Command {
 /// A feedback controller for the extended plant of Eq. (4).
 ///
 /// Implement it to compare your own controller with the paper's on the same plant,
-/// scenario and metrics. A continuous-time controller implements `initial_state` and
-/// `evaluate`; a discrete-time one also `timing`, `update` and `held_command` (its
-/// `evaluate` then gives the telemetry at a point; its state derivative is not used).
+/// scenario and metrics. A controller declares how many states it has
+/// ([`Controller::states`], any number); every method reads them as a slice of that length
+/// and writes its results into one (zeroed before the call: write each entry you use). A
+/// continuous-time controller implements `initial_state` and `evaluate`; a discrete-time one
+/// also `timing`, `update` and `held_command` (its `evaluate` then gives the telemetry at a
+/// point; its state derivative is not used).
 pub trait Controller {
     /// Short name used in file names and tables (e.g. `"blf"`).
     fn name(&self) -> &str;
 
-    /// Controller states at the start of a run.
+    /// How many states the controller has (observers, filters, integrators, a discrete
+    /// controller's memory): the length of every `state` slice it is handed. Up to
+    /// [`CONTROLLER_STATES`] fly on the closed loop's fixed-size state; more on one sized at
+    /// run time (the same equations, a few allocations per step).
+    fn states(&self) -> usize;
+
+    /// Writes the controller states at the start of a run into `state`.
     fn initial_state(
         &self,
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-    ) -> Result<ControllerState, ControlError>;
+        state: &mut [f64],
+    ) -> Result<(), ControlError>;
 
-    /// Evaluates the control law and the controller's state derivative.
+    /// Evaluates the control law, and writes the time derivative of the controller's states
+    /// into `derivative`.
     ///
     /// `applied` is the input the plant actually receives when it differs from the one
     /// computed now (sampled-data control holds the last sample's command); observers
@@ -309,8 +316,9 @@ pub trait Controller {
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Evaluation, ControlError>;
 
     /// The part of [`Controller::evaluate`] an integrator stage needs: the command (only when
@@ -322,13 +330,13 @@ pub trait Controller {
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         applied: Option<&ExtendedInput>,
+        derivative: &mut [f64],
     ) -> Result<Stage, ControlError> {
-        let e = self.evaluate(t_s, measurement, reference, state, applied)?;
+        let e = self.evaluate(t_s, measurement, reference, state, applied, derivative)?;
         Ok(Stage {
             command: applied.copied().unwrap_or(e.command),
-            state_derivative: e.state_derivative,
             attitude: None,
         })
     }
@@ -338,18 +346,20 @@ pub trait Controller {
         Timing::Continuous
     }
 
-    /// A discrete-time controller's update at a controller sample: its next state from the
-    /// state at the previous sample (`period_s` ago, or the initial state at the first).
-    /// The command it holds until the next sample is [`Controller::held_command`] of it.
+    /// A discrete-time controller's update at a controller sample: writes into `next` its
+    /// next state from the state at the previous sample (`period_s` ago, or the initial
+    /// state at the first). The command it holds until the next sample is
+    /// [`Controller::held_command`] of it.
     fn update(
         &self,
         t_s: f64,
         measurement: &Measurement,
         reference: &ReferenceSample,
-        state: &ControllerState,
+        state: &[f64],
         period_s: f64,
-    ) -> Result<ControllerState, ControlError> {
-        let _ = (t_s, measurement, reference, state, period_s);
+        next: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let _ = (t_s, measurement, reference, state, period_s, next);
         Err(ControlError::External {
             what: "a continuous-time controller has no discrete update",
         })
@@ -357,7 +367,7 @@ pub trait Controller {
 
     /// The command a discrete-time controller holds in `state` (what its last update
     /// computed). A continuous-time controller's is its [`Evaluation::command`]: `None`.
-    fn held_command(&self, state: &ControllerState) -> Option<Command> {
+    fn held_command(&self, state: &[f64]) -> Option<Command> {
         let _ = state;
         None
     }

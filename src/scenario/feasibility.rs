@@ -60,7 +60,7 @@ fn errors_at_start(scenario: &Scenario, bounds: &BarrierBounds) -> Result<[f64; 
         }
     });
     let e = cl.evaluate_with(0.0, &y0, None, offset.as_ref())?;
-    Ok(e.evaluation.telemetry.errors.to_array())
+    Ok(e.1.evaluation.telemetry.errors.to_array())
 }
 
 /// The start of a scenario: e(0) of every constrained error, every barrier that is

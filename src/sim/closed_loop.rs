@@ -1,14 +1,15 @@
-//! The closed loop as one state: plant (12), thrust extension (2), controller (16).
+//! The closed loop as one state: plant (12), thrust extension (2), the controller's states.
 //!
 //! Layout of [`ClosedLoopState`]: `[x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r, T_M, T_M1,
-//! controller states…]`. Inputs: none (the reference and disturbances are functions of
-//! time). Outputs: the [`Evaluation`] of the controller and the applied rotor inputs.
+//! controller states…]`. Its dimension `D` is [`CLOSED_LOOP_STATES`] (fixed-size, room for
+//! [`CONTROLLER_STATES`] controller states, the unused ones zero) or, for a controller that
+//! declares more ([`Controller::states`]), `Dyn` of 14 + its count: the same right-hand side,
+//! generic over `D`. Inputs: none (the reference and disturbances are functions of time).
+//! Outputs: the [`Evaluation`] of the controller and the applied rotor inputs.
 
 use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
-use crate::control::{
-    Command, Controller, ControllerState, Evaluation, Measurement, Timing, CONTROLLER_STATES,
-};
+use crate::control::{Command, Controller, Evaluation, Measurement, Timing, CONTROLLER_STATES};
 use crate::disturbance::{
     DrydenField, DrydenFieldSpec, Environment, TimeDisturbance, Turbulence, Wind,
 };
@@ -18,23 +19,27 @@ use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_der
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustServo, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
+use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, OVector};
 use std::cell::{Ref, RefCell};
 
-/// Number of closed-loop states.
+/// Number of states of the fixed-size closed-loop state.
 pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
-/// The closed-loop state vector.
-pub type ClosedLoopState = nalgebra::SVector<f64, CLOSED_LOOP_STATES>;
+/// The fixed-size closed-loop state's dimension.
+pub type Fixed = Const<CLOSED_LOOP_STATES>;
+/// The fixed-size closed-loop state vector.
+pub type ClosedLoopState = OVector<f64, Fixed>;
+/// A closed-loop state vector of dimension `D`: [`Fixed`], or `Dyn` for a controller of more
+/// than [`CONTROLLER_STATES`] states.
+pub type LoopState<D> = OVector<f64, D>;
 
 /// Where T_M is in a closed-loop state (T_M1 follows).
 pub(crate) const THRUST: usize = PlantState::DIM;
 /// Where the controller states start in a closed-loop state.
 pub(crate) const CONTROLLER: usize = PlantState::DIM + 2;
 
-/// Everything the right-hand side computes at one point.
+/// Everything the right-hand side computes at one point besides d(state)/dt.
 #[derive(Debug, Clone, Copy)]
 pub struct Evaluated {
-    /// d(state)/dt.
-    pub derivative: ClosedLoopState,
     /// The controller's evaluation.
     pub evaluation: Evaluation,
     /// The extended input the plant receives.
@@ -86,26 +91,61 @@ pub struct TimeSample {
     disturbance: (Vec3, Vec3),
 }
 
-/// Splits a closed-loop state.
-pub fn unpack(y: &ClosedLoopState) -> (Measurement, ControllerState) {
-    let plant = PlantState::from_slice(&y.as_slice()[..PlantState::DIM]);
-    let thrust = ThrustState {
-        thrust_n: y[THRUST],
-        thrust_rate_n_s: y[THRUST + 1],
-    };
-    let controller: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(CONTROLLER).into_owned();
-    (Measurement { plant, thrust }, controller)
+/// Splits a closed-loop state: the measurement and every controller state it has room for.
+pub fn unpack<D: Dim>(y: &LoopState<D>) -> (Measurement, &[f64])
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let y = y.as_slice();
+    (measurement_of(y), &y[CONTROLLER..])
 }
 
-/// Joins plant, thrust and controller states.
-pub fn pack(m: &Measurement, c: &ControllerState) -> ClosedLoopState {
-    let mut y = ClosedLoopState::zeros();
-    m.plant.write_to(&mut y.as_mut_slice()[..PlantState::DIM]);
+/// The plant and thrust states at the start of a closed-loop state.
+fn measurement_of(y: &[f64]) -> Measurement {
+    Measurement {
+        plant: PlantState::from_slice(&y[..PlantState::DIM]),
+        thrust: ThrustState {
+            thrust_n: y[THRUST],
+            thrust_rate_n_s: y[THRUST + 1],
+        },
+    }
+}
+
+/// Writes `m` at the start of a closed-loop state (or its derivative).
+fn write_measurement(m: &Measurement, y: &mut [f64]) {
+    m.plant.write_to(&mut y[..PlantState::DIM]);
     y[THRUST] = m.thrust.thrust_n;
     y[THRUST + 1] = m.thrust.thrust_rate_n_s;
-    y.fixed_rows_mut::<CONTROLLER_STATES>(CONTROLLER)
-        .copy_from(c);
+}
+
+/// A zero vector of `y`'s dimension.
+#[inline(always)]
+fn zeros_like<D: Dim>(y: &LoopState<D>) -> LoopState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    LoopState::zeros_generic(y.shape_generic().0, Const::<1>)
+}
+
+/// Joins plant, thrust and controller states into a fixed-size state (`c` at most
+/// [`CONTROLLER_STATES`] long; the rest zero).
+pub fn pack(m: &Measurement, c: &[f64]) -> ClosedLoopState {
+    let mut y = ClosedLoopState::zeros();
+    write_measurement(m, y.as_mut_slice());
+    y.as_mut_slice()[CONTROLLER..CONTROLLER + c.len()].copy_from_slice(c);
     y
+}
+
+/// The first [`CLOSED_LOOP_STATES`] values of `y` (zero beyond its end): what a log sample
+/// keeps of a closed-loop state of any dimension.
+pub fn fixed_part<D: Dim>(y: &LoopState<D>) -> ClosedLoopState
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut fixed = ClosedLoopState::from([0.0; CLOSED_LOOP_STATES]);
+    let n = y.len().min(CLOSED_LOOP_STATES);
+    fixed.as_mut_slice()[..n].copy_from_slice(&y.as_slice()[..n]);
+    fixed
 }
 
 impl<'a> ClosedLoop<'a> {
@@ -162,7 +202,10 @@ impl<'a> ClosedLoop<'a> {
 
     /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
     /// interval whose grid point it passed (within a millionth of an interval).
-    pub fn reached(&self, t_s: f64, y: &ClosedLoopState) {
+    pub fn reached<D: Dim>(&self, t_s: f64, y: &LoopState<D>)
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         self.reached_with(t_s, || {
             PlantState::from_slice(&y.as_slice()[..PlantState::DIM])
         });
@@ -216,108 +259,157 @@ impl<'a> ClosedLoop<'a> {
         &self.time_disturbance
     }
 
-    /// The closed-loop state at `t_s` from the plant's initial state (controller initialised).
+    /// The closed-loop state at `t_s` from the plant's initial state (controller
+    /// initialised), fixed-size: for a controller of at most [`CONTROLLER_STATES`] states.
     pub fn initial_state(
         &self,
         t_s: f64,
         measurement: &Measurement,
     ) -> Result<ClosedLoopState, StopCause> {
+        self.initial_state_in(Const::<CLOSED_LOOP_STATES>, t_s, measurement)
+    }
+
+    /// The dimension of the closed-loop state this controller flies on: 14 plus its states.
+    pub fn dimension(&self) -> usize {
+        CONTROLLER + self.controller.states()
+    }
+
+    /// [`ClosedLoop::initial_state`] of dimension `dim` (at least [`ClosedLoop::dimension`]).
+    pub fn initial_state_in<D: Dim>(
+        &self,
+        dim: D,
+        t_s: f64,
+        measurement: &Measurement,
+    ) -> Result<LoopState<D>, StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
+        let mut y = LoopState::zeros_generic(dim, Const::<1>);
+        let n = self.room(y.len())?;
         let reference = self.reference.sample(t_s);
-        let c = self
-            .controller
-            .initial_state(t_s, measurement, &reference)
+        let state = &mut y.as_mut_slice()[CONTROLLER..CONTROLLER + n];
+        self.controller
+            .initial_state(t_s, measurement, &reference, state)
             .map_err(StopCause::Controller)?;
         if let Some((wind, spec)) = self.in_loop_turbulence() {
             // The filters start from their stationary distribution; the airspeed in their
             // time constants is taken against the wind without turbulence.
             let p = &measurement.plant;
-            let air = wind.air_at(t_s, &p.position_m, &p.velocity_m_s, &Vec3::zeros());
+            let still = Vec3::new(0.0, 0.0, 0.0);
+            let air = wind.air_at(t_s, &p.position_m, &p.velocity_m_s, &still);
             *self.turbulence.borrow_mut() =
                 Some(DrydenField::start(spec, air.altitude_m, air.airspeed_m_s));
         }
-        Ok(pack(measurement, &c))
+        write_measurement(measurement, y.as_mut_slice());
+        Ok(y)
     }
 
-    /// The right-hand side at (`t_s`, `y`). `hold` is the command held by a sampled-data
-    /// controller; `None` applies the command computed now (continuous-time control) or, for
-    /// a discrete-time controller, the one it holds in its state. The controller reads the
-    /// state plus the sensors' constant bias.
-    pub fn evaluate(
+    /// The controller's number of states, if a closed-loop state of `len` values holds them.
+    #[inline(always)]
+    fn room(&self, len: usize) -> Result<usize, StopCause> {
+        let n = self.controller.states();
+        if CONTROLLER + n > len {
+            return Err(StopCause::Integrator(format!(
+                "{} declares {n} states; this closed-loop state holds {}",
+                self.controller.name(),
+                len.saturating_sub(CONTROLLER)
+            )));
+        }
+        Ok(n)
+    }
+
+    /// The right-hand side at (`t_s`, `y`): d(state)/dt and what was computed on the way.
+    /// `hold` is the command held by a sampled-data controller; `None` applies the command
+    /// computed now (continuous-time control) or, for a discrete-time controller, the one
+    /// it holds in its state. The controller reads the state plus the sensors' constant bias.
+    pub fn evaluate<D: Dim>(
         &self,
         t_s: f64,
-        y: &ClosedLoopState,
+        y: &LoopState<D>,
         hold: Option<&Command>,
-    ) -> Result<Evaluated, StopCause> {
+    ) -> Result<(LoopState<D>, Evaluated), StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         let bias = self.sensors.map(|s| s.bias);
         self.evaluate_with(t_s, y, hold, bias.as_ref())
     }
 
     /// [`ClosedLoop::evaluate`] with the controller reading the state plus `sensor_offset`.
-    pub fn evaluate_with(
+    pub fn evaluate_with<D: Dim>(
         &self,
         t_s: f64,
-        y: &ClosedLoopState,
+        y: &LoopState<D>,
         hold: Option<&Command>,
         sensor_offset: Option<&PlantState>,
-    ) -> Result<Evaluated, StopCause> {
+    ) -> Result<(LoopState<D>, Evaluated), StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         let point = self.point(t_s, y, sensor_offset)?;
-        let evaluate = |applied: Option<&ExtendedInput>| {
+        let mut dy = zeros_like(y);
+        let ds = &mut dy.as_mut_slice()[CONTROLLER..CONTROLLER + point.controller.len()];
+        let evaluate = |applied: Option<&ExtendedInput>, ds: &mut [f64]| {
             self.controller
                 .evaluate(
                     t_s,
                     &point.measured,
                     &point.time.reference,
-                    &point.controller,
+                    point.controller,
                     applied,
+                    ds,
                 )
                 .map_err(StopCause::Controller)
         };
-        let (mut evaluation, commanded, actuation) = match self.held(&point, hold)? {
+        let (evaluation, commanded, actuation) = match self.held(&point, hold)? {
             Some(Command::Extended(e)) => {
-                let evaluation = evaluate(Some(&e))?;
+                let evaluation = evaluate(Some(&e), ds)?;
                 (evaluation, e, self.actuate_extended(&point, &e)?)
             }
             Some(Command::Rotor(r)) => {
                 let actuation = self.actuate_rotor(&point, &r);
-                let mut evaluation = evaluate(Some(&actuation.applied))?;
+                let mut evaluation = evaluate(Some(&actuation.applied), ds)?;
                 evaluation.command = actuation.applied;
                 (evaluation, actuation.applied, actuation)
             }
             None => {
-                let evaluation = evaluate(None)?;
+                let evaluation = evaluate(None, ds)?;
                 let actuation = self.actuate_extended(&point, &evaluation.command)?;
                 (evaluation, evaluation.command, actuation)
             }
         };
         if self.is_discrete() {
-            evaluation.state_derivative = ControllerState::zeros();
-        } else if let Some(d) = self.observer_correction(&point, &commanded, &actuation)? {
-            evaluation.state_derivative = d;
+            ds.fill(0.0);
+        } else {
+            self.observer_correction(&point, &commanded, &actuation, ds)?;
         }
-        let (derivative, d1_m_s2, d2_n_m) =
-            self.plant_side(&point, &actuation, &evaluation.state_derivative, None);
-        Ok(Evaluated {
-            derivative,
+        let (d1_m_s2, d2_n_m) = self.plant_side(&point, &actuation, None, dy.as_mut_slice());
+        let evaluated = Evaluated {
             evaluation,
             applied: actuation.applied,
             rotor: actuation.rotor,
             reference: point.time.reference,
             d1_m_s2,
             d2_n_m,
-        })
+        };
+        Ok((dy, evaluated))
     }
 
     /// d(state)/dt and the command in force (`hold` when given), equal bit for bit to
     /// [`ClosedLoop::evaluate_with`]'s: the integrators' hot path (no telemetry; a held
     /// stage computes no control law, a discrete-time controller's none at all).
-    pub fn derivative(
+    pub fn derivative<D: Dim>(
         &self,
         t_s: f64,
-        y: &ClosedLoopState,
+        y: &LoopState<D>,
         hold: Option<&Command>,
         sensor_offset: Option<&PlantState>,
-    ) -> Result<(ClosedLoopState, Command), StopCause> {
+    ) -> Result<(LoopState<D>, Command), StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
         let point = self.point(t_s, y, sensor_offset)?;
+        let mut dy = zeros_like(y);
         if self.is_discrete() {
             // Its states are constant between samples; the plant flies the held command.
             let command = self.held(&point, hold)?.ok_or_else(no_held_command)?;
@@ -325,39 +417,36 @@ impl<'a> ClosedLoop<'a> {
                 Command::Extended(e) => self.actuate_extended(&point, e)?,
                 Command::Rotor(r) => self.actuate_rotor(&point, r),
             };
-            let zero = ControllerState::zeros();
-            let derivative = self.plant_side(&point, &actuation, &zero, None).0;
-            return Ok((derivative, command));
+            self.plant_side(&point, &actuation, None, dy.as_mut_slice());
+            return Ok((dy, command));
         }
         let extended = match hold {
             Some(Command::Extended(e)) => Some(e),
             Some(Command::Rotor(_)) => return Err(rotor_hold_of_continuous()),
             None => None,
         };
+        let ds = &mut dy.as_mut_slice()[CONTROLLER..CONTROLLER + point.controller.len()];
         let stage = self
             .controller
             .stage(
                 t_s,
                 &point.measured,
                 &point.time.reference,
-                &point.controller,
+                point.controller,
                 extended,
+                ds,
             )
             .map_err(StopCause::Controller)?;
         let actuation = self.actuate_extended(&point, &stage.command)?;
-        let state_derivative = self
-            .observer_correction(&point, &stage.command, &actuation)?
-            .unwrap_or(stage.state_derivative);
+        self.observer_correction(&point, &stage.command, &actuation, ds)?;
         // With ideal sensors the controller read the true attitude: reuse its trigonometry.
         let attitude = if sensor_offset.is_none() {
             stage.attitude
         } else {
             None
         };
-        let derivative = self
-            .plant_side(&point, &actuation, &state_derivative, attitude.as_ref())
-            .0;
-        Ok((derivative, Command::Extended(stage.command)))
+        self.plant_side(&point, &actuation, attitude.as_ref(), dy.as_mut_slice());
+        Ok((dy, Command::Extended(stage.command)))
     }
 
     /// True for a discrete-time controller ([`Timing::Discrete`]).
@@ -368,34 +457,41 @@ impl<'a> ClosedLoop<'a> {
     /// A discrete-time controller's update at the controller sample (`t_s`, `y`): its new
     /// states written into `y`, and the command it holds from now (the controller reads
     /// the state plus `sensor_offset`).
-    pub fn sample_discrete(
+    pub fn sample_discrete<D: Dim>(
         &self,
         t_s: f64,
-        y: &mut ClosedLoopState,
+        y: &mut LoopState<D>,
         sensor_offset: Option<&PlantState>,
         period_s: f64,
-    ) -> Result<Command, StopCause> {
-        let next = {
+    ) -> Result<Command, StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
+        let mut next = zeros_like(y);
+        let n = {
             let point = self.point(t_s, y, sensor_offset)?;
+            let n = point.controller.len();
             self.controller
                 .update(
                     t_s,
                     &point.measured,
                     &point.time.reference,
-                    &point.controller,
+                    point.controller,
                     period_s,
+                    &mut next.as_mut_slice()[..n],
                 )
-                .map_err(StopCause::Controller)?
+                .map_err(StopCause::Controller)?;
+            n
         };
+        let next = &next.as_slice()[..n];
         if !next.iter().all(|v| v.is_finite()) {
             return Err(StopCause::NotFinite {
                 what: "controller state after its update",
             });
         }
-        y.fixed_rows_mut::<CONTROLLER_STATES>(CONTROLLER)
-            .copy_from(&next);
+        y.as_mut_slice()[CONTROLLER..CONTROLLER + n].copy_from_slice(next);
         self.controller
-            .held_command(&next)
+            .held_command(next)
             .ok_or_else(no_held_command)
     }
 
@@ -408,25 +504,30 @@ impl<'a> ClosedLoop<'a> {
             return Ok(None);
         }
         self.controller
-            .held_command(&point.controller)
+            .held_command(point.controller)
             .map(Some)
             .ok_or_else(no_held_command)
     }
 
     /// Checks and splits `y`, and gathers what the controller reads at `t_s`.
     #[inline(always)]
-    fn point(
+    fn point<'y, D: Dim>(
         &self,
         t_s: f64,
-        y: &ClosedLoopState,
+        y: &'y LoopState<D>,
         sensor_offset: Option<&PlantState>,
-    ) -> Result<Point<'_>, StopCause> {
-        if !y.as_slice().iter().all(|v| v.is_finite()) {
+    ) -> Result<Point<'_, 'y>, StopCause>
+    where
+        DefaultAllocator: Allocator<D>,
+    {
+        let y = y.as_slice();
+        if !y.iter().all(|v| v.is_finite()) {
             return Err(StopCause::NotFinite {
                 what: "closed-loop state",
             });
         }
-        let (m, controller) = unpack(y);
+        let n = self.room(y.len())?;
+        let m = measurement_of(y);
         if m.thrust.thrust_n <= 0.0 {
             return Err(StopCause::NonPositiveThrust {
                 thrust_n: m.thrust.thrust_n,
@@ -444,7 +545,7 @@ impl<'a> ClosedLoop<'a> {
             t_s,
             truth: m,
             measured,
-            controller,
+            controller: &y[CONTROLLER..CONTROLLER + n],
             time,
         })
     }
@@ -510,40 +611,43 @@ impl<'a> ClosedLoop<'a> {
         }
     }
 
-    /// The controller's state derivative again when told limits changed the input: the
-    /// observers integrate with the input the plant really receives.
+    /// The controller's state derivative again, into `ds`, when told limits changed the
+    /// input: the observers integrate with the input the plant really receives.
     #[inline(always)]
     fn observer_correction(
         &self,
         point: &Point,
         commanded: &ExtendedInput,
         actuation: &Actuation,
-    ) -> Result<Option<ControllerState>, StopCause> {
+        ds: &mut [f64],
+    ) -> Result<(), StopCause> {
         let told = self.actuators.is_some_and(|l| l.told);
         if !told || actuation.applied == *commanded {
-            return Ok(None);
+            return Ok(());
         }
+        ds.fill(0.0);
         self.controller
             .stage(
                 point.t_s,
                 &point.measured,
                 &point.time.reference,
-                &point.controller,
+                point.controller,
                 Some(&actuation.applied),
+                ds,
             )
-            .map(|s| Some(s.state_derivative))
+            .map(|_| ())
             .map_err(StopCause::Controller)
     }
 
-    /// The closed-loop derivative and the true (d1, d2).
+    /// The plant's and the thrust's derivatives into the start of `dy`; the true (d1, d2).
     #[inline(always)]
     fn plant_side(
         &self,
         point: &Point,
         actuation: &Actuation,
-        controller_derivative: &ControllerState,
         attitude: Option<&Attitude>,
-    ) -> (ClosedLoopState, Vec3, Vec3) {
+        dy: &mut [f64],
+    ) -> (Vec3, Vec3) {
         let m = &point.truth;
         let uvw = self.turbulence_uvw(point.t_s);
         let (d1, d2) =
@@ -556,14 +660,14 @@ impl<'a> ClosedLoop<'a> {
             None => plant_derivative(&self.plant, &m.plant, &actuation.rotor, &d1, &d2),
         };
         let dt = thrust_derivative(&m.thrust, actuation.applied.thrust_accel_n_s2);
-        let derivative = pack(
+        write_measurement(
             &Measurement {
                 plant: dp,
                 thrust: dt,
             },
-            controller_derivative,
+            dy,
         );
-        (derivative, d1, d2)
+        (d1, d2)
     }
 }
 
@@ -579,12 +683,13 @@ fn rotor_hold_of_continuous() -> StopCause {
     })
 }
 
-/// One point of the right-hand side: the true and measured states and the time signals.
-struct Point<'a> {
+/// One point of the right-hand side: the true and measured states, the controller's
+/// states and the time signals.
+struct Point<'a, 'y> {
     t_s: f64,
     truth: Measurement,
     measured: Measurement,
-    controller: ControllerState,
+    controller: &'y [f64],
     time: Ref<'a, TimeSample>,
 }
 

@@ -1,6 +1,6 @@
 //! The explicit Runge–Kutta method of Dormand and Prince, order 8 with the 5th- and 3rd-order
 //! error estimators ("DOP853", Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.10),
-//! on fixed-size vectors, allocation-free.
+//! on vectors of any dimension `D` (fixed-size ones allocation-free).
 //!
 //! Owned rather than taken from `ode_solvers` 0.6.2, whose Dop853 has c12 = 0 in its tableau
 //! (it must be 1: any time-dependent right-hand side gets an O(h) error estimate; helictl had
@@ -17,7 +17,7 @@
 // The coefficients are kept with the digits Hairer publishes.
 #![allow(clippy::excessive_precision)]
 
-use nalgebra::SVector;
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector};
 
 // Nodes c_i (c1 = 0, c12 = 1).
 const C2: f64 = 0.526001519587677318785587544488E-01;
@@ -159,11 +159,14 @@ pub enum Dop853Error<E> {
 
 /// A DOP853 integrator of ẏ = f(t, y) with its current state.
 #[derive(Debug, Clone)]
-pub struct Dop853<const N: usize> {
+pub struct Dop853<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     t_s: f64,
-    y: SVector<f64, N>,
+    y: OVector<f64, D>,
     /// f(t, y), when known (first same as last).
-    derivative: Option<SVector<f64, N>>,
+    derivative: Option<OVector<f64, D>>,
     /// The next step to try (0: choose one).
     h_s: f64,
     /// The last step was rejected (the next accepted one may not grow).
@@ -172,12 +175,15 @@ pub struct Dop853<const N: usize> {
     stats: Dop853Stats,
 }
 
-impl<const N: usize> Dop853<N> {
+impl<D: Dim> Dop853<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// Starts at (`t0_s`, `y0`). `initial_step_s` 0 lets the solver choose (Hairer's
     /// `hinit`, one extra evaluation).
     pub fn new(
         t0_s: f64,
-        y0: SVector<f64, N>,
+        y0: OVector<f64, D>,
         settings: Dop853Settings,
         initial_step_s: f64,
     ) -> Self {
@@ -198,7 +204,7 @@ impl<const N: usize> Dop853<N> {
     }
 
     /// Current state.
-    pub fn state(&self) -> &SVector<f64, N> {
+    pub fn state(&self) -> &OVector<f64, D> {
         &self.y
     }
 
@@ -217,7 +223,7 @@ impl<const N: usize> Dop853<N> {
     pub fn advance_to<E>(
         &mut self,
         t_end_s: f64,
-        f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+        f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
     ) -> Result<(), Dop853Error<E>> {
         self.advance_observing(t_end_s, f, |_, _| Ok(()))
     }
@@ -228,14 +234,14 @@ impl<const N: usize> Dop853<N> {
     pub fn advance_observing<E>(
         &mut self,
         t_end_s: f64,
-        mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
-        mut accepted: impl FnMut(f64, &SVector<f64, N>) -> Result<(), E>,
+        mut f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
+        mut accepted: impl FnMut(f64, &OVector<f64, D>) -> Result<(), E>,
     ) -> Result<(), Dop853Error<E>> {
-        let mut eval = |t: f64, y: &SVector<f64, N>, stats: &mut Dop853Stats| {
+        let mut eval = |t: f64, y: &OVector<f64, D>, stats: &mut Dop853Stats| {
             stats.evaluations += 1;
             f(t, y)
         };
-        let k1 = match self.derivative {
+        let mut k1 = match self.derivative.take() {
             Some(k) => k,
             None => match eval(self.t_s, &self.y, &mut self.stats) {
                 Ok(k) => k,
@@ -247,7 +253,7 @@ impl<const N: usize> Dop853<N> {
                 }
             },
         };
-        self.derivative = Some(k1);
+        self.derivative = Some(k1.clone());
         let span = t_end_s - self.t_s;
         if span <= 0.0 {
             return Ok(());
@@ -257,7 +263,6 @@ impl<const N: usize> Dop853<N> {
         }
         let mut last_failure: Option<E> = None;
         loop {
-            let k1 = self.derivative.unwrap_or(k1);
             if self.stats.accepted_steps + self.stats.rejected_steps >= self.settings.max_steps {
                 return Err(Dop853Error::MaxSteps {
                     t_s: self.t_s,
@@ -294,7 +299,8 @@ impl<const N: usize> Dop853<N> {
                         self.stats.accepted_steps += 1;
                         self.t_s = if last { t_end_s } else { self.t_s + h };
                         self.y = y_new;
-                        self.derivative = Some(k_new);
+                        self.derivative = Some(k_new.clone());
+                        k1 = k_new;
                         let mut h_new = h / ratio;
                         if self.rejected_last {
                             h_new = h_new.min(h);
@@ -326,8 +332,8 @@ impl<const N: usize> Dop853<N> {
     fn initial_step<E>(
         &mut self,
         span: f64,
-        f0: &SVector<f64, N>,
-        eval: &mut impl FnMut(f64, &SVector<f64, N>, &mut Dop853Stats) -> Result<SVector<f64, N>, E>,
+        f0: &OVector<f64, D>,
+        eval: &mut impl FnMut(f64, &OVector<f64, D>, &mut Dop853Stats) -> Result<OVector<f64, D>, E>,
     ) -> f64 {
         let s = &self.settings;
         let scale = self.y.map(|v| s.atol + s.rtol * v.abs());
@@ -339,7 +345,7 @@ impl<const N: usize> Dop853<N> {
             (dny / dnf).sqrt() * 0.01
         };
         h = h.min(span);
-        let y1 = self.y + f0 * h;
+        let y1 = &self.y + f0 * h;
         let der2 = match eval(self.t_s + h, &y1, &mut self.stats) {
             Ok(f1) => (f1 - f0).component_div(&scale).norm() / h,
             Err(_) => return h * 1e-3,
@@ -359,86 +365,100 @@ impl<const N: usize> Dop853<N> {
     fn step<E>(
         &mut self,
         h: f64,
-        k1: &SVector<f64, N>,
-        eval: &mut impl FnMut(f64, &SVector<f64, N>, &mut Dop853Stats) -> Result<SVector<f64, N>, E>,
-    ) -> Result<(SVector<f64, N>, f64, SVector<f64, N>), E> {
+        k1: &OVector<f64, D>,
+        eval: &mut impl FnMut(f64, &OVector<f64, D>, &mut Dop853Stats) -> Result<OVector<f64, D>, E>,
+    ) -> Result<(OVector<f64, D>, f64, OVector<f64, D>), E> {
         let (t, y) = (self.t_s, &self.y);
         let st = &mut self.stats;
         let k2 = eval(t + C2 * h, &(y + k1 * (h * A21)), st)?;
-        let k3 = eval(t + C3 * h, &(y + (k1 * A31 + k2 * A32) * h), st)?;
-        let k4 = eval(t + C4 * h, &(y + (k1 * A41 + k3 * A43) * h), st)?;
-        let k5 = eval(t + C5 * h, &(y + (k1 * A51 + k3 * A53 + k4 * A54) * h), st)?;
-        let k6 = eval(t + C6 * h, &(y + (k1 * A61 + k4 * A64 + k5 * A65) * h), st)?;
+        let k3 = eval(t + C3 * h, &(y + (k1 * A31 + &k2 * A32) * h), st)?;
+        let k4 = eval(t + C4 * h, &(y + (k1 * A41 + &k3 * A43) * h), st)?;
+        let k5 = eval(
+            t + C5 * h,
+            &(y + (k1 * A51 + &k3 * A53 + &k4 * A54) * h),
+            st,
+        )?;
+        let k6 = eval(
+            t + C6 * h,
+            &(y + (k1 * A61 + &k4 * A64 + &k5 * A65) * h),
+            st,
+        )?;
         let k7 = eval(
             t + C7 * h,
-            &(y + (k1 * A71 + k4 * A74 + k5 * A75 + k6 * A76) * h),
+            &(y + (k1 * A71 + &k4 * A74 + &k5 * A75 + &k6 * A76) * h),
             st,
         )?;
         let k8 = eval(
             t + C8 * h,
-            &(y + (k1 * A81 + k4 * A84 + k5 * A85 + k6 * A86 + k7 * A87) * h),
+            &(y + (k1 * A81 + &k4 * A84 + &k5 * A85 + &k6 * A86 + &k7 * A87) * h),
             st,
         )?;
         let k9 = eval(
             t + C9 * h,
-            &(y + (k1 * A91 + k4 * A94 + k5 * A95 + k6 * A96 + k7 * A97 + k8 * A98) * h),
+            &(y + (k1 * A91 + &k4 * A94 + &k5 * A95 + &k6 * A96 + &k7 * A97 + &k8 * A98) * h),
             st,
         )?;
         let k10 = eval(
             t + C10 * h,
             &(y + (k1 * A101
-                + k4 * A104
-                + k5 * A105
-                + k6 * A106
-                + k7 * A107
-                + k8 * A108
-                + k9 * A109)
+                + &k4 * A104
+                + &k5 * A105
+                + &k6 * A106
+                + &k7 * A107
+                + &k8 * A108
+                + &k9 * A109)
                 * h),
             st,
         )?;
         let k11 = eval(
             t + C11 * h,
             &(y + (k1 * A111
-                + k4 * A114
-                + k5 * A115
-                + k6 * A116
-                + k7 * A117
-                + k8 * A118
-                + k9 * A119
-                + k10 * A1110)
+                + &k4 * A114
+                + &k5 * A115
+                + &k6 * A116
+                + &k7 * A117
+                + &k8 * A118
+                + &k9 * A119
+                + &k10 * A1110)
                 * h),
             st,
         )?;
         let k12 = eval(
             t + h,
             &(y + (k1 * A121
-                + k4 * A124
-                + k5 * A125
-                + k6 * A126
-                + k7 * A127
-                + k8 * A128
-                + k9 * A129
-                + k10 * A1210
-                + k11 * A1211)
+                + &k4 * A124
+                + &k5 * A125
+                + &k6 * A126
+                + &k7 * A127
+                + &k8 * A128
+                + &k9 * A129
+                + &k10 * A1210
+                + &k11 * A1211)
                 * h),
             st,
         )?;
-        let increment =
-            k1 * B1 + k6 * B6 + k7 * B7 + k8 * B8 + k9 * B9 + k10 * B10 + k11 * B11 + k12 * B12;
-        let y_new = y + increment * h;
+        let increment = k1 * B1
+            + &k6 * B6
+            + &k7 * B7
+            + &k8 * B8
+            + &k9 * B9
+            + &k10 * B10
+            + &k11 * B11
+            + &k12 * B12;
+        let y_new = y + &increment * h;
         // Hairer's combined 5th/3rd-order error estimate.
         let e5 = k1 * ER1
-            + k6 * ER6
-            + k7 * ER7
-            + k8 * ER8
-            + k9 * ER9
-            + k10 * ER10
-            + k11 * ER11
-            + k12 * ER12;
-        let e3 = increment - k1 * BHH1 - k9 * BHH2 - k12 * BHH3;
+            + &k6 * ER6
+            + &k7 * ER7
+            + &k8 * ER8
+            + &k9 * ER9
+            + &k10 * ER10
+            + &k11 * ER11
+            + &k12 * ER12;
+        let e3 = increment - k1 * BHH1 - &k9 * BHH2 - &k12 * BHH3;
         let s = &self.settings;
         let (mut err5, mut err3) = (0.0, 0.0);
-        for i in 0..N {
+        for i in 0..y.len() {
             let scale = s.atol + s.rtol * y[i].abs().max(y_new[i].abs());
             err5 += (e5[i] / scale) * (e5[i] / scale);
             err3 += (e3[i] / scale) * (e3[i] / scale);
@@ -447,7 +467,7 @@ impl<const N: usize> Dop853<N> {
         if denominator <= 0.0 {
             denominator = 1.0;
         }
-        let error_norm = h.abs() * err5 * (1.0 / (denominator * N as f64)).sqrt();
+        let error_norm = h.abs() * err5 * (1.0 / (denominator * y.len() as f64)).sqrt();
         let k_new = eval(t + h, &y_new, st)?;
         Ok((y_new, error_norm, k_new))
     }

@@ -1,38 +1,45 @@
-//! The classical fixed-step fourth-order Runge–Kutta method, on fixed-size vectors.
-//!
-//! Allocation-free; the right-hand side may fail, which ends the step with its error.
+//! The classical fixed-step fourth-order Runge–Kutta method, on vectors of any dimension `D`:
+//! fixed-size (`Const<N>`, allocation-free) or sized at run time (`Dyn`, a closed loop with a
+//! controller of many states). The right-hand side may fail, which ends the step with its
+//! error.
 
-use nalgebra::SVector;
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector};
 
 /// One RK4 step of size `h_s` from (`t_s`, `y`) for ẏ = f(t, y).
-pub fn rk4_step<const N: usize, E>(
+pub fn rk4_step<D: Dim, E>(
     t_s: f64,
-    y: &SVector<f64, N>,
+    y: &OVector<f64, D>,
     h_s: f64,
-    f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
-) -> Result<SVector<f64, N>, E> {
+    f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
+) -> Result<OVector<f64, D>, E>
+where
+    DefaultAllocator: Allocator<D>,
+{
     rk4_step_between(t_s, t_s + h_s, y, None, f)
 }
 
 /// One RK4 step from `t0_s` to exactly `t1_s` (the last stage is evaluated at `t1_s` itself,
 /// so a caller stepping on a grid meets the same time values again), optionally with the
 /// first stage `k1 = f(t0, y)` already known.
-pub fn rk4_step_between<const N: usize, E>(
+pub fn rk4_step_between<D: Dim, E>(
     t0_s: f64,
     t1_s: f64,
-    y: &SVector<f64, N>,
-    k1: Option<&SVector<f64, N>>,
-    mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
-) -> Result<SVector<f64, N>, E> {
+    y: &OVector<f64, D>,
+    k1: Option<&OVector<f64, D>>,
+    mut f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
+) -> Result<OVector<f64, D>, E>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let h = t1_s - t0_s;
     let k1 = match k1 {
-        Some(k) => *k,
+        Some(k) => k.clone(),
         None => f(t0_s, y)?,
     };
     let mid = t0_s + 0.5 * h;
-    let k2 = f(mid, &(y + k1 * (0.5 * h)))?;
-    let k3 = f(mid, &(y + k2 * (0.5 * h)))?;
-    let k4 = f(t1_s, &(y + k3 * h))?;
+    let k2 = f(mid, &(y + &k1 * (0.5 * h)))?;
+    let k3 = f(mid, &(y + &k2 * (0.5 * h)))?;
+    let k4 = f(t1_s, &(y + &k3 * h))?;
     Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0))
 }
 

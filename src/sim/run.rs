@@ -16,13 +16,15 @@
 //! [`RunStatus`] says when and why.
 
 use super::closed_loop::Evaluated;
+use super::closed_loop::{fixed_part, LoopState};
 use super::digital::SensorNoise;
 use super::dop853::{Dop853, Dop853Error, Dop853Settings};
 use super::rk4::rk4_step_between;
-use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause};
+use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::{Command, Measurement};
 use crate::linearization::ExtendedInput;
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
+use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 
 /// Which integrator and, for RK4, which control timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,7 +128,8 @@ pub struct LogSample {
     /// A row of the log (a point of the output grid); `false` at the integrator's other
     /// points, which metrics read and the time series leaves out.
     pub row: bool,
-    /// The closed-loop state.
+    /// The closed-loop state: the plant, the thrust extension and the controller's states
+    /// (the first [`crate::control::CONTROLLER_STATES`] of a controller that declares more).
     pub state: ClosedLoopState,
     /// Everything the right-hand side computed there.
     pub evaluated: Evaluated,
@@ -151,27 +154,33 @@ pub struct RunResult {
     pub steps: u64,
 }
 
-pub(super) fn log_sample(
+pub(super) fn log_sample<D: Dim>(
     cl: &ClosedLoop,
     t_s: f64,
-    y: &ClosedLoopState,
+    y: &LoopState<D>,
     hold: Option<&Command>,
     sensor_offset: Option<&crate::model::PlantState>,
     row: bool,
-) -> Result<LogSample, StopCause> {
-    let evaluated = cl.evaluate_with(t_s, y, hold, sensor_offset)?;
+) -> Result<LogSample, StopCause>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let (_, evaluated) = cl.evaluate_with(t_s, y, hold, sensor_offset)?;
     Ok(logged(cl, t_s, y, evaluated, row))
 }
 
 /// The sample of `evaluated` (what `ClosedLoop::evaluate_with` gives at (`t_s`, `y`)):
 /// with V of Eq. (37).
-pub(super) fn logged(
+pub(super) fn logged<D: Dim>(
     cl: &ClosedLoop,
     t_s: f64,
-    y: &ClosedLoopState,
+    y: &LoopState<D>,
     evaluated: Evaluated,
     row: bool,
-) -> LogSample {
+) -> LogSample
+where
+    DefaultAllocator: Allocator<D>,
+{
     let tel = &evaluated.evaluation.telemetry;
     let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
     let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
@@ -185,7 +194,7 @@ pub(super) fn logged(
         air: cl
             .disturbance()
             .air_at(t_s, &plant, &cl.turbulence_uvw(t_s)),
-        state: *y,
+        state: fixed_part(y),
         evaluated,
         lyapunov,
     }
@@ -194,8 +203,11 @@ pub(super) fn logged(
 /// The constrained error nearest its barrier at (`t_s`, `y`), as "e4[z] at 99.97 % of kb":
 /// a barrier approached so closely that the weights C = 1/(kb² − e²) make the right-hand
 /// side too stiff to integrate explains a step-size underflow.
-fn closest_barrier(cl: &ClosedLoop, t_s: f64, y: &ClosedLoopState) -> Option<String> {
-    let e = cl.evaluate(t_s, y, None).ok()?;
+fn closest_barrier<D: Dim>(cl: &ClosedLoop, t_s: f64, y: &LoopState<D>) -> Option<String>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let (_, e) = cl.evaluate(t_s, y, None).ok()?;
     let usage = e.evaluation.telemetry.usage.to_array();
     let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
     let (name, _) = crate::control::layout::error_label(i);
@@ -333,11 +345,70 @@ fn simulate_on(
         result.status = RunStatus::Stopped { t_s: 0.0, cause };
         return result;
     }
-    let y0 = match cl.initial_state(0.0, initial) {
+    if cl.dimension() <= CLOSED_LOOP_STATES {
+        let fixed = Const::<CLOSED_LOOP_STATES>;
+        let one_lane = matches!(settings.integrator, Integrator::Dop853 { .. })
+            .then_some(())
+            .filter(|()| lane_kernel)
+            .and_then(|()| cl.controller.real_law())
+            .and_then(|controller| {
+                super::lanes::OneLane::new(super::lanes::LaneRun {
+                    closed_loop: cl,
+                    controller,
+                    initial,
+                })
+            });
+        let lane = one_lane
+            .as_ref()
+            .map(|lane| move |t: f64, y: &ClosedLoopState| lane.derivative(t, y));
+        let lane = lane
+            .as_ref()
+            .map(|f| f as &Rhs<'_, Const<CLOSED_LOOP_STATES>>);
+        fly(
+            cl,
+            fixed,
+            initial,
+            settings,
+            (points, sink),
+            lane,
+            &mut result,
+        );
+    } else {
+        let sized = Dyn(cl.dimension());
+        fly(
+            cl,
+            sized,
+            initial,
+            settings,
+            (points, sink),
+            None,
+            &mut result,
+        );
+    }
+    result
+}
+
+/// A right-hand side in place of [`ClosedLoop::derivative`] (the lane kernel's, on one lane).
+type Rhs<'a, D> = dyn Fn(f64, &LoopState<D>) -> Result<LoopState<D>, StopCause> + 'a;
+
+/// The run on a closed-loop state of dimension `dim`, by the settings' integrator (Dop853's
+/// right-hand side `lane` when given).
+fn fly<D: Dim>(
+    cl: &ClosedLoop,
+    dim: D,
+    initial: &Measurement,
+    settings: &SimulationSettings,
+    (points, sink): (Points, &mut Sink),
+    lane: Option<&Rhs<'_, D>>,
+    result: &mut RunResult,
+) where
+    DefaultAllocator: Allocator<D>,
+{
+    let y0 = match cl.initial_state_in(dim, 0.0, initial) {
         Ok(y) => y,
         Err(cause) => {
             result.status = RunStatus::Stopped { t_s: 0.0, cause };
-            return result;
+            return;
         }
     };
     match settings.integrator {
@@ -351,55 +422,46 @@ fn simulate_on(
             settings,
             (step_s, controller_period_steps, delay_samples),
             points,
-            &mut result,
+            result,
             sink,
         ),
         Integrator::Dop853 {
             rtol,
             atol,
             max_steps,
-        } => {
-            let one_lane = lane_kernel
-                .then(|| cl.controller.real_law())
-                .flatten()
-                .and_then(|controller| {
-                    super::lanes::OneLane::new(super::lanes::LaneRun {
-                        closed_loop: cl,
-                        controller,
-                        initial,
-                    })
-                });
-            run_dop853(
-                cl,
-                y0,
-                settings,
-                (rtol, atol, max_steps),
-                one_lane,
-                points,
-                &mut result,
-                sink,
-            )
-        }
+        } => run_dop853(
+            cl,
+            y0,
+            settings,
+            (rtol, atol, max_steps),
+            lane,
+            points,
+            result,
+            sink,
+        ),
     }
-    result
 }
 
 /// The command computed at a controller sample and, for a continuous-time controller, the
 /// evaluation that computed it (the point's own when that command is applied at once). A
 /// discrete-time controller's update changes its states in `y`.
-fn sample_command(
+#[allow(clippy::type_complexity)]
+fn sample_command<D: Dim>(
     cl: &ClosedLoop,
     t_s: f64,
-    y: &mut ClosedLoopState,
+    y: &mut LoopState<D>,
     offset: Option<&crate::model::PlantState>,
     period_s: f64,
-) -> Result<(Command, Option<Evaluated>), StopCause> {
+) -> Result<(Command, Option<(LoopState<D>, Evaluated)>), StopCause>
+where
+    DefaultAllocator: Allocator<D>,
+{
     if cl.is_discrete() {
         return Ok((cl.sample_discrete(t_s, y, offset, period_s)?, None));
     }
     let evaluated = cl.evaluate_with(t_s, y, None, offset)?;
     Ok((
-        Command::Extended(evaluated.evaluation.command),
+        Command::Extended(evaluated.1.evaluation.command),
         Some(evaluated),
     ))
 }
@@ -409,7 +471,7 @@ fn sample_command(
 /// at this sample's T_M and back. Also whether the limits changed it.
 pub(super) fn slew(
     cl: &ClosedLoop,
-    y: &ClosedLoopState,
+    y: &[f64],
     previous_rotor: &mut Option<crate::model::RotorInputs>,
     next: Command,
     period_s: f64,
@@ -442,15 +504,17 @@ pub const MAX_DELAY_SAMPLES: u32 = 16;
 
 /// Sampled-data (or plain) RK4 with step `h`, a controller `period` in steps and a `delay`
 /// in samples.
-fn run_rk4(
+fn run_rk4<D: Dim>(
     cl: &ClosedLoop,
-    mut y: ClosedLoopState,
+    mut y: LoopState<D>,
     settings: &SimulationSettings,
     (h, period, delay): (f64, Option<u32>, u32),
     points: Points,
     result: &mut RunResult,
     sink: &mut Sink,
-) {
+) where
+    DefaultAllocator: Allocator<D>,
+{
     let n_steps = (settings.horizon_s / h).round() as u64;
     let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
     let mut hold: Option<Command> = None;
@@ -466,7 +530,7 @@ fn run_rk4(
         let t = k as f64 * h;
         // The closed loop at (t, y) as the plant flies it: the sample for the sink and the
         // first RK4 stage of the step from here.
-        let mut here: Option<Evaluated> = None;
+        let mut here: Option<(LoopState<D>, Evaluated)> = None;
         if let Some(p) = period.filter(|p| k % u64::from(*p) == 0) {
             if let Some(n) = noise.as_mut() {
                 offset = Some(n.next_offset());
@@ -478,7 +542,13 @@ fn run_rk4(
                     let slot = samples_taken % pending.len();
                     pending[slot] = command;
                     let due = samples_taken.saturating_sub(delay) % pending.len();
-                    let (next, slewed) = slew(cl, &y, &mut previous_rotor, pending[due], period_s);
+                    let (next, slewed) = slew(
+                        cl,
+                        y.as_slice(),
+                        &mut previous_rotor,
+                        pending[due],
+                        period_s,
+                    );
                     hold = Some(next);
                     samples_taken += 1;
                     if delay == 0 && !slewed {
@@ -495,11 +565,11 @@ fn run_rk4(
         let wanted = points.wants(row);
         // The first stage of the step from here, and the sample when the sink wants it.
         let first = match here {
-            Some(evaluated) => Ok((evaluated.derivative, Some(evaluated))),
+            Some((derivative, evaluated)) => Ok((derivative, Some(evaluated))),
             None if wanted => {
                 evaluations += 1;
                 cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref())
-                    .map(|e| (e.derivative, Some(e)))
+                    .map(|(derivative, e)| (derivative, Some(e)))
             }
             None => {
                 evaluations += 1;
@@ -549,16 +619,18 @@ fn run_rk4(
 /// Dop853 with tolerances `rtol`, `atol` and at most `max_steps` steps, landing on every
 /// output time (and every grid point of in-loop turbulence).
 #[allow(clippy::too_many_arguments)]
-fn run_dop853(
+fn run_dop853<D: Dim>(
     cl: &ClosedLoop,
-    y0: ClosedLoopState,
+    y0: LoopState<D>,
     settings: &SimulationSettings,
     (rtol, atol, max_steps): (f64, f64, u32),
-    one_lane: Option<super::lanes::OneLane>,
+    lane: Option<&Rhs<'_, D>>,
     points: Points,
     result: &mut RunResult,
     sink: &mut Sink,
-) {
+) where
+    DefaultAllocator: Allocator<D>,
+{
     // One integration over the horizon that lands exactly on every output time (no dense
     // output, no restarts: the last derivative and the step size carry over).
     let bias = cl.sensors.map(|s| s.bias);
@@ -583,20 +655,20 @@ fn run_dop853(
                     cl,
                     &mut solver,
                     target,
-                    one_lane.as_ref(),
+                    lane,
                     &bias,
                     (points, &mut *sink),
                     result,
                 )?;
-                let y = *solver.state();
+                let y = solver.state();
                 if grid && points.wants(false) {
-                    let sample = log_sample(cl, target, &y, None, bias.as_ref(), false)
+                    let sample = log_sample(cl, target, y, None, bias.as_ref(), false)
                         .map_err(|cause| (target, cause))?;
                     if sink(&sample).is_break() {
                         return Err((target, StopCause::Aborted));
                     }
                 }
-                cl.reached(target, &y);
+                cl.reached(target, y);
                 Ok(())
             };
             // In-loop turbulence: land on every grid point of its noise before `t` (the
@@ -633,16 +705,19 @@ fn run_dop853(
 /// Advances `solver` to `target`, handing every accepted point before it to `sink` (not
 /// rows); the failure, with its time.
 #[allow(clippy::too_many_arguments)]
-fn advance_dop853(
+fn advance_dop853<D: Dim>(
     cl: &ClosedLoop,
-    solver: &mut Dop853<{ super::CLOSED_LOOP_STATES }>,
+    solver: &mut Dop853<D>,
     target: f64,
-    one_lane: Option<&super::lanes::OneLane>,
+    lane: Option<&Rhs<'_, D>>,
     bias: &Option<crate::model::PlantState>,
     (points, sink): (Points, &mut Sink),
     result: &mut RunResult,
-) -> Result<(), (f64, StopCause)> {
-    let mut point = |t: f64, y: &ClosedLoopState| -> Result<(), StopCause> {
+) -> Result<(), (f64, StopCause)>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut point = |t: f64, y: &LoopState<D>| -> Result<(), StopCause> {
         if !points.wants(false) {
             return Ok(());
         }
@@ -654,8 +729,8 @@ fn advance_dop853(
     };
     let advanced = solver.advance_observing(
         target,
-        |t, y| match one_lane {
-            Some(lane) => lane.derivative(t, y),
+        |t, y| match lane {
+            Some(lane) => lane(t, y),
             None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
         },
         // Every accepted step before the target, for the metrics.

@@ -180,13 +180,11 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
 }
 
 /// Lane `i`'s [`Evaluated`](super::closed_loop::Evaluated) at a controller sample, from the
-/// kernel's evaluation there (`k1`, `telemetry`, the `command` in force, the time
-/// `signals`): bit for bit what `ClosedLoop::evaluate_with` computes (`tests/lanes.rs`
+/// kernel's evaluation there (`telemetry`, the `command` in force, the time `signals`): bit for bit what `ClosedLoop::evaluate_with` computes (`tests/lanes.rs`
 /// compares whole samples).
 fn evaluated_of_lane<const N: usize>(
     run: &LaneRun,
     telemetry: &LaneTelemetry<N>,
-    k1: &LaneState<N>,
     command: &ExtendedInput,
     signals: &LaneTimeSignals<N>,
     i: usize,
@@ -212,16 +210,11 @@ fn evaluated_of_lane<const N: usize>(
         e5: e.e5.0[i],
         e6: e.e6.0[i],
     };
-    let derivative = lane_of(k1, i);
     let reference = reference_of_lane(signals, i);
     let (d1_m_s2, d2_n_m) = (v(&telemetry.disturbance.0), v(&telemetry.disturbance.1));
     super::closed_loop::Evaluated {
-        derivative,
         evaluation: Evaluation {
             command: *command,
-            state_derivative: crate::control::ControllerState::from_fn(|j, _| {
-                derivative[super::closed_loop::CONTROLLER + j]
-            }),
             telemetry: Telemetry {
                 outputs,
                 errors,

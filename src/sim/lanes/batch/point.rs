@@ -79,7 +79,7 @@ impl<const N: usize> Flight<N> {
                     self.hold[i]
                 };
                 let run = &fixed.runs[i];
-                evaluated_of_lane(run, &self.telemetry, &self.k[0], &commanded, signals, i)
+                evaluated_of_lane(run, &self.telemetry, &commanded, signals, i)
             };
             if sampled && !second {
                 self.hold[i] = evaluated.evaluation.command;
@@ -102,8 +102,8 @@ impl<const N: usize> Flight<N> {
         i: usize,
     ) -> Evaluated {
         match look.scalar_first[i] {
-            Some(evaluated) => {
-                set_lane(&mut self.k[0], i, &evaluated.derivative);
+            Some((derivative, evaluated)) => {
+                set_lane(&mut self.k[0], i, &derivative);
                 evaluated
             }
             None => {
@@ -111,7 +111,7 @@ impl<const N: usize> Flight<N> {
                 set_lane(&mut self.k[0], i, &first);
                 let own = command_of(&look.computed, i);
                 let run = &fixed.runs[i];
-                evaluated_of_lane(run, &self.telemetry_first, &self.k[0], &own, signals, i)
+                evaluated_of_lane(run, &self.telemetry_first, &own, signals, i)
             }
         }
     }
@@ -127,8 +127,9 @@ impl<const N: usize> Flight<N> {
     ) -> Result<Evaluated, StopCause> {
         self.redone[i] += 1;
         let cl = fixed.runs[i].closed_loop;
-        let evaluated = cl.evaluate_with(t_s, y_i, hold.as_ref(), self.offsets[i].as_ref())?;
-        set_lane(&mut self.k[0], i, &evaluated.derivative);
+        let (derivative, evaluated) =
+            cl.evaluate_with(t_s, y_i, hold.as_ref(), self.offsets[i].as_ref())?;
+        set_lane(&mut self.k[0], i, &derivative);
         Ok(evaluated)
     }
 }

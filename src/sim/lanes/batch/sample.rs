@@ -10,6 +10,7 @@ use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::LaneTimeSignals;
 use crate::sim::lanes::{command_of, evaluate, lane_of};
 use crate::sim::run::{slew, MAX_DELAY_SAMPLES};
+use crate::sim::ClosedLoopState;
 
 /// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
 /// lanes (the command of sample k is applied from sample k + delay; until then the first).
@@ -42,7 +43,7 @@ pub(super) struct SampleLook<const N: usize> {
     /// point's evaluation is the sample's.
     pub(super) first_look: [bool; N],
     /// The scalar path's evaluation of a lane the kernel flagged.
-    pub(super) scalar_first: [Option<Evaluated>; N],
+    pub(super) scalar_first: [Option<(ClosedLoopState, Evaluated)>; N],
     /// The kernel's commands at the sample.
     pub(super) computed: ExtendedInput<Lanes<N>>,
 }
@@ -110,8 +111,9 @@ impl<const N: usize> Flight<N> {
                 let cl = fixed.runs[i].closed_loop;
                 match cl.evaluate_with(t_s, &lane_of(&self.y, i), None, self.offsets[i].as_ref()) {
                     Ok(e) => {
+                        let command = e.1.evaluation.command;
                         look.scalar_first[i] = Some(e);
-                        e.evaluation.command
+                        command
                     }
                     Err(cause) => {
                         self.stop(i, t_s, cause);
@@ -124,7 +126,7 @@ impl<const N: usize> Flight<N> {
             let due = self.pending.put(i, command);
             let (next, slewed) = slew(
                 fixed.runs[i].closed_loop,
-                &lane_of(&self.y, i),
+                lane_of(&self.y, i).as_slice(),
                 &mut self.previous_rotor[i],
                 Command::Extended(due),
                 period_s,
