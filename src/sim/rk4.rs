@@ -1,46 +1,135 @@
-//! The classical fixed-step fourth-order Runge–Kutta method, on vectors of any dimension `D`:
-//! fixed-size (`Const<N>`, allocation-free) or sized at run time (`Dyn`, a closed loop with a
-//! controller of many states). The right-hand side may fail, which ends the step with its
-//! error.
+//! The classical fixed-step fourth-order Runge–Kutta method, written once over any state
+//! [`RkState`]: a closed-loop state of any dimension `D` (fixed-size, allocation-free, or
+//! `Dyn` for a controller of many states) and a batch of runs on SIMD lanes. The right-hand
+//! side may fail, which ends the step with its error.
 
+use crate::num::Real;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector};
 
-/// One RK4 step of size `h_s` from (`t_s`, `y`) for ẏ = f(t, y).
-pub fn rk4_step<D: Dim, E>(
-    t_s: f64,
-    y: &OVector<f64, D>,
-    h_s: f64,
-    f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
-) -> Result<OVector<f64, D>, E>
+/// A state RK4 can step: components of a number type [`Real`], combined component by
+/// component in place.
+pub trait RkState: Clone {
+    /// The number type of a component (`f64`, or one value per lane).
+    type Scalar: Real;
+    /// `self_j = f(y_j, k_j)` for every component j.
+    fn set_zip(
+        &mut self,
+        y: &Self,
+        k: &Self,
+        f: impl Fn(Self::Scalar, Self::Scalar) -> Self::Scalar,
+    );
+    /// `self_j = f(self_j, [k1_j, k2_j, k3_j, k4_j])` for every component j.
+    fn update_with_stages(
+        &mut self,
+        k: [&Self; 4],
+        f: impl Fn(Self::Scalar, [Self::Scalar; 4]) -> Self::Scalar,
+    );
+}
+
+impl<D: Dim> RkState for OVector<f64, D>
 where
     DefaultAllocator: Allocator<D>,
 {
+    type Scalar = f64;
+    #[inline(always)]
+    fn set_zip(&mut self, y: &Self, k: &Self, f: impl Fn(f64, f64) -> f64) {
+        let pairs = y.as_slice().iter().zip(k.as_slice());
+        for (o, (y, k)) in self.as_mut_slice().iter_mut().zip(pairs) {
+            *o = f(*y, *k);
+        }
+    }
+    #[inline(always)]
+    fn update_with_stages(&mut self, k: [&Self; 4], f: impl Fn(f64, [f64; 4]) -> f64) {
+        let [k1, k2, k3, k4] = k.map(|k| k.as_slice());
+        let stages = k1.iter().zip(k2).zip(k3).zip(k4);
+        for (o, (((k1, k2), k3), k4)) in self.as_mut_slice().iter_mut().zip(stages) {
+            *o = f(*o, [*k1, *k2, *k3, *k4]);
+        }
+    }
+}
+
+/// The lanes' closed-loop state (`sim::lanes`: one array of lanes per component).
+impl<T: Real, const M: usize> RkState for [T; M] {
+    type Scalar = T;
+    #[inline(always)]
+    fn set_zip(&mut self, y: &Self, k: &Self, f: impl Fn(T, T) -> T) {
+        for j in 0..M {
+            self[j] = f(y[j], k[j]);
+        }
+    }
+    #[inline(always)]
+    fn update_with_stages(&mut self, k: [&Self; 4], f: impl Fn(T, [T; 4]) -> T) {
+        for j in 0..M {
+            self[j] = f(self[j], [k[0][j], k[1][j], k[2][j], k[3][j]]);
+        }
+    }
+}
+
+/// One RK4 step of size `h_s` from (`t_s`, `y`) for ẏ = f(t, y).
+pub fn rk4_step<S: RkState, E>(
+    t_s: f64,
+    y: &S,
+    h_s: f64,
+    f: impl FnMut(f64, &S) -> Result<S, E>,
+) -> Result<S, E> {
     rk4_step_between(t_s, t_s + h_s, y, None, f)
 }
 
 /// One RK4 step from `t0_s` to exactly `t1_s` (the last stage is evaluated at `t1_s` itself,
 /// so a caller stepping on a grid meets the same time values again), optionally with the
-/// first stage `k1 = f(t0, y)` already known.
-pub fn rk4_step_between<D: Dim, E>(
+/// first stage `k1 = f(t0, y)` already known: [`rk4_in_place`] on a copy of `y`.
+pub fn rk4_step_between<S: RkState, E>(
     t0_s: f64,
     t1_s: f64,
-    y: &OVector<f64, D>,
-    k1: Option<&OVector<f64, D>>,
-    mut f: impl FnMut(f64, &OVector<f64, D>) -> Result<OVector<f64, D>, E>,
-) -> Result<OVector<f64, D>, E>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let h = t1_s - t0_s;
+    y: &S,
+    k1: Option<&S>,
+    mut f: impl FnMut(f64, &S) -> Result<S, E>,
+) -> Result<S, E> {
+    let first;
     let k1 = match k1 {
-        Some(k) => k.clone(),
-        None => f(t0_s, y)?,
+        Some(k) => k,
+        None => {
+            first = f(t0_s, y)?;
+            &first
+        }
     };
+    let mut next = y.clone();
+    let mut work = [y.clone(), y.clone(), y.clone(), y.clone()];
+    rk4_in_place(t0_s, t1_s, &mut next, k1, &mut work, |t, at, out| {
+        *out = f(t, at)?;
+        Ok(())
+    })?;
+    Ok(next)
+}
+
+/// The RK4 step from (`t0_s`, `y`) to exactly `t1_s`, into `y`, with its first stage `k1`
+/// known; `work` holds a stage's state and k2..k4, evaluated in that order (k2, k3 at the
+/// step's middle, k4 at its end) by `f(t, state, derivative out)`. On an error `y` is left
+/// as it was.
+#[inline(always)]
+pub fn rk4_in_place<S: RkState, E>(
+    t0_s: f64,
+    t1_s: f64,
+    y: &mut S,
+    k1: &S,
+    work: &mut [S; 4],
+    mut f: impl FnMut(f64, &S, &mut S) -> Result<(), E>,
+) -> Result<(), E> {
+    let h = t1_s - t0_s;
     let mid = t0_s + 0.5 * h;
-    let k2 = f(mid, &(y + &k1 * (0.5 * h)))?;
-    let k3 = f(mid, &(y + &k2 * (0.5 * h)))?;
-    let k4 = f(t1_s, &(y + &k3 * h))?;
-    Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0))
+    let (half, whole) = (S::Scalar::splat(0.5 * h), S::Scalar::splat(h));
+    let [stage, k2, k3, k4] = work;
+    stage.set_zip(y, k1, |y, k| y + k * half);
+    f(mid, stage, k2)?;
+    stage.set_zip(y, k2, |y, k| y + k * half);
+    f(mid, stage, k3)?;
+    stage.set_zip(y, k3, |y, k| y + k * whole);
+    f(t1_s, stage, k4)?;
+    let (two, sixth) = (S::Scalar::splat(2.0), S::Scalar::splat(h / 6.0));
+    y.update_with_stages([k1, k2, k3, k4], |y, [k1, k2, k3, k4]| {
+        y + (k1 + (k2 + k3) * two + k4) * sixth
+    });
+    Ok(())
 }
 
 #[cfg(test)]

@@ -130,11 +130,13 @@ pub(super) struct Flight<const N: usize> {
     /// Each lane's offset at this sample, and the same on the lanes.
     offsets: [Option<PlantState>; N],
     offset_lanes: Option<PlantState<Lanes<N>>>,
-    /// RK4's stages k1..k4 (k2 holds a delayed or slewed sample's own derivative until the
-    /// step overwrites it).
-    k: [LaneState<N>; 4],
-    /// An RK4 stage's state; after a step, the state at its start.
+    /// RK4's first stage k1 at a grid point, and a sample's own derivative when its command
+    /// does not fly at once (a delayed or slewed sample's).
+    k: [LaneState<N>; 2],
+    /// The state at the start of the last step.
     stage: LaneState<N>,
+    /// RK4's stage state and k2..k4 ([`crate::sim::rk4::rk4_in_place`]).
+    work: [LaneState<N>; 4],
     telemetry: LaneTelemetry<N>,
     /// The telemetry of a sample's own evaluation ([`Flight::sample_commands`]).
     telemetry_first: LaneTelemetry<N>,
@@ -170,8 +172,9 @@ impl<const N: usize> Flight<N> {
             }),
             offset_lanes: offset_lanes_of(&offsets),
             offsets,
-            k: [zero; 4],
+            k: [zero; 2],
             stage: zero,
+            work: [zero; 4],
             telemetry: LaneTelemetry::default(),
             telemetry_first: LaneTelemetry::default(),
         }

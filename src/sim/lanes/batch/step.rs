@@ -1,13 +1,14 @@
-//! A step: RK4's three held stages on the lanes, a flagged lane's step redone by the scalar
-//! path, and the turbulence grid points the step passed.
+//! A step: RK4 ([`rk4_in_place`], the scalar runs' too) with its three held stages on the
+//! lanes, a flagged lane's step redone by the scalar path, and the turbulence grid points the
+//! step passed.
 
 use super::{Fixed, Flight};
 use crate::control::Command;
 use crate::model::PlantState;
-use crate::num::{LaneFlags, Lanes, Real};
+use crate::num::LaneFlags;
 use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
 use crate::sim::lanes::{evaluate, lane_of, set_lane};
-use crate::sim::rk4::rk4_step_between;
+use crate::sim::rk4::{rk4_in_place, rk4_step_between};
 
 impl<const N: usize> Flight<N> {
     /// The RK4 step from step `k`'s time to the next with every lane's held command, its
@@ -22,44 +23,33 @@ impl<const N: usize> Flight<N> {
         let h = fixed.step_s;
         let t = k as f64 * h;
         let t_next = (k + 1) as f64 * h;
-        let hh = t_next - t;
-        let mid = t + 0.5 * hh;
         // Step 0 is a sample: from here on every lane holds a command.
         let hold_lanes = kernel::input_of(&self.hold);
         let imperfect = fixed.imperfect(self.offset_lanes.as_ref());
         let mut failed = LaneFlags::<N>::default();
-        let [k1, k2, k3, k4] = &mut self.k;
-        let stage = &mut self.stage;
-        let y = &mut self.y;
-        let mut held_stage =
-            |signals: &LaneTimeSignals<N>, at: &LaneState<N>, out: &mut LaneState<N>| {
-                let model = &fixed.model;
-                evaluate(
-                    model,
-                    signals,
-                    at,
-                    Some(&hold_lanes),
-                    &mut failed,
-                    out,
-                    None,
-                    imperfect,
-                );
+        let mut stages = 0;
+        let held_stage = |t_s: f64, at: &LaneState<N>, out: &mut LaneState<N>| {
+            // k2 and k3 at the step's middle, k4 at its end: each time's signals once.
+            match stages {
+                0 => fixed.signals(t_s, 2 * k as usize + 1, signals_mid),
+                2 => fixed.signals(t_s, 2 * k as usize + 2, signals_next),
+                _ => {}
+            }
+            let signals = if stages < 2 {
+                &*signals_mid
+            } else {
+                &*signals_next
             };
-        fixed.signals(mid, 2 * k as usize + 1, signals_mid);
-        axpy(stage, y, k1, Lanes::splat(0.5 * hh));
-        held_stage(signals_mid, stage, k2);
-        axpy(stage, y, k2, Lanes::splat(0.5 * hh));
-        held_stage(signals_mid, stage, k3);
-        fixed.signals(t_next, 2 * k as usize + 2, signals_next);
-        axpy(stage, y, k3, Lanes::splat(hh));
-        held_stage(signals_next, stage, k4);
-        let two = Lanes::splat(2.0);
-        let sixth = Lanes::splat(hh / 6.0);
+            stages += 1;
+            let model = &fixed.model;
+            let held = Some(&hold_lanes);
+            evaluate(model, signals, at, held, &mut failed, out, None, imperfect);
+            Ok::<_, core::convert::Infallible>(())
+        };
         // `stage` keeps the state at the start of the step.
-        *stage = *y;
-        for j in 0..y.len() {
-            y[j] += (k1[j] + (k2[j] + k3[j]) * two + k4[j]) * sixth;
-        }
+        self.stage = self.y;
+        let (y, k1) = (&mut self.y, &self.k[0]);
+        let Ok(()) = rk4_in_place(t, t_next, y, k1, &mut self.work, held_stage);
         for i in 0..N {
             if !self.alive[i] {
                 set_lane(&mut self.y, i, &lane_of(&self.stage, i));
@@ -109,12 +99,5 @@ impl<const N: usize> Flight<N> {
                 || PlantState::from_slice(&core::array::from_fn::<f64, 12, _>(|j| self.y[j].0[i]));
             fixed.runs[i].closed_loop.reached_with(t_s, plant);
         }
-    }
-}
-
-/// `out = y + k · c` lane by lane.
-fn axpy<const N: usize>(out: &mut LaneState<N>, y: &LaneState<N>, k: &LaneState<N>, c: Lanes<N>) {
-    for j in 0..out.len() {
-        out[j] = y[j] + k[j] * c;
     }
 }
