@@ -166,8 +166,8 @@ impl<T: Real> LinearLaw<T> {
     }
 
     /// δ̇1, δ̇2 of Eq. (7), (9) with the `applied` input into `ds`, zero for the rest of it
-    /// (a built-in law's layout of [`CONTROLLER_STATES`] values, or the controller's own
-    /// [`OBSERVER_STATES`]).
+    /// (a built-in law's layout of [`super::CONTROLLER_STATES`] values, or the controller's
+    /// own six).
     #[inline(always)]
     pub fn state_derivative_into(
         &self,

@@ -127,15 +127,6 @@ where
     LoopState::zeros_generic(y.shape_generic().0, Const::<1>)
 }
 
-/// Joins plant, thrust and controller states into a fixed-size state (`c` at most
-/// [`CONTROLLER_STATES`] long; the rest zero).
-pub fn pack(m: &Measurement, c: &[f64]) -> ClosedLoopState {
-    let mut y = ClosedLoopState::zeros();
-    write_measurement(m, y.as_mut_slice());
-    y.as_mut_slice()[CONTROLLER..CONTROLLER + c.len()].copy_from_slice(c);
-    y
-}
-
 /// The first [`CLOSED_LOOP_STATES`] values of `y` (zero beyond its end): what a log sample
 /// keeps of a closed-loop state of any dimension.
 pub fn fixed_part<D: Dim>(y: &LoopState<D>) -> ClosedLoopState

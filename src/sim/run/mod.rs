@@ -15,16 +15,18 @@
 //! stops the run: the log keeps everything up to the last good point and the
 //! [`RunStatus`] says when and why.
 
+mod dop853_loop;
+mod rk4_loop;
+
 use super::closed_loop::Evaluated;
 use super::closed_loop::{fixed_part, LoopState};
-use super::digital::SensorNoise;
-use super::dop853::{Dop853, Dop853Error, Dop853Settings};
-use super::rk4::rk4_step_between;
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::{Command, Measurement};
-use crate::linearization::ExtendedInput;
-use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
+use dop853_loop::run_dop853;
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
+use rk4_loop::run_rk4;
+pub(crate) use rk4_loop::slew;
+pub use rk4_loop::MAX_DELAY_SAMPLES;
 
 /// Which integrator and, for RK4, which control timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,20 +202,6 @@ where
     }
 }
 
-/// The constrained error nearest its barrier at (`t_s`, `y`), as "e4[z] at 99.97 % of kb":
-/// a barrier approached so closely that the weights C = 1/(kb² − e²) make the right-hand
-/// side too stiff to integrate explains a step-size underflow.
-fn closest_barrier<D: Dim>(cl: &ClosedLoop, t_s: f64, y: &LoopState<D>) -> Option<String>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let (_, e) = cl.evaluate(t_s, y, None).ok()?;
-    let usage = e.evaluation.telemetry.usage.to_array();
-    let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
-    let (name, _) = crate::control::layout::error_label(i);
-    Some(format!("{name} at {:.4} % of kb", u * 100.0))
-}
-
 /// Simulates the closed loop from `initial` over the settings' horizon, keeping the log.
 pub fn simulate(
     cl: &ClosedLoop,
@@ -347,10 +335,10 @@ fn simulate_on(
     }
     if cl.dimension() <= CLOSED_LOOP_STATES {
         let fixed = Const::<CLOSED_LOOP_STATES>;
-        let one_lane = matches!(settings.integrator, Integrator::Dop853 { .. })
-            .then_some(())
-            .filter(|()| lane_kernel)
-            .and_then(|()| cl.controller.real_law())
+        let dop853 = matches!(settings.integrator, Integrator::Dop853 { .. });
+        let one_lane = (lane_kernel && dop853)
+            .then(|| cl.controller.real_law())
+            .flatten()
             .and_then(|controller| {
                 super::lanes::OneLane::new(super::lanes::LaneRun {
                     closed_loop: cl,
@@ -439,323 +427,5 @@ fn fly<D: Dim>(
             result,
             sink,
         ),
-    }
-}
-
-/// The command computed at a controller sample and, for a continuous-time controller, the
-/// evaluation that computed it (the point's own when that command is applied at once). A
-/// discrete-time controller's update changes its states in `y`.
-#[allow(clippy::type_complexity)]
-fn sample_command<D: Dim>(
-    cl: &ClosedLoop,
-    t_s: f64,
-    y: &mut LoopState<D>,
-    offset: Option<&crate::model::PlantState>,
-    period_s: f64,
-) -> Result<(Command, Option<(LoopState<D>, Evaluated)>), StopCause>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    if cl.is_discrete() {
-        return Ok((cl.sample_discrete(t_s, y, offset, period_s)?, None));
-    }
-    let evaluated = cl.evaluate_with(t_s, y, None, offset)?;
-    Ok((
-        Command::Extended(evaluated.1.evaluation.command),
-        Some(evaluated),
-    ))
-}
-
-/// `next` after the rate limits on (T_T, a, b), per sample: each moves from the previous
-/// sample's by at most rate × period. An extended input's moment is turned into (T_T, a, b)
-/// at this sample's T_M and back. Also whether the limits changed it.
-pub(super) fn slew(
-    cl: &ClosedLoop,
-    y: &[f64],
-    previous_rotor: &mut Option<crate::model::RotorInputs>,
-    next: Command,
-    period_s: f64,
-) -> (Command, bool) {
-    let Some(limits) = cl.actuators.filter(|a| a.has_rotor_rate_limits()) else {
-        return (next, false);
-    };
-    match next {
-        Command::Rotor(cmd) => {
-            let moved = limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, period_s);
-            *previous_rotor = Some(moved);
-            (Command::Rotor(moved), moved != cmd)
-        }
-        Command::Extended(mut input) => {
-            let thrust = y[crate::model::PlantState::DIM];
-            let Ok(cmd) = rotor_inputs_for_torque(&cl.actuator_model, thrust, &input.torque_n_m)
-            else {
-                return (next, false);
-            };
-            let moved = limits.slew(&previous_rotor.unwrap_or(cmd), &cmd, period_s);
-            *previous_rotor = Some(moved);
-            input.torque_n_m = body_torque_n_m(&cl.actuator_model, &moved);
-            (Command::Extended(input), moved != cmd)
-        }
-    }
-}
-
-/// Longest computation delay, in samples.
-pub const MAX_DELAY_SAMPLES: u32 = 16;
-
-/// Sampled-data (or plain) RK4 with step `h`, a controller `period` in steps and a `delay`
-/// in samples.
-fn run_rk4<D: Dim>(
-    cl: &ClosedLoop,
-    mut y: LoopState<D>,
-    settings: &SimulationSettings,
-    (h, period, delay): (f64, Option<u32>, u32),
-    points: Points,
-    result: &mut RunResult,
-    sink: &mut Sink,
-) where
-    DefaultAllocator: Allocator<D>,
-{
-    let n_steps = (settings.horizon_s / h).round() as u64;
-    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
-    let mut hold: Option<Command> = None;
-    // Commands waiting out the computation delay (ring buffer, no allocation).
-    let delay = delay.min(MAX_DELAY_SAMPLES) as usize;
-    let mut pending = [Command::Extended(ExtendedInput::default()); MAX_DELAY_SAMPLES as usize + 1];
-    let mut samples_taken = 0usize;
-    let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
-    let mut previous_rotor: Option<crate::model::RotorInputs> = None;
-    let mut offset = cl.sensors.map(|s| s.bias);
-    let mut evaluations = 0u64;
-    for k in 0..=n_steps {
-        let t = k as f64 * h;
-        // The closed loop at (t, y) as the plant flies it: the sample for the sink and the
-        // first RK4 stage of the step from here.
-        let mut here: Option<(LoopState<D>, Evaluated)> = None;
-        if let Some(p) = period.filter(|p| k % u64::from(*p) == 0) {
-            if let Some(n) = noise.as_mut() {
-                offset = Some(n.next_offset());
-            }
-            evaluations += 1;
-            let period_s = h * f64::from(p);
-            match sample_command(cl, t, &mut y, offset.as_ref(), period_s) {
-                Ok((command, evaluated)) => {
-                    let slot = samples_taken % pending.len();
-                    pending[slot] = command;
-                    let due = samples_taken.saturating_sub(delay) % pending.len();
-                    let (next, slewed) = slew(
-                        cl,
-                        y.as_slice(),
-                        &mut previous_rotor,
-                        pending[due],
-                        period_s,
-                    );
-                    hold = Some(next);
-                    samples_taken += 1;
-                    if delay == 0 && !slewed {
-                        here = evaluated;
-                    }
-                }
-                Err(cause) => {
-                    result.status = RunStatus::Stopped { t_s: t, cause };
-                    break;
-                }
-            }
-        }
-        let row = k % log_every == 0;
-        let wanted = points.wants(row);
-        // The first stage of the step from here, and the sample when the sink wants it.
-        let first = match here {
-            Some((derivative, evaluated)) => Ok((derivative, Some(evaluated))),
-            None if wanted => {
-                evaluations += 1;
-                cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref())
-                    .map(|(derivative, e)| (derivative, Some(e)))
-            }
-            None => {
-                evaluations += 1;
-                cl.derivative(t, &y, hold.as_ref(), offset.as_ref())
-                    .map(|(derivative, _)| (derivative, None))
-            }
-        };
-        let (k1, here) = match first {
-            Ok(first) => first,
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
-                break;
-            }
-        };
-        let handed = here.filter(|_| wanted);
-        if handed.is_some_and(|e| sink(&logged(cl, t, &y, e, row)).is_break()) {
-            result.status = RunStatus::Stopped {
-                t_s: t,
-                cause: StopCause::Aborted,
-            };
-            break;
-        }
-        if k == n_steps {
-            break;
-        }
-        let t_next = (k + 1) as f64 * h;
-        let step = rk4_step_between(t, t_next, &y, Some(&k1), |t, y| {
-            evaluations += 1;
-            cl.derivative(t, y, hold.as_ref(), offset.as_ref())
-                .map(|(derivative, _)| derivative)
-        });
-        match step {
-            Ok(next) => {
-                y = next;
-                cl.reached(t_next, &y);
-            }
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
-                break;
-            }
-        }
-        result.steps += 1;
-    }
-    result.rhs_evaluations = evaluations;
-}
-
-/// Dop853 with tolerances `rtol`, `atol` and at most `max_steps` steps, landing on every
-/// output time (and every grid point of in-loop turbulence).
-#[allow(clippy::too_many_arguments)]
-fn run_dop853<D: Dim>(
-    cl: &ClosedLoop,
-    y0: LoopState<D>,
-    settings: &SimulationSettings,
-    (rtol, atol, max_steps): (f64, f64, u32),
-    lane: Option<&Rhs<'_, D>>,
-    points: Points,
-    result: &mut RunResult,
-    sink: &mut Sink,
-) where
-    DefaultAllocator: Allocator<D>,
-{
-    // One integration over the horizon that lands exactly on every output time (no dense
-    // output, no restarts: the last derivative and the step size carry over).
-    let bias = cl.sensors.map(|s| s.bias);
-    let dt = settings.output_interval_s;
-    let n_out = (settings.horizon_s / dt).round().max(1.0) as u64;
-    let mut solver = Dop853::new(
-        0.0,
-        y0,
-        Dop853Settings {
-            rtol,
-            atol,
-            max_steps: u64::from(max_steps),
-        },
-        0.0,
-    );
-    for k in 0..=n_out {
-        let t = (k as f64 * dt).min(settings.horizon_s);
-        if k > 0 {
-            // To `target`; at a grid point (not a row) the landing point is a metrics point.
-            let mut leg = |target: f64, grid: bool| -> Result<(), (f64, StopCause)> {
-                advance_dop853(
-                    cl,
-                    &mut solver,
-                    target,
-                    lane,
-                    &bias,
-                    (points, &mut *sink),
-                    result,
-                )?;
-                let y = solver.state();
-                if grid && points.wants(false) {
-                    let sample = log_sample(cl, target, y, None, bias.as_ref(), false)
-                        .map_err(|cause| (target, cause))?;
-                    if sink(&sample).is_break() {
-                        return Err((target, StopCause::Aborted));
-                    }
-                }
-                cl.reached(target, y);
-                Ok(())
-            };
-            // In-loop turbulence: land on every grid point of its noise before `t` (the
-            // metrics read each; one within a billionth of the log interval is `t` itself).
-            let mut flown = Ok(());
-            while let Some(grid) = cl.next_turbulence_grid_s().filter(|g| *g < t - 1e-9 * dt) {
-                flown = leg(grid, true);
-                if flown.is_err() {
-                    break;
-                }
-            }
-            if let Err((t_s, cause)) = flown.and_then(|()| leg(t, false)) {
-                result.status = RunStatus::Stopped { t_s, cause };
-                return;
-            }
-        }
-        match log_sample(cl, t, solver.state(), None, bias.as_ref(), true) {
-            Ok(s) if sink(&s).is_break() => {
-                result.status = RunStatus::Stopped {
-                    t_s: t,
-                    cause: StopCause::Aborted,
-                };
-                return;
-            }
-            Ok(_) => {}
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
-                return;
-            }
-        }
-    }
-}
-
-/// Advances `solver` to `target`, handing every accepted point before it to `sink` (not
-/// rows); the failure, with its time.
-#[allow(clippy::too_many_arguments)]
-fn advance_dop853<D: Dim>(
-    cl: &ClosedLoop,
-    solver: &mut Dop853<D>,
-    target: f64,
-    lane: Option<&Rhs<'_, D>>,
-    bias: &Option<crate::model::PlantState>,
-    (points, sink): (Points, &mut Sink),
-    result: &mut RunResult,
-) -> Result<(), (f64, StopCause)>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let mut point = |t: f64, y: &LoopState<D>| -> Result<(), StopCause> {
-        if !points.wants(false) {
-            return Ok(());
-        }
-        let sample = log_sample(cl, t, y, None, bias.as_ref(), false)?;
-        match sink(&sample) {
-            Flow::Continue(()) => Ok(()),
-            Flow::Break(()) => Err(StopCause::Aborted),
-        }
-    };
-    let advanced = solver.advance_observing(
-        target,
-        |t, y| match lane {
-            Some(lane) => lane(t, y),
-            None => cl.derivative(t, y, None, bias.as_ref()).map(|(d, _)| d),
-        },
-        // Every accepted step before the target, for the metrics.
-        &mut point,
-    );
-    let stats = solver.stats();
-    result.rhs_evaluations = stats.evaluations;
-    result.steps = stats.accepted_steps;
-    match advanced {
-        Ok(()) => Ok(()),
-        Err(Dop853Error::Rhs { t_s, error }) => Err((t_s, error)),
-        Err(Dop853Error::StepSizeUnderflow { t_s }) => Err((
-            t_s,
-            StopCause::Integrator(format!(
-                "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead{})",
-                closest_barrier(cl, t_s, solver.state())
-                    .map(|b| format!("; closest barrier: {b}"))
-                    .unwrap_or_default()
-            )),
-        )),
-        Err(Dop853Error::MaxSteps { t_s, max_steps }) => Err((
-            t_s,
-            StopCause::Integrator(format!(
-                "Stopped at t = {t_s}. Need more than {max_steps} steps (simulation.max_steps)."
-            )),
-        )),
     }
 }
