@@ -6,7 +6,7 @@
 mod common;
 
 use helictl::control::{Command, ControlError, Controller, Evaluation, Measurement, Timing};
-use helictl::control::{Telemetry, CONTROLLER_STATES};
+use helictl::control::{Telemetry, CONTROLLER_STATES, MAX_STATES};
 use helictl::experiment::{closed_loop, run_controller};
 use helictl::linearization::ExtendedInput;
 use helictl::reference::ReferenceSample;
@@ -217,7 +217,7 @@ fn the_fixed_size_state_refuses_a_controller_of_many_states() {
     let built = s.controller_named("blf").unwrap().build(&s).unwrap();
     let wide = WithClocks::new(built.controller(), 0.0);
     let cl = closed_loop(&s, &wide);
-    assert_eq!(cl.dimension(), 14 + 16 + CLOCKS);
+    assert_eq!(cl.dimension().unwrap(), 14 + 16 + CLOCKS);
     let Err(StopCause::Integrator(why)) = cl.initial_state(0.0, &s.initial) else {
         panic!("a fixed-size state for 56 controller states");
     };
@@ -225,4 +225,52 @@ fn the_fixed_size_state_refuses_a_controller_of_many_states() {
         why.contains("declares 56 states") && why.contains("holds 16"),
         "{why}"
     );
+}
+
+/// A controller that declares more than `MAX_STATES` states is refused at t = 0, before any
+/// state is allocated (`usize::MAX` included: no overflow, no allocation).
+#[test]
+fn a_controller_declaring_too_many_states_stops_at_the_start() {
+    struct Huge<'a>(&'a dyn Controller, usize);
+    impl Controller for Huge<'_> {
+        fn name(&self) -> &str {
+            "huge"
+        }
+        fn states(&self) -> usize {
+            self.1
+        }
+        fn initial_state(
+            &self,
+            _: f64,
+            _: &Measurement,
+            _: &ReferenceSample,
+            _: &mut [f64],
+        ) -> Result<(), ControlError> {
+            unreachable!("never started")
+        }
+        fn evaluate(
+            &self,
+            t_s: f64,
+            m: &Measurement,
+            r: &ReferenceSample,
+            state: &[f64],
+            applied: Option<&ExtendedInput>,
+            derivative: &mut [f64],
+        ) -> Result<Evaluation, ControlError> {
+            self.0.evaluate(t_s, m, r, state, applied, derivative)
+        }
+    }
+    let s = Scenario::paper();
+    let built = s.controller_named("blf").unwrap().build(&s).unwrap();
+    for n in [MAX_STATES + 1, usize::MAX] {
+        let run = run_controller(&s, &Huge(built.controller(), n));
+        let RunStatus::Stopped { t_s, cause } = &run.status else {
+            panic!("{n} states flew");
+        };
+        assert_eq!(*t_s, 0.0);
+        let why = cause.to_string();
+        assert!(why.contains(&format!("declares {n} states")), "{why}");
+        assert!(why.contains(&format!("at most {MAX_STATES}")), "{why}");
+        assert!(run.samples.is_empty());
+    }
 }

@@ -15,6 +15,7 @@
 use crate::signals::Names;
 use helictl::control::{
     BarrierBounds, Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
+    MAX_STATES,
 };
 use helictl::linearization::{ExtendedInput, Linearization};
 use helictl::math::Vec3;
@@ -101,6 +102,13 @@ impl PyController {
             }
         }
         let initial: Vec<f64> = object.call_method0("initial_state")?.extract()?;
+        let room = MAX_STATES - if discrete.is_some() { HELD_SLOTS } else { 0 };
+        if initial.len() > room {
+            return Err(PyValueError::new_err(format!(
+                "controller `{name}`: initial_state() gives {} states, at most {room}",
+                initial.len()
+            )));
+        }
         if let Some(i) = initial.iter().position(|v| !v.is_finite()) {
             return Err(PyValueError::new_err(format!(
                 "controller `{name}`: initial_state()[{i}] = {} is not finite",

@@ -149,6 +149,13 @@ def test_a_controller_is_checked_before_the_run():
     with pytest.raises(TypeError, match="evaluate"):
         helictl.run(helictl.Scenario.paper(), controllers={"x": NoEvaluate()})
 
+    class TooMany(Raises):
+        def initial_state(self):
+            return [0.0] * (65536 + 1)
+
+    with pytest.raises(ValueError, match="at most 65536"):
+        helictl.run(helictl.Scenario.paper(), controllers={"x": TooMany(1.0, None)})
+
     with pytest.raises(ValueError, match="built-in"):
         helictl.run(helictl.Scenario.paper(), controllers={"x": "pid"})
 

@@ -43,6 +43,10 @@ use crate::reference::ReferenceSample;
 /// declares more ([`Controller::states`]) on a state sized at run time.
 pub const CONTROLLER_STATES: usize = 16;
 
+/// The most states a controller may declare ([`Controller::states`]): a closed-loop state
+/// of 14 + 65,536 values is 0.5 MiB, and Dop853 keeps 13 of them.
+pub const MAX_STATES: usize = 1 << 16;
+
 /// The internal states of a built-in law (observers, filters), in its fixed layout.
 pub type ControllerState<T = f64> = nalgebra::SVector<T, CONTROLLER_STATES>;
 
@@ -292,8 +296,9 @@ pub trait Controller {
 
     /// How many states the controller has (observers, filters, integrators, a discrete
     /// controller's memory): the length of every `state` slice it is handed. Up to
-    /// [`CONTROLLER_STATES`] fly on the closed loop's fixed-size state; more on one sized at
-    /// run time (the same equations, a few allocations per step).
+    /// [`CONTROLLER_STATES`] fly on the closed loop's fixed-size state; more, up to
+    /// [`MAX_STATES`], on one sized at run time (the same equations, a few allocations per
+    /// step); a run of a controller that declares more stops at t = 0 and says so.
     fn states(&self) -> usize;
 
     /// Writes the controller states at the start of a run into `state`.

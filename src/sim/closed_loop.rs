@@ -9,7 +9,9 @@
 
 use super::digital::{offset_state, ActuatorLimits, SensorModel};
 use super::StopCause;
-use crate::control::{Command, Controller, Evaluation, Measurement, Timing, CONTROLLER_STATES};
+use crate::control::{
+    Command, Controller, Evaluation, Measurement, Timing, CONTROLLER_STATES, MAX_STATES,
+};
 use crate::disturbance::{
     DrydenField, DrydenFieldSpec, Environment, TimeDisturbance, Turbulence, Wind,
 };
@@ -260,12 +262,13 @@ impl<'a> ClosedLoop<'a> {
         self.initial_state_in(Const::<CLOSED_LOOP_STATES>, t_s, measurement)
     }
 
-    /// The dimension of the closed-loop state this controller flies on: 14 plus its states.
-    pub fn dimension(&self) -> usize {
-        CONTROLLER + self.controller.states()
+    /// The dimension of the closed-loop state this controller flies on: 14 plus its states
+    /// (a controller of more than [`MAX_STATES`] is refused).
+    pub fn dimension(&self) -> Result<usize, StopCause> {
+        self.room(usize::MAX).map(|n| CONTROLLER + n)
     }
 
-    /// [`ClosedLoop::initial_state`] of dimension `dim` (at least [`ClosedLoop::dimension`]).
+    /// [`ClosedLoop::initial_state`] of dimension `dim` (at least [`ClosedLoop::dimension`]'s).
     pub fn initial_state_in<D: Dim>(
         &self,
         dim: D,
@@ -299,6 +302,12 @@ impl<'a> ClosedLoop<'a> {
     #[inline(always)]
     fn room(&self, len: usize) -> Result<usize, StopCause> {
         let n = self.controller.states();
+        if n > MAX_STATES {
+            return Err(StopCause::Integrator(format!(
+                "{} declares {n} states; a controller has at most {MAX_STATES}",
+                self.controller.name()
+            )));
+        }
         if CONTROLLER + n > len {
             return Err(StopCause::Integrator(format!(
                 "{} declares {n} states; this closed-loop state holds {}",

@@ -333,7 +333,14 @@ fn simulate_on(
         result.status = RunStatus::Stopped { t_s: 0.0, cause };
         return result;
     }
-    if cl.dimension() <= CLOSED_LOOP_STATES {
+    let dimension = match cl.dimension() {
+        Ok(d) => d,
+        Err(cause) => {
+            result.status = RunStatus::Stopped { t_s: 0.0, cause };
+            return result;
+        }
+    };
+    if dimension <= CLOSED_LOOP_STATES {
         let fixed = Const::<CLOSED_LOOP_STATES>;
         let dop853 = matches!(settings.integrator, Integrator::Dop853 { .. });
         let one_lane = (lane_kernel && dop853)
@@ -362,7 +369,7 @@ fn simulate_on(
             &mut result,
         );
     } else {
-        let sized = Dyn(cl.dimension());
+        let sized = Dyn(dimension);
         fly(
             cl,
             sized,
