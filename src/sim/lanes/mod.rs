@@ -180,8 +180,9 @@ fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
 }
 
 /// Lane `i`'s [`Evaluated`](super::closed_loop::Evaluated) at a controller sample, from the
-/// kernel's evaluation there (`telemetry`, the `command` in force, the time `signals`): bit for bit what `ClosedLoop::evaluate_with` computes (`tests/lanes.rs`
-/// compares whole samples).
+/// kernel's evaluation there (`telemetry`, the `command` in force, the time `signals`): bit
+/// for bit what `ClosedLoop::evaluate_with` computes (`tests/lanes.rs` compares whole
+/// samples).
 fn evaluated_of_lane<const N: usize>(
     run: &LaneRun,
     telemetry: &LaneTelemetry<N>,
