@@ -175,11 +175,11 @@ impl SummaryBuilder {
                 .unwrap_or_else(|| r.status.to_string());
             *t.stops.entry(kind).or_insert(0) += 1;
         }
-        for (k, key) in DISTRIBUTIONS.iter().enumerate() {
+        for (k, d) in DISTRIBUTIONS.iter().enumerate() {
             t.values[k].push(if k == distribution::WORST_ERROR_AFTER_SETTLING {
                 worst_error_after_settling(r)
             } else {
-                num(r, key)
+                num(r, d.key)
             });
         }
     }
@@ -206,9 +206,9 @@ impl SummaryBuilder {
         let mut controllers = BTreeMap::new();
         for (name, t) in &this.controllers {
             let mut metrics = BTreeMap::new();
-            for (key, v) in DISTRIBUTIONS.iter().zip(&t.values) {
+            for (d, v) in DISTRIBUTIONS.iter().zip(&t.values) {
                 if let Some(p) = percentiles(v.clone()) {
-                    metrics.insert(key.to_string(), p);
+                    metrics.insert(d.key.to_string(), p);
                 }
             }
             controllers.insert(

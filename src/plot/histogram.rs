@@ -16,7 +16,7 @@ type Series = (String, RGBColor, Vec<f64>);
 
 struct Hist<'a> {
     title: &'a str,
-    x_label: &'a str,
+    x_label: String,
     limit: Option<f64>,
     series: Vec<Series>,
 }
@@ -67,7 +67,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<(
         .map_err(drawing_error)?;
     chart
         .configure_mesh()
-        .x_desc(h.x_label)
+        .x_desc(h.x_label.as_str())
         .y_desc("runs")
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 16))
@@ -139,7 +139,7 @@ pub fn montecarlo_figures(controllers: &[ControllerValues], dir: &Path) -> Resul
             "mc_error_after_settling",
             Hist {
                 title: "Monte Carlo — worst-axis max |e1| after the settling time",
-                x_label: "max |e1| after settling [m]",
+                x_label: DISTRIBUTIONS[WORST_ERROR_AFTER_SETTLING].heading(),
                 limit: None,
                 series: series(WORST_ERROR_AFTER_SETTLING),
             },
@@ -148,7 +148,7 @@ pub fn montecarlo_figures(controllers: &[ControllerValues], dir: &Path) -> Resul
             "mc_max_usage",
             Hist {
                 title: "Monte Carlo — largest barrier usage |e|/kb of each run",
-                x_label: "max |e|/kb [-]",
+                x_label: DISTRIBUTIONS[MAX_USAGE].heading(),
                 limit: Some(1.0),
                 series: series(MAX_USAGE),
             },
@@ -163,12 +163,12 @@ pub fn montecarlo_figures(controllers: &[ControllerValues], dir: &Path) -> Resul
     let boxes = Boxes {
         panels: BOX_METRICS
             .iter()
-            .map(|(k, label)| {
+            .map(|k| {
                 let mut per_controller = series(*k);
                 for s in &mut per_controller {
                     s.2.retain(|v| v.is_finite());
                 }
-                (*label, per_controller)
+                (DISTRIBUTIONS[*k].heading(), per_controller)
             })
             .collect(),
     };
@@ -178,20 +178,20 @@ pub fn montecarlo_figures(controllers: &[ControllerValues], dir: &Path) -> Resul
     Ok(out)
 }
 
-/// Key metrics for the box plots: (index into [`DISTRIBUTIONS`], axis label).
-const BOX_METRICS: [(usize, &str); 6] = [
-    (WORST_ERROR_AFTER_SETTLING, "max |e1| after settling [m]"),
-    (MAX_USAGE, "max |e|/kb [-]"),
-    (PEAK_THRUST_ACCEL, "peak |T_M2| [N/s²]"),
-    (PEAK_TAIL_THRUST, "peak |T_T| [N]"),
-    (PEAK_FLAP_A, "peak |a| [rad]"),
-    (PEAK_FLAP_B, "peak |b| [rad]"),
+/// Key metrics for the box plots: indices into [`DISTRIBUTIONS`].
+const BOX_METRICS: [usize; 6] = [
+    WORST_ERROR_AFTER_SETTLING,
+    MAX_USAGE,
+    PEAK_THRUST_ACCEL,
+    PEAK_TAIL_THRUST,
+    PEAK_FLAP_A,
+    PEAK_FLAP_B,
 ];
 
 /// Box plots (5–95 % box, median, min and max whiskers) per controller and metric.
 struct Boxes {
     /// Per metric: its label and one series per controller.
-    panels: Vec<(&'static str, Vec<Series>)>,
+    panels: Vec<(String, Vec<Series>)>,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -219,7 +219,7 @@ impl Drawable for Boxes {
             };
             let pad = 0.08 * (hi - lo);
             let mut chart = ChartBuilder::on(area)
-                .caption(*label, ("sans-serif", 17))
+                .caption(label.as_str(), ("sans-serif", 17))
                 .margin(10)
                 .x_label_area_size(30)
                 .y_label_area_size(70)
