@@ -274,3 +274,28 @@ fn a_controller_declaring_too_many_states_stops_at_the_start() {
         assert!(run.samples.is_empty());
     }
 }
+
+/// A state of the wrong dimension (too short for the plant, the thrust and the
+/// controller's states) is refused by every entry point of the right-hand side, never
+/// indexed past its end.
+#[test]
+fn a_state_of_the_wrong_dimension_is_refused() {
+    let s = Scenario::paper();
+    let built = s.controller_named("blf").unwrap().build(&s).unwrap();
+    let cl = closed_loop(&s, built.controller());
+    for len in [0, 5, 14, 29] {
+        let mut y = nalgebra::DVector::<f64>::from_element(len, 1.0);
+        let refused = |r: Result<(), StopCause>| match r {
+            Err(StopCause::Integrator(why)) => assert!(why.contains("declares 16 states")),
+            other => panic!("{len} values: {other:?}"),
+        };
+        refused(cl.derivative(0.0, &y, None, None).map(|_| ()));
+        refused(cl.evaluate(0.0, &y, None).map(|_| ()));
+        refused(cl.sample_discrete(0.0, &mut y, None, 0.01).map(|_| ()));
+        refused(
+            cl.initial_state_in(nalgebra::Dyn(len), 0.0, &s.initial)
+                .map(|_| ()),
+        );
+        cl.reached(0.0, &y);
+    }
+}

@@ -93,11 +93,9 @@ pub struct TimeSample {
     disturbance: (Vec3, Vec3),
 }
 
-/// Splits a closed-loop state: the measurement and every controller state it has room for.
-pub fn unpack<D: Dim>(y: &LoopState<D>) -> (Measurement, &[f64])
-where
-    DefaultAllocator: Allocator<D>,
-{
+/// Splits a fixed-size closed-loop state (a log sample's): the measurement and the
+/// [`CONTROLLER_STATES`] controller states it has room for.
+pub fn unpack(y: &ClosedLoopState) -> (Measurement, &[f64]) {
     let y = y.as_slice();
     (measurement_of(y), &y[CONTROLLER..])
 }
@@ -195,13 +193,15 @@ impl<'a> ClosedLoop<'a> {
 
     /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
     /// interval whose grid point it passed (within a millionth of an interval).
+    /// (A vector too short to hold the plant's states reaches nothing.)
     pub fn reached<D: Dim>(&self, t_s: f64, y: &LoopState<D>)
     where
         DefaultAllocator: Allocator<D>,
     {
-        self.reached_with(t_s, || {
-            PlantState::from_slice(&y.as_slice()[..PlantState::DIM])
-        });
+        let Some(plant) = y.as_slice().get(..PlantState::DIM) else {
+            return;
+        };
+        self.reached_with(t_s, || PlantState::from_slice(plant));
     }
 
     /// [`ClosedLoop::reached`] with the plant's state at the point from `plant`, called only
