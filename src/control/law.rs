@@ -7,7 +7,7 @@
 
 use super::observers::Observers;
 use super::{set_vec, vec_at};
-use super::{Backstepping, BarrierKind, ControlError, ControllerState, Eq28Form};
+use super::{Backstepping, BarrierKind, ControlError, Eq28Form};
 use super::{Measurement, TrackingErrors};
 use crate::linearization::{ExtendedInput, Linearization, LinearizedOutputs};
 use crate::model::{Attitude, ModelError, Prepared};
@@ -338,21 +338,7 @@ impl<T: Real> BacksteppingLaw<T> {
     }
 
     /// Observer dynamics Eq. (7), (9) with the `applied` input, and the filters
-    /// λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32).
-    #[inline(always)]
-    pub fn state_derivative(
-        &self,
-        x: &LinearizedOutputs<T>,
-        c: &Cascade<T>,
-        measurement: &Measurement<T>,
-        applied: &ExtendedInput<T>,
-    ) -> ControllerState<T> {
-        let mut ds = ControllerState::<T>::zeros();
-        self.state_derivative_into(x, c, measurement, applied, ds.as_mut_slice());
-        ds
-    }
-
-    /// [`Self::state_derivative`] into `ds` (16 values).
+    /// λ ẋc + xc = α  ⇒  ẋc = −γ/λ, Eq. (14), (19), (24), (32), into `ds` (16 values).
     #[inline(always)]
     pub fn state_derivative_into(
         &self,
