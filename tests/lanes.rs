@@ -1,13 +1,16 @@
 //! The lane engine gives every run the scalar engine's results, bit for bit: the log, the
-//! status (stop time and cause), the evaluation count — failures included.
+//! status (stop time and cause), the evaluation count, the metrics folded on the lanes —
+//! failures included.
 
 use helictl::control::{Controller, RealLaw};
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
 use helictl::montecarlo::MonteCarloSpec;
+use helictl::output::metrics::{LaneAccumulator, MetricsAccumulator, RunMetrics};
 use helictl::scenario::Scenario;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind};
 use helictl::scenario::{LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S};
-use helictl::sim::lanes::{eligible, simulate_lanes_counted, LaneRun, Shared, TimeTable, LANES};
+use helictl::sim::lanes::{eligible, simulate_lanes_counted, simulate_lanes_into};
+use helictl::sim::lanes::{LaneRun, Shared, TimeTable, LANES};
 use helictl::sim::run::Points;
 use helictl::sim::{simulate, simulate_reference, simulate_reference_with, LogSample, RunStatus};
 
@@ -110,6 +113,7 @@ fn compare_with(
             same_sample(r, e);
         }
     }
+    let lane_metrics = metrics_on_lanes(runs, settings, shared, scenarios);
     for i in 0..LANES {
         // Every point, rows of the log or not.
         let mut points = Vec::new();
@@ -130,6 +134,15 @@ fn compare_with(
         );
         assert_eq!(results[i].steps, scalar.steps, "lane {i}");
         assert_eq!(logs[i].len(), scalar.samples.len(), "lane {i}");
+        // The metrics folded on the lanes are those of the scalar run's points.
+        let mut acc = accumulator(&scenarios[i], runs[i].controller);
+        scalar.samples.iter().for_each(|s| acc.push(s));
+        let scalar_metrics = acc.finish(&scalar.controller, &scalar.status, scalar.rhs_evaluations);
+        assert_eq!(
+            format!("{:?}", lane_metrics[i]),
+            format!("{scalar_metrics:?}"),
+            "lane {i}: metrics"
+        );
         for (l, s) in logs[i].iter().zip(&scalar.samples) {
             assert_eq!(l.t_s.to_bits(), s.t_s.to_bits());
             for j in 0..l.state.len() {
@@ -144,6 +157,35 @@ fn compare_with(
         }
     }
     redone
+}
+
+/// The metrics accumulator `helictl` gives a run of `controller` on `s`.
+fn accumulator(s: &Scenario, controller: RealLaw) -> MetricsAccumulator {
+    match controller.backstepping() {
+        Some(b) => MetricsAccumulator::new(&b.gains, b.barrier, &s.metrics),
+        None => MetricsAccumulator::for_any_controller(&s.controller.gains.bounds, &s.metrics),
+    }
+}
+
+/// Each lane's metrics, folded on the lanes ([`LaneAccumulator`]).
+fn metrics_on_lanes(
+    runs: &[LaneRun; LANES],
+    settings: &helictl::sim::SimulationSettings,
+    shared: Shared,
+    scenarios: &[Scenario],
+) -> [RunMetrics; LANES] {
+    let accs = std::array::from_fn(|i| accumulator(&scenarios[i], runs[i].controller));
+    let Ok(mut on_lanes) = LaneAccumulator::gather(accs) else {
+        panic!("the draws share their metrics settings");
+    };
+    let results = simulate_lanes_into(runs, settings, shared, &mut on_lanes);
+    let accs = on_lanes.finish();
+    std::array::from_fn(|i| {
+        let r = &results[i];
+        accs[i]
+            .clone()
+            .finish(&r.controller, &r.status, r.rhs_evaluations)
+    })
 }
 
 /// A sink that keeps every sample it is handed in `log`.
@@ -603,4 +645,38 @@ fn lanes_fly_with_per_sample_rate_limits() {
     }
     compare(&delayed, false, true);
     compare(&delayed, true, true);
+}
+
+/// Runs whose metrics settings differ (the settling time, the tolerance) are not folded on
+/// the lanes together; the batch then hands each lane's samples to its own accumulator, and
+/// either way every run's metrics are those it has alone.
+#[test]
+fn runs_with_other_metrics_settings_get_their_own_metrics() {
+    let mut s = draws(3.0);
+    // (Draws 1 and 3 stop within 20 ms: draws 0 and 2 fly the 3 s.)
+    s[0].metrics.settling_time_s = 1.0;
+    s[2].metrics.tolerance_m = 5.0;
+    let controllers: Vec<_> = s.iter().map(proposed_controller).collect();
+    let accs: [MetricsAccumulator; LANES] =
+        std::array::from_fn(|i| accumulator(&s[i], RealLaw::Backstepping(&controllers[i])));
+    assert!(LaneAccumulator::gather(accs).is_err());
+    let scenarios = std::array::from_fn(|i| &s[i]);
+    let dyn_controllers = std::array::from_fn(|i| &controllers[i] as &dyn Controller);
+    let lanes = helictl::experiment::run_metrics_lanes(scenarios, dyn_controllers, None).unwrap();
+    for i in 0..LANES {
+        let alone = helictl::experiment::run_metrics(&s[i], &controllers[i]);
+        assert_eq!(format!("{:?}", lanes[i]), format!("{alone:?}"), "run {i}");
+    }
+    // Each run had its own settings: with the default ones, draws 0 and 2 read otherwise.
+    let with_defaults = |i: usize| {
+        let mut d = s[i].clone();
+        d.metrics = s[1].metrics;
+        helictl::experiment::run_metrics(&d, &controllers[i])
+    };
+    assert!(lanes[0].rmse_e1_after_settling_m[0].is_finite());
+    assert!(with_defaults(0).rmse_e1_after_settling_m[0].is_nan());
+    assert_ne!(
+        lanes[2].time_to_tolerance_s,
+        with_defaults(2).time_to_tolerance_s
+    );
 }

@@ -4,12 +4,32 @@
 use super::law::{with_first_cause, LawPoint};
 use super::{
     BacksteppingGains, BacksteppingLaw, BarrierKind, ControlError, Controller, Evaluation,
-    Measurement, Stage, Telemetry, CONTROLLER_STATES,
+    Measurement, Stage, Telemetry, TrackingErrors, CONTROLLER_STATES,
 };
 use crate::linearization::{ExtendedInput, Linearization};
 use crate::model::HelicopterParams;
-use crate::num::FirstCause;
+use crate::num::{norm_squared, FirstCause, Real, V3};
 use crate::reference::ReferenceSample;
+
+/// V1 + … + V6 + ½(|γ2|² + |γ3|² + |γ4|² + γ6²) of Eq. (37): the `barrier` terms of the
+/// errors e1..e6 against `bounds` (in the order of [`TrackingErrors::to_array`]) and the
+/// filter errors γ2, γ3, γ4, γ6; over [`Real`], so lanes of runs get each run's bits.
+pub fn lyapunov_of<T: Real>(
+    barrier: BarrierKind,
+    errors: &TrackingErrors<T>,
+    bounds: &[T; 14],
+    filter_errors: &[V3<T>; 3],
+    filter_error_yaw: T,
+) -> T {
+    let sum = barrier.lyapunov_sum(&errors.to_array(), bounds);
+    let g = filter_errors;
+    let filters = T::splat(0.5)
+        * (norm_squared(&g[0])
+            + norm_squared(&g[1])
+            + norm_squared(&g[2])
+            + filter_error_yaw * filter_error_yaw);
+    sum + filters
+}
 
 /// Which form of the control law u1, Eq. (28), is used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -91,16 +111,13 @@ impl Backstepping {
 impl Controller for Backstepping {
     /// V1 + … + V6 + ½(|γ2|² + |γ3|² + |γ4|² + γ6²) of Eq. (37).
     fn lyapunov(&self, telemetry: &Telemetry) -> Option<f64> {
-        let bounds = self.gains.bounds.to_array();
-        let errors = telemetry.errors.to_array();
-        let barrier = self.barrier.lyapunov_sum(&errors, &bounds);
-        let g = &telemetry.filter_errors;
-        let filters = 0.5
-            * (g[0].norm_squared()
-                + g[1].norm_squared()
-                + g[2].norm_squared()
-                + telemetry.filter_error_yaw * telemetry.filter_error_yaw);
-        Some(barrier + filters)
+        Some(lyapunov_of(
+            self.barrier,
+            &telemetry.errors,
+            &self.gains.bounds.to_array(),
+            &telemetry.filter_errors,
+            telemetry.filter_error_yaw,
+        ))
     }
 
     fn real_law(&self) -> Option<super::RealLaw<'_>> {

@@ -1,8 +1,7 @@
 //! The weight C = 1/(kb² − e²) of a Barrier Lyapunov function and its quadratic stand-ins.
 
 use super::ControlError;
-use crate::math::ln;
-use crate::num::{Checks, FirstCause, Real};
+use crate::num::{Checks, FirstCause, Mask, Real};
 
 /// Which Lyapunov term each constrained error gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -95,36 +94,41 @@ impl BarrierKind {
 
     /// Σ V(e_i) over `errors` and their `bounds`: for the BLF one logarithm of the product
     /// Π kb²/(kb² − e²) (each factor ≥ 1 and below kb²/ulp, so 14 of them stay finite)
-    /// instead of one per term.
-    pub fn lyapunov_sum(self, errors: &[f64], bounds: &[f64]) -> f64 {
+    /// instead of one per term; infinite where an error is at or past its bound.
+    pub fn lyapunov_sum<T: Real>(self, errors: &[T], bounds: &[T]) -> T {
         match self {
             BarrierKind::Logarithmic => {
-                let mut product = 1.0;
+                let (mut product, mut outside) = (T::one(), T::Mask::splat(false));
                 for (e, kb) in errors.iter().zip(bounds) {
-                    let (e2, kb2) = (e * e, kb * kb);
-                    if e2 >= kb2 {
-                        return f64::INFINITY;
-                    }
+                    let (e2, kb2) = (*e * *e, *kb * *kb);
+                    outside = outside.or(e2.ge(kb2));
                     product *= kb2 / (kb2 - e2);
                 }
-                0.5 * ln(product)
+                T::select(
+                    outside,
+                    T::splat(f64::INFINITY),
+                    T::splat(0.5) * product.ln(),
+                )
             }
             _ => errors
                 .iter()
                 .zip(bounds)
-                .map(|(e, kb)| self.lyapunov(*e, *kb))
-                .sum(),
+                .fold(T::zero(), |sum, (e, kb)| sum + self.lyapunov(*e, *kb)),
         }
     }
 
     /// The Lyapunov term V(e) whose derivative is e C(e) ė.
-    pub fn lyapunov(self, error: f64, bound: f64) -> f64 {
+    pub fn lyapunov<T: Real>(self, error: T, bound: T) -> T {
         let (e2, kb2) = (error * error, bound * bound);
+        let half = T::splat(0.5);
         match self {
-            BarrierKind::Logarithmic if e2 < kb2 => 0.5 * ln(kb2 / (kb2 - e2)),
-            BarrierKind::Logarithmic => f64::INFINITY,
-            BarrierKind::Quadratic => 0.5 * e2 / kb2,
-            BarrierKind::Unit => 0.5 * e2,
+            BarrierKind::Logarithmic => T::select(
+                e2.lt(kb2),
+                half * (kb2 / (kb2 - e2)).ln(),
+                T::splat(f64::INFINITY),
+            ),
+            BarrierKind::Quadratic => half * e2 / kb2,
+            BarrierKind::Unit => half * e2,
         }
     }
 }

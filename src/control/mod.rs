@@ -24,7 +24,7 @@ mod linear;
 mod observers;
 mod real_law;
 
-pub use backstepping::{Backstepping, Eq28Form};
+pub use backstepping::{lyapunov_of, Backstepping, Eq28Form};
 pub use barrier::BarrierKind;
 pub use cascade::{CascadeGains, CascadeLimits, CascadePid};
 pub use gains::{BacksteppingGains, BarrierBounds};
@@ -90,10 +90,10 @@ pub struct TrackingErrors<T: Real = f64> {
     pub e6: T,
 }
 
-impl TrackingErrors {
+impl<T: Real> TrackingErrors<T> {
     /// The 14 components in the order e1x, e1y, e1z, e2x, …, e4z, e5, e6.
-    pub fn to_array(&self) -> [f64; 14] {
-        let mut a = [0.0; 14];
+    pub fn to_array(&self) -> [T; 14] {
+        let mut a = [T::zero(); 14];
         for (j, v) in [self.e1, self.e2, self.e3, self.e4].iter().enumerate() {
             a[3 * j..3 * j + 3].copy_from_slice(v.as_slice());
         }
@@ -103,8 +103,8 @@ impl TrackingErrors {
     }
 
     /// From the 14 components in the order of [`TrackingErrors::to_array`].
-    pub fn from_array(a: &[f64; 14]) -> Self {
-        let v = |j: usize| Vec3::new(a[3 * j], a[3 * j + 1], a[3 * j + 2]);
+    pub fn from_array(a: &[T; 14]) -> Self {
+        let v = |j: usize| V3::new(a[3 * j], a[3 * j + 1], a[3 * j + 2]);
         Self {
             e1: v(0),
             e2: v(1),
@@ -115,14 +115,18 @@ impl TrackingErrors {
         }
     }
 
+    /// The barrier usage |e_ji| / kb_ji of every component against `bounds` (in the order
+    /// of [`TrackingErrors::to_array`]; 1.0 is the barrier).
+    pub fn usage_of(&self, bounds: &[T; 14]) -> [T; 14] {
+        let errors = self.to_array();
+        core::array::from_fn(|i| errors[i].abs() / bounds[i])
+    }
+}
+
+impl TrackingErrors {
     /// The barrier usage |e_ji| / kb_ji of every component (1.0 is the barrier).
     pub fn usage(&self, bounds: &BarrierBounds) -> Self {
-        let (errors, bounds) = (self.to_array(), bounds.to_array());
-        let mut usage = [0.0; 14];
-        for i in 0..14 {
-            usage[i] = errors[i].abs() / bounds[i];
-        }
-        Self::from_array(&usage)
+        Self::from_array(&self.usage_of(&bounds.to_array()))
     }
 }
 

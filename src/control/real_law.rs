@@ -4,9 +4,11 @@
 
 use super::law::{BacksteppingLaw, LawChecks, LawPoint};
 use super::linear::{LinearFeedback, LinearLaw};
-use super::{Backstepping, BarrierBounds, BarrierKind, Eq28Form, Measurement};
+use super::{
+    lyapunov_of, Backstepping, BarrierBounds, BarrierKind, Eq28Form, Measurement, TrackingErrors,
+};
 use crate::linearization::ExtendedInput;
-use crate::num::Real;
+use crate::num::{Real, V3};
 use crate::reference::ReferenceSample;
 
 /// A controller whose law is written over [`Real`] ([`super::Controller::real_law`]).
@@ -93,6 +95,24 @@ impl<T: Real> Law<T> {
         match self {
             Law::Backstepping(law) => law.at(measurement, reference, state, applied, checks),
             Law::Linear(law) => law.at(measurement, reference, state, applied, checks),
+        }
+    }
+
+    /// V1 + … + V6 + ½(|γ2|² + |γ3|² + |γ4|² + γ6²) of Eq. (37) (the backstepping family's
+    /// `Controller::lyapunov`) at the `errors` against `bounds` and the filter errors
+    /// `gamma` (γ2, γ3, γ4; γ6); the linear baseline has none.
+    #[inline(always)]
+    pub fn lyapunov(
+        &self,
+        errors: &TrackingErrors<T>,
+        bounds: &[T; 14],
+        gamma: &([V3<T>; 3], T),
+    ) -> Option<T> {
+        match self {
+            Law::Backstepping(law) => {
+                Some(lyapunov_of(law.barrier, errors, bounds, &gamma.0, gamma.1))
+            }
+            Law::Linear(_) => None,
         }
     }
 

@@ -2,7 +2,7 @@
 //! lists others) on one flight, with metrics, verdicts and the files of `helictl run`.
 
 use crate::control::{Backstepping, Controller};
-use crate::output::metrics::{MetricsAccumulator, RunMetrics};
+use crate::output::metrics::{LaneAccumulator, MetricsAccumulator, RunMetrics};
 use crate::output::timeseries::TimeseriesWriter;
 use crate::scenario::Scenario;
 use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, Flow, RunResult};
@@ -260,8 +260,34 @@ pub fn run_metrics_lanes(
             .then_some(&scenarios[0].reference),
         table,
     };
-    let mut accs: [MetricsAccumulator; lanes::LANES] =
+    let accs: [MetricsAccumulator; lanes::LANES] =
         std::array::from_fn(|i| accumulator_for(scenarios[i], controllers[i]));
+    let (results, accs) = match LaneAccumulator::gather(accs) {
+        Ok(mut on_lanes) => (
+            lanes::simulate_lanes_into(&runs, &settings, shared, &mut on_lanes),
+            on_lanes.finish(),
+        ),
+        Err(accs) => per_lane_metrics(&runs, &settings, shared, accs),
+    };
+    let metrics: Vec<RunMetrics> = results
+        .iter()
+        .zip(accs)
+        .map(|(r, acc)| acc.finish(&r.controller, &r.status, r.rhs_evaluations))
+        .collect();
+    metrics.try_into().ok()
+}
+
+/// The batch with a sample per lane for each lane's accumulator (runs whose metrics
+/// settings differ).
+fn per_lane_metrics(
+    runs: &[lanes::LaneRun; lanes::LANES],
+    settings: &crate::sim::SimulationSettings,
+    shared: lanes::Shared,
+    mut accs: [MetricsAccumulator; lanes::LANES],
+) -> (
+    [crate::sim::RunResult; lanes::LANES],
+    [MetricsAccumulator; lanes::LANES],
+) {
     let results = {
         let mut pushes = accs.each_mut().map(|acc| {
             move |s: &crate::sim::LogSample| {
@@ -270,14 +296,9 @@ pub fn run_metrics_lanes(
             }
         });
         let mut sinks = pushes.each_mut().map(|p| p as &mut crate::sim::Sink);
-        lanes::simulate_lanes(&runs, &settings, shared, &mut sinks)
+        lanes::simulate_lanes(runs, settings, shared, &mut sinks)
     };
-    let metrics: Vec<RunMetrics> = results
-        .iter()
-        .zip(accs)
-        .map(|(r, acc)| acc.finish(&r.controller, &r.status, r.rhs_evaluations))
-        .collect();
-    metrics.try_into().ok()
+    (results, accs)
 }
 
 /// Simulates `controller`, streaming every point the integrator accepts into `acc`.

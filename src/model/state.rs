@@ -53,6 +53,8 @@ impl<T: Real> PlantState<T> {
 impl PlantState {
     /// Number of scalar states.
     pub const DIM: usize = 12;
+    /// Where φ, θ, ψ are in the scalar states.
+    pub const ATTITUDE: usize = 6;
 
     /// At rest and level at `position_m` with yaw `yaw_rad`.
     pub fn at_rest(position_m: [f64; 3], yaw_rad: f64) -> Self {

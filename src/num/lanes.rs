@@ -217,8 +217,28 @@ impl<const N: usize> Mask for LaneMask<N> {
         Self(out)
     }
     #[inline(always)]
+    fn and(self, other: Self) -> Self {
+        let mut out = self.0;
+        for i in 0..N {
+            out[i] &= other.0[i];
+        }
+        Self(out)
+    }
+    #[inline(always)]
+    fn not(self) -> Self {
+        Self(self.0.map(|w| !w))
+    }
+    #[inline(always)]
     fn any(self) -> bool {
         self.0.iter().fold(0, |acc, w| acc | w) != 0
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> bool {
+        LaneMask::lane(self, i)
+    }
+    #[inline(always)]
+    fn splat(holds: bool) -> Self {
+        Self([Self::word(holds); N])
     }
 }
 
@@ -276,6 +296,26 @@ impl<const N: usize> Real for Lanes<N> {
             out[i] = self.0[i].max(other.0[i]);
         }
         Lanes(out)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = self.0[i].min(other.0[i]);
+        }
+        Lanes(out)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        self.map(crate::math::ln)
+    }
+    #[inline(always)]
+    fn select(mask: LaneMask<N>, yes: Self, no: Self) -> Self {
+        // The mask's words are all ones or zero: a blend of the bits, branch-free.
+        Lanes::from_fn(|i| {
+            let m = mask.0[i];
+            f64::from_bits((yes.0[i].to_bits() & m) | (no.0[i].to_bits() & !m))
+        })
     }
     #[inline(always)]
     fn lt(self, other: Self) -> LaneMask<N> {

@@ -32,6 +32,13 @@ pub fn tr_mul<T: Real>(m: &M3<T>, v: &V3<T>) -> V3<T> {
     V3::from_fn(|j, _| m[(0, j)] * v[0] + m[(1, j)] * v[1] + m[(2, j)] * v[2])
 }
 
+/// |v|² as nalgebra's `norm_squared` computes it for a 3-vector, (x² + y²) + z², the same
+/// bits at `f64`.
+#[inline(always)]
+pub fn norm_squared<T: Real>(v: &V3<T>) -> T {
+    v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+}
+
 /// A real number, or one per lane: IEEE `f64` arithmetic lane by lane.
 pub trait Real:
     Copy
@@ -71,6 +78,12 @@ pub trait Real:
     fn abs(self) -> Self;
     /// `f64::max` lane by lane.
     fn max(self, other: Self) -> Self;
+    /// `f64::min` lane by lane.
+    fn min(self, other: Self) -> Self;
+    /// ln x, libm's lane by lane (`math::ln`).
+    fn ln(self) -> Self;
+    /// Lane by lane `if mask { yes } else { no }`.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     /// Lanes where `self < other`.
     fn lt(self, other: Self) -> Self::Mask;
     /// Lanes where `self <= other`.
@@ -89,8 +102,16 @@ pub trait Real:
 pub trait Mask: Copy + Debug {
     /// Lane by lane `self || other`.
     fn or(self, other: Self) -> Self;
+    /// Lane by lane `self && other`.
+    fn and(self, other: Self) -> Self;
+    /// Lane by lane `!self`.
+    fn not(self) -> Self;
     /// Whether any lane is true.
     fn any(self) -> bool;
+    /// Whether lane `i` is true.
+    fn lane(self, i: usize) -> bool;
+    /// `holds` in every lane.
+    fn splat(holds: bool) -> Self;
 }
 
 /// Where the core reports a failed check: exactly where the scalar code has a `?`.
@@ -139,8 +160,24 @@ impl Mask for bool {
         self | other
     }
     #[inline(always)]
+    fn and(self, other: bool) -> bool {
+        self & other
+    }
+    #[inline(always)]
+    fn not(self) -> bool {
+        !self
+    }
+    #[inline(always)]
     fn any(self) -> bool {
         self
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn splat(holds: bool) -> bool {
+        holds
     }
 }
 
@@ -175,6 +212,22 @@ impl Real for f64 {
     #[inline(always)]
     fn max(self, other: f64) -> f64 {
         f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: f64) -> f64 {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn ln(self) -> f64 {
+        crate::math::ln(self)
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: f64, no: f64) -> f64 {
+        if mask {
+            yes
+        } else {
+            no
+        }
     }
     #[inline(always)]
     fn lt(self, other: f64) -> bool {

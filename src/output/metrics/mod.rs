@@ -100,29 +100,6 @@ pub struct RunMetrics {
     pub rhs_evaluations: u64,
 }
 
-/// Theorem 1's state-dependent conditions: the smallest k_j with k_j ≥ 1/(kb_ji² − e_ji²)
-/// for every component i of step j, given the 14 `bounds` and `errors` (infinite at or
-/// beyond a barrier).
-pub fn theorem1_need(bounds: &[f64; 14], errors: &[f64; 14]) -> [f64; 6] {
-    core::array::from_fn(|j| {
-        let idx: &[usize] = match j {
-            0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
-            4 => &[12][..],
-            _ => &[13][..],
-        };
-        idx.iter()
-            .map(|&i| {
-                let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
-                if gap > 0.0 {
-                    1.0 / gap
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .fold(0.0, f64::max)
-    })
-}
-
 /// Theorem 1's constant conditions as functions of the gains alone.
 pub fn theorem_constants(g: &BacksteppingGains) -> [f64; 6] {
     let (l, e) = (&g.lambda_s, &g.epsilon);
@@ -196,6 +173,8 @@ impl PartialEq<&str> for Status {
     }
 }
 pub use accumulator::MetricsAccumulator;
+pub use fold::{theorem1_need, Fold, MetricPoint};
+pub use lanes::LaneAccumulator;
 
 /// Settings of the run metrics.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -264,3 +243,5 @@ pub mod distribution {
 
 mod accumulator;
 pub mod descriptors;
+mod fold;
+mod lanes;

@@ -15,10 +15,13 @@
 
 mod batch;
 mod kernel;
+mod out;
 mod signals;
 mod sinusoids;
 mod table;
 
+pub use kernel::{LaneState, LaneTelemetry};
+pub use out::{LanePoint, LaneSink};
 pub use signals::Shared;
 pub use table::TimeTable;
 
@@ -33,7 +36,8 @@ use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Measurement, RealLaw};
 use crate::linearization::ExtendedInput;
 use crate::num::{LaneFlags, Lanes, V3};
-use kernel::{LaneModel, LaneState, LaneTelemetry, LaneTimeSignals, NoTelemetry};
+use kernel::{LaneModel, LaneTimeSignals, NoTelemetry};
+use out::Out;
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
 pub struct LaneRun<'a> {
@@ -268,15 +272,36 @@ pub fn simulate_lanes_counted<const N: usize>(
     points: Points,
     sinks: &mut [&mut Sink; N],
 ) -> ([RunResult; N], [u64; N]) {
+    fly_batch(runs, settings, shared, &mut Out::Sinks(sinks, points))
+}
+
+/// [`simulate_lanes`] handing every point to one `sink` on the lanes (each lane's values
+/// those of its run's samples) instead of a sample per lane: what it computes of the points
+/// is computed on the lanes too.
+pub fn simulate_lanes_into<const N: usize>(
+    runs: &[LaneRun; N],
+    settings: &SimulationSettings,
+    shared: Shared,
+    sink: &mut dyn LaneSink<N>,
+) -> [RunResult; N] {
+    fly_batch(runs, settings, shared, &mut Out::Lanes(sink)).0
+}
+
+fn fly_batch<const N: usize>(
+    runs: &[LaneRun; N],
+    settings: &SimulationSettings,
+    shared: Shared,
+    out: &mut Out<N>,
+) -> ([RunResult; N], [u64; N]) {
     if let Some(cause) = settings.integrator.refusal() {
         return (batch::refused(runs, cause), [0; N]);
     }
     let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {
         return (runs.each_ref().map(batch::idle_result), [0; N]);
     };
-    let fixed = batch::Fixed::new(runs, settings, shared, (step_s, period), points);
+    let fixed = batch::Fixed::new(runs, settings, shared, (step_s, period));
     let mut flight = batch::Flight::start(runs, delay_samples);
-    batch::fly(&fixed, &mut flight, settings, sinks);
+    batch::fly(&fixed, &mut flight, settings, out);
     flight.finish()
 }
 

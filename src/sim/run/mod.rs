@@ -22,6 +22,7 @@ use super::closed_loop::Evaluated;
 use super::closed_loop::{fixed_part, LoopState};
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::{Command, Measurement};
+use crate::num::{norm_squared, Real, V3};
 use dop853_loop::run_dop853;
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 use rk4_loop::run_rk4;
@@ -171,6 +172,18 @@ where
     Ok(logged(cl, t_s, y, evaluated, row))
 }
 
+/// V of Eq. (37) from the controller's terms (NaN for a controller without them) and the
+/// observers' ½(|d1 − d̂1|² + |d2 − d̂2|²), the true disturbances' errors.
+#[inline(always)]
+pub(crate) fn with_observer_terms<T: Real>(
+    controller: Option<T>,
+    d1_error: &V3<T>,
+    d2_error: &V3<T>,
+) -> T {
+    controller.unwrap_or(T::splat(f64::NAN))
+        + T::splat(0.5) * (norm_squared(d1_error) + norm_squared(d2_error))
+}
+
 /// The sample of `evaluated` (what `ClosedLoop::evaluate_with` gives at (`t_s`, `y`)):
 /// with V of Eq. (37).
 pub(super) fn logged<D: Dim>(
@@ -184,10 +197,11 @@ where
     DefaultAllocator: Allocator<D>,
 {
     let tel = &evaluated.evaluation.telemetry;
-    let d1_err = evaluated.d1_m_s2 - tel.force_estimate_m_s2;
-    let d2_err = evaluated.d2_n_m - tel.moment_estimate_n_m;
-    let lyapunov = cl.controller.lyapunov(tel).unwrap_or(f64::NAN)
-        + 0.5 * (d1_err.norm_squared() + d2_err.norm_squared());
+    let lyapunov = with_observer_terms(
+        cl.controller.lyapunov(tel),
+        &(evaluated.d1_m_s2 - tel.force_estimate_m_s2),
+        &(evaluated.d2_n_m - tel.moment_estimate_n_m),
+    );
     let plant =
         crate::model::PlantState::from_slice(&y.as_slice()[..crate::model::PlantState::DIM]);
     LogSample {

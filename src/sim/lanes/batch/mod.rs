@@ -16,6 +16,7 @@ mod sample;
 mod step;
 
 use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
+use super::out::Out;
 use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
 use super::{lane_model, LaneRun};
 use crate::disturbance::DragOf;
@@ -23,9 +24,9 @@ use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
-use crate::sim::run::Points;
+use crate::sim::run::with_observer_terms;
 use crate::sim::{
-    ClosedLoopState, Integrator, RunResult, RunStatus, SimulationSettings, Sink, StopCause,
+    ClosedLoopState, Integrator, LogSample, RunResult, RunStatus, SimulationSettings, StopCause,
     CLOSED_LOOP_STATES,
 };
 use sample::{offset_lanes_of, Pending};
@@ -54,8 +55,8 @@ pub(super) struct Fixed<'r, 'a, const N: usize> {
     any_wind: bool,
     step_s: f64,
     period: u32,
-    /// Which points the sinks are handed.
-    points: Points,
+    /// Each lane's controller bounds, for the barrier usage and V of Eq. (37).
+    bounds: [Lanes<N>; 14],
 }
 
 impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
@@ -64,7 +65,6 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
         settings: &SimulationSettings,
         shared: Shared<'r>,
         (step_s, period): (f64, u32),
-        points: Points,
     ) -> Self {
         let shared = Shared {
             table: shared.table.filter(|t| t.fits(settings)),
@@ -89,8 +89,23 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
             any_wind: super::has_wind(runs),
             step_s,
             period,
-            points,
+            bounds: {
+                let b = runs.each_ref().map(|r| r.controller.bounds().to_array());
+                core::array::from_fn(|k| Lanes::from_fn(|i| b[i][k]))
+            },
         }
+    }
+
+    /// V of Eq. (37) of each lane at the point whose telemetry is `tel` (the sample's
+    /// `lyapunov`, on the lanes).
+    fn lyapunov(&self, tel: &LaneTelemetry<N>) -> Lanes<N> {
+        let law = &self.model.controller;
+        let (truth, estimate) = (&tel.disturbance, &tel.estimates);
+        with_observer_terms(
+            law.lyapunov(&tel.errors, &self.bounds, &tel.gamma),
+            &(truth.0 - estimate.0),
+            &(truth.1 - estimate.1),
+        )
     }
 
     /// The time signals at `t_s` (grid row `row`) into `out`.
@@ -140,6 +155,8 @@ pub(super) struct Flight<const N: usize> {
     telemetry: LaneTelemetry<N>,
     /// The telemetry of a sample's own evaluation ([`Flight::sample_commands`]).
     telemetry_first: LaneTelemetry<N>,
+    /// Each lane's sample at the point, where one is built.
+    samples: [Option<LogSample>; N],
 }
 
 impl<const N: usize> Flight<N> {
@@ -177,6 +194,7 @@ impl<const N: usize> Flight<N> {
             work: [zero; 4],
             telemetry: LaneTelemetry::default(),
             telemetry_first: LaneTelemetry::default(),
+            samples: [const { None }; N],
         }
     }
 
@@ -222,7 +240,7 @@ pub(super) fn fly<const N: usize>(
     fixed: &Fixed<N>,
     flight: &mut Flight<N>,
     settings: &SimulationSettings,
-    sinks: &mut [&mut Sink; N],
+    out: &mut Out<N>,
 ) {
     let h = fixed.step_s;
     let n_steps = (settings.horizon_s / h).round() as u64;
@@ -241,7 +259,7 @@ pub(super) fn fly<const N: usize>(
         if sampled {
             flight.draw_offsets();
         }
-        flight.log_point(fixed, t, sampled, k % log_every == 0, signals_t, sinks);
+        flight.log_point(fixed, t, sampled, k % log_every == 0, signals_t, out);
         if k == n_steps || !flight.any_alive() {
             break;
         }

@@ -7,9 +7,10 @@ use crate::control::Command;
 use crate::num::LaneFlags;
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::{self, LaneTimeSignals};
+use crate::sim::lanes::out::{LanePoint, Out};
 use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_lane};
 use crate::sim::run::logged as logged_sample;
-use crate::sim::{ClosedLoopState, Sink, StopCause};
+use crate::sim::{ClosedLoopState, LogSample, Sink, StopCause};
 
 impl<const N: usize> Flight<N> {
     /// The closed loop at (`t_s`, y) as the plant flies it: the command at a sample
@@ -22,7 +23,7 @@ impl<const N: usize> Flight<N> {
         sampled: bool,
         row: bool,
         signals: &LaneTimeSignals<N>,
-        sinks: &mut [&mut Sink; N],
+        out: &mut Out<N>,
     ) {
         let second = sampled && self.second_look(fixed);
         let look = if second {
@@ -33,7 +34,7 @@ impl<const N: usize> Flight<N> {
         let mut failed = LaneFlags::<N>::default();
         let held_lanes = (!sampled || second).then(|| kernel::input_of(&self.hold));
         // Between the rows of a sink that takes rows alone, no sample is built.
-        let wanted = fixed.points.wants(row);
+        let wanted = out.wants(row);
         let command = evaluate(
             &fixed.model,
             signals,
@@ -44,14 +45,16 @@ impl<const N: usize> Flight<N> {
             wanted.then_some(&mut self.telemetry),
             fixed.imperfect(self.offset_lanes.as_ref()),
         );
-        // Sinks that ask to stop, handled after the loop (a stop inside it slows the whole
-        // loop's code by several per cent).
-        let mut broke = [false; N];
+        // On the lanes, only a lane the scalar path computes has a sample of its own.
+        let per_lane = matches!(out, Out::Sinks(..));
+        for sample in self.samples.iter_mut() {
+            *sample = None;
+        }
         for i in 0..N {
             if !self.alive[i] {
                 continue;
             }
-            if !wanted && !look.first_look[i] && !failed.failed(i) {
+            if (!wanted || !per_lane) && !look.first_look[i] && !failed.failed(i) {
                 self.results[i].rhs_evaluations += 1;
                 if sampled && !second {
                     self.hold[i] = command_of(&command, i);
@@ -84,11 +87,30 @@ impl<const N: usize> Flight<N> {
             if sampled && !second {
                 self.hold[i] = evaluated.evaluation.command;
             }
-            let cl = fixed.runs[i].closed_loop;
-            broke[i] = wanted && sinks[i](&logged_sample(cl, t_s, &y_i, evaluated, row)).is_break();
+            if wanted {
+                let cl = fixed.runs[i].closed_loop;
+                self.samples[i] = Some(logged_sample(cl, t_s, &y_i, evaluated, row));
+            }
         }
-        for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
-            self.stop(i, t_s, StopCause::Aborted);
+        match out {
+            Out::Sinks(sinks, _) => {
+                // Sinks that ask to stop stop their lanes after the loop (a stop inside it
+                // slows the whole loop's code by several per cent).
+                for (i, broke) in hand_out(&self.samples, sinks).iter().enumerate() {
+                    if *broke {
+                        self.stop(i, t_s, StopCause::Aborted);
+                    }
+                }
+            }
+            Out::Lanes(sink) => sink.push(&LanePoint {
+                t_s,
+                y: &self.y,
+                telemetry: &self.telemetry,
+                usage: self.telemetry.errors.usage_of(&fixed.bounds),
+                lyapunov: fixed.lyapunov(&self.telemetry),
+                alive: self.alive,
+                scalar: &self.samples,
+            }),
         }
     }
 
@@ -132,4 +154,12 @@ impl<const N: usize> Flight<N> {
         set_lane(&mut self.k[0], i, &derivative);
         Ok(evaluated)
     }
+}
+
+/// Each lane's sample to its sink: which sinks asked to stop.
+fn hand_out<const N: usize>(
+    samples: &[Option<LogSample>; N],
+    sinks: &mut [&mut Sink; N],
+) -> [bool; N] {
+    core::array::from_fn(|i| samples[i].as_ref().is_some_and(|s| sinks[i](s).is_break()))
 }

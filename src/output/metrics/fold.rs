@@ -1,0 +1,545 @@
+//! The per-point part of the metrics, written once over [`Real`]: one run at `f64`
+//! ([`super::MetricsAccumulator`]) or one run per lane at `Lanes<N>` (`super::lanes`), each
+//! lane the bits of its run alone. Every point folds into maxima, minima, time integrals and
+//! the first times of a few events; an event not yet seen is NaN.
+
+use super::MetricsSettings;
+use crate::model::PlantState;
+use crate::num::{norm_squared, Mask, Real, V3};
+use crate::sim::closed_loop::THRUST;
+
+const ATTITUDE: usize = PlantState::ATTITUDE;
+
+/// What the metrics read at one point of a run (one per lane at `Lanes<N>`).
+#[derive(Debug, Clone, Copy)]
+pub struct MetricPoint<T: Real> {
+    /// e1, m.
+    pub e1_m: V3<T>,
+    /// x2, m/s.
+    pub x2_m_s: V3<T>,
+    /// φ, θ (the plant's) and x5 = ψ − ψ_d, rad.
+    pub attitude_rad: [T; 3],
+    /// e1..e6 in the order of `TrackingErrors::to_array`.
+    pub errors: [T; 14],
+    /// |e|/kb of each, against the controller's bounds.
+    pub usage: [T; 14],
+    /// ‖d1 − d̂1‖², (m/s²)².
+    pub force_error_sq: T,
+    /// ‖d2 − d̂2‖², (N·m)².
+    pub moment_error_sq: T,
+    /// V of Eq. (37).
+    pub lyapunov: T,
+    /// T_M of the plant, N.
+    pub main_thrust_n: T,
+    /// T_T received, N.
+    pub tail_thrust_n: T,
+    /// a, b received, rad.
+    pub flap_rad: [T; 2],
+    /// T_M2 applied, N/s².
+    pub thrust_accel_n_s2: T,
+    /// τ applied, N·m.
+    pub torque_n_m: V3<T>,
+}
+
+impl<T: Real> MetricPoint<T> {
+    /// The point with lane `i` taken from `p` (its scalar path's).
+    pub fn with_lane(&self, i: usize, p: &MetricPoint<f64>) -> Self {
+        let put = |lanes: T, v: f64| put_lane(lanes, i, v);
+        let put3 = |lanes: &V3<T>, v: &V3<f64>| V3::from_fn(|k, _| put(lanes[k], v[k]));
+        Self {
+            e1_m: put3(&self.e1_m, &p.e1_m),
+            x2_m_s: put3(&self.x2_m_s, &p.x2_m_s),
+            attitude_rad: put_lanes(&self.attitude_rad, i, &p.attitude_rad),
+            errors: put_lanes(&self.errors, i, &p.errors),
+            usage: put_lanes(&self.usage, i, &p.usage),
+            force_error_sq: put(self.force_error_sq, p.force_error_sq),
+            moment_error_sq: put(self.moment_error_sq, p.moment_error_sq),
+            lyapunov: put(self.lyapunov, p.lyapunov),
+            main_thrust_n: put(self.main_thrust_n, p.main_thrust_n),
+            tail_thrust_n: put(self.tail_thrust_n, p.tail_thrust_n),
+            flap_rad: put_lanes(&self.flap_rad, i, &p.flap_rad),
+            thrust_accel_n_s2: put(self.thrust_accel_n_s2, p.thrust_accel_n_s2),
+            torque_n_m: put3(&self.torque_n_m, &p.torque_n_m),
+        }
+    }
+}
+
+/// `lanes` with lane `i` set to `v`.
+fn put_lane<T: Real>(lanes: T, i: usize, v: f64) -> T {
+    T::from_fn(|j| if j == i { v } else { lanes.lane(j) })
+}
+
+fn put_lanes<T: Real, const K: usize>(lanes: &[T; K], i: usize, v: &[f64; K]) -> [T; K] {
+    core::array::from_fn(|k| put_lane(lanes[k], i, v[k]))
+}
+
+/// max(|v_x|, |v_y|, |v_z|) (`f64::max`: nalgebra's `amax` for finite values).
+#[inline(always)]
+pub fn amax3<T: Real>(v: &V3<T>) -> T {
+    v[0].abs().max(v[1].abs()).max(v[2].abs())
+}
+
+/// The time mean of `K` signals over the points pushed: the trapezoidal integral over the
+/// span, or the single value when the span is empty.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct TimeMean<T: Real, const K: usize> {
+    pub(super) start_s: Option<f64>,
+    last_s: f64,
+    last: [T; K],
+    integral: [T; K],
+}
+
+impl<T: Real, const K: usize> TimeMean<T, K> {
+    pub(super) fn new() -> Self {
+        Self {
+            start_s: None,
+            last_s: 0.0,
+            last: [T::zero(); K],
+            integral: [T::zero(); K],
+        }
+    }
+
+    fn push(&mut self, t_s: f64, values: [T; K]) {
+        if self.start_s.is_some() {
+            let half_dt = T::splat(0.5 * (t_s - self.last_s));
+            for (i, v) in values.iter().enumerate() {
+                self.integral[i] += half_dt * (self.last[i] + *v);
+            }
+        } else {
+            self.start_s = Some(t_s);
+        }
+        self.last_s = t_s;
+        self.last = values;
+    }
+
+    fn lane(&self, i: usize) -> TimeMean<f64, K> {
+        TimeMean {
+            start_s: self.start_s,
+            last_s: self.last_s,
+            last: self.last.map(|v| v.lane(i)),
+            integral: self.integral.map(|v| v.lane(i)),
+        }
+    }
+}
+
+impl<const K: usize> TimeMean<f64, K> {
+    /// `None` when nothing was pushed.
+    pub(super) fn mean(&self) -> Option<[f64; K]> {
+        let span = self.last_s - self.start_s?;
+        Some(if span > 0.0 {
+            self.integral.map(|v| v / span)
+        } else {
+            self.last
+        })
+    }
+}
+
+/// `f64::clamp(v, 0, 1)` for a number that is not NaN.
+fn clamp01<T: Real>(v: T) -> T {
+    let (zero, one) = (T::zero(), T::one());
+    T::select(v.lt(zero), zero, T::select(one.lt(v), one, v))
+}
+
+/// When a signal going from `v0` at `t0` to `v1` at `t1` passes `level` (linear
+/// interpolation, within [t0, t1]; `t1` where the interval is flat or not finite).
+pub(super) fn crossing_time<T: Real>(t0: f64, v0: T, t1: f64, v1: T, level: T) -> T {
+    let fraction = (v0 - level) / (v0 - v1);
+    let (t0, t1) = (T::splat(t0), T::splat(t1));
+    T::select(
+        T::any_not_finite(&[fraction]),
+        t1,
+        t0 + clamp01(fraction) * (t1 - t0),
+    )
+}
+
+/// Below this |e1(0)| (m) or |x2(0)| (m/s) an initial error has no side to overshoot from
+/// (rounding of a reference that starts on the state gives 1e-14).
+const NO_SIDE: f64 = 1e-9;
+
+/// The side of an initial error: ±1, or 0 within [`NO_SIDE`] of zero.
+pub(super) fn side<T: Real>(v: T) -> T {
+    let no_side = T::splat(NO_SIDE);
+    T::select(
+        no_side.lt(v),
+        T::one(),
+        T::select(v.lt(-no_side), -T::one(), T::zero()),
+    )
+}
+
+/// How far `v` is past zero on the side opposite to `side` (any side when `side` is 0).
+pub(super) fn past<T: Real>(side: T, v: T) -> T {
+    let zero = T::zero();
+    T::select(side.ge(zero).and(side.le(zero)), v.abs(), -side * v)
+}
+
+/// Theorem 1's state-dependent conditions: the smallest k_j with k_j ≥ 1/(kb_ji² − e_ji²)
+/// for every component i of step j, given the 14 `bounds` and `errors` (infinite at or
+/// beyond a barrier).
+pub fn theorem1_need<T: Real>(bounds: &[T; 14], errors: &[T; 14]) -> [T; 6] {
+    core::array::from_fn(|j| {
+        let idx: &[usize] = match j {
+            0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
+            4 => &[12][..],
+            _ => &[13][..],
+        };
+        idx.iter()
+            .map(|&i| {
+                let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
+                T::select(T::zero().lt(gap), T::one() / gap, T::splat(f64::INFINITY))
+            })
+            .fold(T::zero(), T::max)
+    })
+}
+
+/// The last point pushed: what interpolated crossings need.
+#[derive(Debug, Clone, Copy)]
+struct Previous<T: Real> {
+    t_s: f64,
+    e1_inf_m: T,
+    usage: [T; 14],
+}
+
+/// Everything the points of a run fold into (one run per lane at `Lanes<N>`; all lanes take
+/// the same times).
+#[derive(Debug, Clone, Copy)]
+pub struct Fold<T: Real> {
+    pub(super) settings: MetricsSettings,
+    pub(super) bounds: [T; 14],
+    /// k1..k6 of the BLF controller whose Theorem 1 state condition is checked, if any.
+    pub(super) theorem1_k: Option<[T; 6]>,
+    previous: Option<Previous<T>>,
+    pub(super) simulated_until_s: f64,
+    e1_sign0: V3<T>,
+    x2_sign0: V3<T>,
+    pub(super) lyapunov_initial_and_max: [T; 2],
+    pub(super) max_abs_e1_m: [T; 3],
+    pub(super) max_abs_e1_after_settling_m: [T; 3],
+    pub(super) overshoot_m: [T; 3],
+    pub(super) overshoot_after_settling_m: [T; 3],
+    pub(super) velocity_overshoot_m_s: [T; 3],
+    pub(super) peak_velocity_error_m_s: [T; 3],
+    pub(super) peak_attitude_rad: [T; 3],
+    pub(super) thrust_range_n: [T; 2],
+    pub(super) peak_tail_thrust_n: T,
+    pub(super) peak_flapping_rad: [T; 2],
+    pub(super) peak_thrust_accel_n_s2: T,
+    pub(super) peak_torque_n_m: T,
+    pub(super) max_usage: [T; 14],
+    pub(super) min_margin: [T; 14],
+    /// The first (interpolated) crossing of each barrier; NaN before.
+    pub(super) first_crossing_s: [T; 14],
+    /// e1² per axis.
+    pub(super) e1_sq: TimeMean<T, 3>,
+    /// After the settling time: e1² per axis, ‖d1 − d̂1‖², ‖d2 − d̂2‖².
+    pub(super) after: TimeMean<T, 5>,
+    /// Whether ‖e1‖∞ was ever at or above the tolerance.
+    pub(super) ever_outside: T::Mask,
+    /// Since when ‖e1‖∞ has stayed below it (interpolated); NaN while outside.
+    pub(super) inside_since_s: T,
+    pub(super) theorem_margin: [T; 6],
+    /// Per step of Theorem 1: 1 where its state condition holds, else 0.
+    pub(super) theorem_holds: TimeMean<T, 6>,
+}
+
+impl<T: Real> Fold<T> {
+    /// Nothing folded yet: usage against `bounds`, Theorem 1 with the gains `theorem1_k`.
+    pub fn new(bounds: [T; 14], theorem1_k: Option<[T; 6]>, settings: &MetricsSettings) -> Self {
+        let zero3 = [T::zero(); 3];
+        Self {
+            settings: *settings,
+            bounds,
+            theorem1_k,
+            previous: None,
+            simulated_until_s: 0.0,
+            e1_sign0: V3::zeros(),
+            x2_sign0: V3::zeros(),
+            lyapunov_initial_and_max: [T::zero(); 2],
+            max_abs_e1_m: zero3,
+            max_abs_e1_after_settling_m: zero3,
+            overshoot_m: zero3,
+            overshoot_after_settling_m: zero3,
+            velocity_overshoot_m_s: zero3,
+            peak_velocity_error_m_s: zero3,
+            peak_attitude_rad: zero3,
+            thrust_range_n: [T::splat(f64::INFINITY), T::splat(f64::NEG_INFINITY)],
+            peak_tail_thrust_n: T::zero(),
+            peak_flapping_rad: [T::zero(); 2],
+            peak_thrust_accel_n_s2: T::zero(),
+            peak_torque_n_m: T::zero(),
+            max_usage: [T::zero(); 14],
+            min_margin: [T::splat(f64::INFINITY); 14],
+            first_crossing_s: [T::splat(f64::NAN); 14],
+            e1_sq: TimeMean::new(),
+            after: TimeMean::new(),
+            ever_outside: T::Mask::splat(false),
+            inside_since_s: T::splat(f64::NAN),
+            theorem_margin: [T::splat(f64::INFINITY); 6],
+            theorem_holds: TimeMean::new(),
+        }
+    }
+
+    /// Folds in the point `p` at `t_s` (points in time order).
+    pub fn push(&mut self, t_s: f64, p: &MetricPoint<T>) {
+        let e1_inf_m = amax3(&p.e1_m);
+        if self.previous.is_none() {
+            self.e1_sign0 = p.e1_m.map(side);
+            self.x2_sign0 = p.x2_m_s.map(side);
+            self.lyapunov_initial_and_max[0] = p.lyapunov;
+        }
+        self.simulated_until_s = t_s;
+        self.tolerance(t_s, e1_inf_m);
+        self.position(t_s, p);
+        self.barriers(t_s, p);
+        self.theorem1(t_s, &p.errors);
+        self.actuation(p);
+        self.previous = Some(Previous {
+            t_s,
+            e1_inf_m,
+            usage: p.usage,
+        });
+    }
+
+    /// Time to tolerance: the last crossing into ‖e1‖∞ < tolerance.
+    fn tolerance(&mut self, t_s: f64, e1_inf_m: T) {
+        let tolerance = T::splat(self.settings.tolerance_m);
+        let outside = e1_inf_m.ge(tolerance);
+        self.ever_outside = self.ever_outside.or(outside);
+        let entering = outside.not().and(self.inside_since_s.is_nan());
+        if entering.any() {
+            let at = match self.previous {
+                Some(p) => T::select(
+                    p.e1_inf_m.ge(tolerance),
+                    crossing_time(p.t_s, p.e1_inf_m, t_s, e1_inf_m, tolerance),
+                    T::splat(t_s),
+                ),
+                None => T::splat(t_s),
+            };
+            self.inside_since_s = T::select(entering, at, self.inside_since_s);
+        }
+        self.inside_since_s = T::select(outside, T::splat(f64::NAN), self.inside_since_s);
+    }
+
+    /// Position and velocity errors, overshoot, attitude, observer errors, V.
+    fn position(&mut self, t_s: f64, p: &MetricPoint<T>) {
+        let settling_s = self.settings.settling_time_s;
+        let e1 = &p.e1_m;
+        let overshoot = if t_s <= settling_s {
+            &mut self.overshoot_m
+        } else {
+            &mut self.overshoot_after_settling_m
+        };
+        for i in 0..3 {
+            self.max_abs_e1_m[i] = self.max_abs_e1_m[i].max(e1[i].abs());
+            overshoot[i] = overshoot[i].max(past(self.e1_sign0[i], e1[i]));
+            self.velocity_overshoot_m_s[i] =
+                self.velocity_overshoot_m_s[i].max(past(self.x2_sign0[i], p.x2_m_s[i]));
+        }
+        let e1_sq = [e1[0] * e1[0], e1[1] * e1[1], e1[2] * e1[2]];
+        self.e1_sq.push(t_s, e1_sq);
+        if t_s >= settling_s {
+            for i in 0..3 {
+                self.max_abs_e1_after_settling_m[i] =
+                    self.max_abs_e1_after_settling_m[i].max(e1[i].abs());
+            }
+            let (d1, d2) = (p.force_error_sq, p.moment_error_sq);
+            self.after.push(t_s, [e1_sq[0], e1_sq[1], e1_sq[2], d1, d2]);
+        }
+        for i in 0..3 {
+            self.peak_velocity_error_m_s[i] =
+                self.peak_velocity_error_m_s[i].max(p.x2_m_s[i].abs());
+            self.peak_attitude_rad[i] = self.peak_attitude_rad[i].max(p.attitude_rad[i].abs());
+        }
+        self.lyapunov_initial_and_max[1] = self.lyapunov_initial_and_max[1].max(p.lyapunov);
+    }
+
+    /// Usage, margin and the first (interpolated) crossing of every barrier.
+    fn barriers(&mut self, t_s: f64, p: &MetricPoint<T>) {
+        let one = T::one();
+        for i in 0..14 {
+            let usage = p.usage[i];
+            self.max_usage[i] = self.max_usage[i].max(usage);
+            self.min_margin[i] = self.min_margin[i].min(self.bounds[i] - p.errors[i].abs());
+            let first = usage.ge(one).and(self.first_crossing_s[i].is_nan());
+            if first.any() {
+                let at = match self.previous {
+                    Some(q) => T::select(
+                        q.usage[i].lt(one),
+                        crossing_time(q.t_s, q.usage[i], t_s, usage, one),
+                        T::splat(t_s),
+                    ),
+                    None => T::splat(t_s),
+                };
+                self.first_crossing_s[i] = T::select(first, at, self.first_crossing_s[i]);
+            }
+        }
+    }
+
+    /// Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
+    fn theorem1(&mut self, t_s: f64, errors: &[T; 14]) {
+        let Some(k) = &self.theorem1_k else {
+            return;
+        };
+        let need = theorem1_need(&self.bounds, errors);
+        let mut holds = [T::zero(); 6];
+        for (j, need) in need.iter().enumerate() {
+            let margin = k[j] - *need;
+            self.theorem_margin[j] = self.theorem_margin[j].min(margin);
+            holds[j] = T::select(margin.ge(T::zero()), T::one(), T::zero());
+        }
+        self.theorem_holds.push(t_s, holds);
+    }
+
+    /// Thrust, tail thrust, flapping, T_M2 and torque peaks.
+    fn actuation(&mut self, p: &MetricPoint<T>) {
+        let tm = p.main_thrust_n;
+        self.thrust_range_n = [
+            self.thrust_range_n[0].min(tm),
+            self.thrust_range_n[1].max(tm),
+        ];
+        self.peak_tail_thrust_n = self.peak_tail_thrust_n.max(p.tail_thrust_n.abs());
+        for i in 0..2 {
+            self.peak_flapping_rad[i] = self.peak_flapping_rad[i].max(p.flap_rad[i].abs());
+        }
+        self.peak_thrust_accel_n_s2 = self.peak_thrust_accel_n_s2.max(p.thrust_accel_n_s2.abs());
+        self.peak_torque_n_m = self.peak_torque_n_m.max(amax3(&p.torque_n_m));
+    }
+
+    /// Lane `i`'s fold: the run's own, as if it had been folded alone.
+    pub fn lane(&self, i: usize) -> Fold<f64> {
+        let l3 = |v: &[T; 3]| v.map(|x| x.lane(i));
+        let l14 = |v: &[T; 14]| v.map(|x| x.lane(i));
+        Fold {
+            settings: self.settings,
+            bounds: l14(&self.bounds),
+            theorem1_k: self.theorem1_k.map(|k| k.map(|x| x.lane(i))),
+            previous: self.previous.map(|p| Previous {
+                t_s: p.t_s,
+                e1_inf_m: p.e1_inf_m.lane(i),
+                usage: l14(&p.usage),
+            }),
+            simulated_until_s: self.simulated_until_s,
+            e1_sign0: self.e1_sign0.map(|x| x.lane(i)),
+            x2_sign0: self.x2_sign0.map(|x| x.lane(i)),
+            lyapunov_initial_and_max: self.lyapunov_initial_and_max.map(|x| x.lane(i)),
+            max_abs_e1_m: l3(&self.max_abs_e1_m),
+            max_abs_e1_after_settling_m: l3(&self.max_abs_e1_after_settling_m),
+            overshoot_m: l3(&self.overshoot_m),
+            overshoot_after_settling_m: l3(&self.overshoot_after_settling_m),
+            velocity_overshoot_m_s: l3(&self.velocity_overshoot_m_s),
+            peak_velocity_error_m_s: l3(&self.peak_velocity_error_m_s),
+            peak_attitude_rad: l3(&self.peak_attitude_rad),
+            thrust_range_n: self.thrust_range_n.map(|x| x.lane(i)),
+            peak_tail_thrust_n: self.peak_tail_thrust_n.lane(i),
+            peak_flapping_rad: self.peak_flapping_rad.map(|x| x.lane(i)),
+            peak_thrust_accel_n_s2: self.peak_thrust_accel_n_s2.lane(i),
+            peak_torque_n_m: self.peak_torque_n_m.lane(i),
+            max_usage: l14(&self.max_usage),
+            min_margin: l14(&self.min_margin),
+            first_crossing_s: l14(&self.first_crossing_s),
+            e1_sq: self.e1_sq.lane(i),
+            after: self.after.lane(i),
+            ever_outside: self.ever_outside.lane(i),
+            inside_since_s: self.inside_since_s.lane(i),
+            theorem_margin: self.theorem_margin.map(|x| x.lane(i)),
+            theorem_holds: self.theorem_holds.lane(i),
+        }
+    }
+}
+
+impl MetricPoint<f64> {
+    /// The point of a run's sample: its telemetry, state and V.
+    pub fn of(s: &crate::sim::LogSample) -> Self {
+        let e = &s.evaluated;
+        let tel = &e.evaluation.telemetry;
+        Self {
+            e1_m: tel.errors.e1,
+            x2_m_s: tel.outputs.x2,
+            attitude_rad: [s.state[ATTITUDE], s.state[ATTITUDE + 1], tel.outputs.x5],
+            errors: tel.errors.to_array(),
+            usage: tel.usage.to_array(),
+            force_error_sq: norm_squared(&(e.d1_m_s2 - tel.force_estimate_m_s2)),
+            moment_error_sq: norm_squared(&(e.d2_n_m - tel.moment_estimate_n_m)),
+            lyapunov: s.lyapunov,
+            main_thrust_n: s.state[THRUST],
+            tail_thrust_n: e.rotor.tail_thrust_n,
+            flap_rad: [e.rotor.flap_a_rad, e.rotor.flap_b_rad],
+            thrust_accel_n_s2: e.applied.thrust_accel_n_s2,
+            torque_n_m: e.applied.torque_n_m,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::Lanes;
+
+    /// An overshoot is past zero opposite to the initial error; an initial error of rounding
+    /// size (or zero) has no side, and every excursion counts.
+    #[test]
+    fn overshoot_has_a_side_only_for_a_real_initial_error() {
+        assert_eq!(
+            (side(-8.0), side(2e-9), side(1e-14), side(-0.0)),
+            (-1.0, 1.0, 0.0, 0.0)
+        );
+        assert_eq!((past(-1.0, 0.5), past(-1.0, -0.5)), (0.5, -0.5));
+        assert_eq!((past(0.0, 0.5), past(0.0, -2.0)), (0.5, 2.0));
+    }
+
+    #[test]
+    fn the_time_mean_is_trapezoidal_over_uneven_points() {
+        // v = t on [0, 1] at uneven points: mean 1/2 exactly; v = t²: trapezoid error known.
+        let mut m = TimeMean::<f64, 2>::new();
+        for t in [0.0, 0.1, 0.5, 0.55, 1.0] {
+            m.push(t, [t, t * t]);
+        }
+        let [linear, square] = m.mean().unwrap();
+        assert!((linear - 0.5).abs() < 1e-15);
+        let trapezoid: f64 = [(0.0, 0.1), (0.1, 0.5), (0.5, 0.55), (0.55, 1.0)]
+            .iter()
+            .map(|(a, b): &(f64, f64)| 0.5 * (b - a) * (a * a + b * b))
+            .sum();
+        assert!((square - trapezoid).abs() < 1e-15);
+        let mut one = TimeMean::<f64, 1>::new();
+        assert!(one.mean().is_none());
+        one.push(3.0, [7.0]);
+        assert_eq!(one.mean(), Some([7.0]));
+    }
+
+    #[test]
+    fn crossings_are_interpolated_within_their_interval() {
+        assert_eq!(crossing_time(1.0, 2.0, 2.0, 0.0, 1.0), 1.5);
+        assert_eq!(crossing_time(0.0, 0.0, 1.0, 4.0, 1.0), 0.25);
+        // A flat or non-finite interval gives its end.
+        assert_eq!(crossing_time(0.0, 1.0, 1.0, 1.0, 1.0), 1.0);
+        assert_eq!(crossing_time(0.0, f64::NAN, 1.0, 2.0, 1.0), 1.0);
+    }
+
+    /// Each lane of the helpers is its `f64` value, on the edges too (±0, the bounds, NaN,
+    /// a flat interval).
+    #[test]
+    fn every_lane_of_the_helpers_is_its_scalar_value() {
+        let v = Lanes([-8.0, 2e-9, -0.0, f64::NAN]);
+        let w = Lanes([0.5, -0.5, 3.0, 1.0]);
+        let bits = |x: f64| x.to_bits();
+        for i in 0..4 {
+            assert_eq!(bits(side(v).0[i]), bits(side(v.0[i])));
+            assert_eq!(
+                bits(past(side(v), w).0[i]),
+                bits(past(side(v.0[i]), w.0[i]))
+            );
+            let c = crossing_time(1.0, v, 2.0, w, Lanes([1.0; 4]));
+            assert_eq!(
+                bits(c.0[i]),
+                bits(crossing_time(1.0, v.0[i], 2.0, w.0[i], 1.0))
+            );
+        }
+        let e: [Lanes<4>; 14] = core::array::from_fn(|k| Lanes([0.1 * k as f64, 2.0, -0.0, 0.3]));
+        let b: [Lanes<4>; 14] = [Lanes([1.0, 2.0, 0.5, 0.2]); 14];
+        let need = theorem1_need(&b, &e);
+        for i in 0..4 {
+            let scalar = theorem1_need(&b.map(|x| x.0[i]), &e.map(|x| x.0[i]));
+            assert_eq!(need.map(|x| bits(x.0[i])), scalar.map(bits));
+        }
+    }
+}
