@@ -10,7 +10,7 @@ use crate::sim::lanes::kernel::{self, LaneTimeSignals};
 use crate::sim::lanes::out::{LanePoint, Out};
 use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_lane};
 use crate::sim::run::logged as logged_sample;
-use crate::sim::{ClosedLoopState, LogSample, Sink, StopCause};
+use crate::sim::{ClosedLoopState, StopCause};
 
 impl<const N: usize> Flight<N> {
     /// The closed loop at (`t_s`, y) as the plant flies it: the command at a sample
@@ -47,9 +47,14 @@ impl<const N: usize> Flight<N> {
         );
         // On the lanes, only a lane the scalar path computes has a sample of its own.
         let per_lane = matches!(out, Out::Sinks(..));
-        for sample in self.samples.iter_mut() {
-            *sample = None;
+        if !per_lane {
+            for sample in self.samples.iter_mut() {
+                *sample = None;
+            }
         }
+        // Sinks that ask to stop stop their lanes after the loop (a stop inside it slows the
+        // whole loop's code by several per cent).
+        let mut broke = [false; N];
         for i in 0..N {
             if !self.alive[i] {
                 continue;
@@ -89,20 +94,18 @@ impl<const N: usize> Flight<N> {
             }
             if wanted {
                 let cl = fixed.runs[i].closed_loop;
-                self.samples[i] = Some(logged_sample(cl, t_s, &y_i, evaluated, row));
-            }
-        }
-        match out {
-            Out::Sinks(sinks, _) => {
-                // Sinks that ask to stop stop their lanes after the loop (a stop inside it
-                // slows the whole loop's code by several per cent).
-                for (i, broke) in hand_out(&self.samples, sinks).iter().enumerate() {
-                    if *broke {
-                        self.stop(i, t_s, StopCause::Aborted);
-                    }
+                let sample = logged_sample(cl, t_s, &y_i, evaluated, row);
+                match out {
+                    Out::Sinks(sinks, _) => broke[i] = sinks[i](&sample).is_break(),
+                    Out::Lanes(_) => self.samples[i] = Some(sample),
                 }
             }
-            Out::Lanes(sink) => sink.push(&LanePoint {
+        }
+        for (i, _) in broke.iter().enumerate().filter(|(_, b)| **b) {
+            self.stop(i, t_s, StopCause::Aborted);
+        }
+        if let Out::Lanes(sink) = out {
+            sink.push(&LanePoint {
                 t_s,
                 y: &self.y,
                 telemetry: &self.telemetry,
@@ -110,7 +113,7 @@ impl<const N: usize> Flight<N> {
                 lyapunov: fixed.lyapunov(&self.telemetry),
                 alive: self.alive,
                 scalar: &self.samples,
-            }),
+            });
         }
     }
 
@@ -154,12 +157,4 @@ impl<const N: usize> Flight<N> {
         set_lane(&mut self.k[0], i, &derivative);
         Ok(evaluated)
     }
-}
-
-/// Each lane's sample to its sink: which sinks asked to stop.
-fn hand_out<const N: usize>(
-    samples: &[Option<LogSample>; N],
-    sinks: &mut [&mut Sink; N],
-) -> [bool; N] {
-    core::array::from_fn(|i| samples[i].as_ref().is_some_and(|s| sinks[i](s).is_break()))
 }
