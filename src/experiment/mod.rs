@@ -301,20 +301,43 @@ fn per_lane_metrics(
     (results, accs)
 }
 
-/// Simulates `controller`, streaming every point the integrator accepts into `acc`.
+/// Simulates `controller`, streaming every point the integrator accepts into `acc` (folded
+/// on one lane when the run flies on the lanes, as a batch folds its runs').
 fn metrics_into(
     scenario: &Scenario,
     controller: &dyn Controller,
-    mut acc: MetricsAccumulator,
+    acc: MetricsAccumulator,
 ) -> RunMetrics {
-    let result = simulate_with(
-        &closed_loop(scenario, controller),
-        &scenario.initial,
-        &scenario.simulation,
-        &mut |s| {
-            acc.push(s);
-            Flow::Continue(())
+    let cl = closed_loop(scenario, controller);
+    let settings = &scenario.simulation;
+    let on_a_lane = controller.real_law().map(|law| lanes::LaneRun {
+        closed_loop: &cl,
+        controller: law,
+        initial: &scenario.initial,
+    });
+    let (result, [acc]) = match on_a_lane.filter(|run| lanes::eligible(run, settings)) {
+        Some(run) => match LaneAccumulator::gather([acc]) {
+            Ok(mut on_lane) => {
+                let shared = lanes::Shared::default();
+                let [result] = lanes::simulate_lanes_into(&[run], settings, shared, &mut on_lane);
+                (result, on_lane.finish())
+            }
+            Err([acc]) => scalar_metrics_into(&cl, scenario, acc),
         },
-    );
+        None => scalar_metrics_into(&cl, scenario, acc),
+    };
     acc.finish(&result.controller, &result.status, result.rhs_evaluations)
+}
+
+/// `cl` with every point's sample pushed into `acc`.
+fn scalar_metrics_into(
+    cl: &ClosedLoop,
+    scenario: &Scenario,
+    mut acc: MetricsAccumulator,
+) -> (RunResult, [MetricsAccumulator; 1]) {
+    let result = simulate_with(cl, &scenario.initial, &scenario.simulation, &mut |s| {
+        acc.push(s);
+        Flow::Continue(())
+    });
+    (result, [acc])
 }
