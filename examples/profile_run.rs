@@ -3,7 +3,8 @@
 //!
 //! `cargo run --release --example profile_run -- rk4 20` (RK4 1 kHz, sampled-data) or
 //! `-- dop 5` (Dop853 rtol = atol = 1e-9); a third argument `baseline` runs the baseline.
-//! `-- mc 5`: the first `LANES` draws of `scenarios/montecarlo-paper.toml`, BLF, in SIMD lanes
+//! `-- mc 5`: the first `LANES` draws of `scenarios/montecarlo-paper.toml` (or of the file
+//! `HELICTL_PROFILE_SCENARIO` names), BLF (or the baseline: `-- mc 5 baseline`), in SIMD lanes
 //! with their metrics (as a Monte Carlo batch runs them; `HELICTL_PROFILE_LOG_S` overrides
 //! the scenario's log interval; `HELICTL_PROFILE_NO_TABLE=1` leaves out the time grid's
 //! trigonometry table a Monte Carlo shares between its batches).
@@ -66,11 +67,14 @@ fn main() {
 
 fn monte_carlo_batch(n: usize) {
     use helictl::montecarlo::MonteCarloSpec;
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/montecarlo-paper.toml"
-    );
-    let text = std::fs::read_to_string(path).expect("scenarios/montecarlo-paper.toml");
+    let path = std::env::var("HELICTL_PROFILE_SCENARIO").unwrap_or_else(|_| {
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/montecarlo-paper.toml"
+        )
+        .into()
+    });
+    let text = std::fs::read_to_string(&path).expect("a Monte Carlo scenario");
     let base = Scenario::from_toml(&text).expect("a valid scenario");
     let spec = MonteCarloSpec::from_toml(&text).expect("a valid Monte Carlo spec");
     let log_s: Option<f64> = std::env::var("HELICTL_PROFILE_LOG_S")
@@ -85,7 +89,17 @@ fn monte_carlo_batch(n: usize) {
             s
         })
         .collect();
-    let blf: Vec<_> = draws.iter().map(proposed_controller).collect();
+    let baseline = std::env::args().nth(3).is_some_and(|a| a == "baseline");
+    let blf: Vec<_> = draws
+        .iter()
+        .map(|s| {
+            if baseline {
+                helictl::experiment::baseline_controller(s)
+            } else {
+                proposed_controller(s)
+            }
+        })
+        .collect();
     // The time grid's trigonometry table, built once as a Monte Carlo builds it
     // (`HELICTL_PROFILE_NO_TABLE=1`: each batch computes its own).
     let bank = helictl::disturbance::SinusoidBank::new(&draws[0].disturbance.sinusoids);

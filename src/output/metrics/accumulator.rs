@@ -3,7 +3,8 @@
 //! the log, so that the log rate changes no metric. Means are time means (trapezoidal), and
 //! crossing times are interpolated between the points either side (`fold.rs`).
 
-use super::fold::{Fold, MetricPoint};
+use super::fold::Fold;
+use super::point::MetricPoint;
 use super::{theorem_constants, BarrierRecord, RunMetrics, Status, TheoremConditions};
 use crate::control::{BacksteppingGains, BarrierBounds, BarrierKind, ControlError};
 use crate::output::metrics::MetricsSettings;

@@ -1,13 +1,11 @@
 //! The metrics of a batch of runs on SIMD lanes: every point folded once for all lanes
 //! ([`Fold`] at `Lanes<N>`), each lane the fold of its run alone, bit for bit.
 
-use super::fold::{Fold, MetricPoint};
+use super::fold::Fold;
+use super::point::{MetricPoint, ATTITUDE};
 use super::MetricsAccumulator;
-use crate::model::PlantState;
 use crate::num::{norm_squared, Lanes, Real, V3};
 use crate::sim::closed_loop::THRUST;
-
-const ATTITUDE: usize = PlantState::ATTITUDE;
 use crate::sim::lanes::{LanePoint, LaneSink};
 
 /// `N` runs' [`MetricsAccumulator`]s on the lanes.

@@ -173,8 +173,9 @@ impl PartialEq<&str> for Status {
     }
 }
 pub use accumulator::MetricsAccumulator;
-pub use fold::{theorem1_need, Fold, MetricPoint};
+pub use fold::{theorem1_need, Fold};
 pub use lanes::LaneAccumulator;
+pub use point::MetricPoint;
 
 /// Settings of the run metrics.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -245,3 +246,4 @@ mod accumulator;
 pub mod descriptors;
 mod fold;
 mod lanes;
+mod point;
