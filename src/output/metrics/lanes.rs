@@ -2,10 +2,9 @@
 //! ([`Fold`] at `Lanes<N>`), each lane the fold of its run alone, bit for bit.
 
 use super::fold::Fold;
-use super::point::{MetricPoint, ATTITUDE};
+use super::point::{MetricPoint, PointSource};
 use super::MetricsAccumulator;
-use crate::num::{norm_squared, Lanes, Real, V3};
-use crate::sim::closed_loop::THRUST;
+use crate::num::{Lanes, Real};
 use crate::sim::lanes::{LanePoint, LaneSink};
 
 /// `N` runs' [`MetricsAccumulator`]s on the lanes.
@@ -72,20 +71,14 @@ impl<const N: usize> LaneSink<N> for LaneAccumulator<N> {
 fn point_of<const N: usize>(p: &LanePoint<N>) -> MetricPoint<Lanes<N>> {
     let tel = p.telemetry;
     let (truth, estimate) = (&tel.disturbance, &tel.estimates);
-    let square = |v: V3<Lanes<N>>| norm_squared(&v);
-    MetricPoint {
-        e1_m: tel.errors.e1,
-        x2_m_s: tel.outputs.x2,
-        attitude_rad: [p.y[ATTITUDE], p.y[ATTITUDE + 1], tel.outputs.x5],
-        errors: tel.errors.to_array(),
+    MetricPoint::new(&PointSource {
+        errors: &tel.errors,
+        outputs: &tel.outputs,
         usage: p.usage,
-        force_error_sq: square(truth.0 - estimate.0),
-        moment_error_sq: square(truth.1 - estimate.1),
+        state: p.y,
+        observer_errors: (truth.0 - estimate.0, truth.1 - estimate.1),
         lyapunov: p.lyapunov,
-        main_thrust_n: p.y[THRUST],
-        tail_thrust_n: tel.rotor.tail_thrust_n,
-        flap_rad: [tel.rotor.flap_a_rad, tel.rotor.flap_b_rad],
-        thrust_accel_n_s2: tel.applied.thrust_accel_n_s2,
-        torque_n_m: tel.applied.torque_n_m,
-    }
+        rotor: &tel.rotor,
+        applied: &tel.applied,
+    })
 }

@@ -1,12 +1,14 @@
 //! What the metrics read at one point of a run: from its sample (`f64`), or from a batch's
 //! point on the lanes (`super::lanes`).
 
-use crate::model::PlantState;
+use crate::control::TrackingErrors;
+use crate::linearization::{ExtendedInput, LinearizedOutputs};
+use crate::model::{PlantState, RotorInputs};
 use crate::num::{norm_squared, Real, V3};
 use crate::sim::closed_loop::THRUST;
 
 /// Where φ, θ, ψ are in the closed-loop state.
-pub(super) const ATTITUDE: usize = PlantState::ATTITUDE;
+const ATTITUDE: usize = PlantState::ATTITUDE;
 
 /// What the metrics read at one point of a run (one per lane at `Lanes<N>`).
 #[derive(Debug, Clone, Copy)]
@@ -77,25 +79,64 @@ pub fn amax3<T: Real>(v: &V3<T>) -> T {
     v[0].abs().max(v[1].abs()).max(v[2].abs())
 }
 
+/// Where a point's numbers come from: one evaluation of the closed loop and its state.
+pub struct PointSource<'a, T: Real> {
+    /// e1..e6.
+    pub errors: &'a TrackingErrors<T>,
+    /// x1..x6 of Eq. (5).
+    pub outputs: &'a LinearizedOutputs<T>,
+    /// |e|/kb of each error (in the order of `TrackingErrors::to_array`).
+    pub usage: [T; 14],
+    /// The closed-loop state (the plant and T_M, T_M1 first).
+    pub state: &'a [T],
+    /// d1 − d̂1, m/s², and d2 − d̂2, N·m.
+    pub observer_errors: (V3<T>, V3<T>),
+    /// V of Eq. (37).
+    pub lyapunov: T,
+    /// [T_M, T_T, a, b] received.
+    pub rotor: &'a RotorInputs<T>,
+    /// The extended input applied.
+    pub applied: &'a ExtendedInput<T>,
+}
+
+impl<T: Real> MetricPoint<T> {
+    /// What the metrics read of `s`.
+    pub fn new(s: &PointSource<T>) -> Self {
+        Self {
+            e1_m: s.errors.e1,
+            x2_m_s: s.outputs.x2,
+            attitude_rad: [s.state[ATTITUDE], s.state[ATTITUDE + 1], s.outputs.x5],
+            errors: s.errors.to_array(),
+            usage: s.usage,
+            force_error_sq: norm_squared(&s.observer_errors.0),
+            moment_error_sq: norm_squared(&s.observer_errors.1),
+            lyapunov: s.lyapunov,
+            main_thrust_n: s.state[THRUST],
+            tail_thrust_n: s.rotor.tail_thrust_n,
+            flap_rad: [s.rotor.flap_a_rad, s.rotor.flap_b_rad],
+            thrust_accel_n_s2: s.applied.thrust_accel_n_s2,
+            torque_n_m: s.applied.torque_n_m,
+        }
+    }
+}
+
 impl MetricPoint<f64> {
     /// The point of a run's sample: its telemetry, state and V.
     pub fn of(s: &crate::sim::LogSample) -> Self {
         let e = &s.evaluated;
         let tel = &e.evaluation.telemetry;
-        Self {
-            e1_m: tel.errors.e1,
-            x2_m_s: tel.outputs.x2,
-            attitude_rad: [s.state[ATTITUDE], s.state[ATTITUDE + 1], tel.outputs.x5],
-            errors: tel.errors.to_array(),
+        Self::new(&PointSource {
+            errors: &tel.errors,
+            outputs: &tel.outputs,
             usage: tel.usage.to_array(),
-            force_error_sq: norm_squared(&(e.d1_m_s2 - tel.force_estimate_m_s2)),
-            moment_error_sq: norm_squared(&(e.d2_n_m - tel.moment_estimate_n_m)),
+            state: s.state.as_slice(),
+            observer_errors: (
+                e.d1_m_s2 - tel.force_estimate_m_s2,
+                e.d2_n_m - tel.moment_estimate_n_m,
+            ),
             lyapunov: s.lyapunov,
-            main_thrust_n: s.state[THRUST],
-            tail_thrust_n: e.rotor.tail_thrust_n,
-            flap_rad: [e.rotor.flap_a_rad, e.rotor.flap_b_rad],
-            thrust_accel_n_s2: e.applied.thrust_accel_n_s2,
-            torque_n_m: e.applied.torque_n_m,
-        }
+            rotor: &e.rotor,
+            applied: &e.applied,
+        })
     }
 }
