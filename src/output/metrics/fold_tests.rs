@@ -1,0 +1,157 @@
+//! Tests of the fold: its helpers, and each lane of a fold on the lanes against its run's.
+
+use super::*;
+use crate::num::Lanes;
+
+/// An overshoot is past zero opposite to the initial error; an initial error of rounding
+/// size (or zero) has no side, and every excursion counts.
+#[test]
+fn overshoot_has_a_side_only_for_a_real_initial_error() {
+    assert_eq!(
+        (side(-8.0), side(2e-9), side(1e-14), side(-0.0)),
+        (-1.0, 1.0, 0.0, 0.0)
+    );
+    assert_eq!((past(-1.0, 0.5), past(-1.0, -0.5)), (0.5, -0.5));
+    assert_eq!((past(0.0, 0.5), past(0.0, -2.0)), (0.5, 2.0));
+}
+
+#[test]
+fn the_time_mean_is_trapezoidal_over_uneven_points() {
+    // v = t on [0, 1] at uneven points: mean 1/2 exactly; v = t²: trapezoid error known.
+    let mut m = TimeMean::<f64, 2>::new();
+    for t in [0.0, 0.1, 0.5, 0.55, 1.0] {
+        m.push(t, [t, t * t]);
+    }
+    let [linear, square] = m.mean().unwrap();
+    assert!((linear - 0.5).abs() < 1e-15);
+    let trapezoid: f64 = [(0.0, 0.1), (0.1, 0.5), (0.5, 0.55), (0.55, 1.0)]
+        .iter()
+        .map(|(a, b): &(f64, f64)| 0.5 * (b - a) * (a * a + b * b))
+        .sum();
+    assert!((square - trapezoid).abs() < 1e-15);
+    let mut one = TimeMean::<f64, 1>::new();
+    assert!(one.mean().is_none());
+    one.push(3.0, [7.0]);
+    assert_eq!(one.mean(), Some([7.0]));
+}
+
+#[test]
+fn crossings_are_interpolated_within_their_interval() {
+    assert_eq!(crossing_time(1.0, 2.0, 2.0, 0.0, 1.0), 1.5);
+    assert_eq!(crossing_time(0.0, 0.0, 1.0, 4.0, 1.0), 0.25);
+    // A flat or non-finite interval gives its end.
+    assert_eq!(crossing_time(0.0, 1.0, 1.0, 1.0, 1.0), 1.0);
+    assert_eq!(crossing_time(0.0, f64::NAN, 1.0, 2.0, 1.0), 1.0);
+}
+
+/// Each lane of the helpers is its `f64` value, on the edges too (±0, the bounds, NaN,
+/// a flat interval).
+#[test]
+fn every_lane_of_the_helpers_is_its_scalar_value() {
+    let v = Lanes([-8.0, 2e-9, -0.0, f64::NAN]);
+    let w = Lanes([0.5, -0.5, 3.0, 1.0]);
+    let bits = |x: f64| x.to_bits();
+    for i in 0..4 {
+        assert_eq!(bits(side(v).0[i]), bits(side(v.0[i])));
+        assert_eq!(
+            bits(past(side(v), w).0[i]),
+            bits(past(side(v.0[i]), w.0[i]))
+        );
+        let c = crossing_time(1.0, v, 2.0, w, Lanes([1.0; 4]));
+        assert_eq!(
+            bits(c.0[i]),
+            bits(crossing_time(1.0, v.0[i], 2.0, w.0[i], 1.0))
+        );
+    }
+    let e: [Lanes<4>; 14] = core::array::from_fn(|k| Lanes([0.1 * k as f64, 2.0, -0.0, 0.3]));
+    let b: [Lanes<4>; 14] = [Lanes([1.0, 2.0, 0.5, 0.2]); 14];
+    let need = theorem1_need(&b, &e);
+    for i in 0..4 {
+        let scalar = theorem1_need(&b.map(|x| x.0[i]), &e.map(|x| x.0[i]));
+        assert_eq!(need.map(|x| bits(x.0[i])), scalar.map(bits));
+    }
+}
+
+mod lanes_equal_scalar {
+    use super::*;
+    use crate::num::Lanes;
+    use proptest::prelude::*;
+
+    const VALUES: usize = 48;
+
+    /// A point whose numbers are `v` in field order (e1, x2, attitude, errors, usage, the
+    /// observer errors, V, thrust, tail thrust, flapping, T_M2, τ).
+    fn point<T: Real>(v: &[T]) -> MetricPoint<T> {
+        let v3 = |k: usize| V3::new(v[k], v[k + 1], v[k + 2]);
+        MetricPoint {
+            e1_m: v3(0),
+            x2_m_s: v3(3),
+            attitude_rad: [v[6], v[7], v[8]],
+            errors: core::array::from_fn(|k| v[9 + k]),
+            usage: core::array::from_fn(|k| v[23 + k]),
+            force_error_sq: v[37],
+            moment_error_sq: v[38],
+            lyapunov: v[39],
+            main_thrust_n: v[40],
+            tail_thrust_n: v[41],
+            flap_rad: [v[42], v[43]],
+            thrust_accel_n_s2: v[44],
+            torque_n_m: v3(45),
+        }
+    }
+
+    /// Mostly ordinary numbers around the barriers and the tolerance, and the edges: ±0, 1
+    /// (a barrier), NaN, ∞.
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -2.0..2.0f64,
+            1 => Just(0.0),
+            1 => Just(-0.0),
+            1 => Just(1.0),
+            1 => Just(0.5),
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+        ]
+    }
+
+    fn runs() -> impl Strategy<Value = Vec<[Vec<f64>; 4]>> {
+        let lane = || prop::collection::vec(value(), VALUES);
+        prop::collection::vec([lane(), lane(), lane(), lane()], 1..24)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Four runs folded on the lanes give each lane the fold of its run alone, bit for
+        /// bit, whatever the points hold: crossings back and forth, NaN, ±0, infinities.
+        #[test]
+        fn each_lane_is_its_run_folded_alone(
+            points in runs(),
+            bounds in prop::collection::vec(0.1..3.0f64, 14 * 4),
+            k in prop::collection::vec(0.0..5.0f64, 6 * 4),
+        ) {
+            let settings = MetricsSettings { settling_time_s: 1.0, tolerance_m: 0.5 };
+            let bounds_of = |i: usize| -> [f64; 14] { core::array::from_fn(|j| bounds[14 * i + j]) };
+            let k_of = |i: usize| -> [f64; 6] { core::array::from_fn(|j| k[6 * i + j]) };
+            let mut lanes = Fold::<Lanes<4>>::new(
+                core::array::from_fn(|j| Lanes::from_fn(|i| bounds_of(i)[j])),
+                Some(core::array::from_fn(|j| Lanes::from_fn(|i| k_of(i)[j]))),
+                &settings,
+            );
+            let mut alone: Vec<Fold<f64>> =
+                (0..4).map(|i| Fold::new(bounds_of(i), Some(k_of(i)), &settings)).collect();
+            for (n, values) in points.iter().enumerate() {
+                let t_s = 0.25 * n as f64;
+                let on_lanes: Vec<Lanes<4>> =
+                    (0..VALUES).map(|v| Lanes::from_fn(|i| values[i][v])).collect();
+                lanes.push(t_s, &point(&on_lanes));
+                for (i, fold) in alone.iter_mut().enumerate() {
+                    fold.push(t_s, &point(&values[i]));
+                }
+            }
+            for (i, fold) in alone.iter().enumerate() {
+                prop_assert_eq!(format!("{:?}", lanes.lane(i)), format!("{fold:?}"), "lane {}", i);
+            }
+        }
+    }
+}
