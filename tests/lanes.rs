@@ -369,8 +369,8 @@ fn lanes_fly_the_flapping_plant_and_eq28_as_printed() {
 }
 
 /// A batch is homogeneous in what the core holds once per batch: mixing force models, forms
-/// of Eq. (28), barrier kinds or sensors with ideal ones is refused (each run then flies
-/// alone), one kind is taken.
+/// of Eq. (28), barrier kinds, sensors with ideal ones or winds of other shapes is refused
+/// (each run then flies alone), one kind is taken.
 #[test]
 fn a_batch_mixing_configuration_branches_is_refused() {
     use helictl::control::{BarrierKind, Eq28Form};
@@ -408,6 +408,22 @@ fn a_batch_mixing_configuration_branches_is_refused() {
     assert!(!batch_of(&mixed, &|_, _| ()));
     let mut mixed = draws(1.0);
     mixed[1].sensors = Some(Default::default());
+    assert!(!batch_of(&mixed, &|_, _| ()));
+    // Winds of other shapes: a shear of another kind, a gust beside none.
+    let windy = draws_with(1.0, 1000.0, "\n[wind]\nspeed_20ft_m_s = 4.0\n");
+    assert!(batch_of(&windy, &|_, _| ()));
+    let mut mixed = windy.clone();
+    mixed[2].disturbance.wind.as_mut().unwrap().mean.shear = helictl::disturbance::Shear::Linear {
+        gradient_per_s: 0.1,
+    };
+    assert!(!batch_of(&mixed, &|_, _| ()));
+    let mut mixed = windy.clone();
+    mixed[0].disturbance.wind.as_mut().unwrap().gust = Some(helictl::disturbance::DiscreteGust {
+        start_s: 0.1,
+        rise_time_s: 0.2,
+        amplitude_m_s: [1.0, 0.0, 0.0],
+        returns: false,
+    });
     assert!(!batch_of(&mixed, &|_, _| ()));
     // The linear baseline beside the BLF: two laws, two batches.
     let s = draws(1.0);
@@ -498,6 +514,18 @@ fn lanes_fly_through_wind_and_in_loop_turbulence() {
     }
     // A slower controller: held stages in wind.
     compare(&draws_with(1.0, 250.0, &wind("in-loop")), false, true);
+    // Linear shear and a gust in the loop's time (the air's velocity on the lanes).
+    let gusty = "\n[wind]\nspeed_20ft_m_s = 4.0\ndirection_rad = -2.1\nground_z_m = 5.0\n\
+                 shear = { kind = \"linear\", gradient_per_s = 0.08 }\n\
+                 [wind.gust]\nstart_s = 0.3\nrise_time_s = 0.4\namplitude_m_s = [2.0, -1.0, 0.5]\n\
+                 [wind.drag]\narea_m2 = [0.2, 0.5, 0.7]\n";
+    compare(&draws_with(1.5, 1000.0, gusty), false, true);
+    let no_shear = gusty.replace(
+        "{ kind = \"linear\", gradient_per_s = 0.08 }",
+        "{ kind = \"none\" }",
+    );
+    assert_ne!(no_shear, gusty);
+    compare(&draws_with(1.5, 1000.0, &no_shear), true, true);
 }
 
 /// Biased, noisy sensors fly on the lanes: each lane's noise drawn at each sample from its

@@ -97,6 +97,21 @@ fn unknown_keys_are_errors_naming_the_key_and_line() {
     assert_eq!(err.line, Some(8), "{msg}");
 }
 
+/// Another kind's key beside a kind without keys is refused too (serde lets extra keys pass
+/// a unit variant of a tagged enum: `Shear::None` is a struct variant for it).
+#[test]
+fn a_key_of_another_shear_kind_is_refused() {
+    let wind = |shear: &str| format!("[wind]\nspeed_20ft_m_s = 4.0\nshear = {shear}\n");
+    let e = Scenario::from_toml(&wind("{ kind = \"none\", gradient_per_s = 0.08 }")).unwrap_err();
+    assert!(e.to_string().contains("wind.shear"), "{e}");
+    assert!(e.to_string().contains("gradient_per_s"), "{e}");
+    let e =
+        Scenario::from_toml(&wind("{ kind = \"logarithmic\", gradient_per_s = 0.1 }")).unwrap_err();
+    assert!(e.to_string().contains("gradient_per_s"), "{e}");
+    Scenario::from_toml(&wind("{ kind = \"none\" }")).unwrap();
+    Scenario::from_toml(&wind("{ kind = \"linear\", gradient_per_s = 0.08 }")).unwrap();
+}
+
 #[test]
 fn wrong_types_name_the_dotted_path() {
     let text = PAPER_SCENARIO_TOML.replace("kb5_rad = 0.25", "kb5_rad = \"wide\"");

@@ -7,6 +7,7 @@
 
 use super::{DiscreteGust, Drag, DrydenFieldSpec, TurbulenceSeries};
 use crate::math::Vec3;
+use crate::num::{Real, V3};
 
 const TWENTY_FT_M: f64 = 6.096;
 
@@ -14,8 +15,9 @@ const TWENTY_FT_M: f64 = 6.096;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Shear {
-    /// The same at every altitude.
-    None,
+    /// The same at every altitude. (A struct variant, so that `deny_unknown_fields`
+    /// refuses another kind's keys beside it: serde lets them pass a unit variant.)
+    None {},
     /// W(h) = W20 + gradient (h − 20 ft).
     Linear {
         /// dW/dh, 1/s.
@@ -44,26 +46,99 @@ pub struct MeanWind {
 impl MeanWind {
     /// Mean wind speed at altitude `h_m` above ground, m/s (never negative).
     pub fn speed_at(&self, h_m: f64) -> f64 {
-        let w = self.speed_20ft_m_s;
-        match self.shear {
-            Shear::None => w,
-            Shear::Linear { gradient_per_s } => w + gradient_per_s * (h_m - TWENTY_FT_M),
-            Shear::Logarithmic { roughness_m } => {
-                if h_m <= roughness_m {
-                    0.0
-                } else {
-                    w * crate::math::ln(h_m / roughness_m)
-                        / crate::math::ln(TWENTY_FT_M / roughness_m)
-                }
-            }
-        }
-        .max(0.0)
+        ShearOf::of(&self.shear).speed_at(self.speed_20ft_m_s, h_m)
     }
 
     /// Unit vector of the wind direction (earth frame).
     pub fn direction(&self) -> Vec3 {
         let (s, c) = crate::math::sin_cos(self.direction_rad);
         Vec3::new(c, s, 0.0)
+    }
+}
+
+/// A shear profile's numbers over any [`Real`] (one run's, or one per lane; the kind is one
+/// for all lanes): the one home of the profiles' arithmetic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShearOf<T: Real> {
+    /// [`Shear::None`].
+    None,
+    /// [`Shear::Linear`], dW/dh in 1/s.
+    Linear(T),
+    /// [`Shear::Logarithmic`], z0 in m.
+    Logarithmic(T),
+}
+
+impl ShearOf<f64> {
+    /// The numbers of `shear`.
+    pub fn of(shear: &Shear) -> Self {
+        match *shear {
+            Shear::None {} => ShearOf::None,
+            Shear::Linear { gradient_per_s } => ShearOf::Linear(gradient_per_s),
+            Shear::Logarithmic { roughness_m } => ShearOf::Logarithmic(roughness_m),
+        }
+    }
+}
+
+impl<T: Real> ShearOf<T> {
+    /// The mean wind speed at altitude `h_m` with `w20` at 20 ft, m/s (never negative):
+    /// W20, W20 + (dW/dh)(h − 20 ft), or W20 ln(h/z0)/ln(20 ft/z0) (0 at or below z0).
+    pub fn speed_at(&self, w20: T, h_m: T) -> T {
+        match *self {
+            ShearOf::None => w20,
+            ShearOf::Linear(gradient_per_s) => w20 + gradient_per_s * (h_m - T::splat(TWENTY_FT_M)),
+            ShearOf::Logarithmic(roughness_m) => T::select(
+                h_m.le(roughness_m),
+                T::zero(),
+                w20 * (h_m / roughness_m).ln() / (T::splat(TWENTY_FT_M) / roughness_m).ln(),
+            ),
+        }
+        .max(T::zero())
+    }
+}
+
+/// The mean wind's numbers over any [`Real`] (one run's, or one per lane): the one home of
+/// the air velocity's arithmetic, for [`Wind::velocity_m_s`] and the SIMD lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct WindOf<T: Real> {
+    /// The direction the wind blows toward (earth frame, horizontal unit vector).
+    pub along: V3<T>,
+    /// z of the ground, m.
+    pub ground_z_m: T,
+    /// W20, m/s.
+    pub speed_20ft_m_s: T,
+    /// The shear profile.
+    pub shear: ShearOf<T>,
+}
+
+impl WindOf<f64> {
+    /// The numbers of `wind`.
+    pub fn of(wind: &Wind) -> Self {
+        Self {
+            along: wind.along(),
+            ground_z_m: wind.mean.ground_z_m,
+            speed_20ft_m_s: wind.mean.speed_20ft_m_s,
+            shear: ShearOf::of(&wind.mean.shear),
+        }
+    }
+}
+
+impl<T: Real> WindOf<T> {
+    /// Air velocity (earth frame) at `position_m` with the gust's velocity `gust_m_s` (if
+    /// the wind has one) and the turbulence `uvw` (along the mean wind, across it, up), m/s.
+    pub fn velocity_m_s(&self, position_m: &V3<T>, gust_m_s: Option<&V3<T>>, uvw: &V3<T>) -> V3<T> {
+        let h = self.ground_z_m - position_m[2];
+        let speed = self.shear.speed_at(self.speed_20ft_m_s, h);
+        let along = &self.along;
+        let cross = [-along[1], along[0], T::zero()];
+        // (0, 0, 1) w: the zero terms too, for the bits of a vector expression.
+        let up = [T::zero(), T::zero(), T::one()];
+        V3::from_fn(|k, _| {
+            let mut v = along[k] * speed;
+            if let Some(g) = gust_m_s {
+                v += g[k];
+            }
+            v + along[k] * uvw[0] + cross[k] * uvw[1] - up[k] * uvw[2]
+        })
     }
 }
 
@@ -155,14 +230,17 @@ impl Wind {
     /// Air velocity (earth frame) at `t_s` and `position_m` with the turbulence `uvw`
     /// (along the mean wind, across it, up), m/s.
     pub fn velocity_m_s(&self, t_s: f64, position_m: &Vec3, uvw: &Vec3) -> Vec3 {
-        let h = self.altitude_m(position_m);
-        let along = self.along();
-        let mut v = along * self.mean.speed_at(h);
-        if let Some(g) = &self.gust {
-            v += g.velocity_m_s(t_s);
-        }
-        let cross = Vec3::new(-along[1], along[0], 0.0);
-        v + along * uvw[0] + cross * uvw[1] - Vec3::z() * uvw[2]
+        let gust = self.gust.as_ref().map(|g| g.velocity_m_s(t_s));
+        WindOf::of(self).velocity_m_s(position_m, gust.as_ref(), uvw)
+    }
+
+    /// What a batch of runs on SIMD lanes must share of their wind: the shear's kind and
+    /// whether a gust blows.
+    pub fn shape(&self) -> (core::mem::Discriminant<Shear>, bool) {
+        (
+            core::mem::discriminant(&self.mean.shear),
+            self.gust.is_some(),
+        )
     }
 
     /// Altitude above ground of `position_m`, m.
@@ -199,7 +277,7 @@ mod tests {
         let mean = MeanWind {
             speed_20ft_m_s: 5.0,
             direction_rad: 0.8,
-            shear: Shear::None,
+            shear: Shear::None {},
             ground_z_m: 0.0,
         };
         let mut wind = Wind::new(mean, None, None, Drag::default());

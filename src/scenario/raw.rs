@@ -300,7 +300,7 @@ impl Default for RawWind {
             speed_20ft_m_s: 0.0,
             direction_rad: 0.0,
             ground_z_m: 20.0,
-            shear: Shear::None,
+            shear: Shear::None {},
             gust: None,
             turbulence: None,
             drag: Drag::default(),

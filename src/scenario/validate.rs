@@ -559,7 +559,7 @@ fn wind(
     c.finite("wind.direction_rad", w.direction_rad)?;
     c.finite("wind.ground_z_m", w.ground_z_m)?;
     match w.shear {
-        Shear::None => {}
+        Shear::None {} => {}
         Shear::Linear { gradient_per_s } => {
             c.finite("wind.shear.gradient_per_s", gradient_per_s)?;
         }

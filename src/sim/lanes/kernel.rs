@@ -11,8 +11,9 @@
 
 use crate::control::CONTROLLER_STATES;
 use crate::control::{Law, Measurement, RealLaw, TrackingErrors};
-use crate::disturbance::DragOf;
+use crate::disturbance::{DragOf, ShearOf, Wind, WindOf};
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
+use crate::math::Vec3;
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
@@ -135,9 +136,9 @@ impl<const N: usize> Default for LaneTelemetry<N> {
 /// What departs from the ideal loop, per lane.
 #[derive(Clone, Copy, Default)]
 pub struct Imperfect<'a, const N: usize> {
-    /// The runs and their drag models, when they fly through wind (its drag depends on each
+    /// The runs and their winds, when they fly through wind (its drag depends on each
     /// lane's state: `Environment::add_state_dependent` of each run).
-    pub wind: Option<(&'a [super::LaneRun<'a>; N], &'a DragOf<Lanes<N>>)>,
+    pub wind: Option<(&'a [super::LaneRun<'a>; N], &'a LaneWind<N>)>,
     /// What the sensors add to the true state (bias, and noise drawn at the last sample).
     pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
     /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
@@ -201,7 +202,7 @@ pub fn derivative<const N: usize>(
     };
     let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
-        Some((runs, drag)) => with_wind(runs, drag, time, &truth, &true_attitude.rotation()),
+        Some((runs, wind)) => with_wind(runs, wind, time, &truth, &true_attitude.rotation()),
     };
     let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
@@ -270,59 +271,90 @@ fn limited<const N: usize>(
 }
 
 /// Each lane's (d1, d2) with its wind's drag at its state (`Environment::add_state_dependent`
-/// of each run): the air's velocity lane by lane (each run's wind and turbulence), the drag
-/// on the lanes ([`DragOf`], the scalar path's arithmetic). A batch with wind has it in
-/// every lane (`batchable`).
+/// of each run): the air's velocity on the lanes ([`WindOf`], with each run's turbulence and
+/// gust, read lane by lane), the drag on the lanes ([`DragOf`]); the scalar path's
+/// arithmetic. A batch with wind has it in every lane, of one shape (`batchable`).
 #[inline(never)]
 fn with_wind<const N: usize>(
     runs: &[super::LaneRun; N],
-    drag: &DragOf<Lanes<N>>,
+    wind: &LaneWind<N>,
     time: &LaneTimeSignals<N>,
     plant: &PlantState<Lanes<N>>,
     rotation: &M3<Lanes<N>>,
 ) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
-    let mut relative = V3::<Lanes<N>>::zeros();
+    let (mut uvw, mut gust) = ([Vec3::zeros(); N], [Vec3::zeros(); N]);
     for (i, run) in runs.iter().enumerate() {
         let cl = run.closed_loop;
-        let Some(wind) = cl.disturbance().wind.as_ref() else {
-            continue;
-        };
-        let uvw = cl.turbulence_uvw(time.t_s);
-        let air = wind.velocity_m_s(time.t_s, &lane3(&plant.position_m, i), &uvw);
-        let v = lane3(&plant.velocity_m_s, i) - air;
-        for k in 0..3 {
-            relative[k].0[i] = v[k];
+        uvw[i] = cl.turbulence_uvw(time.t_s);
+        if let Some(g) = cl.disturbance().wind.as_ref().and_then(|w| w.gust.as_ref()) {
+            gust[i] = g.velocity_m_s(time.t_s);
         }
     }
-    let (f, m) = drag.force_and_moment(&relative, rotation);
+    let lanes = |v: &[Vec3; N]| V3::from_fn(|k, _| Lanes::from_fn(|i| v[i][k]));
+    let gust = wind.gust.then(|| lanes(&gust));
+    let air = wind
+        .mean
+        .velocity_m_s(&plant.position_m, gust.as_ref(), &lanes(&uvw));
+    let (f, m) = wind
+        .drag
+        .force_and_moment(&(plant.velocity_m_s - air), rotation);
     (time.d1_m_s2 + f, time.d2_n_m + m)
 }
 
-/// One lane's drag model.
-pub type DragOf1 = DragOf<Lanes<1>>;
+/// The wind of a batch's runs on the lanes: its mean and drag models.
+#[derive(Clone, Copy)]
+pub struct LaneWind<const N: usize> {
+    /// The mean winds (direction, ground, W20, shear).
+    pub mean: WindOf<Lanes<N>>,
+    /// The drag models.
+    pub drag: DragOf<Lanes<N>>,
+    /// Whether the runs' winds have a gust (all or none: `batchable`).
+    pub gust: bool,
+}
 
-/// The drag models of `runs`, lane by lane ([`with_wind`]); a lane without wind gets none
+/// The winds of `runs`, lane by lane ([`with_wind`]); a lane without wind gets none
 /// (no batch mixes them: `batchable`).
-pub fn drag_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> DragOf<Lanes<N>> {
-    let mut drag = DragOf {
-        half_rho_cd: Lanes::splat(0.0),
-        area_m2: V3::zeros(),
-        center_of_pressure_m: V3::zeros(),
-        mass_kg: Lanes::splat(1.0),
-    };
-    for (i, run) in runs.iter().enumerate() {
-        let Some(wind) = run.closed_loop.disturbance().wind.as_ref() else {
-            continue;
-        };
-        let d = DragOf::of(&wind.drag);
-        drag.half_rho_cd.0[i] = d.half_rho_cd;
-        drag.mass_kg.0[i] = d.mass_kg;
-        for k in 0..3 {
-            drag.area_m2[k].0[i] = d.area_m2[k];
-            drag.center_of_pressure_m[k].0[i] = d.center_of_pressure_m[k];
-        }
+pub fn wind_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> LaneWind<N> {
+    let winds: [Option<&Wind>; N] =
+        core::array::from_fn(|i| runs[i].closed_loop.disturbance().wind.as_ref());
+    let mean = winds.map(|w| w.map(WindOf::of));
+    let drag = winds.map(|w| w.map(|w| DragOf::of(&w.drag)));
+    let lane = |f: &dyn Fn(usize) -> f64| Lanes::from_fn(f);
+    let lanes3 = |f: &dyn Fn(usize, usize) -> f64| V3::from_fn(|k, _| lane(&|i| f(i, k)));
+    let first = mean.iter().flatten().next();
+    LaneWind {
+        mean: WindOf {
+            along: lanes3(&|i, k| mean[i].map_or(0.0, |m| m.along[k])),
+            ground_z_m: lane(&|i| mean[i].map_or(0.0, |m| m.ground_z_m)),
+            speed_20ft_m_s: lane(&|i| mean[i].map_or(0.0, |m| m.speed_20ft_m_s)),
+            shear: match first.map(|m| m.shear) {
+                None | Some(ShearOf::None) => ShearOf::None,
+                Some(ShearOf::Linear(_)) => ShearOf::Linear(lane(&|i| match mean[i] {
+                    Some(WindOf {
+                        shear: ShearOf::Linear(g),
+                        ..
+                    }) => g,
+                    _ => 0.0,
+                })),
+                Some(ShearOf::Logarithmic(_)) => ShearOf::Logarithmic(lane(&|i| match mean[i] {
+                    Some(WindOf {
+                        shear: ShearOf::Logarithmic(z0),
+                        ..
+                    }) => z0,
+                    _ => 1.0,
+                })),
+            },
+        },
+        drag: DragOf {
+            half_rho_cd: lane(&|i| drag[i].map_or(0.0, |d| d.half_rho_cd)),
+            area_m2: lanes3(&|i, k| drag[i].map_or(0.0, |d| d.area_m2[k])),
+            center_of_pressure_m: lanes3(&|i, k| {
+                drag[i].map_or(0.0, |d| d.center_of_pressure_m[k])
+            }),
+            mass_kg: lane(&|i| drag[i].map_or(1.0, |d| d.mass_kg)),
+        },
+        gust: winds.iter().flatten().any(|w| w.gust.is_some()),
     }
-    drag
 }
 
 /// Lane `i` of a vector of lanes.

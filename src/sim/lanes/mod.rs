@@ -36,6 +36,7 @@ use super::run::Points;
 use super::{ClosedLoop, ClosedLoopState, RunResult};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Measurement, RealLaw};
+use crate::disturbance::Wind;
 use crate::linearization::ExtendedInput;
 use crate::num::{LaneFlags, Lanes, V3};
 use kernel::{LaneModel, LaneTimeSignals, NoTelemetry};
@@ -62,14 +63,15 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
 
 /// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
 /// per batch the same for all (the configuration branches: the law, its barrier kind of
-/// Eq. (11)–(36)'s weights and form of Eq. (28), the plant's force model, wind or none, sensors or none,
-/// actuator limits or none). The one rule that splits a set of runs into batches.
+/// Eq. (11)–(36)'s weights and form of Eq. (28), the plant's force model, wind or none (and
+/// its shear's kind, a gust or none), sensors or none, actuator limits or none). The one
+/// rule that splits a set of runs into batches.
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
     let key = |r: &LaneRun| {
         (
             r.controller.configuration(),
             r.closed_loop.plant.force_model,
-            r.closed_loop.disturbance().wind.is_some(),
+            r.closed_loop.disturbance().wind.as_ref().map(Wind::shape),
             r.closed_loop.sensors.is_some(),
             r.closed_loop.actuators.is_some(),
         )
@@ -83,7 +85,7 @@ pub struct OneLane<'a> {
     run: LaneRun<'a>,
     model: LaneModel<1>,
     sources: TimeSources<'a, 1>,
-    drag: kernel::DragOf1,
+    wind: kernel::LaneWind<1>,
 }
 
 impl<'a> OneLane<'a> {
@@ -95,7 +97,7 @@ impl<'a> OneLane<'a> {
         ideal.then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
-            drag: kernel::drag_lanes(core::array::from_ref(&run)),
+            wind: kernel::wind_lanes(core::array::from_ref(&run)),
             run,
         })
     }
@@ -109,7 +111,7 @@ impl<'a> OneLane<'a> {
         let mut failed = LaneFlags::default();
         let runs = core::array::from_ref(&self.run);
         let imperfect = kernel::Imperfect {
-            wind: has_wind(runs).then_some((runs, &self.drag)),
+            wind: has_wind(runs).then_some((runs, &self.wind)),
             ..Default::default()
         };
         kernel::derivative(

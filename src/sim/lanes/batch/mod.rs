@@ -1,7 +1,7 @@
 //! The sampled-data loop on lanes: `run::run_rk4` for `N` runs in lockstep, split by concern.
 //!
 //! * [`Fixed`]: what the runs hold over the whole flight (the kernel's data per lane, the
-//!   time sources, drag and actuator limits, the step and the sample period).
+//!   time sources, wind and actuator limits, the step and the sample period).
 //! * [`Flight`]: what changes (each lane's state, result and held command, the sensors'
 //!   offsets, the computation delay's ring buffers and the slew's last inputs), with one
 //!   file per part of a step: `sample.rs`, a controller sample (the sensors' draw, and the
@@ -19,7 +19,6 @@ use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
 use super::out::Out;
 use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
 use super::{lane_model, LaneRun};
-use crate::disturbance::DragOf;
 use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
@@ -48,7 +47,7 @@ pub(super) struct Fixed<'r, 'a, const N: usize> {
     runs: &'r [LaneRun<'a>; N],
     model: LaneModel<N>,
     sources: TimeSources<'r, N>,
-    drag: DragOf<Lanes<N>>,
+    wind: kernel::LaneWind<N>,
     limits: Option<LaneLimits<N>>,
     /// Any lane with per-sample rate limits on (T_T, a, b).
     rate_limited: bool,
@@ -79,7 +78,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
             runs,
             model: lane_model(runs),
             sources: TimeSources::new(runs, shared),
-            drag: kernel::drag_lanes(runs),
+            wind: kernel::wind_lanes(runs),
             limits,
             rate_limited: runs.iter().any(|r| {
                 r.closed_loop
@@ -121,7 +120,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
         sensor_offset: Option<&'s PlantState<Lanes<N>>>,
     ) -> kernel::Imperfect<'s, N> {
         kernel::Imperfect {
-            wind: self.any_wind.then_some((self.runs, &self.drag)),
+            wind: self.any_wind.then_some((self.runs, &self.wind)),
             sensor_offset,
             actuators: self.limits.as_ref(),
         }
