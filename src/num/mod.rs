@@ -9,9 +9,10 @@
 //! lane build ORs the lanes that failed ([`LaneFlags`]), which the caller redoes through the
 //! `f64` build, which names the cause.
 //!
-//! The trigonometry and square roots are libm's on every lane and in every build (the same
-//! bits on every platform): the trait is the project's own rather than simba's, whose
-//! functions call std under `std` and compute sine and cosine apart.
+//! The trigonometry, logarithms and square roots are libm's on every lane and in every build
+//! (the same bits on every platform): the trait is the project's own rather than simba's,
+//! whose functions call std under `std` and compute sine and cosine apart. A data branch is
+//! a [`Real::select`] on a [`Mask`].
 
 mod lanes;
 

@@ -10,10 +10,10 @@
 //! sample is built per lane from the kernel's telemetry there (`evaluated_of_lane`, bit for
 //! bit what `evaluate_with` gives, so the log and the metrics are the scalar ones), or the
 //! point goes on the lanes to one [`LaneSink`] ([`simulate_lanes_into`]: a Monte Carlo
-//! batch's metrics); every
-//! step in which a lane fails one of the scalar path's checks stays scalar (that lane's step is redone by the scalar code, which stops it
-//! with the scalar cause and time, or carries it on). [`eligible`] says which runs it takes;
-//! Monte Carlo uses it for those and the scalar loop for the rest.
+//! batch's metrics). Every step in which a lane fails one of the scalar path's checks stays
+//! scalar (that lane's step is redone by the scalar code, which stops it with the scalar
+//! cause and time, or carries it on). [`eligible`] says which runs it takes; Monte Carlo
+//! uses it for those and the scalar loop for the rest.
 
 mod batch;
 mod kernel;
