@@ -28,8 +28,8 @@ pub use rows::{
 pub use spec::{run_seed, Distribution, MonteCarloSpec, Variation};
 pub use study::{read_study, Study, SummaryFile};
 pub use summary::{
-    summarize, summary_value, worst_error_after_settling, ControllerTally, ExclusiveSuccesses,
-    Summary, SummaryBuilder, DISTRIBUTIONS,
+    summarize, summary_value, ControllerTally, ExclusiveSuccesses, Summary, SummaryBuilder,
+    DISTRIBUTIONS,
 };
 pub use worst::{worst_directory, WorstRuns};
 

@@ -2,7 +2,7 @@
 //! merge of shards summarises exactly like one run).
 
 use super::RunRow;
-use crate::output::metrics::{distribution, Status};
+use crate::output::metrics::Status;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -92,13 +92,6 @@ fn num(row: &RunRow, key: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Worst axis of max |e1| after the settling time, m.
-pub fn worst_error_after_settling(row: &RunRow) -> f64 {
-    (0..3)
-        .map(|i| num(row, &format!("max_abs_e1_after_settling_m_{i}")))
-        .fold(f64::NAN, f64::max)
-}
-
 pub use crate::output::metrics::DISTRIBUTIONS;
 
 /// One controller's counts and the values of its [`DISTRIBUTIONS`], run by run.
@@ -110,7 +103,7 @@ pub struct ControllerTally {
     successes: usize,
     stops: BTreeMap<String, usize>,
     /// Per entry of [`DISTRIBUTIONS`], one value per run (NaN where undefined).
-    pub values: [Vec<f64>; 7],
+    pub values: [Vec<f64>; DISTRIBUTIONS.len()],
 }
 
 /// The summary built row by row, keeping only what its statistics and figures need (seven
@@ -175,12 +168,8 @@ impl SummaryBuilder {
                 .unwrap_or_else(|| r.status.to_string());
             *t.stops.entry(kind).or_insert(0) += 1;
         }
-        for (k, d) in DISTRIBUTIONS.iter().enumerate() {
-            t.values[k].push(if k == distribution::WORST_ERROR_AFTER_SETTLING {
-                worst_error_after_settling(r)
-            } else {
-                num(r, d.key)
-            });
+        for (values, d) in t.values.iter_mut().zip(&DISTRIBUTIONS) {
+            values.push(d.value(|column| num(r, column)));
         }
     }
 
@@ -208,7 +197,7 @@ impl SummaryBuilder {
             let mut metrics = BTreeMap::new();
             for (d, v) in DISTRIBUTIONS.iter().zip(&t.values) {
                 if let Some(p) = percentiles(v.clone()) {
-                    metrics.insert(d.key.to_string(), p);
+                    metrics.insert(d.key(), p);
                 }
             }
             controllers.insert(

@@ -1,7 +1,8 @@
 //! The one table of what a run's metrics are called: each metric's key (its field of
 //! [`RunMetrics`], its key in metrics.json, the stem of its runs.csv columns), its words,
 //! its SI unit, how its components are shown and how its numbers are written. The terminal
-//! table of `helictl run` and the report's table are both drawn from it.
+//! table of `helictl run`, the report's table, and the [`DISTRIBUTIONS`] a Monte Carlo
+//! summarises (`summary.json`) and draws are all drawn from it.
 //!
 //! [`RunMetrics`]: super::RunMetrics
 
@@ -14,8 +15,14 @@ pub enum Parts {
     One,
     /// x, y, z: a row each in the terminal, one row in the report.
     Axes,
-    /// The components of a list, written in one cell joined by this.
-    Joined(&'static str),
+    /// The components of a list, each named (after the metric's label: "peak" + "|a|"),
+    /// written in one cell joined by `by`.
+    Joined {
+        /// Between two components in a cell.
+        by: &'static str,
+        /// Each component's name.
+        names: &'static [&'static str],
+    },
 }
 
 /// How a number is written.
@@ -52,15 +59,32 @@ pub struct Metric {
     pub terminal: bool,
 }
 
-/// The metrics the tables show, in their order.
-pub const METRICS: [Metric; 18] = [
+/// The metrics of a run (every field of `RunMetrics` but the controller's name, the barrier
+/// records and Theorem 1's conditions, which have tables of their own), in the tables' order.
+pub const METRICS: [Metric; 25] = [
     m("status", "status", "", Parts::One, Format::Text, true),
+    m(
+        "stop_kind",
+        "stop kind",
+        "",
+        Parts::One,
+        Format::Text,
+        false,
+    ),
     m(
         "stop_reason",
         "stop reason",
         "",
         Parts::One,
         Format::Text,
+        false,
+    ),
+    m(
+        "stop_time_s",
+        "stopped at",
+        "s",
+        Parts::One,
+        Format::Fixed(3),
         false,
     ),
     m(
@@ -80,6 +104,14 @@ pub const METRICS: [Metric; 18] = [
         true,
     ),
     m(
+        "max_abs_e1_m",
+        "max |e1|",
+        "m",
+        Parts::Axes,
+        Format::Sci(4),
+        false,
+    ),
+    m(
         "max_abs_e1_after_settling_m",
         "max |e1| after settling",
         "m",
@@ -96,6 +128,14 @@ pub const METRICS: [Metric; 18] = [
         true,
     ),
     m(
+        "rmse_e1_after_settling_m",
+        "RMSE of e1 after settling",
+        "m",
+        Parts::Axes,
+        Format::Sci(4),
+        false,
+    ),
+    m(
         "overshoot_m",
         "transient position overshoot",
         "m",
@@ -110,6 +150,14 @@ pub const METRICS: [Metric; 18] = [
         Parts::Axes,
         Format::Sci(4),
         true,
+    ),
+    m(
+        "velocity_overshoot_m_s",
+        "velocity overshoot",
+        "m/s",
+        Parts::Axes,
+        Format::Sci(4),
+        false,
     ),
     m(
         "peak_velocity_error_m_s",
@@ -129,17 +177,17 @@ pub const METRICS: [Metric; 18] = [
     ),
     m(
         "peak_attitude_rad",
-        "peak |φ|, |θ|, |ψ − ψ_d|",
+        "peak",
         "rad",
-        Parts::Joined(", "),
+        joined(", ", &["|φ|", "|θ|", "|ψ − ψ_d|"]),
         Format::Degrees(1),
         true,
     ),
     m(
         "thrust_range_n",
-        "T_M range",
+        "T_M",
         "N",
-        Parts::Joined(".."),
+        joined("..", &["min", "max"]),
         Format::Fixed(1),
         true,
     ),
@@ -153,9 +201,9 @@ pub const METRICS: [Metric; 18] = [
     ),
     m(
         "peak_flapping_rad",
-        "peak |a|, |b|",
+        "peak",
         "rad",
-        Parts::Joined(", "),
+        joined(", ", &["|a|", "|b|"]),
         Format::Fixed(4),
         true,
     ),
@@ -163,6 +211,14 @@ pub const METRICS: [Metric; 18] = [
         "peak_thrust_accel_n_s2",
         "peak |T_M2|",
         "N/s²",
+        Parts::One,
+        Format::Sci(3),
+        false,
+    ),
+    m(
+        "peak_torque_n_m",
+        "peak ‖τ‖∞",
+        "N·m",
         Parts::One,
         Format::Sci(3),
         false,
@@ -184,6 +240,14 @@ pub const METRICS: [Metric; 18] = [
         true,
     ),
     m(
+        "lyapunov_initial_and_max",
+        "Lyapunov function of Eq. (37)",
+        "",
+        joined(", ", &["V(0)", "max V"]),
+        Format::Sci(3),
+        false,
+    ),
+    m(
         "rhs_evaluations",
         "right-hand-side evaluations",
         "",
@@ -192,6 +256,10 @@ pub const METRICS: [Metric; 18] = [
         false,
     ),
 ];
+
+const fn joined(by: &'static str, names: &'static [&'static str]) -> Parts {
+    Parts::Joined { by, names }
+}
 
 #[allow(clippy::too_many_arguments)]
 const fn m(
@@ -224,12 +292,26 @@ impl Metric {
         }
     }
 
-    /// Its heading: the label, the axis when given, the unit in brackets.
-    pub fn heading(&self, axis: Option<&str>) -> String {
+    /// Its components' names: the axes, a list's names, or none.
+    pub fn components(&self) -> &'static [&'static str] {
+        match self.parts {
+            Parts::One => &[],
+            Parts::Axes => &AXES,
+            Parts::Joined { names, .. } => names,
+        }
+    }
+
+    /// Its heading: the label, the component (or components) when given, else a list's
+    /// names, then the unit in brackets.
+    pub fn heading(&self, component: Option<&str>) -> String {
         let mut h = self.label.to_string();
-        if let Some(a) = axis {
+        let names = match self.parts {
+            Parts::Joined { names, .. } => names.join(", "),
+            _ => String::new(),
+        };
+        if let Some(part) = component.or((!names.is_empty()).then_some(names.as_str())) {
             h.push(' ');
-            h.push_str(a);
+            h.push_str(part);
         }
         if !self.shown_unit().is_empty() {
             h.push_str(&format!(" [{}]", self.shown_unit()));
@@ -263,7 +345,7 @@ impl Metric {
                 a.get(i).map_or("—".into(), |v| self.number(v))
             }
             (Parts::Axes, Value::Array(a), None) => self.joined(a, " / "),
-            (Parts::Joined(by), Value::Array(a), _) => self.joined(a, by),
+            (Parts::Joined { by, .. }, Value::Array(a), _) => self.joined(a, by),
             _ => self.number(value),
         }
     }
@@ -275,4 +357,126 @@ impl Metric {
             .collect::<Vec<_>>()
             .join(by)
     }
+}
+
+/// The metric whose key is `key` (a compile-time error when there is none).
+const fn metric(key: &str) -> Metric {
+    let mut i = 0;
+    while i < METRICS.len() {
+        if same(METRICS[i].key.as_bytes(), key.as_bytes()) {
+            return METRICS[i];
+        }
+        i += 1;
+    }
+    panic!("no metric of that key in METRICS")
+}
+
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// Which value of a metric a [`Distribution`] takes from each run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Of {
+    /// The metric's one value.
+    Whole,
+    /// One component (its `runs.csv` column `<key>_<i>`).
+    Component(usize),
+    /// The largest of a per-axis metric's three.
+    WorstAxis,
+}
+
+/// A per-run value whose distribution over a Monte Carlo's runs `summary.json` gives and
+/// the study's figures draw: a metric of [`METRICS`], or one value of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Distribution {
+    /// The metric.
+    pub metric: Metric,
+    /// Which of its values.
+    pub of: Of,
+}
+
+impl Distribution {
+    /// Its key in `summary.json`: the metric's, a component's `runs.csv` column, or for the
+    /// worst axis the metric's key with `_worst_axis` before its unit
+    /// (`max_abs_e1_after_settling_worst_axis_m`).
+    pub fn key(&self) -> String {
+        let key = self.metric.key;
+        match self.of {
+            Of::Whole => key.to_string(),
+            Of::Component(i) => format!("{key}_{i}"),
+            Of::WorstAxis => {
+                let unit = self.metric.unit;
+                let stem = key.strip_suffix(&format!("_{unit}")).unwrap_or(key);
+                format!("{stem}_worst_axis_{unit}")
+            }
+        }
+    }
+
+    /// The axis heading: the metric's heading of this value.
+    pub fn heading(&self) -> String {
+        match self.of {
+            Of::Whole => self.metric.heading(None),
+            Of::Component(i) => self
+                .metric
+                .heading(self.metric.components().get(i).copied()),
+            Of::WorstAxis => self.metric.heading(Some("(worst axis)")),
+        }
+    }
+
+    /// Its value in a run whose `runs.csv` columns `column` reads (NaN where absent).
+    pub fn value(&self, column: impl Fn(&str) -> f64) -> f64 {
+        match self.of {
+            Of::Whole => column(self.metric.key),
+            Of::Component(i) => column(&format!("{}_{i}", self.metric.key)),
+            Of::WorstAxis => (0..AXES.len())
+                .map(|i| column(&format!("{}_{i}", self.metric.key)))
+                .fold(f64::NAN, f64::max),
+        }
+    }
+}
+
+const fn d(key: &str, of: Of) -> Distribution {
+    Distribution {
+        metric: metric(key),
+        of,
+    }
+}
+
+/// The values whose distributions a Monte Carlo summarises and draws ([`distribution`]
+/// names the indices).
+pub const DISTRIBUTIONS: [Distribution; 7] = [
+    d("max_abs_e1_after_settling_m", Of::WorstAxis),
+    d("max_usage", Of::Whole),
+    d("peak_thrust_accel_n_s2", Of::Whole),
+    d("peak_tail_thrust_n", Of::Whole),
+    d("peak_flapping_rad", Of::Component(0)),
+    d("peak_flapping_rad", Of::Component(1)),
+    d("peak_torque_n_m", Of::Whole),
+];
+
+/// Indices into [`DISTRIBUTIONS`].
+pub mod distribution {
+    /// Worst axis of max |e1| after the settling time, m.
+    pub const WORST_ERROR_AFTER_SETTLING: usize = 0;
+    /// Largest barrier usage |e|/kb.
+    pub const MAX_USAGE: usize = 1;
+    /// Peak |T_M2|, N/s².
+    pub const PEAK_THRUST_ACCEL: usize = 2;
+    /// Peak |T_T|, N.
+    pub const PEAK_TAIL_THRUST: usize = 3;
+    /// Peak |a|, rad.
+    pub const PEAK_FLAP_A: usize = 4;
+    /// Peak |b|, rad.
+    pub const PEAK_FLAP_B: usize = 5;
 }

@@ -186,61 +186,7 @@ pub struct MetricsSettings {
     pub tolerance_m: f64,
 }
 
-/// A per-run value whose distribution over a Monte Carlo's runs `summary.json` gives and
-/// the study's figures draw.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Distribution {
-    /// Its key in `summary.json`: a column of `runs.csv`, or (the first) one derived from
-    /// three.
-    pub key: &'static str,
-    /// In words, as a figure's axis.
-    pub label: &'static str,
-    /// SI unit ("-" for a ratio).
-    pub unit: &'static str,
-}
-
-impl Distribution {
-    /// The axis heading: "label [unit]".
-    pub fn heading(&self) -> String {
-        format!("{} [{}]", self.label, self.unit)
-    }
-}
-
-const fn d(key: &'static str, label: &'static str, unit: &'static str) -> Distribution {
-    Distribution { key, label, unit }
-}
-
-/// The values whose distributions a Monte Carlo summarises and draws ([`distribution`]
-/// names the indices); the first is the worst axis of `max_abs_e1_after_settling_m`.
-pub const DISTRIBUTIONS: [Distribution; 7] = [
-    d(
-        "max_abs_e1_after_settling_worst_axis_m",
-        "max |e1| after settling",
-        "m",
-    ),
-    d("max_usage", "max |e|/kb", "-"),
-    d("peak_thrust_accel_n_s2", "peak |T_M2|", "N/s²"),
-    d("peak_tail_thrust_n", "peak |T_T|", "N"),
-    d("peak_flapping_rad_0", "peak |a|", "rad"),
-    d("peak_flapping_rad_1", "peak |b|", "rad"),
-    d("peak_torque_n_m", "peak |τ|", "N·m"),
-];
-
-/// Indices into [`DISTRIBUTIONS`].
-pub mod distribution {
-    /// Worst axis of max |e1| after the settling time, m.
-    pub const WORST_ERROR_AFTER_SETTLING: usize = 0;
-    /// Largest barrier usage |e|/kb.
-    pub const MAX_USAGE: usize = 1;
-    /// Peak |T_M2|, N/s².
-    pub const PEAK_THRUST_ACCEL: usize = 2;
-    /// Peak |T_T|, N.
-    pub const PEAK_TAIL_THRUST: usize = 3;
-    /// Peak |a|, rad.
-    pub const PEAK_FLAP_A: usize = 4;
-    /// Peak |b|, rad.
-    pub const PEAK_FLAP_B: usize = 5;
-}
+pub use descriptors::{distribution, Distribution, DISTRIBUTIONS};
 
 mod accumulator;
 pub mod descriptors;
