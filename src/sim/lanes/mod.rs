@@ -305,7 +305,7 @@ fn fly_batch<const N: usize>(
     };
     let fixed = batch::Fixed::new(runs, settings, shared, (step_s, period));
     let mut flight = batch::Flight::start(runs, delay_samples);
-    batch::fly(&fixed, &mut flight, settings, out);
+    batch::fly(&fixed, &mut flight, out);
     flight.finish()
 }
 

@@ -9,6 +9,7 @@
 use crate::disturbance::Wave;
 use crate::math::sin_cos;
 use crate::reference::{Helix, ReferenceKind, ReferenceSample};
+use crate::sim::run::Grid;
 use crate::sim::{Integrator, SimulationSettings};
 
 /// A table larger than this is not built (the batches compute their own): 64 MiB, a 60 s
@@ -38,7 +39,8 @@ impl TimeTable {
         let Integrator::Rk4 { step_s, .. } = settings.integrator else {
             return None;
         };
-        let steps = (settings.horizon_s / step_s).round() as u64;
+        let grid = Grid::new(settings, step_s, None);
+        let steps = grid.steps;
         let helix = match reference {
             ReferenceKind::Helix(h) => Some(*h),
             ReferenceKind::Setpoint(_)
@@ -61,10 +63,10 @@ impl TimeTable {
         let mut trig = Vec::with_capacity(rows * rates.len());
         for k in 0..=steps {
             // The times of the RK4 loop (`simulate_lanes`), computed as it computes them.
-            let t = k as f64 * step_s;
+            let t = grid.t_s(k);
             trig.extend(rates.iter().map(|w| sin_cos(w * t)));
             if k < steps {
-                let t_next = (k + 1) as f64 * step_s;
+                let t_next = grid.t_s(k + 1);
                 let mid = t + 0.5 * (t_next - t);
                 trig.extend(rates.iter().map(|w| sin_cos(w * mid)));
             }
@@ -81,7 +83,7 @@ impl TimeTable {
     /// Whether runs with `settings` step on this table's grid.
     pub fn fits(&self, settings: &SimulationSettings) -> bool {
         matches!(settings.integrator, Integrator::Rk4 { step_s, .. } if step_s.to_bits() == self.step_s.to_bits())
-            && (settings.horizon_s / self.step_s).round() as u64 == self.steps
+            && Grid::steps_of(settings, self.step_s) == self.steps
     }
 
     /// The column of angular rate `w`, if the table has it.

@@ -16,6 +16,7 @@
 //! [`RunStatus`] says when and why.
 
 mod dop853_loop;
+mod grid;
 mod rk4_loop;
 
 use super::closed_loop::Evaluated;
@@ -24,10 +25,11 @@ use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATE
 use crate::control::{Command, Measurement};
 use crate::num::{norm_squared, Real, V3};
 use dop853_loop::run_dop853;
+pub use grid::MAX_DELAY_SAMPLES;
+pub(crate) use grid::{DelayLine, Grid};
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 use rk4_loop::run_rk4;
 pub(crate) use rk4_loop::slew;
-pub use rk4_loop::MAX_DELAY_SAMPLES;
 
 /// Which integrator and, for RK4, which control timing.
 #[derive(Debug, Clone, Copy, PartialEq)]

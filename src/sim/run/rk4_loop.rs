@@ -2,6 +2,7 @@
 //! controller sample every `period` steps, its command held (zero-order hold) after the
 //! computation delay and the rate limits, the log at the output rate.
 
+use super::grid::{DelayLine, Grid};
 use super::{logged, Points, RunResult, SimulationSettings, Sink};
 use crate::control::Command;
 use crate::linearization::ExtendedInput;
@@ -69,9 +70,6 @@ pub(crate) fn slew(
     }
 }
 
-/// Longest computation delay, in samples.
-pub const MAX_DELAY_SAMPLES: u32 = 16;
-
 /// Sampled-data (or plain) RK4 with step `h`, a controller `period` in steps and a `delay`
 /// in samples.
 pub(super) fn run_rk4<D: Dim>(
@@ -85,43 +83,29 @@ pub(super) fn run_rk4<D: Dim>(
 ) where
     DefaultAllocator: Allocator<D>,
 {
-    let n_steps = (settings.horizon_s / h).round() as u64;
-    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
+    let grid = Grid::new(settings, h, period);
     let mut hold: Option<Command> = None;
-    // Commands waiting out the computation delay (ring buffer, no allocation).
-    let delay = delay.min(MAX_DELAY_SAMPLES) as usize;
-    let mut pending = [Command::Extended(ExtendedInput::default()); MAX_DELAY_SAMPLES as usize + 1];
-    let mut samples_taken = 0usize;
+    let mut pending = DelayLine::new(delay, Command::Extended(ExtendedInput::default()));
     let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
     let mut previous_rotor: Option<crate::model::RotorInputs> = None;
     let mut offset = cl.sensors.map(|s| s.bias);
     let mut evaluations = 0u64;
-    for k in 0..=n_steps {
-        let t = k as f64 * h;
+    for k in 0..=grid.steps {
+        let t = grid.t_s(k);
         // The closed loop at (t, y) as the plant flies it: the sample for the sink and the
         // first RK4 stage of the step from here.
         let mut here: Option<(LoopState<D>, Evaluated)> = None;
-        if let Some(p) = period.filter(|p| k % u64::from(*p) == 0) {
+        if let Some(period_s) = grid.period_s().filter(|_| grid.is_sample(k)) {
             if let Some(n) = noise.as_mut() {
                 offset = Some(n.next_offset());
             }
             evaluations += 1;
-            let period_s = h * f64::from(p);
             match sample_command(cl, t, &mut y, offset.as_ref(), period_s) {
                 Ok((command, evaluated)) => {
-                    let slot = samples_taken % pending.len();
-                    pending[slot] = command;
-                    let due = samples_taken.saturating_sub(delay) % pending.len();
-                    let (next, slewed) = slew(
-                        cl,
-                        y.as_slice(),
-                        &mut previous_rotor,
-                        pending[due],
-                        period_s,
-                    );
+                    let due = pending.push(command);
+                    let (next, slewed) = slew(cl, y.as_slice(), &mut previous_rotor, due, period_s);
                     hold = Some(next);
-                    samples_taken += 1;
-                    if delay == 0 && !slewed {
+                    if pending.delay() == 0 && !slewed {
                         here = evaluated;
                     }
                 }
@@ -131,7 +115,7 @@ pub(super) fn run_rk4<D: Dim>(
                 }
             }
         }
-        let row = k % log_every == 0;
+        let row = grid.is_row(k);
         let wanted = points.wants(row);
         // The first stage of the step from here, and the sample when the sink wants it.
         let first = match here {
@@ -162,10 +146,10 @@ pub(super) fn run_rk4<D: Dim>(
             };
             break;
         }
-        if k == n_steps {
+        if k == grid.steps {
             break;
         }
-        let t_next = (k + 1) as f64 * h;
+        let t_next = grid.t_s(k + 1);
         let step = rk4_step_between(t, t_next, &y, Some(&k1), |t, y| {
             evaluations += 1;
             cl.derivative(t, y, hold.as_ref(), offset.as_ref())

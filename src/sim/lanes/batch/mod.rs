@@ -23,12 +23,12 @@ use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
-use crate::sim::run::with_observer_terms;
+use crate::sim::run::{with_observer_terms, DelayLine, Grid};
 use crate::sim::{
     ClosedLoopState, Integrator, LogSample, RunResult, RunStatus, SimulationSettings, StopCause,
     CLOSED_LOOP_STATES,
 };
-use sample::{offset_lanes_of, Pending};
+use sample::offset_lanes_of;
 
 /// The loop's shape, from sampled-data RK4 settings: step, period in steps, delay in samples.
 pub(super) fn sampled_rk4(settings: &SimulationSettings) -> Option<(f64, u32, u32)> {
@@ -52,8 +52,8 @@ pub(super) struct Fixed<'r, 'a, const N: usize> {
     /// Any lane with per-sample rate limits on (T_T, a, b).
     rate_limited: bool,
     any_wind: bool,
-    step_s: f64,
-    period: u32,
+    /// The steps, rows and samples.
+    grid: Grid,
     /// Each lane's controller bounds, for the barrier usage and V of Eq. (37).
     bounds: [Lanes<N>; 14],
 }
@@ -86,8 +86,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
                     .is_some_and(|a| a.has_rotor_rate_limits())
             }),
             any_wind: super::has_wind(runs),
-            step_s,
-            period,
+            grid: Grid::new(settings, step_s, Some(period)),
             bounds: {
                 let b = runs.each_ref().map(|r| r.controller.bounds().to_array());
                 core::array::from_fn(|k| Lanes::from_fn(|i| b[i][k]))
@@ -136,7 +135,8 @@ pub(super) struct Flight<const N: usize> {
     y: LaneState<N>,
     /// The command each lane holds (from step 0 on, a sample's).
     hold: [ExtendedInput; N],
-    pending: Pending<N>,
+    /// Each lane's commands waiting out the computation delay.
+    pending: [DelayLine<ExtendedInput>; N],
     /// Each lane's rotor inputs at the last sample (per-sample rate limits).
     previous_rotor: [Option<RotorInputs>; N],
     /// What each run's sensors add (the bias, plus noise drawn at each sample).
@@ -181,7 +181,7 @@ impl<const N: usize> Flight<N> {
             alive,
             y: core::array::from_fn(|j| Lanes::from_fn(|i| start[i][j])),
             hold: [ExtendedInput::default(); N],
-            pending: Pending::new(delay_samples),
+            pending: [DelayLine::new(delay_samples, ExtendedInput::default()); N],
             previous_rotor: [None; N],
             noise: core::array::from_fn(|i| {
                 runs[i].closed_loop.sensors.as_ref().map(SensorNoise::new)
@@ -235,35 +235,28 @@ pub(super) fn refused<const N: usize>(runs: &[LaneRun; N], cause: StopCause) -> 
 
 /// The loop: for each grid point, the sensors' draw at a sample, the point's evaluation and
 /// its samples, then the step to the next point.
-pub(super) fn fly<const N: usize>(
-    fixed: &Fixed<N>,
-    flight: &mut Flight<N>,
-    settings: &SimulationSettings,
-    out: &mut Out<N>,
-) {
-    let h = fixed.step_s;
-    let n_steps = (settings.horizon_s / h).round() as u64;
-    let log_every = ((settings.output_interval_s / h).round() as u64).max(1);
+pub(super) fn fly<const N: usize>(fixed: &Fixed<N>, flight: &mut Flight<N>, out: &mut Out<N>) {
+    let grid = fixed.grid;
     // The signals at t and at t + h alternate between two buffers (filled in place).
     let (mut buffer_t, mut buffer_next, mut signals_mid) =
         (zero_signals(), zero_signals(), zero_signals());
     let (mut signals_t, mut signals_next) = (&mut buffer_t, &mut buffer_next);
     fixed.signals(0.0, 0, signals_t);
-    for k in 0..=n_steps {
+    for k in 0..=grid.steps {
         if !flight.any_alive() {
             break;
         }
-        let t = k as f64 * h;
-        let sampled = k % u64::from(fixed.period) == 0;
+        let t = grid.t_s(k);
+        let sampled = grid.is_sample(k);
         if sampled {
             flight.draw_offsets();
         }
-        flight.log_point(fixed, t, sampled, k % log_every == 0, signals_t, out);
-        if k == n_steps || !flight.any_alive() {
+        flight.log_point(fixed, t, sampled, grid.is_row(k), signals_t, out);
+        if k == grid.steps || !flight.any_alive() {
             break;
         }
         flight.step(fixed, k, &mut signals_mid, signals_next);
-        flight.advance_turbulence(fixed, (k + 1) as f64 * h);
+        flight.advance_turbulence(fixed, grid.t_s(k + 1));
         core::mem::swap(&mut signals_t, &mut signals_next);
     }
 }

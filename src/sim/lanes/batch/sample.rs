@@ -9,33 +9,8 @@ use crate::num::{LaneFlags, Lanes, Real};
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::LaneTimeSignals;
 use crate::sim::lanes::{command_of, evaluate, lane_of};
-use crate::sim::run::{slew, MAX_DELAY_SAMPLES};
+use crate::sim::run::slew;
 use crate::sim::ClosedLoopState;
-
-/// Commands waiting out a computation delay, lane by lane: `run_rk4`'s ring buffer on `N`
-/// lanes (the command of sample k is applied from sample k + delay; until then the first).
-pub(super) struct Pending<const N: usize> {
-    delay: usize,
-    taken: usize,
-    ring: [[ExtendedInput; MAX_DELAY_SAMPLES as usize + 1]; N],
-}
-
-impl<const N: usize> Pending<N> {
-    pub(super) fn new(delay_samples: u32) -> Self {
-        Self {
-            delay: delay_samples.min(MAX_DELAY_SAMPLES) as usize,
-            taken: 0,
-            ring: [[ExtendedInput::default(); MAX_DELAY_SAMPLES as usize + 1]; N],
-        }
-    }
-
-    /// Lane `i`'s command of this sample in, the command due now out.
-    pub(super) fn put(&mut self, i: usize, command: ExtendedInput) -> ExtendedInput {
-        let len = self.ring[i].len();
-        self.ring[i][self.taken % len] = command;
-        self.ring[i][self.taken.saturating_sub(self.delay) % len]
-    }
-}
 
 /// A sample's own evaluation, when a delay or a slew makes the held command another one.
 pub(super) struct SampleLook<const N: usize> {
@@ -76,7 +51,7 @@ impl<const N: usize> Flight<N> {
     /// delay or per-sample rate limits, the sample's own command is not what the plant flies
     /// at once (`run_rk4`).
     pub(super) fn second_look(&self, fixed: &Fixed<N>) -> bool {
-        self.pending.delay > 0 || fixed.rate_limited
+        self.pending[0].delay() > 0 || fixed.rate_limited
     }
 
     /// The sample's own evaluation at `t_s`: its commands go through the delay and the
@@ -100,7 +75,7 @@ impl<const N: usize> Flight<N> {
             Some(&mut self.telemetry_first),
             fixed.imperfect(self.offset_lanes.as_ref()),
         );
-        let period_s = fixed.step_s * f64::from(fixed.period);
+        let period_s = fixed.grid.period_s().unwrap_or_default();
         for i in 0..N {
             if !self.alive[i] {
                 continue;
@@ -123,7 +98,7 @@ impl<const N: usize> Flight<N> {
             } else {
                 command_of(&look.computed, i)
             };
-            let due = self.pending.put(i, command);
+            let due = self.pending[i].push(command);
             let (next, slewed) = slew(
                 fixed.runs[i].closed_loop,
                 lane_of(&self.y, i).as_slice(),
@@ -134,9 +109,8 @@ impl<const N: usize> Flight<N> {
             if let Command::Extended(e) = next {
                 self.hold[i] = e;
             }
-            look.first_look[i] = self.pending.delay == 0 && !slewed;
+            look.first_look[i] = self.pending[i].delay() == 0 && !slewed;
         }
-        self.pending.taken += 1;
         look
     }
 }

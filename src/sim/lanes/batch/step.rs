@@ -20,9 +20,7 @@ impl<const N: usize> Flight<N> {
         signals_mid: &mut LaneTimeSignals<N>,
         signals_next: &mut LaneTimeSignals<N>,
     ) {
-        let h = fixed.step_s;
-        let t = k as f64 * h;
-        let t_next = (k + 1) as f64 * h;
+        let (t, t_next) = (fixed.grid.t_s(k), fixed.grid.t_s(k + 1));
         // Step 0 is a sample: from here on every lane holds a command.
         let hold_lanes = kernel::input_of(&self.hold);
         let imperfect = fixed.imperfect(self.offset_lanes.as_ref());

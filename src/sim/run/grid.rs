@@ -1,0 +1,145 @@
+//! What every fixed-step run shares, on one lane or many: the time grid (steps, log rows,
+//! controller samples) and the computation delay's line of waiting commands.
+
+use super::SimulationSettings;
+
+/// Longest computation delay, in samples.
+pub const MAX_DELAY_SAMPLES: u32 = 16;
+
+/// The grid of a fixed-step run: step k at t = k·h up to the horizon, a log row every
+/// `output_interval_s / h` steps (at least every step), a controller sample every `period`
+/// steps (none for continuous-time control).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Grid {
+    /// h, s.
+    pub step_s: f64,
+    /// The last step's index: horizon / h, rounded.
+    pub steps: u64,
+    log_every: u64,
+    period: Option<u32>,
+}
+
+impl Grid {
+    /// The grid of `settings` with step `step_s` and a controller sample every `period`
+    /// steps.
+    pub fn new(settings: &SimulationSettings, step_s: f64, period: Option<u32>) -> Self {
+        Self {
+            step_s,
+            steps: Self::steps_of(settings, step_s),
+            log_every: ((settings.output_interval_s / step_s).round() as u64).max(1),
+            period,
+        }
+    }
+
+    /// The last step's index of a run of `settings` with step `step_s`.
+    pub fn steps_of(settings: &SimulationSettings, step_s: f64) -> u64 {
+        (settings.horizon_s / step_s).round() as u64
+    }
+
+    /// The time of step `k`, s.
+    #[inline(always)]
+    pub fn t_s(&self, k: u64) -> f64 {
+        k as f64 * self.step_s
+    }
+
+    /// Whether step `k` is a log row.
+    #[inline(always)]
+    pub fn is_row(&self, k: u64) -> bool {
+        k.is_multiple_of(self.log_every)
+    }
+
+    /// Whether step `k` is a controller sample.
+    #[inline(always)]
+    pub fn is_sample(&self, k: u64) -> bool {
+        self.period.is_some_and(|p| k.is_multiple_of(u64::from(p)))
+    }
+
+    /// The controller period, s (h × the period in steps).
+    pub fn period_s(&self) -> Option<f64> {
+        self.period.map(|p| self.step_s * f64::from(p))
+    }
+}
+
+/// Commands waiting out a computation delay of `delay` samples: the command of sample k is
+/// applied from sample k + delay, the first one until then (a ring of `MAX_DELAY_SAMPLES`
+/// + 1, no allocation).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DelayLine<C: Copy> {
+    delay: usize,
+    taken: usize,
+    ring: [C; MAX_DELAY_SAMPLES as usize + 1],
+}
+
+impl<C: Copy> DelayLine<C> {
+    /// An empty line of `delay_samples` (at most [`MAX_DELAY_SAMPLES`]); `fill` is never
+    /// given out.
+    pub fn new(delay_samples: u32, fill: C) -> Self {
+        Self {
+            delay: delay_samples.min(MAX_DELAY_SAMPLES) as usize,
+            taken: 0,
+            ring: [fill; MAX_DELAY_SAMPLES as usize + 1],
+        }
+    }
+
+    /// The delay, in samples.
+    pub fn delay(&self) -> usize {
+        self.delay
+    }
+
+    /// This sample's command in, the command due now out.
+    pub fn push(&mut self, command: C) -> C {
+        let len = self.ring.len();
+        self.ring[self.taken % len] = command;
+        let due = self.ring[self.taken.saturating_sub(self.delay) % len];
+        self.taken += 1;
+        due
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sample k's command comes out at sample k + delay, the first before then, for every
+    /// delay up to the longest and past it (clamped), over many turns of the ring.
+    #[test]
+    fn a_command_comes_out_delay_samples_later() {
+        for delay in [0, 1, 2, 7, MAX_DELAY_SAMPLES, MAX_DELAY_SAMPLES + 5] {
+            let d = u64::from(delay.min(MAX_DELAY_SAMPLES));
+            let mut line = DelayLine::new(delay, u64::MAX);
+            for k in 0..200u64 {
+                assert_eq!(
+                    line.push(k),
+                    k.saturating_sub(d),
+                    "delay {delay}, sample {k}"
+                );
+            }
+        }
+    }
+
+    /// The grid's rows, samples and last step as the settings say.
+    #[test]
+    fn the_grid_counts_rows_and_samples() {
+        let settings = SimulationSettings {
+            horizon_s: 1.0,
+            output_interval_s: 0.01,
+            integrator: super::super::Integrator::Dop853 {
+                rtol: 1e-9,
+                atol: 1e-9,
+                max_steps: 1,
+            },
+        };
+        let g = Grid::new(&settings, 0.001, Some(4));
+        assert_eq!(g.steps, 1000);
+        assert!(g.is_row(0) && g.is_row(10) && !g.is_row(5));
+        assert!(g.is_sample(8) && !g.is_sample(6));
+        assert_eq!(g.period_s(), Some(0.004));
+        assert!(!Grid::new(&settings, 0.001, None).is_sample(0));
+        // An output interval below the step logs every step.
+        let every = SimulationSettings {
+            output_interval_s: 1e-6,
+            ..settings
+        };
+        assert!(Grid::new(&every, 0.001, None).is_row(3));
+    }
+}
