@@ -2,7 +2,7 @@
 //! [`simulate_with`](super::simulate_with), bit for bit, in less time per run.
 //!
 //! [`simulate_lanes`] integrates `LANES` closed loops in lockstep with sampled-data RK4 —
-//! the loop of `run::run_rk4` with its zero-order hold — evaluating their right-hand sides
+//! the one loop (`run::fly_grid`) with its zero-order hold — evaluating their right-hand sides
 //! together in `kernel.rs` (the core's own functions at [`Lanes<N>`], with each run's wind,
 //! sensors and actuator limits). The time-only signals are computed once per time for what the
 //! lanes share (the reference, when they follow one; the sines and cosines of their

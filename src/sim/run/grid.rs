@@ -1,5 +1,7 @@
 //! What every fixed-step run shares, on one lane or many: the time grid (steps, log rows,
-//! controller samples) and the computation delay's line of waiting commands.
+//! controller samples), the loop over it ([`fly_grid`], the one sampled-data loop, whose
+//! parts each kind of run gives as [`Lockstep`]) and the computation delay's line of
+//! waiting commands.
 
 use super::SimulationSettings;
 
@@ -57,6 +59,44 @@ impl Grid {
     /// The controller period, s (h × the period in steps).
     pub fn period_s(&self) -> Option<f64> {
         self.period.map(|p| self.step_s * f64::from(p))
+    }
+}
+
+/// Runs that fly one grid in lockstep — one run on the scalar path (`rk4_loop`), or a batch
+/// on the lanes (`sim::lanes`) — given as the parts of a grid point, in the order
+/// [`fly_grid`] calls them.
+pub(crate) trait Lockstep {
+    /// Whether any run still flies.
+    fn flying(&self) -> bool;
+    /// At a controller sample, before the point: the sensors' draw (and the controller's
+    /// sample, where the point's evaluation is not also the sample's).
+    fn sample(&mut self, k: u64);
+    /// The point at step `k`: the closed loop there as the plant flies it (at a sample if
+    /// `sampled`), each run's sample for its sink (a log row if `row`), and the first RK4
+    /// stage of the step from there.
+    fn point(&mut self, k: u64, sampled: bool, row: bool);
+    /// The step from `k` to `k + 1` with the held commands, and what the step passed (the
+    /// in-loop turbulence's grid).
+    fn step(&mut self, k: u64);
+}
+
+/// The sampled-data loop over `grid`: at each step a sample when due, the point, then the
+/// step to the next, until the horizon or until no run flies.
+#[inline(always)]
+pub(crate) fn fly_grid(grid: &Grid, runs: &mut impl Lockstep) {
+    for k in 0..=grid.steps {
+        if !runs.flying() {
+            break;
+        }
+        let sampled = grid.is_sample(k);
+        if sampled {
+            runs.sample(k);
+        }
+        runs.point(k, sampled, grid.is_row(k));
+        if k == grid.steps || !runs.flying() {
+            break;
+        }
+        runs.step(k);
     }
 }
 

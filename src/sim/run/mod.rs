@@ -26,7 +26,7 @@ use crate::control::{Command, Measurement};
 use crate::num::{norm_squared, Real, V3};
 use dop853_loop::run_dop853;
 pub use grid::MAX_DELAY_SAMPLES;
-pub(crate) use grid::{DelayLine, Grid};
+pub(crate) use grid::{fly_grid, DelayLine, Grid, Lockstep};
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 use rk4_loop::run_rk4;
 pub(crate) use rk4_loop::slew;

@@ -2,7 +2,7 @@
 //! controller sample every `period` steps, its command held (zero-order hold) after the
 //! computation delay and the rate limits, the log at the output rate.
 
-use super::grid::{DelayLine, Grid};
+use super::grid::{fly_grid, DelayLine, Grid, Lockstep};
 use super::{logged, Points, RunResult, SimulationSettings, Sink};
 use crate::control::Command;
 use crate::linearization::ExtendedInput;
@@ -71,10 +71,10 @@ pub(crate) fn slew(
 }
 
 /// Sampled-data (or plain) RK4 with step `h`, a controller `period` in steps and a `delay`
-/// in samples.
+/// in samples: [`fly_grid`] over one [`ScalarRun`].
 pub(super) fn run_rk4<D: Dim>(
     cl: &ClosedLoop,
-    mut y: LoopState<D>,
+    y: LoopState<D>,
     settings: &SimulationSettings,
     (h, period, delay): (f64, Option<u32>, u32),
     points: Points,
@@ -84,88 +84,150 @@ pub(super) fn run_rk4<D: Dim>(
     DefaultAllocator: Allocator<D>,
 {
     let grid = Grid::new(settings, h, period);
-    let mut hold: Option<Command> = None;
-    let mut pending = DelayLine::new(delay, Command::Extended(ExtendedInput::default()));
-    let mut noise = cl.sensors.as_ref().map(SensorNoise::new);
-    let mut previous_rotor: Option<crate::model::RotorInputs> = None;
-    let mut offset = cl.sensors.map(|s| s.bias);
-    let mut evaluations = 0u64;
-    for k in 0..=grid.steps {
-        let t = grid.t_s(k);
-        // The closed loop at (t, y) as the plant flies it: the sample for the sink and the
-        // first RK4 stage of the step from here.
-        let mut here: Option<(LoopState<D>, Evaluated)> = None;
-        if let Some(period_s) = grid.period_s().filter(|_| grid.is_sample(k)) {
-            if let Some(n) = noise.as_mut() {
-                offset = Some(n.next_offset());
-            }
-            evaluations += 1;
-            match sample_command(cl, t, &mut y, offset.as_ref(), period_s) {
-                Ok((command, evaluated)) => {
-                    let due = pending.push(command);
-                    let (next, slewed) = slew(cl, y.as_slice(), &mut previous_rotor, due, period_s);
-                    hold = Some(next);
-                    if pending.delay() == 0 && !slewed {
-                        here = evaluated;
-                    }
-                }
-                Err(cause) => {
-                    result.status = RunStatus::Stopped { t_s: t, cause };
-                    break;
-                }
-            }
+    let mut run = ScalarRun {
+        cl,
+        grid,
+        k1: y.clone(),
+        y,
+        hold: None,
+        pending: DelayLine::new(delay, Command::Extended(ExtendedInput::default())),
+        noise: cl.sensors.as_ref().map(SensorNoise::new),
+        previous_rotor: None,
+        offset: cl.sensors.map(|s| s.bias),
+        here: None,
+        points,
+        sink,
+        result,
+        evaluations: 0,
+        flying: true,
+    };
+    fly_grid(&grid, &mut run);
+    run.result.rhs_evaluations = run.evaluations;
+}
+
+/// One run on the scalar path, any controller, any state dimension: the [`Lockstep`] parts
+/// of `run_rk4`.
+struct ScalarRun<'c, 's, 'k, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    cl: &'c ClosedLoop<'c>,
+    grid: Grid,
+    y: LoopState<D>,
+    /// The first stage of the step from the current point.
+    k1: LoopState<D>,
+    /// The command held since the last sample.
+    hold: Option<Command>,
+    pending: DelayLine<Command>,
+    noise: Option<SensorNoise>,
+    previous_rotor: Option<crate::model::RotorInputs>,
+    /// What the sensors add at this sample.
+    offset: Option<crate::model::PlantState>,
+    /// The closed loop at the current point as the plant flies it, when the sample computed
+    /// it (its command applied at once).
+    here: Option<(LoopState<D>, Evaluated)>,
+    points: Points,
+    sink: &'s mut Sink<'k>,
+    result: &'s mut RunResult,
+    evaluations: u64,
+    flying: bool,
+}
+
+impl<D: Dim> ScalarRun<'_, '_, '_, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn stop(&mut self, t_s: f64, cause: StopCause) {
+        self.result.status = RunStatus::Stopped { t_s, cause };
+        self.flying = false;
+    }
+}
+
+impl<D: Dim> Lockstep for ScalarRun<'_, '_, '_, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn flying(&self) -> bool {
+        self.flying
+    }
+
+    fn sample(&mut self, k: u64) {
+        let (cl, t) = (self.cl, self.grid.t_s(k));
+        let period_s = self.grid.period_s().unwrap_or_default();
+        if let Some(n) = self.noise.as_mut() {
+            self.offset = Some(n.next_offset());
         }
-        let row = grid.is_row(k);
-        let wanted = points.wants(row);
+        self.evaluations += 1;
+        match sample_command(cl, t, &mut self.y, self.offset.as_ref(), period_s) {
+            Ok((command, evaluated)) => {
+                let due = self.pending.push(command);
+                let (next, slewed) = slew(
+                    cl,
+                    self.y.as_slice(),
+                    &mut self.previous_rotor,
+                    due,
+                    period_s,
+                );
+                self.hold = Some(next);
+                if self.pending.delay() == 0 && !slewed {
+                    self.here = evaluated;
+                }
+            }
+            Err(cause) => self.stop(t, cause),
+        }
+    }
+
+    fn point(&mut self, k: u64, _sampled: bool, row: bool) {
+        if !self.flying {
+            return;
+        }
+        let (cl, t) = (self.cl, self.grid.t_s(k));
+        let wanted = self.points.wants(row);
+        let (hold, offset) = (self.hold.as_ref(), self.offset.as_ref());
         // The first stage of the step from here, and the sample when the sink wants it.
-        let first = match here {
+        let first = match self.here.take() {
             Some((derivative, evaluated)) => Ok((derivative, Some(evaluated))),
             None if wanted => {
-                evaluations += 1;
-                cl.evaluate_with(t, &y, hold.as_ref(), offset.as_ref())
+                self.evaluations += 1;
+                cl.evaluate_with(t, &self.y, hold, offset)
                     .map(|(derivative, e)| (derivative, Some(e)))
             }
             None => {
-                evaluations += 1;
-                cl.derivative(t, &y, hold.as_ref(), offset.as_ref())
+                self.evaluations += 1;
+                cl.derivative(t, &self.y, hold, offset)
                     .map(|(derivative, _)| (derivative, None))
             }
         };
-        let (k1, here) = match first {
-            Ok(first) => first,
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
-                break;
+        let here = match first {
+            Ok((k1, here)) => {
+                self.k1 = k1;
+                here
             }
+            Err(cause) => return self.stop(t, cause),
         };
         let handed = here.filter(|_| wanted);
-        if handed.is_some_and(|e| sink(&logged(cl, t, &y, e, row)).is_break()) {
-            result.status = RunStatus::Stopped {
-                t_s: t,
-                cause: StopCause::Aborted,
-            };
-            break;
+        if handed.is_some_and(|e| (self.sink)(&logged(cl, t, &self.y, e, row)).is_break()) {
+            self.stop(t, StopCause::Aborted);
         }
-        if k == grid.steps {
-            break;
-        }
-        let t_next = grid.t_s(k + 1);
-        let step = rk4_step_between(t, t_next, &y, Some(&k1), |t, y| {
+    }
+
+    fn step(&mut self, k: u64) {
+        let (cl, t, t_next) = (self.cl, self.grid.t_s(k), self.grid.t_s(k + 1));
+        let (hold, offset) = (self.hold.as_ref(), self.offset.as_ref());
+        let mut evaluations = 0;
+        let step = rk4_step_between(t, t_next, &self.y, Some(&self.k1), |t, y| {
             evaluations += 1;
-            cl.derivative(t, y, hold.as_ref(), offset.as_ref())
+            cl.derivative(t, y, hold, offset)
                 .map(|(derivative, _)| derivative)
         });
+        self.evaluations += evaluations;
         match step {
             Ok(next) => {
-                y = next;
-                cl.reached(t_next, &y);
+                self.y = next;
+                cl.reached(t_next, &self.y);
+                self.result.steps += 1;
             }
-            Err(cause) => {
-                result.status = RunStatus::Stopped { t_s: t, cause };
-                break;
-            }
+            Err(cause) => self.stop(t, cause),
         }
-        result.steps += 1;
     }
-    result.rhs_evaluations = evaluations;
 }

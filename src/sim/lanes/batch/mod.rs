@@ -1,4 +1,5 @@
-//! The sampled-data loop on lanes: `run::run_rk4` for `N` runs in lockstep, split by concern.
+//! `N` runs in lockstep on the lanes: the parts of a grid point the one sampled-data loop
+//! (`run::fly_grid`) calls, as the scalar run's (`run::rk4_loop`) for one, split by concern.
 //!
 //! * [`Fixed`]: what the runs hold over the whole flight (the kernel's data per lane, the
 //!   time sources, wind and actuator limits, the step and the sample period).
@@ -9,7 +10,7 @@
 //!   point's evaluation and each lane's sample for its sink; `step.rs`, RK4's three held
 //!   stages, the scalar redo of a flagged lane and the turbulence grid.
 //!
-//! [`fly`] is the loop over the grid that calls them in that order.
+//! [`fly`] flies them as a [`Lockstep`] (`Batch`) over the grid.
 
 mod point;
 mod sample;
@@ -23,7 +24,7 @@ use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
-use crate::sim::run::{with_observer_terms, DelayLine, Grid};
+use crate::sim::run::{fly_grid, with_observer_terms, DelayLine, Grid, Lockstep};
 use crate::sim::{
     ClosedLoopState, Integrator, LogSample, RunResult, RunStatus, SimulationSettings, StopCause,
     CLOSED_LOOP_STATES,
@@ -233,30 +234,54 @@ pub(super) fn refused<const N: usize>(runs: &[LaneRun; N], cause: StopCause) -> 
     })
 }
 
-/// The loop: for each grid point, the sensors' draw at a sample, the point's evaluation and
-/// its samples, then the step to the next point.
+/// The loop: [`fly_grid`] over the batch.
 pub(super) fn fly<const N: usize>(fixed: &Fixed<N>, flight: &mut Flight<N>, out: &mut Out<N>) {
-    let grid = fixed.grid;
-    // The signals at t and at t + h alternate between two buffers (filled in place).
-    let (mut buffer_t, mut buffer_next, mut signals_mid) =
-        (zero_signals(), zero_signals(), zero_signals());
-    let (mut signals_t, mut signals_next) = (&mut buffer_t, &mut buffer_next);
-    fixed.signals(0.0, 0, signals_t);
-    for k in 0..=grid.steps {
-        if !flight.any_alive() {
-            break;
-        }
-        let t = grid.t_s(k);
-        let sampled = grid.is_sample(k);
-        if sampled {
-            flight.draw_offsets();
-        }
-        flight.log_point(fixed, t, sampled, grid.is_row(k), signals_t, out);
-        if k == grid.steps || !flight.any_alive() {
-            break;
-        }
-        flight.step(fixed, k, &mut signals_mid, signals_next);
-        flight.advance_turbulence(fixed, grid.t_s(k + 1));
-        core::mem::swap(&mut signals_t, &mut signals_next);
+    let mut batch = Batch {
+        fixed,
+        flight,
+        out,
+        ends: [zero_signals(), zero_signals()],
+        now: 0,
+        mid: zero_signals(),
+    };
+    fixed.signals(0.0, 0, &mut batch.ends[0]);
+    fly_grid(&fixed.grid, &mut batch);
+}
+
+/// A batch flying the grid: the runs, their flight and sinks, and the time signals at the
+/// point (`ends[now]`), at the step's middle and at its end (filled in place, the two ends
+/// taking turns).
+struct Batch<'b, 'r, 'a, 's, 'o, 'k, const N: usize> {
+    fixed: &'b Fixed<'r, 'a, N>,
+    flight: &'b mut Flight<N>,
+    out: &'b mut Out<'s, 'o, 'k, N>,
+    ends: [LaneTimeSignals<N>; 2],
+    now: usize,
+    mid: LaneTimeSignals<N>,
+}
+
+impl<const N: usize> Lockstep for Batch<'_, '_, '_, '_, '_, '_, N> {
+    fn flying(&self) -> bool {
+        self.flight.any_alive()
+    }
+
+    fn sample(&mut self, _k: u64) {
+        self.flight.draw_offsets();
+    }
+
+    fn point(&mut self, k: u64, sampled: bool, row: bool) {
+        let (fixed, t) = (self.fixed, self.fixed.grid.t_s(k));
+        let signals = &self.ends[self.now];
+        self.flight
+            .log_point(fixed, t, sampled, row, signals, self.out);
+    }
+
+    fn step(&mut self, k: u64) {
+        let fixed = self.fixed;
+        let [first, second] = &mut self.ends;
+        let next = if self.now == 0 { second } else { first };
+        self.flight.step(fixed, k, &mut self.mid, next);
+        self.flight.advance_turbulence(fixed, fixed.grid.t_s(k + 1));
+        self.now = 1 - self.now;
     }
 }
