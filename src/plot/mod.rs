@@ -78,13 +78,16 @@ pub(crate) fn render_png_svg(
     if let Some(dir) = png.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     let curves = {
-        let root = BitMapBackend::new(png, size).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
         let n = figure.draw_on(&root)?;
-        root.present()
-            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", png.display()))?;
+        root.present().map_err(panels::drawing_error)?;
         n
     };
+    let encoded =
+        png_of(&pixels, size).with_context(|| format!("cannot encode {}", png.display()))?;
+    crate::files::write_new(png, &encoded)?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
@@ -93,6 +96,20 @@ pub(crate) fn render_png_svg(
     }
     crate::files::write_new(svg, text.as_bytes())?;
     Ok((text, curves))
+}
+
+/// The PNG file of an RGB image of `size`: 8 bits per channel, fast compression, each row's
+/// filter chosen adaptively.
+fn png_of(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Sub);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    encoder.write_header()?.write_image_data(rgb)?;
+    Ok(bytes)
 }
 
 /// Registers the bundled DejaVu Sans as "sans-serif" (once per process).
