@@ -64,7 +64,7 @@ impl Grid {
 
 /// Runs that fly one grid in lockstep — one run on the scalar path (`rk4_loop`), or a batch
 /// on the lanes (`sim::lanes`) — given as the parts of a grid point, in the order
-/// [`fly_grid`] calls them.
+/// [`fly_grid`] calls them, each only while [`Lockstep::flying`].
 pub(crate) trait Lockstep {
     /// Whether any run still flies.
     fn flying(&self) -> bool;
@@ -81,7 +81,7 @@ pub(crate) trait Lockstep {
 }
 
 /// The sampled-data loop over `grid`: at each step a sample when due, the point, then the
-/// step to the next, until the horizon or until no run flies.
+/// step to the next, until the horizon or until no run flies (asked after each part).
 #[inline(always)]
 pub(crate) fn fly_grid(grid: &Grid, runs: &mut impl Lockstep) {
     for k in 0..=grid.steps {
@@ -91,6 +91,9 @@ pub(crate) fn fly_grid(grid: &Grid, runs: &mut impl Lockstep) {
         let sampled = grid.is_sample(k);
         if sampled {
             runs.sample(k);
+            if !runs.flying() {
+                break;
+            }
         }
         runs.point(k, sampled, grid.is_row(k));
         if k == grid.steps || !runs.flying() {
@@ -155,6 +158,75 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// What a [`Lockstep`] is asked, in order: one call per part of each point.
+    struct Recorder {
+        calls: Vec<(char, u64)>,
+        stop_at: Option<(char, u64)>,
+        flying: bool,
+    }
+
+    impl Recorder {
+        fn record(&mut self, part: char, k: u64) {
+            self.calls.push((part, k));
+            if self.stop_at == Some((part, k)) {
+                self.flying = false;
+            }
+        }
+    }
+
+    impl Lockstep for Recorder {
+        fn flying(&self) -> bool {
+            self.flying
+        }
+        fn sample(&mut self, k: u64) {
+            self.record('s', k);
+        }
+        fn point(&mut self, k: u64, sampled: bool, row: bool) {
+            assert_eq!(sampled, self.calls.last() == Some(&('s', k)), "step {k}");
+            self.record(if row { 'R' } else { 'p' }, k);
+        }
+        fn step(&mut self, k: u64) {
+            self.record('h', k);
+        }
+    }
+
+    fn flown(stop_at: Option<(char, u64)>) -> Vec<(char, u64)> {
+        let settings = SimulationSettings {
+            horizon_s: 0.006,
+            output_interval_s: 0.003,
+            integrator: super::super::Integrator::Dop853 {
+                rtol: 1e-9,
+                atol: 1e-9,
+                max_steps: 1,
+            },
+        };
+        let mut runs = Recorder {
+            calls: Vec::new(),
+            stop_at,
+            flying: true,
+        };
+        fly_grid(&Grid::new(&settings, 0.001, Some(2)), &mut runs);
+        runs.calls
+    }
+
+    /// The loop: a sample when due before its point, the point (a row every third step),
+    /// then the step to the next, none after the last point; a run that stops at a sample,
+    /// a point or a step is asked nothing more.
+    #[test]
+    fn the_loop_calls_sample_point_step_in_order_and_stops_with_the_runs() {
+        let s = |k| ('s', k);
+        let (p, r, h) = (|k| ('p', k), |k| ('R', k), |k| ('h', k));
+        #[rustfmt::skip]
+        let whole = [
+            s(0), r(0), h(0), p(1), h(1), s(2), p(2), h(2), r(3), h(3),
+            s(4), p(4), h(4), p(5), h(5), s(6), r(6),
+        ];
+        assert_eq!(flown(None), whole);
+        assert_eq!(flown(Some(s(2))), whole[..6]);
+        assert_eq!(flown(Some(p(1))), whole[..4]);
+        assert_eq!(flown(Some(h(3))), whole[..10]);
     }
 
     /// The grid's rows, samples and last step as the settings say.

@@ -178,9 +178,6 @@ where
     }
 
     fn point(&mut self, k: u64, _sampled: bool, row: bool) {
-        if !self.flying {
-            return;
-        }
         let (cl, t) = (self.cl, self.grid.t_s(k));
         let wanted = self.points.wants(row);
         let (hold, offset) = (self.hold.as_ref(), self.offset.as_ref());
