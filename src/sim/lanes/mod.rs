@@ -86,6 +86,8 @@ pub struct OneLane<'a> {
     model: LaneModel<1>,
     sources: TimeSources<'a, 1>,
     wind: kernel::LaneWind<1>,
+    /// The time signals last computed: Dop853 evaluates its last two stages at one time.
+    last: core::cell::Cell<Option<LaneTimeSignals<1>>>,
 }
 
 impl<'a> OneLane<'a> {
@@ -98,14 +100,28 @@ impl<'a> OneLane<'a> {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
             wind: kernel::wind_lanes(core::array::from_ref(&run)),
+            last: core::cell::Cell::new(None),
             run,
         })
+    }
+
+    /// The time signals at `t_s` (those of the last call again when its time was `t_s`).
+    fn signals(&self, t_s: f64) -> LaneTimeSignals<1> {
+        match self.last.get() {
+            Some(last) if last.t_s.to_bits() == t_s.to_bits() => last,
+            _ => {
+                let runs = core::array::from_ref(&self.run);
+                let signals = time_signals(runs, &self.sources, t_s, None);
+                self.last.set(Some(signals));
+                signals
+            }
+        }
     }
 
     /// d(state)/dt at (`t_s`, `y`); a failed check goes to the scalar path, which gives the
     /// error (or the value).
     pub fn derivative(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
-        let signals = time_signals(core::array::from_ref(&self.run), &self.sources, t_s, None);
+        let signals = self.signals(t_s);
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
