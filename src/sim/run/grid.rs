@@ -160,6 +160,19 @@ mod tests {
         }
     }
 
+    /// A horizon and a log interval (the grid reads no more of the settings).
+    fn settings(horizon_s: f64, output_interval_s: f64) -> SimulationSettings {
+        SimulationSettings {
+            horizon_s,
+            output_interval_s,
+            integrator: super::super::Integrator::Dop853 {
+                rtol: 1e-9,
+                atol: 1e-9,
+                max_steps: 1,
+            },
+        }
+    }
+
     /// What a [`Lockstep`] is asked, in order: one call per part of each point.
     struct Recorder {
         calls: Vec<(char, u64)>,
@@ -193,15 +206,7 @@ mod tests {
     }
 
     fn flown(stop_at: Option<(char, u64)>) -> Vec<(char, u64)> {
-        let settings = SimulationSettings {
-            horizon_s: 0.006,
-            output_interval_s: 0.003,
-            integrator: super::super::Integrator::Dop853 {
-                rtol: 1e-9,
-                atol: 1e-9,
-                max_steps: 1,
-            },
-        };
+        let settings = settings(0.006, 0.003);
         let mut runs = Recorder {
             calls: Vec::new(),
             stop_at,
@@ -232,15 +237,7 @@ mod tests {
     /// The grid's rows, samples and last step as the settings say.
     #[test]
     fn the_grid_counts_rows_and_samples() {
-        let settings = SimulationSettings {
-            horizon_s: 1.0,
-            output_interval_s: 0.01,
-            integrator: super::super::Integrator::Dop853 {
-                rtol: 1e-9,
-                atol: 1e-9,
-                max_steps: 1,
-            },
-        };
+        let settings = settings(1.0, 0.01);
         let g = Grid::new(&settings, 0.001, Some(4));
         assert_eq!(g.steps, 1000);
         assert!(g.is_row(0) && g.is_row(10) && !g.is_row(5));
