@@ -99,7 +99,6 @@ pub(super) fn run_rk4<D: Dim>(
         sink,
         result,
         evaluations: 0,
-        flying: true,
     };
     fly_grid(&grid, &mut run);
     run.result.rhs_evaluations = run.evaluations;
@@ -130,7 +129,6 @@ where
     sink: &'s mut Sink<'k>,
     result: &'s mut RunResult,
     evaluations: u64,
-    flying: bool,
 }
 
 impl<D: Dim> ScalarRun<'_, '_, '_, D>
@@ -139,7 +137,6 @@ where
 {
     fn stop(&mut self, t_s: f64, cause: StopCause) {
         self.result.status = RunStatus::Stopped { t_s, cause };
-        self.flying = false;
     }
 }
 
@@ -148,7 +145,7 @@ where
     DefaultAllocator: Allocator<D>,
 {
     fn flying(&self) -> bool {
-        self.flying
+        matches!(self.result.status, RunStatus::Completed)
     }
 
     fn sample(&mut self, k: u64) {
