@@ -91,6 +91,16 @@ impl<const N: usize> Lanes<N> {
         Lanes(out)
     }
 
+    /// `f` applied lane by lane to the pairs of `self` and `other`.
+    #[inline(always)]
+    pub fn zip_with(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = f(self.0[i], other.0[i]);
+        }
+        Lanes(out)
+    }
+
     /// Where `fails(lane value)` holds.
     #[inline(always)]
     pub fn mask(self, fails: impl Fn(f64) -> bool) -> LaneMask<N> {
@@ -291,19 +301,11 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {
-        let mut out = [0.0; N];
-        for i in 0..N {
-            out[i] = self.0[i].max(other.0[i]);
-        }
-        Lanes(out)
+        self.zip_with(other, f64::max)
     }
     #[inline(always)]
     fn min(self, other: Self) -> Self {
-        let mut out = [0.0; N];
-        for i in 0..N {
-            out[i] = self.0[i].min(other.0[i]);
-        }
-        Lanes(out)
+        self.zip_with(other, f64::min)
     }
     #[inline(always)]
     fn ln(self) -> Self {
