@@ -385,3 +385,73 @@ fn a_controller_period_of_zero_steps_stops_instead_of_panicking() {
     );
     assert_eq!(on_lanes.status, run.status);
 }
+
+/// Settings built in Rust whose loop would never end or mean nothing — a step of zero or
+/// NaN, an infinite horizon, a log interval of zero, NaN tolerances — stop every run at
+/// t = 0 naming the field, on the scalar path and on the lanes, instead of hanging; the
+/// lanes' trigonometry table refuses them too.
+#[test]
+fn settings_that_cannot_fly_stop_at_once_naming_the_field() {
+    use helictl::sim::{Integrator, RunStatus, SimulationSettings};
+    let s = helictl::scenario::Scenario::paper();
+    let rk4 = |step_s: f64| Integrator::Rk4 {
+        step_s,
+        controller_period_steps: Some(1),
+        delay_samples: 0,
+    };
+    let dop = |rtol: f64| Integrator::Dop853 {
+        rtol,
+        atol: 1e-9,
+        max_steps: 1000,
+    };
+    let settings = |horizon_s: f64, output_interval_s: f64, integrator| SimulationSettings {
+        horizon_s,
+        output_interval_s,
+        integrator,
+    };
+    let cases = [
+        (settings(1.0, 0.01, rk4(0.0)), "step_s = 0"),
+        (settings(1.0, 0.01, rk4(f64::NAN)), "step_s = NaN"),
+        (settings(1.0, 0.01, rk4(-1e-3)), "step_s = -0.001"),
+        (settings(f64::INFINITY, 0.01, rk4(1e-3)), "horizon_s = inf"),
+        (settings(-1.0, 0.01, dop(1e-9)), "horizon_s = -1"),
+        (settings(1.0, 0.0, dop(1e-9)), "output_interval_s = 0"),
+        (
+            settings(1.0, f64::NAN, rk4(1e-3)),
+            "output_interval_s = NaN",
+        ),
+        (settings(1.0, 0.01, dop(f64::NAN)), "rtol = NaN"),
+    ];
+    let c = helictl::experiment::proposed_controller(&s);
+    for (simulation, field) in cases {
+        let s = helictl::scenario::Scenario {
+            simulation,
+            ..s.clone()
+        };
+        let cl = helictl::experiment::closed_loop(&s, &c);
+        let mut sink = |_: &helictl::sim::LogSample| helictl::sim::Flow::Continue(());
+        let run = helictl::sim::simulate_with(&cl, &s.initial, &s.simulation, &mut sink);
+        match &run.status {
+            RunStatus::Stopped { t_s, cause } => {
+                assert_eq!(*t_s, 0.0, "{field}");
+                assert!(cause.to_string().contains(field), "{field}: {cause}");
+            }
+            other => panic!("{field}: {other:?}"),
+        }
+        assert_eq!(run.rhs_evaluations, 0, "{field}");
+        let lane = helictl::sim::lanes::LaneRun {
+            closed_loop: &cl,
+            controller: helictl::control::RealLaw::Backstepping(&c),
+            initial: &s.initial,
+        };
+        let [on_lanes] = helictl::sim::lanes::simulate_lanes(
+            &[lane],
+            &s.simulation,
+            helictl::sim::lanes::Shared::default(),
+            &mut [&mut sink],
+        );
+        assert_eq!(on_lanes.status, run.status, "{field}");
+        let table = helictl::sim::lanes::TimeTable::new(&s.simulation, &s.reference, &[1.0, 2.0]);
+        assert!(table.is_none(), "{field}");
+    }
+}

@@ -313,7 +313,7 @@ fn fly_batch<const N: usize>(
     shared: Shared,
     out: &mut Out<N>,
 ) -> ([RunResult; N], [u64; N]) {
-    if let Some(cause) = settings.integrator.refusal() {
+    if let Some(cause) = settings.refusal() {
         return (batch::refused(runs, cause), [0; N]);
     }
     let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {

@@ -39,6 +39,9 @@ impl TimeTable {
         let Integrator::Rk4 { step_s, .. } = settings.integrator else {
             return None;
         };
+        if settings.refusal().is_some() {
+            return None;
+        }
         let grid = Grid::new(settings, step_s, None);
         let steps = grid.steps;
         let helix = match reference {
@@ -56,7 +59,7 @@ impl TimeTable {
                 rates.push(w);
             }
         }
-        let rows = usize::try_from(2 * steps + 1).ok()?;
+        let rows = usize::try_from(steps.checked_mul(2)?.checked_add(1)?).ok()?;
         if rows.checked_mul(rates.len() * core::mem::size_of::<Wave>())? > MAX_BYTES {
             return None;
         }

@@ -69,21 +69,26 @@ impl Integrator {
         )
     }
 
-    /// Why these settings cannot fly, if they cannot: a controller period of zero steps
-    /// (a scenario's is validated; one built in Rust may not be).
+    /// Why this integrator cannot fly, if it cannot: a step that is not a positive finite
+    /// time, a controller period of zero steps, tolerances that are not positive and
+    /// finite (a scenario's are validated; settings built in Rust may not be).
     pub(crate) fn refusal(&self) -> Option<StopCause> {
-        matches!(
-            self,
+        let why = match *self {
+            Integrator::Rk4 { step_s, .. } if !(step_s.is_finite() && step_s > 0.0) => {
+                format!("step_s = {step_s}: an RK4 step is a positive, finite time")
+            }
             Integrator::Rk4 {
                 controller_period_steps: Some(0),
                 ..
+            } => "controller_period_steps = 0: a controller period is at least one RK4 step".into(),
+            Integrator::Dop853 { rtol, atol, .. }
+                if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol > 0.0) =>
+            {
+                format!("rtol = {rtol}, atol = {atol}: Dop853's tolerances are positive and finite")
             }
-        )
-        .then(|| {
-            StopCause::Integrator(
-                "controller_period_steps = 0: a controller period is at least one RK4 step".into(),
-            )
-        })
+            _ => return None,
+        };
+        Some(StopCause::Integrator(why))
     }
 }
 
@@ -96,6 +101,27 @@ pub struct SimulationSettings {
     pub output_interval_s: f64,
     /// Integrator.
     pub integrator: Integrator,
+}
+
+impl SimulationSettings {
+    /// Why these settings cannot fly, if they cannot (every run stops at t = 0 with it): a
+    /// horizon that is not a finite time ≥ 0, a log interval that is not a positive finite
+    /// time, or [`Integrator::refusal`]'s reasons. Each would make the loop's step count
+    /// infinite or meaningless.
+    pub(crate) fn refusal(&self) -> Option<StopCause> {
+        let (horizon, interval) = (self.horizon_s, self.output_interval_s);
+        if !(horizon.is_finite() && horizon >= 0.0) {
+            let why = format!("horizon_s = {horizon}: a horizon is a finite time ≥ 0 s");
+            return Some(StopCause::Integrator(why));
+        }
+        if !(interval.is_finite() && interval > 0.0) {
+            let why = format!(
+                "output_interval_s = {interval}: a log interval is a positive, finite time"
+            );
+            return Some(StopCause::Integrator(why));
+        }
+        self.integrator.refusal()
+    }
 }
 
 /// What a sink answers after each sample: go on, or stop the run there (its output
@@ -337,7 +363,7 @@ fn simulate_on(
         rhs_evaluations: 0,
         steps: 0,
     };
-    if let Some(cause) = settings.integrator.refusal() {
+    if let Some(cause) = settings.refusal() {
         result.status = RunStatus::Stopped { t_s: 0.0, cause };
         return result;
     }

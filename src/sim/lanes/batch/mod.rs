@@ -223,7 +223,7 @@ pub(super) fn idle_result(run: &LaneRun) -> RunResult {
     }
 }
 
-/// Every run stopped at t = 0 with `cause` (settings that cannot fly, `Integrator::refusal`).
+/// Every run stopped at t = 0 with `cause` (settings that cannot fly, `SimulationSettings::refusal`).
 pub(super) fn refused<const N: usize>(runs: &[LaneRun; N], cause: StopCause) -> [RunResult; N] {
     core::array::from_fn(|i| RunResult {
         status: RunStatus::Stopped {
