@@ -387,9 +387,10 @@ fn a_controller_period_of_zero_steps_stops_instead_of_panicking() {
 }
 
 /// Settings built in Rust whose loop would never end or mean nothing — a step of zero or
-/// NaN, an infinite horizon, a log interval of zero, NaN tolerances — stop every run at
-/// t = 0 naming the field, on the scalar path and on the lanes, instead of hanging; the
-/// lanes' trigonometry table refuses them too.
+/// NaN, an infinite horizon, a log interval of zero, NaN tolerances, a delay longer than
+/// the ring or without samples (once clamped or ignored) — stop every run at t = 0 naming
+/// the field, on the scalar path and on the lanes, instead of hanging or flying another
+/// delay; the lanes' trigonometry table refuses them too.
 #[test]
 fn settings_that_cannot_fly_stop_at_once_naming_the_field() {
     use helictl::sim::{Integrator, RunStatus, SimulationSettings};
@@ -403,6 +404,11 @@ fn settings_that_cannot_fly_stop_at_once_naming_the_field() {
         rtol,
         atol: 1e-9,
         max_steps: 1000,
+    };
+    let delayed = |controller_period_steps, delay_samples| Integrator::Rk4 {
+        step_s: 1e-3,
+        controller_period_steps,
+        delay_samples,
     };
     let settings = |horizon_s: f64, output_interval_s: f64, integrator| SimulationSettings {
         horizon_s,
@@ -421,6 +427,14 @@ fn settings_that_cannot_fly_stop_at_once_naming_the_field() {
             "output_interval_s = NaN",
         ),
         (settings(1.0, 0.01, dop(f64::NAN)), "rtol = NaN"),
+        (
+            settings(1.0, 0.01, delayed(Some(1), 17)),
+            "delay_samples = 17 exceeds",
+        ),
+        (
+            settings(1.0, 0.01, delayed(None, 2)),
+            "needs sampled-data control",
+        ),
     ];
     let c = helictl::experiment::proposed_controller(&s);
     for (simulation, field) in cases {

@@ -455,3 +455,32 @@ fn bad_waypoints_name_their_key() {
     .unwrap_err();
     assert_eq!(e.path, "reference.yaw_rad", "{e}");
 }
+
+/// A scenario's computation delay is refused by the integrator's own rule, under the
+/// scenario's key: longer than the ring, or without controller samples (RK4 at every
+/// stage, or Dop853).
+#[test]
+fn a_delay_the_loop_cannot_fly_is_refused_naming_simulation_delay_samples() {
+    let cases = [
+        (
+            "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 100.0\ndelay_samples = 17\n",
+            "exceeds the longest delay",
+        ),
+        (
+            "[simulation]\nintegrator = \"rk4\"\ndelay_samples = 1\n",
+            "needs sampled-data control",
+        ),
+        (
+            "[simulation]\nintegrator = \"dop853\"\ndelay_samples = 1\n",
+            "needs sampled-data control",
+        ),
+    ];
+    for (text, why) in cases {
+        let e = Scenario::from_toml(text).unwrap_err();
+        assert_eq!(e.path, "simulation.delay_samples", "{text}: {e}");
+        assert!(e.message.contains(why), "{text}: {e}");
+    }
+    let fine =
+        "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 100.0\ndelay_samples = 16\n";
+    assert!(Scenario::from_toml(fine).is_ok());
+}

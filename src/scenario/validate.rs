@@ -15,7 +15,6 @@ use crate::model::{PlantState, ThrustState};
 use crate::output::metrics::MetricsSettings;
 use crate::reference::ReferenceKind;
 use crate::sim::digital::{ActuatorLimits, SensorModel};
-use crate::sim::run::MAX_DELAY_SAMPLES;
 use crate::sim::{Integrator, SimulationSettings};
 
 struct Checker<'a> {
@@ -262,25 +261,11 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
             step_s,
             controller_period_steps,
             ..
-        } if s.delay_samples > 0 => {
-            if !sampled_data {
-                return Err(c.fail(
-                    "simulation.delay_samples",
-                    "a computation delay needs sampled-data control (integrator = \"rk4\" and controller_rate_hz)".into(),
-                ));
-            }
-            if s.delay_samples > MAX_DELAY_SAMPLES {
-                return Err(c.fail(
-                    "simulation.delay_samples",
-                    format!("{} exceeds the longest delay, {MAX_DELAY_SAMPLES} samples", s.delay_samples),
-                ));
-            }
-            Integrator::Rk4 {
-                step_s,
-                controller_period_steps,
-                delay_samples: s.delay_samples,
-            }
-        }
+        } => Integrator::Rk4 {
+            step_s,
+            controller_period_steps,
+            delay_samples: s.delay_samples,
+        },
         _ if s.delay_samples > 0 => {
             return Err(c.fail(
                 "simulation.delay_samples",
@@ -289,6 +274,9 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         }
         other => other,
     };
+    if let Some((field, why)) = integrator.refusal() {
+        return Err(c.fail(&format!("simulation.{field}"), why));
+    }
     let sampled_comparison = match s.compare_sampled_hz {
         None => None,
         Some(rate) => {

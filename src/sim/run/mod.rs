@@ -69,26 +69,48 @@ impl Integrator {
         )
     }
 
-    /// Why this integrator cannot fly, if it cannot: a step that is not a positive finite
-    /// time, a controller period of zero steps, tolerances that are not positive and
-    /// finite (a scenario's are validated; settings built in Rust may not be).
-    pub(crate) fn refusal(&self) -> Option<StopCause> {
-        let why = match *self {
-            Integrator::Rk4 { step_s, .. } if !(step_s.is_finite() && step_s > 0.0) => {
-                format!("step_s = {step_s}: an RK4 step is a positive, finite time")
-            }
+    /// Why this integrator cannot fly, if it cannot, and the field that says so: a step
+    /// that is not a positive finite time, a controller period of zero steps, a computation
+    /// delay longer than [`MAX_DELAY_SAMPLES`] or without controller samples, tolerances
+    /// that are not positive and finite. The one home of these rules: a scenario's
+    /// validation asks it too (`simulation.<field>`).
+    pub fn refusal(&self) -> Option<(&'static str, String)> {
+        match *self {
+            Integrator::Rk4 { step_s, .. } if !(step_s.is_finite() && step_s > 0.0) => Some((
+                "step_s",
+                format!("step_s = {step_s}: an RK4 step is a positive, finite time"),
+            )),
             Integrator::Rk4 {
                 controller_period_steps: Some(0),
                 ..
-            } => "controller_period_steps = 0: a controller period is at least one RK4 step".into(),
+            } => Some((
+                "controller_period_steps",
+                "controller_period_steps = 0: a controller period is at least one RK4 step".into(),
+            )),
+            Integrator::Rk4 { delay_samples, .. } if delay_samples > MAX_DELAY_SAMPLES => Some((
+                "delay_samples",
+                format!("delay_samples = {delay_samples} exceeds the longest delay, {MAX_DELAY_SAMPLES} samples"),
+            )),
+            Integrator::Rk4 {
+                controller_period_steps: None,
+                delay_samples: 1..,
+                ..
+            } => Some((
+                "delay_samples",
+                "a computation delay needs sampled-data control: RK4 with a controller period \
+                 (a scenario's controller_rate_hz)"
+                    .into(),
+            )),
             Integrator::Dop853 { rtol, atol, .. }
                 if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol > 0.0) =>
             {
-                format!("rtol = {rtol}, atol = {atol}: Dop853's tolerances are positive and finite")
+                Some((
+                    "rtol",
+                    format!("rtol = {rtol}, atol = {atol}: Dop853's tolerances are positive and finite"),
+                ))
             }
-            _ => return None,
-        };
-        Some(StopCause::Integrator(why))
+            _ => None,
+        }
     }
 }
 
@@ -108,7 +130,7 @@ impl SimulationSettings {
     /// horizon that is not a finite time ≥ 0, a log interval that is not a positive finite
     /// time, or [`Integrator::refusal`]'s reasons. Each would make the loop's step count
     /// infinite or meaningless.
-    pub(crate) fn refusal(&self) -> Option<StopCause> {
+    pub fn refusal(&self) -> Option<StopCause> {
         let (horizon, interval) = (self.horizon_s, self.output_interval_s);
         if !(horizon.is_finite() && horizon >= 0.0) {
             let why = format!("horizon_s = {horizon}: a horizon is a finite time ≥ 0 s");
@@ -120,7 +142,8 @@ impl SimulationSettings {
             );
             return Some(StopCause::Integrator(why));
         }
-        self.integrator.refusal()
+        let (_, why) = self.integrator.refusal()?;
+        Some(StopCause::Integrator(why))
     }
 }
 
