@@ -269,7 +269,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
         _ if s.delay_samples > 0 => {
             return Err(c.fail(
                 "simulation.delay_samples",
-                "a computation delay needs sampled-data control (integrator = \"rk4\" and controller_rate_hz)".into(),
+                crate::sim::run::DELAY_NEEDS_SAMPLES.into(),
             ))
         }
         other => other,

@@ -31,6 +31,11 @@ use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 use rk4_loop::run_rk4;
 pub(crate) use rk4_loop::slew;
 
+/// Why a computation delay cannot fly without controller samples (RK4 at every stage, or
+/// Dop853).
+pub const DELAY_NEEDS_SAMPLES: &str = "a computation delay needs sampled-data control: RK4 \
+    with a controller period (a scenario's controller_rate_hz)";
+
 /// Which integrator and, for RK4, which control timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Integrator {
@@ -97,9 +102,7 @@ impl Integrator {
                 ..
             } => Some((
                 "delay_samples",
-                "a computation delay needs sampled-data control: RK4 with a controller period \
-                 (a scenario's controller_rate_hz)"
-                    .into(),
+                DELAY_NEEDS_SAMPLES.into(),
             )),
             Integrator::Dop853 { rtol, atol, .. }
                 if !(rtol.is_finite() && rtol > 0.0 && atol.is_finite() && atol > 0.0) =>
