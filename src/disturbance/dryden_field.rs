@@ -22,6 +22,7 @@
 
 use super::dryden::{filter_step, intensities_m_s, scales_m};
 use crate::math::Vec3;
+use crate::num::{clamp01, Real, V3};
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -135,8 +136,41 @@ impl DrydenField {
     /// (u, v, w) at `t_s` in the current interval (linear between its grid points; held
     /// outside it), m/s.
     pub fn at(&self, t_s: f64) -> Vec3 {
+        self.segment().at(t_s)
+    }
+
+    /// The current interval: its start, length and the turbulence at its two grid points.
+    pub fn segment(&self) -> Segment<f64> {
         let dt = self.spec.interval_s;
-        let s = ((t_s - self.k as f64 * dt) / dt).clamp(0.0, 1.0);
-        self.at_k * (1.0 - s) + self.at_next * s
+        Segment {
+            start_s: self.k as f64 * dt,
+            interval_s: dt,
+            at_start_m_s: self.at_k,
+            at_end_m_s: self.at_next,
+        }
+    }
+}
+
+/// One interval of the in-loop turbulence, over any [`Real`] (one per lane in a batch): the
+/// turbulence is linear in time between its grid points and held outside them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment<T: Real> {
+    /// The interval's first grid point t_k = k Δ, s.
+    pub start_s: T,
+    /// Δ, s.
+    pub interval_s: T,
+    /// (u, v, w) at t_k, m/s.
+    pub at_start_m_s: V3<T>,
+    /// (u, v, w) at t_k+1, m/s.
+    pub at_end_m_s: V3<T>,
+}
+
+impl<T: Real> Segment<T> {
+    /// (u, v, w) at `t_s`, m/s: (1 − s) u_k + s u_k+1, s = (t − t_k)/Δ within [0, 1].
+    #[inline(always)]
+    pub fn at(&self, t_s: T) -> V3<T> {
+        let s = clamp01((t_s - self.start_s) / self.interval_s);
+        let rest = T::one() - s;
+        V3::from_fn(|k, _| self.at_start_m_s[k] * rest + self.at_end_m_s[k] * s)
     }
 }

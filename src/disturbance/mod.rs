@@ -20,7 +20,7 @@ mod wind;
 
 pub use drag::{Drag, DragOf};
 pub use dryden::{DrydenTurbulence, Severity, TurbulenceSeries};
-pub use dryden_field::{DrydenField, DrydenFieldSpec};
+pub use dryden_field::{DrydenField, DrydenFieldSpec, Segment};
 pub use gust::DiscreteGust;
 pub use sinusoid::{
     SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, TermView, Wave,

@@ -40,6 +40,13 @@ pub fn norm_squared<T: Real>(v: &V3<T>) -> T {
     v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
 }
 
+/// `f64::clamp(v, 0, 1)`'s bits (NaN stays NaN, −0 stays −0), lane by lane.
+#[inline(always)]
+pub fn clamp01<T: Real>(v: T) -> T {
+    let (zero, one) = (T::zero(), T::one());
+    T::select(v.lt(zero), zero, T::select(one.lt(v), one, v))
+}
+
 /// A real number, or one per lane: IEEE `f64` arithmetic lane by lane.
 pub trait Real:
     Copy

@@ -183,6 +183,12 @@ impl<'a> ClosedLoop<'a> {
         }
     }
 
+    /// The in-loop turbulence's current interval, if the run has one (what
+    /// [`ClosedLoop::turbulence_uvw`] reads until [`ClosedLoop::reached`] draws the next).
+    pub fn turbulence_segment(&self) -> Option<crate::disturbance::Segment<f64>> {
+        self.turbulence.borrow().as_ref().map(DrydenField::segment)
+    }
+
     /// Time of the next grid point of the in-loop turbulence, if there is one, s.
     pub fn next_turbulence_grid_s(&self) -> Option<f64> {
         self.turbulence
@@ -205,24 +211,26 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// [`ClosedLoop::reached`] with the plant's state at the point from `plant`, called only
-    /// when a grid point is due (a batch of lanes builds no state off the grid).
-    pub fn reached_with(&self, t_s: f64, plant: impl FnOnce() -> PlantState) {
+    /// when a grid point is due (a batch of lanes builds no state off the grid). True when
+    /// it drew one (the turbulence's interval changed).
+    pub fn reached_with(&self, t_s: f64, plant: impl FnOnce() -> PlantState) -> bool {
         let Some((wind, spec)) = self.in_loop_turbulence() else {
-            return;
+            return false;
         };
         let mut field = self.turbulence.borrow_mut();
         let Some(f) = field.as_mut() else {
-            return;
+            return false;
         };
         let due = |f: &DrydenField| t_s >= f.next_grid_s() - 1e-6 * spec.interval_s;
         if !due(f) {
-            return;
+            return false;
         }
         let plant = plant();
         while due(f) {
             let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
             f.reach_grid_point(air.altitude_m, air.airspeed_m_s);
         }
+        true
     }
 
     /// Reference and time-dependent disturbances at `t_s`, from the cache when the time is

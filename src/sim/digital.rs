@@ -12,7 +12,7 @@
 
 use crate::math::Vec3;
 use crate::model::{PlantState, RotorInputs};
-use crate::num::Lanes;
+use crate::num::{LaneMask, Lanes, Mask, Real};
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -70,8 +70,12 @@ pub struct LaneLimits<const N: usize> {
     lo: [Lanes<N>; 4],
     /// Upper bounds of T_M, T_T, a, b, per lane.
     hi: [Lanes<N>; 4],
-    /// Each run's limits (for the T_M rate and `told`).
-    pub runs: [ActuatorLimits; N],
+    /// max |Ṫ_M| per lane (∞ where `has_thrust_rate` does not hold), N/s.
+    thrust_rate_n_s: Lanes<N>,
+    /// The lanes whose runs limit Ṫ_M.
+    has_thrust_rate: LaneMask<N>,
+    /// The lanes whose observers see the limited input.
+    pub told: LaneMask<N>,
 }
 
 impl<const N: usize> LaneLimits<N> {
@@ -86,8 +90,25 @@ impl<const N: usize> LaneLimits<N> {
         Self {
             lo: ranges.map(|r| Lanes(r.map(|[lo, _]| lo))),
             hi: ranges.map(|r| Lanes(r.map(|[_, hi]| hi))),
-            runs,
+            thrust_rate_n_s: Lanes::from_fn(|i| runs[i].thrust_rate_n_s.unwrap_or(f64::INFINITY)),
+            has_thrust_rate: LaneMask::from_fn(|i| runs[i].thrust_rate_n_s.is_some()),
+            told: LaneMask::from_fn(|i| runs[i].told),
         }
+    }
+
+    /// Each lane's [`ActuatorLimits::limit_thrust_accel`].
+    #[inline(always)]
+    pub fn limit_thrust_accel(
+        &self,
+        thrust_rate_n_s: Lanes<N>,
+        thrust_accel_n_s2: Lanes<N>,
+    ) -> Lanes<N> {
+        thrust_accel_within(
+            self.has_thrust_rate,
+            self.thrust_rate_n_s,
+            thrust_rate_n_s,
+            thrust_accel_n_s2,
+        )
     }
 
     /// Each lane's [`ActuatorLimits::limit_rotor`].
@@ -156,14 +177,19 @@ impl ActuatorLimits {
     /// T_M2 after the rate limit on T_M1.
     pub fn limit_thrust_accel(&self, thrust_rate_n_s: f64, thrust_accel_n_s2: f64) -> f64 {
         match self.thrust_rate_n_s {
-            Some(max)
-                if thrust_rate_n_s.abs() >= max && thrust_rate_n_s * thrust_accel_n_s2 > 0.0 =>
-            {
-                0.0
-            }
-            _ => thrust_accel_n_s2,
+            Some(max) => thrust_accel_within(true, max, thrust_rate_n_s, thrust_accel_n_s2),
+            None => thrust_accel_n_s2,
         }
     }
+}
+
+/// T_M2 where |T_M1| may not pass `max` (where `limited` holds): zero when T_M1 is at the
+/// limit (|T_M1| ≥ max) and T_M2 would push it further (T_M1·T_M2 > 0), T_M2 elsewhere.
+#[inline(always)]
+fn thrust_accel_within<T: Real>(limited: T::Mask, max: T, rate: T, accel: T) -> T {
+    let zero = T::zero();
+    let at_limit = rate.abs().ge(max).and(zero.lt(rate * accel));
+    T::select(limited.and(at_limit), zero, accel)
 }
 
 /// Bias and noise of the measurements the controller reads.

@@ -5,7 +5,7 @@
 
 use super::point::{amax3, MetricPoint};
 use super::MetricsSettings;
-use crate::num::{Mask, Real, V3};
+use crate::num::{clamp01, Mask, Real, V3};
 
 /// The time mean of `K` signals over the points pushed: the trapezoidal integral over the
 /// span, or the single value when the span is empty.
@@ -60,12 +60,6 @@ impl<const K: usize> TimeMean<f64, K> {
             self.last
         })
     }
-}
-
-/// `f64::clamp(v, 0, 1)` for a number that is not NaN.
-fn clamp01<T: Real>(v: T) -> T {
-    let (zero, one) = (T::zero(), T::one());
-    T::select(v.lt(zero), zero, T::select(one.lt(v), one, v))
 }
 
 /// When a signal going from `v0` at `t0` to `v1` at `t1` passes `level` (linear

@@ -11,13 +11,13 @@
 
 use crate::control::CONTROLLER_STATES;
 use crate::control::{Law, Measurement, RealLaw, TrackingErrors};
-use crate::disturbance::{DragOf, ShearOf, Wind, WindOf};
+use crate::disturbance::{DragOf, Segment, ShearOf, Wind, WindOf};
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
 use crate::math::Vec3;
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
-use crate::num::{Checks, LaneFlags, Lanes, Real, M3, V3};
+use crate::num::{Checks, LaneFlags, LaneMask, Lanes, Mask, Real, M3, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
 use crate::sim::digital::LaneLimits;
@@ -139,6 +139,9 @@ pub struct Imperfect<'a, const N: usize> {
     /// The runs and their winds, when they fly through wind (its drag depends on each
     /// lane's state: `Environment::add_state_dependent` of each run).
     pub wind: Option<(&'a [super::LaneRun<'a>; N], &'a LaneWind<N>)>,
+    /// Every lane's in-loop turbulence interval, when each run has one (else each lane's
+    /// turbulence is read from its run).
+    pub turbulence: Option<&'a Segment<Lanes<N>>>,
     /// What the sensors add to the true state (bias, and noise drawn at the last sample).
     pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
     /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
@@ -202,7 +205,11 @@ pub fn derivative<const N: usize>(
     };
     let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
-        Some((runs, wind)) => with_wind(runs, wind, time, &truth, &true_attitude.rotation()),
+        Some((runs, wind)) => {
+            let rotation = true_attitude.rotation();
+            let turbulence = imperfect.turbulence;
+            with_wind(runs, wind, turbulence, time, &truth, &rotation)
+        }
     };
     let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
@@ -245,60 +252,85 @@ fn limited<const N: usize>(
     ExtendedInput<Lanes<N>>,
 ) {
     let rotor = limits.limit_rotor(rotor_command);
-    let mut thrust_accel = command.thrust_accel_n_s2;
-    for (i, l) in limits.runs.iter().enumerate() {
-        thrust_accel.0[i] =
-            l.limit_thrust_accel(thrust.thrust_rate_n_s.0[i], command.thrust_accel_n_s2.0[i]);
-    }
     let applied = ExtendedInput {
-        thrust_accel_n_s2: thrust_accel,
+        thrust_accel_n_s2: limits
+            .limit_thrust_accel(thrust.thrust_rate_n_s, command.thrust_accel_n_s2),
         torque_n_m: torque(actuator, &rotor),
     };
-    let mut observed = *command;
-    for (i, l) in limits.runs.iter().enumerate() {
-        let lane_of = |x: &ExtendedInput<Lanes<N>>| ExtendedInput {
-            thrust_accel_n_s2: x.thrust_accel_n_s2.0[i],
-            torque_n_m: lane3(&x.torque_n_m, i),
-        };
-        if l.told && lane_of(&applied) != lane_of(command) {
-            observed.thrust_accel_n_s2.0[i] = applied.thrust_accel_n_s2.0[i];
-            for k in 0..3 {
-                observed.torque_n_m[k].0[i] = applied.torque_n_m[k].0[i];
-            }
-        }
-    }
+    // Each lane's `applied != command` of ExtendedInput: any component differs.
+    let ne = |a: Lanes<N>, b: Lanes<N>| LaneMask::from_fn(|i| a.0[i] != b.0[i]);
+    let differs = (0..3).fold(
+        ne(applied.thrust_accel_n_s2, command.thrust_accel_n_s2),
+        |m, k| m.or(ne(applied.torque_n_m[k], command.torque_n_m[k])),
+    );
+    let take = limits.told.and(differs);
+    let pick = |a: Lanes<N>, c: Lanes<N>| Lanes::select(take, a, c);
+    let observed = ExtendedInput {
+        thrust_accel_n_s2: pick(applied.thrust_accel_n_s2, command.thrust_accel_n_s2),
+        torque_n_m: V3::from_fn(|k, _| pick(applied.torque_n_m[k], command.torque_n_m[k])),
+    };
     (rotor, applied, observed)
 }
 
 /// Each lane's (d1, d2) with its wind's drag at its state (`Environment::add_state_dependent`
-/// of each run): the air's velocity on the lanes ([`WindOf`], with each run's turbulence and
-/// gust, read lane by lane), the drag on the lanes ([`DragOf`]); the scalar path's
-/// arithmetic. A batch with wind has it in every lane, of one shape (`batchable`).
+/// of each run): the air's velocity on the lanes ([`WindOf`], with each run's turbulence —
+/// its in-loop interval on the lanes, `turbulence`, or read lane by lane — and gust, read
+/// lane by lane), the drag on the lanes ([`DragOf`]); the scalar path's arithmetic. A batch
+/// with wind has it in every lane, of one shape (`batchable`).
 #[inline(never)]
 fn with_wind<const N: usize>(
     runs: &[super::LaneRun; N],
     wind: &LaneWind<N>,
+    turbulence: Option<&Segment<Lanes<N>>>,
     time: &LaneTimeSignals<N>,
     plant: &PlantState<Lanes<N>>,
     rotation: &M3<Lanes<N>>,
 ) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
-    let (mut uvw, mut gust) = ([Vec3::zeros(); N], [Vec3::zeros(); N]);
-    for (i, run) in runs.iter().enumerate() {
-        let cl = run.closed_loop;
-        uvw[i] = cl.turbulence_uvw(time.t_s);
-        if let Some(g) = cl.disturbance().wind.as_ref().and_then(|w| w.gust.as_ref()) {
-            gust[i] = g.velocity_m_s(time.t_s);
-        }
-    }
     let lanes = |v: &[Vec3; N]| V3::from_fn(|k, _| Lanes::from_fn(|i| v[i][k]));
-    let gust = wind.gust.then(|| lanes(&gust));
+    let uvw = match turbulence {
+        Some(segment) => segment.at(Lanes::splat(time.t_s)),
+        None => lanes(
+            &runs
+                .each_ref()
+                .map(|r| r.closed_loop.turbulence_uvw(time.t_s)),
+        ),
+    };
+    let gust = wind.gust.then(|| {
+        lanes(&runs.each_ref().map(|r| {
+            let wind = r.closed_loop.disturbance().wind.as_ref();
+            wind.and_then(|w| w.gust.as_ref())
+                .map_or(Vec3::zeros(), |g| g.velocity_m_s(time.t_s))
+        }))
+    });
     let air = wind
         .mean
-        .velocity_m_s(&plant.position_m, gust.as_ref(), &lanes(&uvw));
+        .velocity_m_s(&plant.position_m, gust.as_ref(), &uvw);
     let (f, m) = wind
         .drag
         .force_and_moment(&(plant.velocity_m_s - air), rotation);
     (time.d1_m_s2 + f, time.d2_n_m + m)
+}
+
+/// Every run's in-loop turbulence interval on the lanes, if each run of the batch has one
+/// (read again whenever a run reaches a turbulence grid point).
+pub fn turbulence_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> Option<Segment<Lanes<N>>> {
+    let zero = Lanes::splat(0.0);
+    let mut lanes = Segment {
+        start_s: zero,
+        interval_s: zero,
+        at_start_m_s: V3::repeat(zero),
+        at_end_m_s: V3::repeat(zero),
+    };
+    for (i, run) in runs.iter().enumerate() {
+        let s = run.closed_loop.turbulence_segment()?;
+        lanes.start_s.0[i] = s.start_s;
+        lanes.interval_s.0[i] = s.interval_s;
+        for k in 0..3 {
+            lanes.at_start_m_s[k].0[i] = s.at_start_m_s[k];
+            lanes.at_end_m_s[k].0[i] = s.at_end_m_s[k];
+        }
+    }
+    Some(lanes)
 }
 
 /// The wind of a batch's runs on the lanes: its mean and drag models.

@@ -20,6 +20,7 @@ use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
 use super::out::Out;
 use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
 use super::{lane_model, LaneRun};
+use crate::disturbance::Segment;
 use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{Lanes, Real};
@@ -113,14 +114,17 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
         time_signals_into(self.runs, &self.sources, t_s, Some(row), out)
     }
 
-    /// What departs from the ideal loop, with the sensors' offsets now.
+    /// What departs from the ideal loop, with the sensors' offsets and the turbulence's
+    /// intervals now.
     #[inline(always)]
     fn imperfect<'s>(
         &'s self,
         sensor_offset: Option<&'s PlantState<Lanes<N>>>,
+        turbulence: Option<&'s Segment<Lanes<N>>>,
     ) -> kernel::Imperfect<'s, N> {
         kernel::Imperfect {
             wind: self.any_wind.then_some((self.runs, &self.wind)),
+            turbulence,
             sensor_offset,
             actuators: self.limits.as_ref(),
         }
@@ -145,6 +149,9 @@ pub(super) struct Flight<const N: usize> {
     /// Each lane's offset at this sample, and the same on the lanes.
     offsets: [Option<PlantState>; N],
     offset_lanes: Option<PlantState<Lanes<N>>>,
+    /// Every run's in-loop turbulence interval on the lanes (`kernel::turbulence_lanes`),
+    /// read again after each step whose end reached a grid point.
+    turbulence: Option<Segment<Lanes<N>>>,
     /// RK4's first stage k1 at a grid point, and a sample's own derivative when its command
     /// does not fly at once (a delayed or slewed sample's).
     k: [LaneState<N>; 2],
@@ -189,6 +196,7 @@ impl<const N: usize> Flight<N> {
             }),
             offset_lanes: offset_lanes_of(&offsets),
             offsets,
+            turbulence: kernel::turbulence_lanes(runs),
             k: [zero; 2],
             stage: zero,
             work: [zero; 4],

@@ -43,7 +43,7 @@ impl<const N: usize> Flight<N> {
             &mut failed,
             &mut self.k[0],
             wanted.then_some(&mut self.telemetry),
-            fixed.imperfect(self.offset_lanes.as_ref()),
+            fixed.imperfect(self.offset_lanes.as_ref(), self.turbulence.as_ref()),
         );
         // On the lanes, only a lane the scalar path computes has a sample of its own.
         let per_lane = matches!(out, Out::Sinks(..));

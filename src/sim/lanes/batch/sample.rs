@@ -73,7 +73,7 @@ impl<const N: usize> Flight<N> {
             &mut failed,
             &mut self.k[1],
             Some(&mut self.telemetry_first),
-            fixed.imperfect(self.offset_lanes.as_ref()),
+            fixed.imperfect(self.offset_lanes.as_ref(), self.turbulence.as_ref()),
         );
         let period_s = fixed.grid.period_s().unwrap_or_default();
         for i in 0..N {

@@ -23,7 +23,7 @@ impl<const N: usize> Flight<N> {
         let (t, t_next) = (fixed.grid.t_s(k), fixed.grid.t_s(k + 1));
         // Step 0 is a sample: from here on every lane holds a command.
         let hold_lanes = kernel::input_of(&self.hold);
-        let imperfect = fixed.imperfect(self.offset_lanes.as_ref());
+        let imperfect = fixed.imperfect(self.offset_lanes.as_ref(), self.turbulence.as_ref());
         let mut failed = LaneFlags::<N>::default();
         let mut stages = 0;
         let held_stage = |t_s: f64, at: &LaneState<N>, out: &mut LaneState<N>| {
@@ -87,15 +87,20 @@ impl<const N: usize> Flight<N> {
         }
     }
 
-    /// The in-loop turbulence of each run draws the grid points the step to `t_s` passed.
-    pub(super) fn advance_turbulence(&self, fixed: &Fixed<N>, t_s: f64) {
+    /// The in-loop turbulence of each run draws the grid points the step to `t_s` passed
+    /// (and the lanes read the intervals again).
+    pub(super) fn advance_turbulence(&mut self, fixed: &Fixed<N>, t_s: f64) {
         if !fixed.any_wind {
             return;
         }
+        let mut drew = false;
         for i in (0..N).filter(|i| self.alive[*i]) {
             let plant =
                 || PlantState::from_slice(&core::array::from_fn::<f64, 12, _>(|j| self.y[j].0[i]));
-            fixed.runs[i].closed_loop.reached_with(t_s, plant);
+            drew |= fixed.runs[i].closed_loop.reached_with(t_s, plant);
+        }
+        if drew && self.turbulence.is_some() {
+            self.turbulence = kernel::turbulence_lanes(fixed.runs);
         }
     }
 }
