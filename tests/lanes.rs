@@ -2,9 +2,10 @@
 //! status (stop time and cause), the evaluation count, the metrics folded on the lanes —
 //! failures included.
 
+mod common;
+
 use helictl::control::{Controller, RealLaw};
 use helictl::experiment::{baseline_controller, closed_loop, proposed_controller};
-use helictl::montecarlo::MonteCarloSpec;
 use helictl::output::metrics::{LaneAccumulator, MetricsAccumulator, RunMetrics};
 use helictl::scenario::Scenario;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind};
@@ -24,18 +25,7 @@ fn draws_at(horizon_s: f64, controller_rate_hz: f64) -> Vec<Scenario> {
 
 /// The Monte Carlo draws of `scenarios/montecarlo-paper.toml` with `extra` TOML appended.
 fn draws_with(horizon_s: f64, controller_rate_hz: f64, extra: &str) -> Vec<Scenario> {
-    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
-        .unwrap()
-        .replace(
-            "controller_rate_hz = 1000.0",
-            &format!("controller_rate_hz = {controller_rate_hz}\nhorizon_s = {horizon_s}"),
-        )
-        + extra;
-    let base = Scenario::from_toml(&text).unwrap();
-    let spec = MonteCarloSpec::from_toml(&text).unwrap();
-    (0..LANES as u64)
-        .map(|i| spec.sample(&base, 5, i).unwrap().0)
-        .collect()
+    common::monte_carlo_draws(horizon_s, controller_rate_hz, extra, 5)
 }
 
 /// Compares lanes and scalar runs; returns the steps the scalar path redid per lane.

@@ -1,7 +1,7 @@
 //! The experiment: a scenario's controllers (the proposed BLF and the baseline unless it
 //! lists others) on one flight, with metrics, verdicts and the files of `helictl run`.
 
-use crate::control::{Backstepping, Controller};
+use crate::control::{Backstepping, Controller, Timing};
 use crate::output::metrics::{LaneAccumulator, MetricsAccumulator, RunMetrics};
 use crate::output::timeseries::TimeseriesWriter;
 use crate::scenario::Scenario;
@@ -238,6 +238,10 @@ pub fn run_metrics_lanes(
     table: Option<&lanes::TimeTable>,
 ) -> Option<[RunMetrics; lanes::LANES]> {
     let settings = scenarios[0].simulation;
+    let same_settings = scenarios.iter().all(|s| s.simulation == settings);
+    if same_settings && controllers.iter().all(|c| c.timing() == Timing::Discrete) {
+        return run_metrics_held(scenarios, controllers, table);
+    }
     let laws: Vec<_> = controllers
         .iter()
         .map(|c| c.real_law())
@@ -249,17 +253,10 @@ pub fn run_metrics_lanes(
         controller: laws[i],
         initial: &scenarios[i].initial,
     });
-    let same_settings = scenarios.iter().all(|s| s.simulation == settings);
     if !same_settings || !lanes::batchable(&runs, &settings) {
         return None;
     }
-    let shared = lanes::Shared {
-        reference: scenarios
-            .iter()
-            .all(|s| s.reference == scenarios[0].reference)
-            .then_some(&scenarios[0].reference),
-        table,
-    };
+    let shared = shared_of(&scenarios, table);
     let accs: [MetricsAccumulator; lanes::LANES] =
         std::array::from_fn(|i| accumulator_for(scenarios[i], controllers[i]));
     let (results, accs) = match LaneAccumulator::gather(accs) {
@@ -267,8 +264,50 @@ pub fn run_metrics_lanes(
             lanes::simulate_lanes_into(&runs, &settings, shared, &mut on_lanes),
             on_lanes.finish(),
         ),
-        Err(accs) => per_lane_metrics(&runs, &settings, shared, accs),
+        Err(mut accs) => {
+            let results = into_accumulators(&mut accs, |sinks| {
+                lanes::simulate_lanes(&runs, &settings, shared, sinks)
+            });
+            (results, accs)
+        }
     };
+    finished(&results, accs)
+}
+
+/// What the runs of a batch share: the reference, when they follow one, and `table`.
+fn shared_of<'a>(
+    scenarios: &[&'a Scenario; lanes::LANES],
+    table: Option<&'a lanes::TimeTable>,
+) -> lanes::Shared<'a> {
+    let first = &scenarios[0].reference;
+    lanes::Shared {
+        reference: scenarios
+            .iter()
+            .all(|s| s.reference == *first)
+            .then_some(first),
+        table,
+    }
+}
+
+/// `fly` with one sink per accumulator, each pushing every point it is handed into its own.
+fn into_accumulators<R>(
+    accs: &mut [MetricsAccumulator; lanes::LANES],
+    fly: impl FnOnce(&mut [&mut crate::sim::Sink; lanes::LANES]) -> R,
+) -> R {
+    let mut pushes = accs.each_mut().map(|acc| {
+        move |s: &crate::sim::LogSample| {
+            acc.push(s);
+            Flow::Continue(())
+        }
+    });
+    fly(&mut pushes.each_mut().map(|p| p as &mut crate::sim::Sink))
+}
+
+/// Each run's metrics, from its result and its accumulator.
+fn finished(
+    results: &[RunResult; lanes::LANES],
+    accs: [MetricsAccumulator; lanes::LANES],
+) -> Option<[RunMetrics; lanes::LANES]> {
     let metrics: Vec<RunMetrics> = results
         .iter()
         .zip(accs)
@@ -277,28 +316,25 @@ pub fn run_metrics_lanes(
     metrics.try_into().ok()
 }
 
-/// The batch with a sample per lane for each lane's accumulator (runs whose metrics
-/// settings differ).
-fn per_lane_metrics(
-    runs: &[lanes::LaneRun; lanes::LANES],
-    settings: &crate::sim::SimulationSettings,
-    shared: lanes::Shared,
-    mut accs: [MetricsAccumulator; lanes::LANES],
-) -> (
-    [crate::sim::RunResult; lanes::LANES],
-    [MetricsAccumulator; lanes::LANES],
-) {
-    let results = {
-        let mut pushes = accs.each_mut().map(|acc| {
-            move |s: &crate::sim::LogSample| {
-                acc.push(s);
-                Flow::Continue(())
-            }
-        });
-        let mut sinks = pushes.each_mut().map(|p| p as &mut crate::sim::Sink);
-        lanes::simulate_lanes(runs, settings, shared, &mut sinks)
-    };
-    (results, accs)
+/// [`run_metrics_lanes`] for discrete-time controllers: the runs' held steps on the lanes
+/// (`lanes::simulate_held`), every point to its run's accumulator.
+fn run_metrics_held(
+    scenarios: [&Scenario; lanes::LANES],
+    controllers: [&dyn Controller; lanes::LANES],
+    table: Option<&lanes::TimeTable>,
+) -> Option<[RunMetrics; lanes::LANES]> {
+    let loops: [ClosedLoop; lanes::LANES] =
+        std::array::from_fn(|i| closed_loop(scenarios[i], controllers[i]));
+    let loops = loops.each_ref();
+    let settings = &scenarios[0].simulation;
+    let mut accs: [MetricsAccumulator; lanes::LANES] =
+        std::array::from_fn(|i| accumulator_for(scenarios[i], controllers[i]));
+    let (shared, initial) = (shared_of(&scenarios, table), scenarios.map(|s| &s.initial));
+    let every = crate::sim::run::Points::Every;
+    let results = into_accumulators(&mut accs, |sinks| {
+        lanes::simulate_held(&loops, initial, settings, shared, every, sinks)
+    })?;
+    finished(&results, accs)
 }
 
 /// Simulates `controller`, streaming every point the integrator accepts into `acc` (folded

@@ -141,7 +141,12 @@ impl ThrustServo {
     /// T_M2 = ω² (T_c − T_M) − 2ζω T_M1 (§11), N/s².
     #[inline]
     pub fn thrust_accel_n_s2(&self, command_n: f64, thrust: &ThrustState) -> f64 {
-        let w = self.natural_rad_s;
-        w * w * (command_n - thrust.thrust_n) - 2.0 * self.damping * w * thrust.thrust_rate_n_s
+        servo_thrust_accel(self.natural_rad_s, self.damping, command_n, thrust)
     }
+}
+
+/// [`ThrustServo::thrust_accel_n_s2`] over any [`Real`]: ω (rad/s) and ζ given, one per lane.
+#[inline(always)]
+pub fn servo_thrust_accel<T: Real>(w: T, damping: T, command_n: T, thrust: &ThrustState<T>) -> T {
+    w * w * (command_n - thrust.thrust_n) - T::splat(2.0) * damping * w * thrust.thrust_rate_n_s
 }

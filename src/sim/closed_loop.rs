@@ -199,15 +199,16 @@ impl<'a> ClosedLoop<'a> {
 
     /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
     /// interval whose grid point it passed (within a millionth of an interval).
-    /// (A vector too short to hold the plant's states reaches nothing.)
-    pub fn reached<D: Dim>(&self, t_s: f64, y: &LoopState<D>)
+    /// (A vector too short to hold the plant's states reaches nothing.) True when it drew a
+    /// grid point.
+    pub fn reached<D: Dim>(&self, t_s: f64, y: &LoopState<D>) -> bool
     where
         DefaultAllocator: Allocator<D>,
     {
         let Some(plant) = y.as_slice().get(..PlantState::DIM) else {
-            return;
+            return false;
         };
-        self.reached_with(t_s, || PlantState::from_slice(plant));
+        self.reached_with(t_s, || PlantState::from_slice(plant))
     }
 
     /// [`ClosedLoop::reached`] with the plant's state at the point from `plant`, called only
@@ -247,6 +248,24 @@ impl<'a> ClosedLoop<'a> {
             };
         }
         self.time_cache.borrow()
+    }
+
+    /// Keeps the reference and the time-dependent (d1, d2) at `t_s` computed elsewhere (a
+    /// batch's lanes, `sim::lanes::held`, bit for bit what `at_time` computes) for the next
+    /// right-hand side at `t_s`. Between right-hand sides, where no [`Point`] borrows it.
+    pub(crate) fn remember_time(
+        &self,
+        t_s: f64,
+        reference: ReferenceSample,
+        disturbance: (Vec3, Vec3),
+    ) {
+        if let Ok(mut cache) = self.time_cache.try_borrow_mut() {
+            *cache = TimeSample {
+                t_s,
+                reference,
+                disturbance,
+            };
+        }
     }
 
     /// The disturbances it flies through.

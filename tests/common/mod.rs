@@ -156,3 +156,20 @@ z = []
 "#
     )
 }
+
+/// The first four draws (seed `seed`) of `scenarios/montecarlo-paper.toml` flown for
+/// `horizon_s` with the controller at `rate_hz`, `extra` TOML appended.
+pub fn monte_carlo_draws(horizon_s: f64, rate_hz: f64, extra: &str, seed: u64) -> Vec<Scenario> {
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replace(
+            "controller_rate_hz = 1000.0",
+            &format!("controller_rate_hz = {rate_hz}\nhorizon_s = {horizon_s}"),
+        )
+        + extra;
+    let base = Scenario::from_toml(&text).unwrap();
+    let spec = helictl::montecarlo::MonteCarloSpec::from_toml(&text).unwrap();
+    (0..4)
+        .map(|i| spec.sample(&base, seed, i).unwrap().0)
+        .collect()
+}

@@ -21,6 +21,7 @@ use crate::num::{Checks, LaneFlags, LaneMask, Lanes, Mask, Real, M3, V3};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
 use crate::sim::digital::LaneLimits;
+use crate::sim::ClosedLoop;
 
 /// A closed-loop state per lane.
 pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
@@ -138,7 +139,7 @@ impl<const N: usize> Default for LaneTelemetry<N> {
 pub struct Imperfect<'a, const N: usize> {
     /// The runs and their winds, when they fly through wind (its drag depends on each
     /// lane's state: `Environment::add_state_dependent` of each run).
-    pub wind: Option<(&'a [super::LaneRun<'a>; N], &'a LaneWind<N>)>,
+    pub wind: Option<(&'a [&'a ClosedLoop<'a>; N], &'a LaneWind<N>)>,
     /// Every lane's in-loop turbulence interval, when each run has one (else each lane's
     /// turbulence is read from its run).
     pub turbulence: Option<&'a Segment<Lanes<N>>>,
@@ -165,14 +166,7 @@ pub fn derivative<const N: usize>(
     telemetry: &mut impl TelemetryOut<N>,
     imperfect: Imperfect<N>,
 ) -> ExtendedInput<Lanes<N>> {
-    // ClosedLoop::point: a finite state and T_M > 0.
-    Checks::<_, ()>::flag(failed, Lanes::any_not_finite(y), || ());
-    let thrust = ThrustState {
-        thrust_n: y[THRUST],
-        thrust_rate_n_s: y[THRUST + 1],
-    };
-    Checks::<_, ()>::flag(failed, thrust.thrust_n.le(Lanes::splat(0.0)), || ());
-    let truth = PlantState::from_slice(&y[..THRUST]);
+    let (truth, thrust) = checked_state(y, failed);
     let measurement = Measurement {
         plant: match imperfect.sensor_offset {
             Some(offset) => truth.offset_by(offset),
@@ -205,10 +199,10 @@ pub fn derivative<const N: usize>(
     };
     let (d1, d2) = match imperfect.wind {
         None => (time.d1_m_s2, time.d2_n_m),
-        Some((runs, wind)) => {
+        Some((loops, wind)) => {
             let rotation = true_attitude.rotation();
             let turbulence = imperfect.turbulence;
-            with_wind(runs, wind, turbulence, time, &truth, &rotation)
+            with_wind(loops, wind, turbulence, time, &truth, &rotation)
         }
     };
     let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
@@ -233,6 +227,22 @@ pub fn derivative<const N: usize>(
         disturbance: (d1, d2),
     });
     command
+}
+
+/// `ClosedLoop::point`'s checks of every lane (a finite state, T_M > 0, flagged in `failed`),
+/// and the plant's and the thrust's states.
+#[inline(always)]
+pub(super) fn checked_state<const N: usize>(
+    y: &LaneState<N>,
+    failed: &mut LaneFlags<N>,
+) -> (PlantState<Lanes<N>>, ThrustState<Lanes<N>>) {
+    Checks::<_, ()>::flag(failed, Lanes::any_not_finite(y), || ());
+    let thrust = ThrustState {
+        thrust_n: y[THRUST],
+        thrust_rate_n_s: y[THRUST + 1],
+    };
+    Checks::<_, ()>::flag(failed, thrust.thrust_n.le(Lanes::splat(0.0)), || ());
+    (PlantState::from_slice(&y[..THRUST]), thrust)
 }
 
 /// Each lane's `ClosedLoop::actuate` with its limits (the scalar functions, lane by lane):
@@ -278,8 +288,8 @@ fn limited<const N: usize>(
 /// lane by lane), the drag on the lanes ([`DragOf`]); the scalar path's arithmetic. A batch
 /// with wind has it in every lane, of one shape (`batchable`).
 #[inline(never)]
-fn with_wind<const N: usize>(
-    runs: &[super::LaneRun; N],
+pub(super) fn with_wind<const N: usize>(
+    loops: &[&ClosedLoop; N],
     wind: &LaneWind<N>,
     turbulence: Option<&Segment<Lanes<N>>>,
     time: &LaneTimeSignals<N>,
@@ -289,15 +299,11 @@ fn with_wind<const N: usize>(
     let lanes = |v: &[Vec3; N]| V3::from_fn(|k, _| Lanes::from_fn(|i| v[i][k]));
     let uvw = match turbulence {
         Some(segment) => segment.at(Lanes::splat(time.t_s)),
-        None => lanes(
-            &runs
-                .each_ref()
-                .map(|r| r.closed_loop.turbulence_uvw(time.t_s)),
-        ),
+        None => lanes(&loops.map(|cl| cl.turbulence_uvw(time.t_s))),
     };
     let gust = wind.gust.then(|| {
-        lanes(&runs.each_ref().map(|r| {
-            let wind = r.closed_loop.disturbance().wind.as_ref();
+        lanes(&loops.map(|cl| {
+            let wind = cl.disturbance().wind.as_ref();
             wind.and_then(|w| w.gust.as_ref())
                 .map_or(Vec3::zeros(), |g| g.velocity_m_s(time.t_s))
         }))
@@ -313,7 +319,7 @@ fn with_wind<const N: usize>(
 
 /// Every run's in-loop turbulence interval on the lanes, if each run of the batch has one
 /// (read again whenever a run reaches a turbulence grid point).
-pub fn turbulence_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> Option<Segment<Lanes<N>>> {
+pub fn turbulence_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> Option<Segment<Lanes<N>>> {
     let zero = Lanes::splat(0.0);
     let mut lanes = Segment {
         start_s: zero,
@@ -321,8 +327,8 @@ pub fn turbulence_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> Option<Se
         at_start_m_s: V3::repeat(zero),
         at_end_m_s: V3::repeat(zero),
     };
-    for (i, run) in runs.iter().enumerate() {
-        let s = run.closed_loop.turbulence_segment()?;
+    for (i, cl) in loops.iter().enumerate() {
+        let s = cl.turbulence_segment()?;
         lanes.start_s.0[i] = s.start_s;
         lanes.interval_s.0[i] = s.interval_s;
         for k in 0..3 {
@@ -344,11 +350,10 @@ pub struct LaneWind<const N: usize> {
     pub gust: bool,
 }
 
-/// The winds of `runs`, lane by lane ([`with_wind`]); a lane without wind gets none
+/// The winds of `loops`, lane by lane ([`with_wind`]); a lane without wind gets none
 /// (no batch mixes them: `batchable`).
-pub fn wind_lanes<const N: usize>(runs: &[super::LaneRun; N]) -> LaneWind<N> {
-    let winds: [Option<&Wind>; N] =
-        core::array::from_fn(|i| runs[i].closed_loop.disturbance().wind.as_ref());
+pub fn wind_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> LaneWind<N> {
+    let winds: [Option<&Wind>; N] = core::array::from_fn(|i| loops[i].disturbance().wind.as_ref());
     let mean = winds.map(|w| w.map(WindOf::of));
     let drag = winds.map(|w| w.map(|w| DragOf::of(&w.drag)));
     let lane = |f: &dyn Fn(usize) -> f64| Lanes::from_fn(f);

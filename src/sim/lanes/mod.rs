@@ -16,12 +16,14 @@
 //! uses it for those and the scalar loop for the rest.
 
 mod batch;
+mod held;
 mod kernel;
 mod out;
 mod signals;
 mod sinusoids;
 mod table;
 
+pub use held::{held_batchable, simulate_held};
 pub use kernel::{LaneState, LaneTelemetry};
 pub use out::{LanePoint, LaneSink};
 pub use signals::Shared;
@@ -98,8 +100,8 @@ impl<'a> OneLane<'a> {
         let ideal = cl.sensors.is_none() && cl.actuators.is_none();
         ideal.then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
-            sources: TimeSources::new(core::array::from_ref(&run), Shared::default()),
-            wind: kernel::wind_lanes(core::array::from_ref(&run)),
+            sources: TimeSources::new(&[cl], Shared::default()),
+            wind: kernel::wind_lanes(&[cl]),
             last: core::cell::Cell::new(None),
             run,
         })
@@ -110,8 +112,7 @@ impl<'a> OneLane<'a> {
         match self.last.get() {
             Some(last) if last.t_s.to_bits() == t_s.to_bits() => last,
             _ => {
-                let runs = core::array::from_ref(&self.run);
-                let signals = time_signals(runs, &self.sources, t_s, None);
+                let signals = time_signals(&[self.run.closed_loop], &self.sources, t_s, None);
                 self.last.set(Some(signals));
                 signals
             }
@@ -125,9 +126,9 @@ impl<'a> OneLane<'a> {
         let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
         let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
-        let runs = core::array::from_ref(&self.run);
+        let loops = [self.run.closed_loop];
         let imperfect = kernel::Imperfect {
-            wind: has_wind(runs).then_some((runs, &self.wind)),
+            wind: has_wind(&loops).then_some((&loops, &self.wind)),
             ..Default::default()
         };
         kernel::derivative(
@@ -184,9 +185,8 @@ fn evaluate<const N: usize>(
 }
 
 /// Whether the runs fly through wind (then every lane's drag is its own, at its state).
-fn has_wind(runs: &[LaneRun]) -> bool {
-    runs.iter()
-        .any(|r| r.closed_loop.disturbance().wind.is_some())
+fn has_wind(loops: &[&ClosedLoop]) -> bool {
+    loops.iter().any(|cl| cl.disturbance().wind.is_some())
 }
 
 /// The fixed data of the runs, per lane.
@@ -314,10 +314,14 @@ fn fly_batch<const N: usize>(
     out: &mut Out<N>,
 ) -> ([RunResult; N], [u64; N]) {
     if let Some(cause) = settings.refusal() {
-        return (batch::refused(runs, cause), [0; N]);
+        let loops = runs.each_ref().map(|r| r.closed_loop);
+        return (batch::refused(&loops, cause), [0; N]);
     }
     let Some((step_s, period, delay_samples)) = batch::sampled_rk4(settings) else {
-        return (runs.each_ref().map(batch::idle_result), [0; N]);
+        let idle = runs
+            .each_ref()
+            .map(|r| RunResult::before_flight(r.closed_loop));
+        return (idle, [0; N]);
     };
     let fixed = batch::Fixed::new(runs, settings, shared, (step_s, period));
     let mut flight = batch::Flight::start(runs, delay_samples);

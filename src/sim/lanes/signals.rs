@@ -2,11 +2,12 @@
 //! one time, with what the lanes share computed once (or read from a [`TimeTable`]).
 
 use super::kernel::{self, LaneTimeSignals};
-use super::{sinusoids, LaneRun, TimeTable};
+use super::{sinusoids, TimeTable};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::math::Vec3;
 use crate::num::{Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
+use crate::sim::ClosedLoop;
 
 /// What the runs of a batch share, for [`simulate_lanes`](super::simulate_lanes): what it computes once per time
 /// for all lanes instead of once per lane, or reads instead of computing.
@@ -43,10 +44,8 @@ struct TableUse<'r> {
 
 impl<'r, const N: usize> TimeSources<'r, N> {
     /// `shared.table` must be on the runs' grid ([`TimeTable::fits`]).
-    pub(super) fn new(runs: &[LaneRun; N], shared: Shared<'r>) -> Self {
-        let banks = runs
-            .each_ref()
-            .map(|r| r.closed_loop.time_disturbance().sinusoids());
+    pub(super) fn new(loops: &[&ClosedLoop; N], shared: Shared<'r>) -> Self {
+        let banks = loops.map(|cl| cl.time_disturbance().sinusoids());
         let frequencies = (N > 1).then(|| SharedFrequencies::new(&banks));
         let stacked = frequencies
             .as_ref()
@@ -86,13 +85,13 @@ impl<'r, const N: usize> TimeSources<'r, N> {
 /// computed once: bit for bit each run's own reference sample and `TimeDisturbance::evaluate`.
 /// `row`: the row of `t_s` in the sources' table, if it has one (the RK4 loop's times).
 pub(super) fn time_signals<const N: usize>(
-    runs: &[LaneRun; N],
+    loops: &[&ClosedLoop; N],
     sources: &TimeSources<N>,
     t_s: f64,
     row: Option<usize>,
 ) -> LaneTimeSignals<N> {
     let mut out = zero_signals();
-    time_signals_into(runs, sources, t_s, row, &mut out);
+    time_signals_into(loops, sources, t_s, row, &mut out);
     out
 }
 
@@ -102,7 +101,7 @@ pub(super) fn zero_signals<const N: usize>() -> LaneTimeSignals<N> {
 
 /// [`time_signals`] into `out` (every field of every lane written), in place.
 pub(super) fn time_signals_into<const N: usize>(
-    runs: &[LaneRun; N],
+    loops: &[&ClosedLoop; N],
     sources: &TimeSources<N>,
     t_s: f64,
     row: Option<usize>,
@@ -110,14 +109,14 @@ pub(super) fn time_signals_into<const N: usize>(
 ) {
     let table = sources.table.as_ref().zip(row);
     out.t_s = t_s;
-    references_into(runs, sources, t_s, table, out);
-    disturbances_into(runs, sources, t_s, table, out);
+    references_into(loops, sources, t_s, table, out);
+    disturbances_into(loops, sources, t_s, table, out);
 }
 
 /// P_d and ψ_d with their derivatives, per lane: the shared reference sampled once (or read
 /// from the table), else each run's own.
 fn references_into<const N: usize>(
-    runs: &[LaneRun; N],
+    loops: &[&ClosedLoop; N],
     sources: &TimeSources<N>,
     t_s: f64,
     table: Option<(&TableUse, usize)>,
@@ -150,8 +149,8 @@ fn references_into<const N: usize>(
         (Some(_), Some(sample)) => put(0..N, &sample),
         (Some(r), None) => put(0..N, &r.sample(t_s)),
         (None, _) => {
-            for (i, run) in runs.iter().enumerate() {
-                put(i..i + 1, &run.closed_loop.reference.sample(t_s));
+            for (i, cl) in loops.iter().enumerate() {
+                put(i..i + 1, &cl.reference.sample(t_s));
             }
         }
     }
@@ -161,7 +160,7 @@ fn references_into<const N: usize>(
 /// table), the terms summed on the lanes when the banks have one shape (steps per lane
 /// after), else per lane.
 fn disturbances_into<const N: usize>(
-    runs: &[LaneRun; N],
+    loops: &[&ClosedLoop; N],
     sources: &TimeSources<N>,
     t_s: f64,
     table: Option<(&TableUse, usize)>,
@@ -192,8 +191,8 @@ fn disturbances_into<const N: usize>(
         let d = lane_sums.sum(&waves);
         out.d1_m_s2 = V3::new(d[0], d[1], d[2]);
         out.d2_n_m = V3::new(d[3], d[4], d[5]);
-        for (i, run) in runs.iter().enumerate() {
-            let steps = run.closed_loop.time_disturbance().steps();
+        for (i, cl) in loops.iter().enumerate() {
+            let steps = cl.time_disturbance().steps();
             if !steps.is_empty() {
                 let lane = |k: usize| Vec3::new(d[k].0[i], d[k + 1].0[i], d[k + 2].0[i]);
                 let sums = (lane(0), lane(3));
@@ -202,8 +201,8 @@ fn disturbances_into<const N: usize>(
         }
         return;
     }
-    for (i, run) in runs.iter().enumerate() {
-        let disturbance = run.closed_loop.time_disturbance();
+    for (i, cl) in loops.iter().enumerate() {
+        let disturbance = cl.time_disturbance();
         let d = match shared {
             Some(shared) => {
                 let map = shared.map(i);

@@ -29,7 +29,7 @@ pub use grid::MAX_DELAY_SAMPLES;
 pub(crate) use grid::{fly_grid, DelayLine, Grid, Lockstep};
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, Dyn};
 use rk4_loop::run_rk4;
-pub(crate) use rk4_loop::slew;
+pub(crate) use rk4_loop::{slew, ScalarRun};
 
 /// Why a computation delay cannot fly without controller samples (RK4 at every stage, or
 /// Dop853).
@@ -211,6 +211,19 @@ pub struct RunResult {
     pub steps: u64,
 }
 
+impl RunResult {
+    /// `cl`'s result before it flies: completed, nothing logged or counted.
+    pub fn before_flight(cl: &ClosedLoop) -> Self {
+        Self {
+            controller: cl.controller.name().to_string(),
+            samples: Vec::new(),
+            status: RunStatus::Completed,
+            rhs_evaluations: 0,
+            steps: 0,
+        }
+    }
+}
+
 pub(super) fn log_sample<D: Dim>(
     cl: &ClosedLoop,
     t_s: f64,
@@ -358,6 +371,19 @@ pub fn simulate_points(
             return result;
         }
     }
+    if cl.is_discrete() {
+        let held = super::lanes::simulate_held(
+            &[cl],
+            [initial],
+            settings,
+            super::lanes::Shared::default(),
+            points,
+            &mut [sink],
+        );
+        if let Some([result]) = held {
+            return result;
+        }
+    }
     simulate_on(cl, initial, settings, points, sink, true)
 }
 
@@ -382,13 +408,7 @@ fn simulate_on(
     sink: &mut Sink,
     lane_kernel: bool,
 ) -> RunResult {
-    let mut result = RunResult {
-        controller: cl.controller.name().to_string(),
-        samples: Vec::new(),
-        status: RunStatus::Completed,
-        rhs_evaluations: 0,
-        steps: 0,
-    };
+    let mut result = RunResult::before_flight(cl);
     if let Some(cause) = settings.refusal() {
         result.status = RunStatus::Stopped { t_s: 0.0, cause };
         return result;

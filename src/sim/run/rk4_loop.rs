@@ -7,6 +7,7 @@ use super::{logged, Points, RunResult, SimulationSettings, Sink};
 use crate::control::Command;
 use crate::linearization::ExtendedInput;
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
+use crate::model::RotorInputs;
 use crate::sim::closed_loop::{Evaluated, LoopState};
 use crate::sim::digital::SensorNoise;
 use crate::sim::rk4::rk4_step_between;
@@ -84,29 +85,15 @@ pub(super) fn run_rk4<D: Dim>(
     DefaultAllocator: Allocator<D>,
 {
     let grid = Grid::new(settings, h, period);
-    let mut run = ScalarRun {
-        cl,
-        grid,
-        k1: y.clone(),
-        y,
-        hold: None,
-        pending: DelayLine::new(delay, Command::Extended(ExtendedInput::default())),
-        noise: cl.sensors.as_ref().map(SensorNoise::new),
-        previous_rotor: None,
-        offset: cl.sensors.map(|s| s.bias),
-        here: None,
-        points,
-        sink,
-        result,
-        evaluations: 0,
-    };
+    let mut run = ScalarRun::new(cl, y, grid, delay, (points, sink), result);
     fly_grid(&grid, &mut run);
-    run.result.rhs_evaluations = run.evaluations;
+    run.finish();
 }
 
 /// One run on the scalar path, any controller, any state dimension: the [`Lockstep`] parts
-/// of `run_rk4`.
-struct ScalarRun<'c, 's, 'k, D: Dim>
+/// of `run_rk4` (and of each run of a batch whose held steps fly on lanes,
+/// `sim::lanes::held`).
+pub(crate) struct ScalarRun<'c, 's, 'k, D: Dim>
 where
     DefaultAllocator: Allocator<D>,
 {
@@ -131,10 +118,61 @@ where
     evaluations: u64,
 }
 
-impl<D: Dim> ScalarRun<'_, '_, '_, D>
+impl<'c, 's, 'k, D: Dim> ScalarRun<'c, 's, 'k, D>
 where
     DefaultAllocator: Allocator<D>,
 {
+    /// `cl` from `y` on `grid`, its commands `delay` samples late, handing `sink` the
+    /// `points` asked for.
+    pub(crate) fn new(
+        cl: &'c ClosedLoop<'c>,
+        y: LoopState<D>,
+        grid: Grid,
+        delay: u32,
+        (points, sink): (Points, &'s mut Sink<'k>),
+        result: &'s mut RunResult,
+    ) -> Self {
+        Self {
+            cl,
+            grid,
+            k1: y.clone(),
+            y,
+            hold: None,
+            pending: DelayLine::new(delay, Command::Extended(ExtendedInput::default())),
+            noise: cl.sensors.as_ref().map(SensorNoise::new),
+            previous_rotor: None,
+            offset: cl.sensors.map(|s| s.bias),
+            here: None,
+            points,
+            sink,
+            result,
+            evaluations: 0,
+        }
+    }
+
+    /// The result counts the right-hand sides evaluated.
+    pub(crate) fn finish(self) {
+        self.result.rhs_evaluations = self.evaluations;
+    }
+
+    /// The state at the point, the step's first stage from it and the rotor inputs held
+    /// (when the held command is one): what the step's three held stages start from.
+    pub(crate) fn held_rotor(&self) -> Option<(&LoopState<D>, &LoopState<D>, &RotorInputs)> {
+        match &self.hold {
+            Some(Command::Rotor(r)) => Some((&self.y, &self.k1, r)),
+            _ => None,
+        }
+    }
+
+    /// [`Lockstep::step`] whose stages were computed elsewhere, bit for bit its own: the
+    /// state at `t_next_s`. True when the run's in-loop turbulence drew a grid point there.
+    pub(crate) fn stepped(&mut self, next: LoopState<D>, t_next_s: f64) -> bool {
+        self.evaluations += 3;
+        self.y = next;
+        self.result.steps += 1;
+        self.cl.reached(t_next_s, &self.y)
+    }
+
     fn stop(&mut self, t_s: f64, cause: StopCause) {
         self.result.status = RunStatus::Stopped { t_s, cause };
     }

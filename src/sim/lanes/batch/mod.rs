@@ -27,8 +27,8 @@ use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
 use crate::sim::run::{fly_grid, with_observer_terms, DelayLine, Grid, Lockstep};
 use crate::sim::{
-    ClosedLoopState, Integrator, LogSample, RunResult, RunStatus, SimulationSettings, StopCause,
-    CLOSED_LOOP_STATES,
+    ClosedLoop, ClosedLoopState, Integrator, LogSample, RunResult, RunStatus, SimulationSettings,
+    StopCause, CLOSED_LOOP_STATES,
 };
 use sample::offset_lanes_of;
 
@@ -47,6 +47,8 @@ pub(super) fn sampled_rk4(settings: &SimulationSettings) -> Option<(f64, u32, u3
 /// What the runs hold over the whole flight.
 pub(super) struct Fixed<'r, 'a, const N: usize> {
     runs: &'r [LaneRun<'a>; N],
+    /// The runs' closed loops.
+    loops: [&'a ClosedLoop<'a>; N],
     model: LaneModel<N>,
     sources: TimeSources<'r, N>,
     wind: kernel::LaneWind<N>,
@@ -76,18 +78,20 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
                 runs[i].closed_loop.actuators.unwrap_or_default()
             }))
         });
+        let loops = runs.each_ref().map(|r| r.closed_loop);
         Self {
             runs,
             model: lane_model(runs),
-            sources: TimeSources::new(runs, shared),
-            wind: kernel::wind_lanes(runs),
+            sources: TimeSources::new(&loops, shared),
+            wind: kernel::wind_lanes(&loops),
+            loops,
             limits,
             rate_limited: runs.iter().any(|r| {
                 r.closed_loop
                     .actuators
                     .is_some_and(|a| a.has_rotor_rate_limits())
             }),
-            any_wind: super::has_wind(runs),
+            any_wind: super::has_wind(&loops),
             grid: Grid::new(settings, step_s, Some(period)),
             bounds: {
                 let b = runs.each_ref().map(|r| r.controller.bounds().to_array());
@@ -111,7 +115,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
     /// The time signals at `t_s` (grid row `row`) into `out`.
     #[inline(always)]
     fn signals(&self, t_s: f64, row: usize, out: &mut LaneTimeSignals<N>) {
-        time_signals_into(self.runs, &self.sources, t_s, Some(row), out)
+        time_signals_into(&self.loops, &self.sources, t_s, Some(row), out)
     }
 
     /// What departs from the ideal loop, with the sensors' offsets and the turbulence's
@@ -123,7 +127,7 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
         turbulence: Option<&'s Segment<Lanes<N>>>,
     ) -> kernel::Imperfect<'s, N> {
         kernel::Imperfect {
-            wind: self.any_wind.then_some((self.runs, &self.wind)),
+            wind: self.any_wind.then_some((&self.loops, &self.wind)),
             turbulence,
             sensor_offset,
             actuators: self.limits.as_ref(),
@@ -169,7 +173,9 @@ pub(super) struct Flight<const N: usize> {
 impl<const N: usize> Flight<N> {
     /// Every lane at t = 0 (a run whose initial state fails stops there).
     pub(super) fn start(runs: &[LaneRun; N], delay_samples: u32) -> Self {
-        let mut results: [RunResult; N] = core::array::from_fn(|i| idle_result(&runs[i]));
+        let mut results = runs
+            .each_ref()
+            .map(|r| RunResult::before_flight(r.closed_loop));
         let mut alive = [true; N];
         let mut start = [ClosedLoopState::zeros(); N];
         for i in 0..N {
@@ -196,7 +202,7 @@ impl<const N: usize> Flight<N> {
             }),
             offset_lanes: offset_lanes_of(&offsets),
             offsets,
-            turbulence: kernel::turbulence_lanes(runs),
+            turbulence: kernel::turbulence_lanes(&runs.each_ref().map(|r| r.closed_loop)),
             k: [zero; 2],
             stage: zero,
             work: [zero; 4],
@@ -220,25 +226,17 @@ impl<const N: usize> Flight<N> {
     }
 }
 
-/// A run's result before it flies: completed, nothing counted.
-pub(super) fn idle_result(run: &LaneRun) -> RunResult {
-    RunResult {
-        controller: run.closed_loop.controller.name().to_string(),
-        samples: Vec::new(),
-        status: RunStatus::Completed,
-        rhs_evaluations: 0,
-        steps: 0,
-    }
-}
-
 /// Every run stopped at t = 0 with `cause` (settings that cannot fly, `SimulationSettings::refusal`).
-pub(super) fn refused<const N: usize>(runs: &[LaneRun; N], cause: StopCause) -> [RunResult; N] {
-    core::array::from_fn(|i| RunResult {
+pub(in crate::sim::lanes) fn refused<const N: usize>(
+    loops: &[&ClosedLoop; N],
+    cause: StopCause,
+) -> [RunResult; N] {
+    loops.map(|cl| RunResult {
         status: RunStatus::Stopped {
             t_s: 0.0,
             cause: cause.clone(),
         },
-        ..idle_result(&runs[i])
+        ..RunResult::before_flight(cl)
     })
 }
 

@@ -100,7 +100,7 @@ impl<const N: usize> Flight<N> {
             drew |= fixed.runs[i].closed_loop.reached_with(t_s, plant);
         }
         if drew && self.turbulence.is_some() {
-            self.turbulence = kernel::turbulence_lanes(fixed.runs);
+            self.turbulence = kernel::turbulence_lanes(&fixed.loops);
         }
     }
 }

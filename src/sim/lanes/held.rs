@@ -1,0 +1,299 @@
+//! Discrete-time controllers ([`Timing::Discrete`], e.g. the cascade PID) in a batch. Each
+//! run is its own scalar run (`run::ScalarRun`: its controller's updates at the samples, its
+//! points with their telemetry, the delay, the slew, the sensors); the three held stages of
+//! every RK4 step — the plant flying the rotor inputs its controller holds, the controller's
+//! states constant — are computed on the lanes for all runs at once, bit for bit each run's
+//! `ClosedLoop::derivative`. A lane a check flags, or whose held command is not rotor inputs,
+//! takes its step on the scalar path, which names any cause.
+//!
+//! [`Timing::Discrete`]: crate::control::Timing::Discrete
+
+use super::kernel::lane3;
+use super::kernel::{self, LaneState, LaneTimeSignals, LaneWind};
+use super::signals::{reference_of_lane, time_signals_into, zero_signals, Shared, TimeSources};
+use super::{has_wind, lane_of, set_lane};
+use crate::control::Measurement;
+use crate::disturbance::{Segment, Wind};
+use crate::model::dynamics::{plant, servo_thrust_accel, thrust_derivative};
+use crate::model::{Attitude, Prepared, RotorInputs};
+use crate::num::{LaneFlags, Lanes, Real};
+use crate::sim::closed_loop::{CONTROLLER, THRUST};
+use crate::sim::digital::LaneLimits;
+use crate::sim::rk4::rk4_in_place;
+use crate::sim::run::{fly_grid, Grid, Lockstep, Points, ScalarRun};
+use crate::sim::{
+    ClosedLoop, Integrator, RunResult, RunStatus, SimulationSettings, Sink, CLOSED_LOOP_STATES,
+};
+use nalgebra::Const;
+
+/// Whether [`simulate_held`] takes these closed loops with `settings`: sampled-data RK4 and
+/// discrete-time controllers whose states fit the fixed-size closed-loop state, with what
+/// the lanes hold once for all the same in every run (the force model, the wind's shape,
+/// actuator limits or none).
+pub fn held_batchable(loops: &[&ClosedLoop], settings: &SimulationSettings) -> bool {
+    let Some(first) = loops.first() else {
+        return false;
+    };
+    let key = |cl: &ClosedLoop| {
+        (
+            cl.plant.force_model,
+            cl.disturbance().wind.as_ref().map(Wind::shape),
+            cl.actuators.is_some(),
+        )
+    };
+    settings.integrator.is_sampled()
+        && loops.iter().all(|cl| {
+            cl.is_discrete()
+                && cl.dimension().is_ok_and(|d| d <= CLOSED_LOOP_STATES)
+                && key(cl) == key(first)
+        })
+}
+
+/// Flies the `N` closed loops from `initial` over `settings`, handing lane i's samples (the
+/// `points` asked for) to `sinks[i]`, with their held steps on the lanes: each result
+/// equals `simulate_with`'s for its run, bit for bit. `None` unless [`held_batchable`].
+pub fn simulate_held<const N: usize>(
+    loops: &[&ClosedLoop; N],
+    initial: [&Measurement; N],
+    settings: &SimulationSettings,
+    shared: Shared,
+    points: Points,
+    sinks: &mut [&mut Sink; N],
+) -> Option<[RunResult; N]> {
+    let Integrator::Rk4 {
+        step_s,
+        controller_period_steps: Some(period),
+        delay_samples,
+    } = settings.integrator
+    else {
+        return None;
+    };
+    if !held_batchable(loops, settings) {
+        return None;
+    }
+    if let Some(cause) = settings.refusal() {
+        return Some(super::batch::refused(loops, cause));
+    }
+    let mut results = loops.map(RunResult::before_flight);
+    let grid = Grid::new(settings, step_s, Some(period));
+    let shared = Shared {
+        table: shared.table.filter(|t| t.fits(settings)),
+        ..shared
+    };
+    let model = HeldModel::new(*loops, shared);
+    {
+        let (mut sinks, mut results) = (sinks.iter_mut(), results.iter_mut());
+        let runs: [_; N] = core::array::from_fn(|i| {
+            let (sink, result) = (sinks.next()?, results.next()?);
+            match loops[i].initial_state_in(Const::<CLOSED_LOOP_STATES>, 0.0, initial[i]) {
+                Ok(y) => {
+                    let out = (points, &mut **sink);
+                    Some(ScalarRun::new(
+                        loops[i],
+                        y,
+                        grid,
+                        delay_samples,
+                        out,
+                        result,
+                    ))
+                }
+                Err(cause) => {
+                    result.status = RunStatus::Stopped { t_s: 0.0, cause };
+                    None
+                }
+            }
+        });
+        let mut batch = Held {
+            turbulence: kernel::turbulence_lanes(loops),
+            model: &model,
+            grid,
+            runs,
+            mid: zero_signals(),
+            end: zero_signals(),
+            work: [[Lanes::splat(0.0); CLOSED_LOOP_STATES]; 4],
+        };
+        fly_grid(&grid, &mut batch);
+        for run in batch.runs.into_iter().flatten() {
+            run.finish();
+        }
+    }
+    Some(results)
+}
+
+/// What the plants of a batch hold over the flight, per lane.
+struct HeldModel<'r, 'a, const N: usize> {
+    loops: [&'a ClosedLoop<'a>; N],
+    plant: Prepared<Lanes<N>>,
+    /// ω (rad/s) and ζ of each run's thrust servo.
+    servo: (Lanes<N>, Lanes<N>),
+    limits: Option<LaneLimits<N>>,
+    wind: LaneWind<N>,
+    any_wind: bool,
+    sources: TimeSources<'r, N>,
+}
+
+impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N> {
+    fn new(loops: [&'a ClosedLoop<'a>; N], shared: Shared<'r>) -> Self {
+        Self {
+            plant: Prepared::gather(|i| &loops[i].plant),
+            servo: (
+                Lanes::from_fn(|i| loops[i].thrust_servo.natural_rad_s),
+                Lanes::from_fn(|i| loops[i].thrust_servo.damping),
+            ),
+            limits: loops[0].actuators.map(|_| {
+                LaneLimits::new(core::array::from_fn(|i| {
+                    loops[i].actuators.unwrap_or_default()
+                }))
+            }),
+            wind: kernel::wind_lanes(&loops),
+            any_wind: has_wind(&loops),
+            sources: TimeSources::new(&loops, shared),
+            loops,
+        }
+    }
+}
+
+/// d(state)/dt of every lane whose plant flies the rotor inputs `held` (T_T, a and b at once,
+/// T_M through the thrust servo), its controller's states constant: `ClosedLoop::derivative`
+/// with a discrete-time controller's held command (`point`, `actuate_rotor`, `plant_side`).
+/// Lanes flagged in `failed` failed a check of the scalar path.
+#[inline(never)]
+fn held_derivative<const N: usize>(
+    model: &HeldModel<N>,
+    time: &LaneTimeSignals<N>,
+    turbulence: Option<&Segment<Lanes<N>>>,
+    y: &LaneState<N>,
+    held: &RotorInputs<Lanes<N>>,
+    failed: &mut LaneFlags<N>,
+    dy: &mut LaneState<N>,
+) {
+    let (truth, thrust) = kernel::checked_state(y, failed);
+    // ClosedLoop::actuate_rotor: T_M is the state, T_T, a, b the held ones; then the limits.
+    let demanded = RotorInputs {
+        main_thrust_n: thrust.thrust_n,
+        ..*held
+    };
+    let (w, damping) = model.servo;
+    let accel = servo_thrust_accel(w, damping, held.main_thrust_n, &thrust);
+    let (rotor, accel) = match &model.limits {
+        None => (demanded, accel),
+        Some(l) => (
+            l.limit_rotor(&demanded),
+            l.limit_thrust_accel(thrust.thrust_rate_n_s, accel),
+        ),
+    };
+    // ClosedLoop::plant_side.
+    let attitude = Attitude::new(&truth.attitude_rad);
+    let (d1, d2) = if model.any_wind {
+        let rotation = attitude.rotation();
+        let wind = &model.wind;
+        kernel::with_wind(&model.loops, wind, turbulence, time, &truth, &rotation)
+    } else {
+        (time.d1_m_s2, time.d2_n_m)
+    };
+    let plant_rate = plant(&model.plant, &truth, &attitude, &rotor, &d1, &d2);
+    let thrust_rate = thrust_derivative(&thrust, accel);
+    plant_rate.write_to(&mut dy[..THRUST]);
+    dy[THRUST] = thrust_rate.thrust_n;
+    dy[THRUST + 1] = thrust_rate.thrust_rate_n_s;
+    for v in &mut dy[CONTROLLER..] {
+        *v = Lanes::splat(0.0);
+    }
+}
+
+/// The runs of a batch flying the grid: each its own [`ScalarRun`] (`None`: stopped before
+/// its first point), their held stages on the lanes.
+struct Held<'m, 'r, 'a, 's, 'k, const N: usize> {
+    model: &'m HeldModel<'r, 'a, N>,
+    grid: Grid,
+    runs: [Option<Run<'a, 's, 'k>>; N],
+    /// Every run's in-loop turbulence interval on the lanes, when each has one.
+    turbulence: Option<Segment<Lanes<N>>>,
+    /// The time signals at the step's middle and end.
+    mid: LaneTimeSignals<N>,
+    end: LaneTimeSignals<N>,
+    /// RK4's stage state and k2..k4.
+    work: [LaneState<N>; 4],
+}
+
+/// A run of a batch on the scalar path.
+type Run<'a, 's, 'k> = ScalarRun<'a, 's, 'k, Const<CLOSED_LOOP_STATES>>;
+
+impl<'a, 's, 'k, const N: usize> Held<'_, '_, 'a, 's, 'k, N> {
+    /// The runs still flying, with their lanes.
+    fn flying_runs(&mut self) -> impl Iterator<Item = (usize, &mut Run<'a, 's, 'k>)> {
+        let runs = self.runs.iter_mut().enumerate();
+        runs.filter_map(|(i, r)| r.as_mut().filter(|r| r.flying()).map(|r| (i, r)))
+    }
+}
+
+impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
+    fn flying(&self) -> bool {
+        self.runs.iter().flatten().any(|r| r.flying())
+    }
+
+    fn sample(&mut self, k: u64) {
+        self.flying_runs().for_each(|(_, r)| r.sample(k));
+    }
+
+    fn point(&mut self, k: u64, sampled: bool, row: bool) {
+        self.flying_runs()
+            .for_each(|(_, r)| r.point(k, sampled, row));
+    }
+
+    fn step(&mut self, k: u64) {
+        let (t, t_next) = (self.grid.t_s(k), self.grid.t_s(k + 1));
+        let zero = [Lanes::splat(0.0); CLOSED_LOOP_STATES];
+        let (mut y, mut k1) = (zero, zero);
+        let mut held = RotorInputs::<Lanes<N>>::default();
+        let mut on_lanes = [false; N];
+        for (i, run) in self.flying_runs() {
+            let Some((y_i, k1_i, r)) = run.held_rotor() else {
+                continue;
+            };
+            on_lanes[i] = true;
+            set_lane(&mut y, i, y_i);
+            set_lane(&mut k1, i, k1_i);
+            held.main_thrust_n.0[i] = r.main_thrust_n;
+            held.tail_thrust_n.0[i] = r.tail_thrust_n;
+            held.flap_a_rad.0[i] = r.flap_a_rad;
+            held.flap_b_rad.0[i] = r.flap_b_rad;
+        }
+        let mut failed = LaneFlags::<N>::default();
+        if on_lanes.iter().any(|l| *l) {
+            let (model, turbulence) = (self.model, self.turbulence.as_ref());
+            let (mid, end) = (&mut self.mid, &mut self.end);
+            let row = 2 * k as usize;
+            let mut stages = 0;
+            let stage = |t_s: f64, at: &LaneState<N>, out: &mut LaneState<N>| {
+                // k2 and k3 at the step's middle, k4 at its end: each time's signals once.
+                match stages {
+                    0 => time_signals_into(&model.loops, &model.sources, t_s, Some(row + 1), mid),
+                    2 => time_signals_into(&model.loops, &model.sources, t_s, Some(row + 2), end),
+                    _ => {}
+                }
+                let signals = if stages < 2 { &*mid } else { &*end };
+                stages += 1;
+                held_derivative(model, signals, turbulence, at, &held, &mut failed, out);
+                Ok::<_, core::convert::Infallible>(())
+            };
+            let Ok(()) = rk4_in_place(t, t_next, &mut y, &k1, &mut self.work, stage);
+        }
+        let mut drew = false;
+        let (loops, end) = (self.model.loops, self.end);
+        for (i, run) in self.flying_runs() {
+            if on_lanes[i] && !failed.failed(i) {
+                // The next point's time signals are the last stage's.
+                let disturbance = (lane3(&end.d1_m_s2, i), lane3(&end.d2_n_m, i));
+                loops[i].remember_time(t_next, reference_of_lane(&end, i), disturbance);
+                drew |= run.stepped(lane_of(&y, i), t_next);
+            } else {
+                run.step(k);
+                drew = true;
+            }
+        }
+        if drew && self.turbulence.is_some() {
+            self.turbulence = kernel::turbulence_lanes(&self.model.loops);
+        }
+    }
+}
