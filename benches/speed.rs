@@ -404,6 +404,39 @@ fn montecarlo_realistic(c: &mut Criterion) {
     g.finish();
 }
 
+/// A discrete-time controller's Monte Carlo (the cascade PID at 1 kHz: its updates and points
+/// on the scalar path, its held RK4 stages on the lanes) beside the baseline's on the same
+/// draws of the paper Monte Carlo.
+fn montecarlo_discrete(c: &mut Criterion) {
+    use helictl::montecarlo::{Controllers, MonteCarloSpec};
+    let paper = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
+    let text = format!(
+        "{paper}\n[[controllers]]\nname = \"backstepping\"\nkind = \"backstepping\"\n\n\
+         [[controllers]]\nname = \"cascade-pid\"\nkind = \"cascade-pid\"\n"
+    );
+    let base = Scenario::from_toml(&text).unwrap();
+    let spec = MonteCarloSpec::from_toml(&text).unwrap();
+    let mut g = c.benchmark_group("montecarlo 60 s, RK4 1 kHz, 8 runs, 1 thread, by controller");
+    g.sample_size(10);
+    for name in ["backstepping", "cascade-pid"] {
+        let chosen = Controllers::Named(vec![name.into()]);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                helictl::montecarlo::run(
+                    &helictl::montecarlo::StudyConfig {
+                        threads: 1,
+                        controllers: chosen.clone(),
+                        ..helictl::montecarlo::StudyConfig::new(&base, &spec, 8, 1)
+                    },
+                    &|| {},
+                )
+                .unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
 /// What `montecarlo_realistic` adds to the paper Monte Carlo.
 const REALISTIC: &str = r#"
 [wind]
@@ -439,6 +472,7 @@ criterion_group!(
     numpy_baseline,
     montecarlo,
     montecarlo_realistic,
+    montecarlo_discrete,
     turbulence
 );
 criterion_main!(benches);
