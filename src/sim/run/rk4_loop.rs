@@ -217,28 +217,31 @@ where
         let wanted = self.points.wants(row);
         let (hold, offset) = (self.hold.as_ref(), self.offset.as_ref());
         // The first stage of the step from here, and the sample when the sink wants it.
-        let first = match self.here.take() {
-            Some((derivative, evaluated)) => Ok((derivative, Some(evaluated))),
+        let evaluated = match self.here.take() {
+            Some((k1, evaluated)) => {
+                self.k1 = k1;
+                evaluated
+            }
             None if wanted => {
                 self.evaluations += 1;
-                cl.evaluate_with(t, &self.y, hold, offset)
-                    .map(|(derivative, e)| (derivative, Some(e)))
+                match cl.evaluate_with(t, &self.y, hold, offset) {
+                    Ok((k1, evaluated)) => {
+                        self.k1 = k1;
+                        evaluated
+                    }
+                    Err(cause) => return self.stop(t, cause),
+                }
             }
             None => {
                 self.evaluations += 1;
-                cl.derivative(t, &self.y, hold, offset)
-                    .map(|(derivative, _)| (derivative, None))
+                match cl.derivative(t, &self.y, hold, offset) {
+                    Ok((k1, _)) => self.k1 = k1,
+                    Err(cause) => self.stop(t, cause),
+                }
+                return;
             }
         };
-        let here = match first {
-            Ok((k1, here)) => {
-                self.k1 = k1;
-                here
-            }
-            Err(cause) => return self.stop(t, cause),
-        };
-        let handed = here.filter(|_| wanted);
-        if handed.is_some_and(|e| (self.sink)(&logged(cl, t, &self.y, e, row)).is_break()) {
+        if wanted && (self.sink)(&logged(cl, t, &self.y, evaluated, row)).is_break() {
             self.stop(t, StopCause::Aborted);
         }
     }
