@@ -245,10 +245,10 @@ pub(super) fn checked_state<const N: usize>(
     (PlantState::from_slice(&y[..THRUST]), thrust)
 }
 
-/// Each lane's `ClosedLoop::actuate` with its limits (the scalar functions, lane by lane):
-/// the rotor inputs the plant receives, the extended input they amount to, and the input
-/// the observers integrate with (the applied one where the run's observers are told of
-/// the limits and it differs from the command, the command elsewhere).
+/// Each lane's `ClosedLoop::actuate` with its limits (`LaneLimits`: the scalar rules on the
+/// lanes): the rotor inputs the plant receives, the extended input they amount to, and the
+/// input the observers integrate with (the applied one where the run's observers are told
+/// of the limits and it differs from the command, the command elsewhere).
 #[inline(never)]
 fn limited<const N: usize>(
     limits: &LaneLimits<N>,
