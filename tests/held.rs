@@ -6,7 +6,12 @@
 
 mod common;
 
+use helictl::control::{
+    Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
+};
 use helictl::experiment::closed_loop;
+use helictl::linearization::{outputs, ExtendedInput};
+use helictl::reference::ReferenceSample;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind, Scenario};
 use helictl::sim::lanes::{held_batchable, simulate_held, Shared, TimeTable};
 use helictl::sim::run::Points;
@@ -35,14 +40,83 @@ fn cascade_pid(s: &Scenario) -> helictl::control::CascadePid {
     }
 }
 
-/// Every run of the batch against its scalar run, without and with the time table, and
-/// with the reference they share; returns the batch's statuses.
+/// A discrete-time attitude hold commanding the extended input [T_M2; τ]: at each sample
+/// τ = −0.5 Θ − 0.1 ω (N·m, per axis) and T_M2 = 0.5 v_z − 2 T_M1, held until the next.
+struct ExtendedHold {
+    scenario: Scenario,
+}
+
+impl Controller for ExtendedHold {
+    fn name(&self) -> &str {
+        "extended-hold"
+    }
+    fn timing(&self) -> Timing {
+        Timing::Discrete
+    }
+    fn states(&self) -> usize {
+        4
+    }
+    fn initial_state(
+        &self,
+        _: f64,
+        _: &Measurement,
+        _: &ReferenceSample,
+        _: &mut [f64],
+    ) -> Result<(), ControlError> {
+        Ok(())
+    }
+    fn update(
+        &self,
+        _: f64,
+        m: &Measurement,
+        _: &ReferenceSample,
+        _: &[f64],
+        _: f64,
+        next: &mut [f64],
+    ) -> Result<(), ControlError> {
+        next[0] = 0.5 * m.plant.velocity_m_s[2] - 2.0 * m.thrust.thrust_rate_n_s;
+        for k in 0..3 {
+            next[1 + k] = -0.5 * m.plant.attitude_rad[k] - 0.1 * m.plant.body_rate_rad_s[k];
+        }
+        Ok(())
+    }
+    fn held_command(&self, s: &[f64]) -> Option<Command> {
+        Some(Command::Extended(ExtendedInput {
+            thrust_accel_n_s2: s[0],
+            torque_n_m: nalgebra::Vector3::new(s[1], s[2], s[3]),
+        }))
+    }
+    fn evaluate(
+        &self,
+        _: f64,
+        m: &Measurement,
+        r: &ReferenceSample,
+        _: &[f64],
+        applied: Option<&ExtendedInput>,
+        _: &mut [f64],
+    ) -> Result<Evaluation, ControlError> {
+        let x = outputs(&self.scenario.plant, &m.plant, &m.thrust, r)?;
+        Ok(Evaluation {
+            command: applied.copied().unwrap_or_default(),
+            telemetry: Telemetry::of_outputs(x, &self.scenario.controller.gains.bounds),
+        })
+    }
+}
+
+/// [`compare_controllers`] with each draw's cascade PID.
 fn compare(scenarios: &[Scenario]) -> Vec<RunStatus> {
     let controllers: Vec<_> = scenarios.iter().map(cascade_pid).collect();
+    let controllers: Vec<&dyn Controller> = controllers.iter().map(|c| c as _).collect();
+    compare_controllers(scenarios, &controllers)
+}
+
+/// Every run of the batch against its scalar run, without and with the time table, and
+/// with the reference they share; returns the batch's statuses.
+fn compare_controllers(scenarios: &[Scenario], controllers: &[&dyn Controller]) -> Vec<RunStatus> {
     let loops: Vec<ClosedLoop> = scenarios
         .iter()
-        .zip(&controllers)
-        .map(|(s, c)| closed_loop(s, c))
+        .zip(controllers)
+        .map(|(s, c)| closed_loop(s, *c))
         .collect();
     let loops: [&ClosedLoop; LANES] = std::array::from_fn(|i| &loops[i]);
     let settings = scenarios[0].simulation;
@@ -167,6 +241,35 @@ fn a_run_that_stops_leaves_the_others_flying() {
     );
     for i in [0, 1, 3] {
         assert_eq!(statuses[i], RunStatus::Completed, "run {i}");
+    }
+}
+
+/// A discrete-time controller holding the extended input [T_M2; τ] (turned into rotor inputs
+/// at the plant's T_M, through the limits) flies its held stages on the lanes too; in a batch
+/// of both kinds, the lanes take the first run's kind and the others step on the scalar path.
+#[test]
+fn held_batches_fly_extended_inputs_and_mixed_kinds() {
+    let limits = "\n[actuators]\ntold = true\nthrust_n = [20.0, 95.0]\nthrust_rate_n_s = 20.0\n\
+                  flap_a_rad = [-0.01, 0.01]\n";
+    for extra in ["", limits] {
+        let s = draws(1.5, 250.0, extra);
+        let holds: Vec<_> = s
+            .iter()
+            .map(|s| ExtendedHold {
+                scenario: s.clone(),
+            })
+            .collect();
+        let pids: Vec<_> = s.iter().map(cascade_pid).collect();
+        let extended: Vec<&dyn Controller> = holds.iter().map(|c| c as _).collect();
+        let statuses = compare_controllers(&s, &extended);
+        assert!(
+            statuses.iter().all(|s| *s == RunStatus::Completed),
+            "{statuses:?}"
+        );
+        let mixed: Vec<&dyn Controller> = vec![&holds[0], &pids[1], &holds[2], &pids[3]];
+        compare_controllers(&s, &mixed);
+        let mixed: Vec<&dyn Controller> = vec![&pids[0], &holds[1], &pids[2], &holds[3]];
+        compare_controllers(&s, &mixed);
     }
 }
 

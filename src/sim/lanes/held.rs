@@ -1,10 +1,11 @@
 //! Discrete-time controllers ([`Timing::Discrete`], e.g. the cascade PID) in a batch. Each
 //! run is its own scalar run (`run::ScalarRun`: its controller's updates at the samples, its
 //! points with their telemetry, the delay, the slew, the sensors); the three held stages of
-//! every RK4 step — the plant flying the rotor inputs its controller holds, the controller's
+//! every RK4 step — the plant flying the command its controller holds, the controller's
 //! states constant — are computed on the lanes for all runs at once, bit for bit each run's
-//! `ClosedLoop::derivative`. A lane a check flags, or whose held command is not rotor inputs,
-//! takes its step on the scalar path, which names any cause.
+//! `ClosedLoop::derivative`. A step's lanes hold one kind of command (rotor inputs, or the
+//! extended input [T_M2; τ]: that of the first run); a lane holding the other kind, or one a
+//! check flags, takes its step on the scalar path, which names any cause.
 //!
 //! [`Timing::Discrete`]: crate::control::Timing::Discrete
 
@@ -12,9 +13,11 @@ use super::kernel::lane3;
 use super::kernel::{self, LaneState, LaneTimeSignals, LaneWind};
 use super::signals::{reference_of_lane, time_signals_into, zero_signals, Shared, TimeSources};
 use super::{has_wind, lane_of, set_lane};
-use crate::control::Measurement;
+use crate::control::{Command, Measurement};
 use crate::disturbance::{Segment, Wind};
+use crate::linearization::ExtendedInput;
 use crate::model::dynamics::{plant, servo_thrust_accel, thrust_derivative};
+use crate::model::rotor::inputs_for_torque;
 use crate::model::{Attitude, Prepared, RotorInputs};
 use crate::num::{LaneFlags, Lanes, Real};
 use crate::sim::closed_loop::{CONTROLLER, THRUST};
@@ -124,6 +127,8 @@ pub fn simulate_held<const N: usize>(
 struct HeldModel<'r, 'a, const N: usize> {
     loops: [&'a ClosedLoop<'a>; N],
     plant: Prepared<Lanes<N>>,
+    /// The rotor model an extended input is turned into rotor inputs through.
+    actuator: Prepared<Lanes<N>>,
     /// ω (rad/s) and ζ of each run's thrust servo.
     servo: (Lanes<N>, Lanes<N>),
     limits: Option<LaneLimits<N>>,
@@ -136,6 +141,7 @@ impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N> {
     fn new(loops: [&'a ClosedLoop<'a>; N], shared: Shared<'r>) -> Self {
         Self {
             plant: Prepared::gather(|i| &loops[i].plant),
+            actuator: Prepared::gather(|i| &loops[i].actuator_model),
             servo: (
                 Lanes::from_fn(|i| loops[i].thrust_servo.natural_rad_s),
                 Lanes::from_fn(|i| loops[i].thrust_servo.damping),
@@ -153,32 +159,52 @@ impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N> {
     }
 }
 
-/// d(state)/dt of every lane whose plant flies the rotor inputs `held` (T_T, a and b at once,
-/// T_M through the thrust servo), its controller's states constant: `ClosedLoop::derivative`
-/// with a discrete-time controller's held command (`point`, `actuate_rotor`, `plant_side`).
-/// Lanes flagged in `failed` failed a check of the scalar path.
+/// The commands a step's lanes hold: one kind for all.
+#[derive(Clone, Copy)]
+enum HeldLanes<const N: usize> {
+    /// [T_M, T_T, a, b].
+    Rotor(RotorInputs<Lanes<N>>),
+    /// [T_M2; τ].
+    Extended(ExtendedInput<Lanes<N>>),
+}
+
+/// d(state)/dt of every lane whose plant flies the command `held`, its controller's states
+/// constant: `ClosedLoop::derivative` with a discrete-time controller's held command
+/// (`point`; `actuate_rotor` — T_T, a and b at once, T_M through the thrust servo — or
+/// `actuate_extended`; `plant_side`). Lanes flagged in `failed` failed a check of the scalar
+/// path.
 #[inline(never)]
 fn held_derivative<const N: usize>(
     model: &HeldModel<N>,
     time: &LaneTimeSignals<N>,
     turbulence: Option<&Segment<Lanes<N>>>,
     y: &LaneState<N>,
-    held: &RotorInputs<Lanes<N>>,
+    held: &HeldLanes<N>,
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
 ) {
     let (truth, thrust) = kernel::checked_state(y, failed);
-    // ClosedLoop::actuate_rotor: T_M is the state, T_T, a, b the held ones; then the limits.
-    let demanded = RotorInputs {
-        main_thrust_n: thrust.thrust_n,
-        ..*held
+    let (rotor, accel) = match held {
+        HeldLanes::Rotor(held) => {
+            // T_M is the state, T_T, a, b the held ones.
+            let demanded = RotorInputs {
+                main_thrust_n: thrust.thrust_n,
+                ..*held
+            };
+            let (w, damping) = model.servo;
+            let accel = servo_thrust_accel(w, damping, held.main_thrust_n, &thrust);
+            (demanded, accel)
+        }
+        HeldLanes::Extended(e) => {
+            let torque = &e.torque_n_m;
+            let rotor = inputs_for_torque(&model.actuator, thrust.thrust_n, torque, failed);
+            (rotor, e.thrust_accel_n_s2)
+        }
     };
-    let (w, damping) = model.servo;
-    let accel = servo_thrust_accel(w, damping, held.main_thrust_n, &thrust);
     let (rotor, accel) = match &model.limits {
-        None => (demanded, accel),
+        None => (rotor, accel),
         Some(l) => (
-            l.limit_rotor(&demanded),
+            l.limit_rotor(&rotor),
             l.limit_thrust_accel(thrust.thrust_rate_n_s, accel),
         ),
     };
@@ -216,6 +242,14 @@ struct Held<'m, 'r, 'a, 's, 'k, const N: usize> {
     work: [LaneState<N>; 4],
 }
 
+/// Lane `i` of `lanes` set to `r`.
+fn put_rotor<const N: usize>(lanes: &mut RotorInputs<Lanes<N>>, i: usize, r: &RotorInputs) {
+    lanes.main_thrust_n.0[i] = r.main_thrust_n;
+    lanes.tail_thrust_n.0[i] = r.tail_thrust_n;
+    lanes.flap_a_rad.0[i] = r.flap_a_rad;
+    lanes.flap_b_rad.0[i] = r.flap_b_rad;
+}
+
 /// A run of a batch on the scalar path.
 type Run<'a, 's, 'k> = ScalarRun<'a, 's, 'k, Const<CLOSED_LOOP_STATES>>;
 
@@ -245,22 +279,35 @@ impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
         let (t, t_next) = (self.grid.t_s(k), self.grid.t_s(k + 1));
         let zero = [Lanes::splat(0.0); CLOSED_LOOP_STATES];
         let (mut y, mut k1) = (zero, zero);
-        let mut held = RotorInputs::<Lanes<N>>::default();
+        let mut held = None;
         let mut on_lanes = [false; N];
         for (i, run) in self.flying_runs() {
-            let Some((y_i, k1_i, r)) = run.held_rotor() else {
+            let Some((y_i, k1_i, command)) = run.held() else {
                 continue;
             };
-            on_lanes[i] = true;
-            set_lane(&mut y, i, y_i);
-            set_lane(&mut k1, i, k1_i);
-            held.main_thrust_n.0[i] = r.main_thrust_n;
-            held.tail_thrust_n.0[i] = r.tail_thrust_n;
-            held.flap_a_rad.0[i] = r.flap_a_rad;
-            held.flap_b_rad.0[i] = r.flap_b_rad;
+            let lanes = held.get_or_insert(match command {
+                Command::Rotor(_) => HeldLanes::Rotor(RotorInputs::default()),
+                Command::Extended(_) => HeldLanes::Extended(ExtendedInput::default()),
+            });
+            on_lanes[i] = match (lanes, command) {
+                (HeldLanes::Rotor(lanes), Command::Rotor(r)) => {
+                    put_rotor(lanes, i, r);
+                    true
+                }
+                (HeldLanes::Extended(lanes), Command::Extended(e)) => {
+                    lanes.thrust_accel_n_s2.0[i] = e.thrust_accel_n_s2;
+                    (0..3).for_each(|k| lanes.torque_n_m[k].0[i] = e.torque_n_m[k]);
+                    true
+                }
+                _ => false,
+            };
+            if on_lanes[i] {
+                set_lane(&mut y, i, y_i);
+                set_lane(&mut k1, i, k1_i);
+            }
         }
         let mut failed = LaneFlags::<N>::default();
-        if on_lanes.iter().any(|l| *l) {
+        if let Some(held) = held {
             let (model, turbulence) = (self.model, self.turbulence.as_ref());
             let (mid, end) = (&mut self.mid, &mut self.end);
             let row = 2 * k as usize;

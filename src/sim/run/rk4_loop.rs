@@ -7,7 +7,6 @@ use super::{logged, Points, RunResult, SimulationSettings, Sink};
 use crate::control::Command;
 use crate::linearization::ExtendedInput;
 use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
-use crate::model::RotorInputs;
 use crate::sim::closed_loop::{Evaluated, LoopState};
 use crate::sim::digital::SensorNoise;
 use crate::sim::rk4::rk4_step_between;
@@ -155,13 +154,10 @@ where
         self.result.rhs_evaluations = self.evaluations;
     }
 
-    /// The state at the point, the step's first stage from it and the rotor inputs held
-    /// (when the held command is one): what the step's three held stages start from.
-    pub(crate) fn held_rotor(&self) -> Option<(&LoopState<D>, &LoopState<D>, &RotorInputs)> {
-        match &self.hold {
-            Some(Command::Rotor(r)) => Some((&self.y, &self.k1, r)),
-            _ => None,
-        }
+    /// The state at the point, the step's first stage from it and the command held: what
+    /// the step's three held stages start from.
+    pub(crate) fn held(&self) -> Option<(&LoopState<D>, &LoopState<D>, &Command)> {
+        self.hold.as_ref().map(|h| (&self.y, &self.k1, h))
     }
 
     /// [`Lockstep::step`] whose stages were computed elsewhere, bit for bit its own: the
