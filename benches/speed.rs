@@ -372,13 +372,28 @@ fn turbulence(c: &mut Criterion) {
     g.finish();
 }
 
+/// Eight runs of the Monte Carlo `spec` on `base`, `controller` alone, on one thread.
+fn eight_runs(
+    base: &Scenario,
+    spec: &helictl::montecarlo::MonteCarloSpec,
+    controller: &str,
+) -> Vec<helictl::montecarlo::RunRow> {
+    use helictl::montecarlo::{run, Controllers, StudyConfig};
+    let cfg = StudyConfig {
+        threads: 1,
+        controllers: Controllers::Named(vec![controller.into()]),
+        ..StudyConfig::new(base, spec, 8, 1)
+    };
+    run(&cfg, &|| {}).unwrap()
+}
+
 /// The realistic Monte Carlo of #16 and #19 against the paper's, the same draws: the paper
 /// Monte Carlo plus a 5 m/s mean wind with Dryden turbulence from it, drag, sensor noise and
 /// actuator magnitude limits. The baseline controller flies both (at these noise levels the
 /// BLF stops on e4 within 30 ms, which would flatter the realistic rate). The ratio of the
 /// two times is the realistic rate as a fraction of the paper's.
 fn montecarlo_realistic(c: &mut Criterion) {
-    use helictl::montecarlo::{Controllers, MonteCarloSpec};
+    use helictl::montecarlo::MonteCarloSpec;
     let paper = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
     let realistic = format!("{paper}{REALISTIC}");
     let mut g = c.benchmark_group("montecarlo 60 s, RK4 1 kHz, backstepping, 8 runs, 1 thread");
@@ -386,19 +401,8 @@ fn montecarlo_realistic(c: &mut Criterion) {
     for (name, text) in [("paper", paper.clone()), ("realistic", realistic)] {
         let base = Scenario::from_toml(&text).unwrap();
         let spec = MonteCarloSpec::from_toml(&text).unwrap();
-        let chosen = Controllers::Named(vec!["backstepping".into()]);
         g.bench_function(name, |b| {
-            b.iter(|| {
-                helictl::montecarlo::run(
-                    &helictl::montecarlo::StudyConfig {
-                        threads: 1,
-                        controllers: chosen.clone(),
-                        ..helictl::montecarlo::StudyConfig::new(&base, &spec, 8, 1)
-                    },
-                    &|| {},
-                )
-                .unwrap()
-            })
+            b.iter(|| eight_runs(&base, &spec, "backstepping"))
         });
     }
     g.finish();
@@ -408,7 +412,7 @@ fn montecarlo_realistic(c: &mut Criterion) {
 /// on the scalar path, its held RK4 stages on the lanes) beside the baseline's on the same
 /// draws of the paper Monte Carlo.
 fn montecarlo_discrete(c: &mut Criterion) {
-    use helictl::montecarlo::{Controllers, MonteCarloSpec};
+    use helictl::montecarlo::MonteCarloSpec;
     let paper = std::fs::read_to_string("scenarios/montecarlo-paper.toml").unwrap();
     let text = format!(
         "{paper}\n[[controllers]]\nname = \"backstepping\"\nkind = \"backstepping\"\n\n\
@@ -419,20 +423,7 @@ fn montecarlo_discrete(c: &mut Criterion) {
     let mut g = c.benchmark_group("montecarlo 60 s, RK4 1 kHz, 8 runs, 1 thread, by controller");
     g.sample_size(10);
     for name in ["backstepping", "cascade-pid"] {
-        let chosen = Controllers::Named(vec![name.into()]);
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                helictl::montecarlo::run(
-                    &helictl::montecarlo::StudyConfig {
-                        threads: 1,
-                        controllers: chosen.clone(),
-                        ..helictl::montecarlo::StudyConfig::new(&base, &spec, 8, 1)
-                    },
-                    &|| {},
-                )
-                .unwrap()
-            })
-        });
+        g.bench_function(name, |b| b.iter(|| eight_runs(&base, &spec, name)));
     }
     g.finish();
 }

@@ -5,11 +5,9 @@
 
 mod common;
 
-use helictl::control::{
-    Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
-};
+use helictl::control::{Command, ControlError, Controller, Evaluation, Measurement, Timing};
 use helictl::experiment::{closed_loop, run_controller};
-use helictl::linearization::{outputs, ExtendedInput};
+use helictl::linearization::ExtendedInput;
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::model::{RotorInputs, ThrustServo};
 use helictl::reference::{Reference, ReferenceSample};
@@ -79,11 +77,7 @@ impl Controller for Counting {
         applied: Option<&ExtendedInput>,
         _: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
-        let x = outputs(&self.scenario.plant, &m.plant, &m.thrust, r)?;
-        Ok(Evaluation {
-            command: applied.copied().unwrap_or_default(),
-            telemetry: Telemetry::of_outputs(x, &self.scenario.controller.gains.bounds),
-        })
+        common::outputs_evaluation(&self.scenario, m, r, applied)
     }
 }
 

@@ -6,11 +6,9 @@
 
 mod common;
 
-use helictl::control::{
-    Command, ControlError, Controller, Evaluation, Measurement, Telemetry, Timing,
-};
+use helictl::control::{Command, ControlError, Controller, Evaluation, Measurement, Timing};
 use helictl::experiment::closed_loop;
-use helictl::linearization::{outputs, ExtendedInput};
+use helictl::linearization::ExtendedInput;
 use helictl::reference::ReferenceSample;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind, Scenario};
 use helictl::sim::lanes::{held_batchable, simulate_held, Shared, TimeTable};
@@ -95,11 +93,7 @@ impl Controller for ExtendedHold {
         applied: Option<&ExtendedInput>,
         _: &mut [f64],
     ) -> Result<Evaluation, ControlError> {
-        let x = outputs(&self.scenario.plant, &m.plant, &m.thrust, r)?;
-        Ok(Evaluation {
-            command: applied.copied().unwrap_or_default(),
-            telemetry: Telemetry::of_outputs(x, &self.scenario.controller.gains.bounds),
-        })
+        common::outputs_evaluation(&self.scenario, m, r, applied)
     }
 }
 

@@ -173,3 +173,18 @@ pub fn monte_carlo_draws(horizon_s: f64, rate_hz: f64, extra: &str, seed: u64) -
         .map(|i| spec.sample(&base, seed, i).unwrap().0)
         .collect()
 }
+
+/// What a test's discrete-time controller reports at a point: the command applied and the
+/// telemetry of Eq. (5)'s outputs against `scenario`'s bounds.
+pub fn outputs_evaluation(
+    scenario: &Scenario,
+    m: &Measurement,
+    r: &helictl::reference::ReferenceSample,
+    applied: Option<&helictl::linearization::ExtendedInput>,
+) -> Result<helictl::control::Evaluation, helictl::control::ControlError> {
+    let x = helictl::linearization::outputs(&scenario.plant, &m.plant, &m.thrust, r)?;
+    Ok(helictl::control::Evaluation {
+        command: applied.copied().unwrap_or_default(),
+        telemetry: helictl::control::Telemetry::of_outputs(x, &scenario.controller.gains.bounds),
+    })
+}
