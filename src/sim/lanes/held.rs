@@ -253,30 +253,25 @@ fn put_rotor<const N: usize>(lanes: &mut RotorInputs<Lanes<N>>, i: usize, r: &Ro
 /// A run of a batch on the scalar path.
 type Run<'a, 's, 'k> = ScalarRun<'a, 's, 'k, Const<CLOSED_LOOP_STATES>>;
 
+/// The runs of `runs` still flying, with their lanes.
+fn flying<'r, 'a: 'r, 's: 'r, 'k: 'r, const N: usize>(
+    runs: &'r mut [Option<Run<'a, 's, 'k>>; N],
+) -> impl Iterator<Item = (usize, &'r mut Run<'a, 's, 'k>)> {
+    let runs = runs.iter_mut().enumerate();
+    runs.filter_map(|(i, r)| r.as_mut().filter(|r| r.flying()).map(|r| (i, r)))
+}
+
 impl<'a, 's, 'k, const N: usize> Held<'_, '_, 'a, 's, 'k, N> {
     /// The runs still flying, with their lanes.
     fn flying_runs(&mut self) -> impl Iterator<Item = (usize, &mut Run<'a, 's, 'k>)> {
-        let runs = self.runs.iter_mut().enumerate();
-        runs.filter_map(|(i, r)| r.as_mut().filter(|r| r.flying()).map(|r| (i, r)))
-    }
-}
-
-impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
-    fn flying(&self) -> bool {
-        self.runs.iter().flatten().any(|r| r.flying())
+        flying(&mut self.runs)
     }
 
-    fn sample(&mut self, k: u64) {
-        self.flying_runs().for_each(|(_, r)| r.sample(k));
-    }
-
-    fn point(&mut self, k: u64, sampled: bool, row: bool) {
-        self.flying_runs()
-            .for_each(|(_, r)| r.point(k, sampled, row));
-    }
-
-    fn step(&mut self, k: u64) {
-        let (t, t_next) = (self.grid.t_s(k), self.grid.t_s(k + 1));
+    /// What the step's held stages start from on the lanes: the state, the first stage and
+    /// the commands held (of the first flying run's kind: `None` when no run flies), and
+    /// the lanes whose runs take them.
+    #[allow(clippy::type_complexity)]
+    fn gather(&mut self) -> (LaneState<N>, LaneState<N>, Option<HeldLanes<N>>, [bool; N]) {
         let zero = [Lanes::splat(0.0); CLOSED_LOOP_STATES];
         let (mut y, mut k1) = (zero, zero);
         let mut held = None;
@@ -306,6 +301,27 @@ impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
                 set_lane(&mut k1, i, k1_i);
             }
         }
+        (y, k1, held, on_lanes)
+    }
+}
+
+impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
+    fn flying(&self) -> bool {
+        self.runs.iter().flatten().any(|r| r.flying())
+    }
+
+    fn sample(&mut self, k: u64) {
+        self.flying_runs().for_each(|(_, r)| r.sample(k));
+    }
+
+    fn point(&mut self, k: u64, sampled: bool, row: bool) {
+        self.flying_runs()
+            .for_each(|(_, r)| r.point(k, sampled, row));
+    }
+
+    fn step(&mut self, k: u64) {
+        let (t, t_next) = (self.grid.t_s(k), self.grid.t_s(k + 1));
+        let (mut y, k1, held, on_lanes) = self.gather();
         let mut failed = LaneFlags::<N>::default();
         if let Some(held) = held {
             let (model, turbulence) = (self.model, self.turbulence.as_ref());
@@ -327,12 +343,12 @@ impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
             let Ok(()) = rk4_in_place(t, t_next, &mut y, &k1, &mut self.work, stage);
         }
         let mut drew = false;
-        let (loops, end) = (self.model.loops, self.end);
-        for (i, run) in self.flying_runs() {
+        let (loops, end) = (&self.model.loops, &self.end);
+        for (i, run) in flying(&mut self.runs) {
             if on_lanes[i] && !failed.failed(i) {
                 // The next point's time signals are the last stage's.
                 let disturbance = (lane3(&end.d1_m_s2, i), lane3(&end.d2_n_m, i));
-                loops[i].remember_time(t_next, reference_of_lane(&end, i), disturbance);
+                loops[i].remember_time(t_next, reference_of_lane(end, i), disturbance);
                 drew |= run.stepped(lane_of(&y, i), t_next);
             } else {
                 run.step(k);
