@@ -291,3 +291,34 @@ fn held_batches_take_what_the_lanes_hold_once() {
     assert!(!held_batchable(&[refs[0], &with_limits], &s[0].simulation));
     assert!(held_batchable(&[&with_limits], &limited[0].simulation));
 }
+
+/// A short batch (three runs: more than half the lanes) flies with its lanes padded, held or
+/// continuous, and each run gets the metrics it has alone; fewer or more runs are refused.
+#[test]
+fn short_batches_fly_padded_with_each_runs_own_metrics() {
+    let s = draws(2.0, 100.0, "");
+    let pids: Vec<_> = s.iter().map(cascade_pid).collect();
+    let blfs: Vec<_> = s
+        .iter()
+        .map(helictl::experiment::proposed_controller)
+        .collect();
+    let kinds: [Vec<&dyn Controller>; 2] = [
+        pids.iter().map(|c| c as &dyn Controller).collect(),
+        blfs.iter().map(|c| c as &dyn Controller).collect(),
+    ];
+    for controllers in kinds {
+        let runs: Vec<_> = s.iter().zip(controllers.iter().copied()).collect();
+        let padded = helictl::experiment::run_metrics_padded(&runs[..3], None).unwrap();
+        assert_eq!(padded.len(), 3);
+        for (i, m) in padded.iter().enumerate() {
+            let alone = match controllers[i].as_backstepping() {
+                Some(b) => helictl::experiment::run_metrics(&s[i], b),
+                None => helictl::experiment::run_metrics_of(&s[i], controllers[i]),
+            };
+            assert_eq!(format!("{m:?}"), format!("{alone:?}"), "run {i}");
+        }
+        assert!(helictl::experiment::run_metrics_padded(&runs[..2], None).is_none());
+        let five = [&runs[..], &runs[..1]].concat();
+        assert!(helictl::experiment::run_metrics_padded(&five, None).is_none());
+    }
+}

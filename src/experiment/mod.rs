@@ -274,6 +274,24 @@ pub fn run_metrics_lanes(
     finished(&results, accs)
 }
 
+/// [`run_metrics_lanes`] of a batch of `runs`: as many as a batch has lanes, or fewer but
+/// more than half as many, the lanes left over flying copies of the last run (their metrics
+/// dropped; a batch of four costs about two runs on one lane). `None` (nothing run) for
+/// fewer or more runs, or where [`run_metrics_lanes`] refuses them.
+pub fn run_metrics_padded(
+    runs: &[(&Scenario, &dyn Controller)],
+    table: Option<&lanes::TimeTable>,
+) -> Option<Vec<RunMetrics>> {
+    if runs.len() * 2 <= lanes::LANES || runs.len() > lanes::LANES {
+        return None;
+    }
+    let lane = |i: usize| runs[i.min(runs.len() - 1)];
+    let scenarios = std::array::from_fn(|i| lane(i).0);
+    let controllers = std::array::from_fn(|i| lane(i).1);
+    let metrics = run_metrics_lanes(scenarios, controllers, table)?;
+    Some(metrics.into_iter().take(runs.len()).collect())
+}
+
 /// What the runs of a batch share: the reference, when they follow one, and `table`.
 fn shared_of<'a>(
     scenarios: &[&'a Scenario; lanes::LANES],

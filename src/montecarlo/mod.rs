@@ -34,7 +34,7 @@ pub use summary::{
 pub use worst::{worst_directory, WorstRuns};
 
 use crate::control::Controller;
-use crate::experiment::{run_metrics, run_metrics_lanes, run_metrics_of};
+use crate::experiment::{run_metrics, run_metrics_of, run_metrics_padded};
 use crate::output::metrics::{RunMetrics, Status};
 use crate::scenario::{check_feasibility, BuiltController, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
@@ -167,8 +167,9 @@ fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, flown: &[us
 
 /// The rows of the runs `runs` (in order; each run's rows in the scenario's controller
 /// order). `flown`: indices into the scenario's controllers ([`Controllers::select`]).
-/// Groups of `LANES` feasible runs fly together in SIMD lanes when they can
-/// ([`run_metrics_lanes`]); the rest one by one. Either way the rows are the same.
+/// Groups of `LANES` feasible runs fly together in SIMD lanes when they can, and groups of
+/// more than half as many with the lanes left over padded ([`run_metrics_padded`]); the rest
+/// one by one. Either way the rows are the same.
 pub(crate) fn rows_for_batch(
     base: &Scenario,
     spec: &MonteCarloSpec,
@@ -197,11 +198,11 @@ pub(crate) fn rows_for_batch(
         .map(|(k, &c)| {
             let mut out = Vec::with_capacity(feasible.len());
             for chunk in feasible.chunks(LANES) {
-                let together = <[_; LANES]>::try_from(chunk).ok().and_then(|runs| {
-                    let cs = runs.map(|(_, built)| built[k].controller() as &dyn Controller);
-                    run_metrics_lanes(runs.map(|(s, _)| s), cs, table)
-                });
-                match together {
+                let runs: Vec<(&Scenario, &dyn Controller)> = chunk
+                    .iter()
+                    .map(|(s, built)| (*s, built[k].controller() as &dyn Controller))
+                    .collect();
+                match run_metrics_padded(&runs, table) {
                     Some(m) => out.extend(m),
                     None => out.extend(chunk.iter().map(|(s, built)| metrics_of(s, &built[k]))),
                 }
