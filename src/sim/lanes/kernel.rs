@@ -166,14 +166,22 @@ pub fn derivative<const N: usize>(
     telemetry: &mut impl TelemetryOut<N>,
     imperfect: Imperfect<N>,
 ) -> ExtendedInput<Lanes<N>> {
-    let (truth, thrust) = checked_state(y, failed);
-    let measurement = Measurement {
-        plant: match imperfect.sensor_offset {
-            Some(offset) => truth.offset_by(offset),
-            None => truth,
-        },
-        thrust,
+    let (plant_state, thrust) = checked_state(y, failed);
+    // With ideal sensors the measurement is the true state itself (no copy of it).
+    let (measurement, offset_truth) = match imperfect.sensor_offset {
+        Some(offset) => {
+            let plant = plant_state.offset_by(offset);
+            (Measurement { plant, thrust }, Some(plant_state))
+        }
+        None => (
+            Measurement {
+                plant: plant_state,
+                thrust,
+            },
+            None,
+        ),
     };
+    let truth = offset_truth.as_ref().unwrap_or(&measurement.plant);
     let state = &y[CONTROLLER..CONTROLLER + CONTROLLER_STATES];
 
     // The controller's stage, then ClosedLoop::actuate and the plant, Eq. (1)–(4).
@@ -202,10 +210,10 @@ pub fn derivative<const N: usize>(
         Some((loops, wind)) => {
             let rotation = true_attitude.rotation();
             let turbulence = imperfect.turbulence;
-            with_wind(loops, wind, turbulence, time, &truth, &rotation)
+            with_wind(loops, wind, turbulence, time, truth, &rotation)
         }
     };
-    let plant_rate = plant(&model.plant, &truth, &true_attitude, &rotor, &d1, &d2);
+    let plant_rate = plant(&model.plant, truth, &true_attitude, &rotor, &d1, &d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;
