@@ -322,3 +322,46 @@ fn short_batches_fly_padded_with_each_runs_own_metrics() {
         assert!(helictl::experiment::run_metrics_padded(&five, None).is_none());
     }
 }
+
+/// `batches_of` splits mixed runs into batches of one class and one set of simulation
+/// settings, at most four a batch, in the order the runs come; a run of no class (Dop853)
+/// flies alone.
+#[test]
+fn batches_of_splits_mixed_runs_into_homogeneous_batches() {
+    use helictl::experiment::{baseline_controller, batches_of, proposed_controller};
+    let s = draws(1.0, 100.0, "");
+    let mut dop = s[0].clone();
+    dop.simulation.integrator = helictl::sim::Integrator::Dop853 {
+        rtol: 1e-6,
+        atol: 1e-6,
+        max_steps: 100_000,
+    };
+    let (blf, base, pid) = (
+        proposed_controller(&s[0]),
+        baseline_controller(&s[0]),
+        cascade_pid(&s[0]),
+    );
+    let (blf, base, pid) = (
+        &blf as &dyn Controller,
+        &base as &dyn Controller,
+        &pid as &dyn Controller,
+    );
+    // The baseline's barrier (quadratic) is another configuration than the BLF's.
+    let runs: Vec<(&Scenario, &dyn Controller)> = vec![
+        (&s[0], blf),
+        (&s[1], pid),
+        (&s[2], base),
+        (&s[3], blf),
+        (&dop, blf),
+        (&s[0], pid),
+        (&s[1], blf),
+        (&s[2], blf),
+        (&s[3], blf),
+        (&s[1], base),
+    ];
+    let batches = batches_of(&runs);
+    assert_eq!(
+        batches,
+        vec![vec![0, 3, 6, 7], vec![1, 5], vec![2, 9], vec![4], vec![8]]
+    );
+}

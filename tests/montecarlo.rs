@@ -320,3 +320,50 @@ fn shards_partition_the_runs_without_overflow() {
         let _ = next;
     }
 }
+
+/// A study that draws configuration branches (the baseline's barrier kind, the force model)
+/// flies its runs in batches of one class (`experiment::batches_of`), four batches' worth at
+/// a time on one thread; its rows are those of consecutive batches of four (two threads: one
+/// batch at a time) and of every run flown alone (a shard of one run each), byte for byte.
+#[test]
+fn runs_drawn_into_mixed_configurations_get_the_rows_they_have_alone() {
+    let text = std::fs::read_to_string("scenarios/montecarlo-paper.toml")
+        .unwrap()
+        .replace(
+            "controller_rate_hz = 1000.0",
+            "controller_rate_hz = 1000.0\nhorizon_s = 1.0",
+        )
+        + r#"
+[[montecarlo.vary]]
+key = "controller.baseline"
+distribution = "choice"
+values = ["quadratic", "unit"]
+
+[[montecarlo.vary]]
+key = "plant.force_model"
+distribution = "choice"
+values = ["simplified", "flapping"]
+"#;
+    let (base, spec) = (
+        Scenario::from_toml(&text).unwrap(),
+        MonteCarloSpec::from_toml(&text).unwrap(),
+    );
+    let runs = 70;
+    let study = |threads: usize, shard: Shard| {
+        let cfg = montecarlo::StudyConfig {
+            threads,
+            shard,
+            ..montecarlo::StudyConfig::new(&base, &spec, runs, 8)
+        };
+        montecarlo::run(&cfg, &|| {}).unwrap()
+    };
+    let grouped = montecarlo::to_csv(&study(1, Shard::WHOLE)).unwrap();
+    assert_eq!(
+        grouped,
+        montecarlo::to_csv(&study(2, Shard::WHOLE)).unwrap()
+    );
+    let alone: Vec<_> = (1..=runs)
+        .flat_map(|index| study(1, Shard { index, count: runs }))
+        .collect();
+    assert_eq!(grouped, montecarlo::to_csv(&alone).unwrap());
+}

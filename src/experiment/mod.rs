@@ -5,7 +5,8 @@ use crate::control::{Backstepping, Controller, Timing};
 use crate::output::metrics::{LaneAccumulator, MetricsAccumulator, RunMetrics};
 use crate::output::timeseries::TimeseriesWriter;
 use crate::scenario::Scenario;
-use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, Flow, RunResult};
+use crate::sim::lanes::BatchClass;
+use crate::sim::{lanes, simulate, simulate_with, ClosedLoop, Flow, RunResult, SimulationSettings};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -225,6 +226,32 @@ pub fn run_metrics_of(scenario: &Scenario, controller: &dyn Controller) -> RunMe
         &scenario.metrics,
     );
     metrics_into(scenario, controller, acc)
+}
+
+/// `runs` split into batches that fly together: runs of one [`BatchClass`] and the same
+/// simulation settings, at most [`lanes::LANES`] a batch, each batch in the order its runs
+/// come and the batches in the order of their first runs; a run of no batch class is a
+/// batch of its own. Indices into `runs`, each in exactly one batch.
+pub fn batches_of(runs: &[(&Scenario, &dyn Controller)]) -> Vec<Vec<usize>> {
+    let mut batches: Vec<((BatchClass, SimulationSettings), Vec<usize>)> = Vec::new();
+    for (i, (scenario, controller)) in runs.iter().enumerate() {
+        let settings = scenario.simulation;
+        let cl = closed_loop(scenario, *controller);
+        let key = (
+            BatchClass::of(&cl, controller.real_law(), &settings),
+            settings,
+        );
+        let open = key.0.batches().then(|| {
+            batches
+                .iter_mut()
+                .find(|(k, batch)| *k == key && batch.len() < lanes::LANES)
+        });
+        match open.flatten() {
+            Some((_, batch)) => batch.push(i),
+            None => batches.push((key, vec![i])),
+        }
+    }
+    batches.into_iter().map(|(_, batch)| batch).collect()
 }
 
 /// [`run_metrics`] of `LANES` runs advanced together in SIMD lanes

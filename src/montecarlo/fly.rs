@@ -1,5 +1,5 @@
 //! A Monte Carlo study flown into an output directory: rows stream to `runs.csv` in run
-//! order as batches finish (a bounded reorder window), the summary keeps only what its
+//! order as units of runs finish (a bounded reorder window), the summary keeps only what its
 //! statistics need, and an interrupt leaves the complete rows as a partial study that
 //! `--resume` finishes into the bytes one uninterrupted job writes.
 
@@ -7,19 +7,19 @@ use super::rows::{for_each_row, RowWriter};
 use super::study::{read_study, Study, SummaryFile};
 use super::summary::SummaryBuilder;
 use super::worst::WorstRuns;
-use super::{rows_for_batch, Controllers, MonteCarloSpec, RunRow, Shard, Summary};
+use super::{rows_for_unit, Controllers, MonteCarloSpec, RunRow, Shard, Summary};
 use crate::files::{create_new, open_bounded, write_new, MAX_TABLE_BYTES};
 use crate::output::transaction::OutputDir;
 use crate::scenario::Scenario;
-use crate::sim::lanes::{TimeTable, LANES};
+use crate::sim::lanes::TimeTable;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
 
-/// Batches a worker may run ahead of the first one not yet written.
-const WINDOW_BATCHES: u64 = 64;
+/// Units of runs (`unit_runs`) a worker may run ahead of the first one not yet written.
+const WINDOW_UNITS: u64 = 64;
 
 /// One study: the scenario, what varies, how many runs, and this job's share.
 #[derive(Debug, Clone)]
@@ -178,8 +178,8 @@ fn previous_rows(
     Ok(())
 }
 
-/// Shared between the workers and the writer: the next batch to take, and how many are
-/// written (a worker waits while it is more than [`WINDOW_BATCHES`] ahead).
+/// Shared between the workers and the writer: the next unit to take, and how many are
+/// written (a worker waits while it is more than [`WINDOW_UNITS`] ahead).
 struct Window {
     next: AtomicU64,
     written: Mutex<u64>,
@@ -219,8 +219,9 @@ pub fn fly_into(
     }
     let start = range.start + done_runs;
     let todo = range.end - start;
-    let batches = todo.div_ceil(LANES as u64);
-    let table = (batches > 1)
+    let unit = super::unit_runs(todo, cfg.threads);
+    let units = todo.div_ceil(unit);
+    let table = (units > 1)
         .then(|| {
             let bank = crate::disturbance::SinusoidBank::new(&cfg.base.disturbance.sinusoids);
             TimeTable::new(
@@ -240,11 +241,11 @@ pub fn fly_into(
         t => t,
     }
     .min(crate::scenario::limits::MAX_THREADS)
-    .min(batches.max(1) as usize);
+    .min(units.max(1) as usize);
     let failed = AtomicBool::new(false);
     let halt = || stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed);
     let mut write_error: Option<anyhow::Error> = None;
-    let mut written_batches = 0u64;
+    let mut written_units = 0u64;
     std::thread::scope(|scope| {
         let (send, receive) = mpsc::channel::<(u64, Vec<RunRow>)>();
         for _ in 0..threads {
@@ -255,12 +256,12 @@ pub fn fly_into(
                     break;
                 }
                 let b = window.next.fetch_add(1, Ordering::Relaxed);
-                if b >= batches {
+                if b >= units {
                     break;
                 }
                 {
                     let mut written = window.written.lock().unwrap_or_else(|p| p.into_inner());
-                    while b >= *written + WINDOW_BATCHES && !halt() {
+                    while b >= *written + WINDOW_UNITS && !halt() {
                         written = window
                             .moved
                             .wait_timeout(written, std::time::Duration::from_millis(50))
@@ -271,10 +272,10 @@ pub fn fly_into(
                 if halt() {
                     break;
                 }
-                let lo = start + b * LANES as u64;
-                let hi = (lo + LANES as u64).min(range.end);
+                let lo = start + b * unit;
+                let hi = (lo + unit).min(range.end);
                 let runs: Vec<u64> = (lo..hi).collect();
-                let rows = rows_for_batch(cfg.base, cfg.spec, cfg.seed, &runs, flown, table);
+                let rows = rows_for_unit(cfg.base, cfg.spec, cfg.seed, &runs, flown, table);
                 if send.send((b, rows)).is_err() {
                     break;
                 }
@@ -284,7 +285,7 @@ pub fn fly_into(
         let mut pending: BTreeMap<u64, Vec<RunRow>> = BTreeMap::new();
         for (b, rows) in receive {
             pending.insert(b, rows);
-            while let Some(rows) = pending.remove(&written_batches) {
+            while let Some(rows) = pending.remove(&written_units) {
                 if write_error.is_none() {
                     for row in &rows {
                         if let Err(e) = take(row, &mut writer, &mut summary, &mut worst) {
@@ -294,10 +295,10 @@ pub fn fly_into(
                         }
                     }
                 }
-                let lo = start + written_batches * LANES as u64;
-                progress((lo + LANES as u64).min(range.end) - lo);
-                written_batches += 1;
-                *window.written.lock().unwrap_or_else(|p| p.into_inner()) = written_batches;
+                let lo = start + written_units * unit;
+                progress((lo + unit).min(range.end) - lo);
+                written_units += 1;
+                *window.written.lock().unwrap_or_else(|p| p.into_inner()) = written_units;
                 window.moved.notify_all();
             }
         }
@@ -305,7 +306,7 @@ pub fn fly_into(
     if let Some(e) = write_error {
         return Err(e);
     }
-    let completed_runs = (done_runs + written_batches * LANES as u64).min(range.end - range.start);
+    let completed_runs = (done_runs + written_units * unit).min(range.end - range.start);
     let complete = completed_runs == range.end - range.start;
     let (rows, digest) = writer.finish_file(&csv_path)?;
     let study = Study {

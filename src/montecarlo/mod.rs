@@ -34,7 +34,7 @@ pub use summary::{
 pub use worst::{worst_directory, WorstRuns};
 
 use crate::control::Controller;
-use crate::experiment::{run_metrics, run_metrics_of, run_metrics_padded};
+use crate::experiment::{batches_of, run_metrics, run_metrics_of, run_metrics_padded};
 use crate::output::metrics::{RunMetrics, Status};
 use crate::scenario::{check_feasibility, BuiltController, Scenario, ScenarioError};
 use crate::sim::lanes::{TimeTable, LANES};
@@ -167,10 +167,11 @@ fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, flown: &[us
 
 /// The rows of the runs `runs` (in order; each run's rows in the scenario's controller
 /// order). `flown`: indices into the scenario's controllers ([`Controllers::select`]).
-/// Groups of `LANES` feasible runs fly together in SIMD lanes when they can, and groups of
-/// more than half as many with the lanes left over padded ([`run_metrics_padded`]); the rest
-/// one by one. Either way the rows are the same.
-pub(crate) fn rows_for_batch(
+/// The feasible runs fly in batches of one class ([`batches_of`]: a Monte Carlo that draws a
+/// configuration, a barrier kind or a force model, say, still fills its batches) on the SIMD
+/// lanes, a batch of more than half the lanes with the lanes left over padded
+/// ([`run_metrics_padded`]); the rest one by one. Either way the rows are the same.
+pub(crate) fn rows_for_unit(
     base: &Scenario,
     spec: &MonteCarloSpec,
     seed: u64,
@@ -196,21 +197,28 @@ pub(crate) fn rows_for_batch(
         .iter()
         .enumerate()
         .map(|(k, &c)| {
-            let mut out = Vec::with_capacity(feasible.len());
-            for chunk in feasible.chunks(LANES) {
-                let runs: Vec<(&Scenario, &dyn Controller)> = chunk
-                    .iter()
-                    .map(|(s, built)| (*s, built[k].controller() as &dyn Controller))
-                    .collect();
-                match run_metrics_padded(&runs, table) {
-                    Some(m) => out.extend(m),
-                    None => out.extend(chunk.iter().map(|(s, built)| metrics_of(s, &built[k]))),
+            let runs: Vec<(&Scenario, &dyn Controller)> = feasible
+                .iter()
+                .map(|(s, built)| (*s, built[k].controller() as &dyn Controller))
+                .collect();
+            let mut out: Vec<(usize, RunMetrics)> = Vec::with_capacity(runs.len());
+            for batch in batches_of(&runs) {
+                let together: Vec<_> = batch.iter().map(|&i| runs[i]).collect();
+                match run_metrics_padded(&together, table) {
+                    Some(m) => out.extend(batch.into_iter().zip(m)),
+                    None => out.extend(batch.into_iter().map(|i| {
+                        let (s, built) = feasible[i];
+                        (i, metrics_of(s, &built[k]))
+                    })),
                 }
             }
-            for m in &mut out {
-                m.controller = base.controllers[c].name.clone();
-            }
-            out
+            out.sort_by_key(|(i, _)| *i);
+            out.into_iter()
+                .map(|(_, mut m)| {
+                    m.controller = base.controllers[c].name.clone();
+                    m
+                })
+                .collect()
         })
         .collect();
     let mut rows = Vec::new();
@@ -298,22 +306,39 @@ pub fn run(cfg: &StudyConfig, progress: &(dyn Fn() + Sync)) -> anyhow::Result<Ve
     let (base, spec, seed) = (cfg.base, cfg.spec, cfg.seed);
     let flown = cfg.controllers.select(base)?;
     let indices: Vec<u64> = cfg.shard.range(cfg.runs).collect();
-    let batches: Vec<&[u64]> = indices.chunks(LANES).collect();
+    let unit = unit_runs(indices.len() as u64, cfg.threads) as usize;
+    let units: Vec<&[u64]> = indices.chunks(unit).collect();
     // The time grid's trigonometry, computed once for every batch (when several share it).
-    let table = (batches.len() > 1)
+    let table = (units.len() > 1)
         .then(|| {
             let bank = crate::disturbance::SinusoidBank::new(&base.disturbance.sinusoids);
             TimeTable::new(&base.simulation, &base.reference, bank.frequencies())
         })
         .flatten();
-    let rows = in_parallel(&batches, cfg.threads, |batch| {
-        let rows = rows_for_batch(base, spec, seed, batch, &flown, table.as_ref());
-        for _ in batch.iter() {
+    let rows = in_parallel(&units, cfg.threads, |runs| {
+        let rows = rows_for_unit(base, spec, seed, runs, &flown, table.as_ref());
+        for _ in runs.iter() {
             progress();
         }
         rows
     })?;
     Ok(rows.into_iter().flatten().collect())
+}
+
+/// How many runs a worker draws and flies at a time ([`rows_for_unit`]): four batches'
+/// worth, which [`batches_of`] regroups by class, when the study gives every one of its
+/// `threads` (0: all cores) four such units or more; else one batch's.
+pub(crate) fn unit_runs(runs: u64, threads: usize) -> u64 {
+    let threads = match threads {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        t => t,
+    } as u64;
+    let four_batches = 4 * LANES as u64;
+    if runs >= 4 * four_batches * threads {
+        four_batches
+    } else {
+        LANES as u64
+    }
 }
 
 /// `work(item)` for every item on `threads` threads (0: all cores); results in order.

@@ -12,9 +12,9 @@
 use super::kernel::lane3;
 use super::kernel::{self, LaneState, LaneTimeSignals, LaneWind};
 use super::signals::{reference_of_lane, time_signals_into, zero_signals, Shared, TimeSources};
-use super::{has_wind, lane_of, set_lane};
+use super::{has_wind, lane_of, set_lane, BatchClass};
 use crate::control::{Command, Measurement};
-use crate::disturbance::{Segment, Wind};
+use crate::disturbance::Segment;
 use crate::linearization::ExtendedInput;
 use crate::model::dynamics::{plant, servo_thrust_accel, thrust_derivative};
 use crate::model::rotor::inputs_for_torque;
@@ -29,27 +29,16 @@ use crate::sim::{
 };
 use nalgebra::Const;
 
-/// Whether [`simulate_held`] takes these closed loops with `settings`: sampled-data RK4 and
-/// discrete-time controllers whose states fit the fixed-size closed-loop state, with what
-/// the lanes hold once for all the same in every run (the force model, the wind's shape,
-/// actuator limits or none).
+/// Whether [`simulate_held`] takes these closed loops with `settings`: all of one
+/// [`BatchClass::Held`] (sampled-data RK4, discrete-time controllers whose states fit the
+/// fixed-size closed-loop state, and what the lanes hold once for all the same in every
+/// run: the force model, the wind's shape, actuator limits or none).
 pub fn held_batchable(loops: &[&ClosedLoop], settings: &SimulationSettings) -> bool {
-    let Some(first) = loops.first() else {
-        return false;
-    };
-    let key = |cl: &ClosedLoop| {
-        (
-            cl.plant.force_model,
-            cl.disturbance().wind.as_ref().map(Wind::shape),
-            cl.actuators.is_some(),
-        )
-    };
-    settings.integrator.is_sampled()
-        && loops.iter().all(|cl| {
-            cl.is_discrete()
-                && cl.dimension().is_ok_and(|d| d <= CLOSED_LOOP_STATES)
-                && key(cl) == key(first)
-        })
+    let class = |cl: &ClosedLoop| BatchClass::of(cl, None, settings);
+    loops.first().is_some_and(|first| {
+        matches!(class(first), BatchClass::Held { .. })
+            && loops.iter().all(|cl| class(cl) == class(first))
+    })
 }
 
 /// Flies the `N` closed loops from `initial` over `settings`, handing lane i's samples (the

@@ -16,6 +16,7 @@
 //! uses it for those and the scalar loop for the rest.
 
 mod batch;
+mod class;
 mod held;
 mod kernel;
 mod out;
@@ -23,6 +24,7 @@ mod signals;
 mod sinusoids;
 mod table;
 
+pub use class::{BatchClass, WindShape};
 pub use held::{held_batchable, simulate_held};
 pub use kernel::{LaneState, LaneTelemetry};
 pub use out::{LanePoint, LaneSink};
@@ -38,7 +40,6 @@ use super::run::Points;
 use super::{ClosedLoop, ClosedLoopState, RunResult};
 use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Measurement, RealLaw};
-use crate::disturbance::Wind;
 use crate::linearization::ExtendedInput;
 use crate::num::{LaneFlags, Lanes, V3};
 use kernel::{LaneModel, LaneTimeSignals, NoTelemetry};
@@ -63,22 +64,16 @@ pub fn eligible(run: &LaneRun, settings: &SimulationSettings) -> bool {
     settings.integrator.is_sampled()
 }
 
-/// Whether `runs` can fly as one batch: each [`eligible`], and what the core holds once
-/// per batch the same for all (the configuration branches: the law, its barrier kind of
-/// Eq. (11)–(36)'s weights and form of Eq. (28), the plant's force model, wind or none (and
-/// its shear's kind, a gust or none), sensors or none, actuator limits or none). The one
-/// rule that splits a set of runs into batches.
+/// Whether `runs` can fly as one batch on the lane kernel: all of one [`BatchClass`], a
+/// [`BatchClass::Lanes`] (the configuration branches: the law, its barrier kind of Eq.
+/// (11)–(36)'s weights and form of Eq. (28), the plant's force model, wind or none and its
+/// shape, sensors or none, actuator limits or none).
 pub fn batchable(runs: &[LaneRun], settings: &SimulationSettings) -> bool {
-    let key = |r: &LaneRun| {
-        (
-            r.controller.configuration(),
-            r.closed_loop.plant.force_model,
-            r.closed_loop.disturbance().wind.as_ref().map(Wind::shape),
-            r.closed_loop.sensors.is_some(),
-            r.closed_loop.actuators.is_some(),
-        )
-    };
-    runs.iter().all(|r| eligible(r, settings)) && runs.iter().all(|r| key(r) == key(&runs[0]))
+    let class = |r: &LaneRun| BatchClass::of(r.closed_loop, Some(r.controller), settings);
+    runs.first().is_some_and(|first| {
+        matches!(class(first), BatchClass::Lanes { .. })
+            && runs.iter().all(|r| class(r) == class(first))
+    })
 }
 
 /// One closed loop's right-hand side on one lane of the kernel, for an integrator of its own
