@@ -161,10 +161,7 @@ pub(super) fn montecarlo(args: MonteCarloArgs) -> Result<ExitCode> {
         );
     }
     let flown_s = started.elapsed().as_secs_f64();
-    let threads = match args.threads {
-        0 => std::thread::available_parallelism().map_or(1, usize::from),
-        t => t,
-    };
+    let threads = crate::montecarlo::threads_for(args.threads);
     say!(
         "flew {} controller runs in {flown_s:.2} s on {threads} thread(s): {:.0} per minute",
         outcome.study.rows,

@@ -236,12 +236,7 @@ pub fn fly_into(
         written: Mutex::new(0),
         moved: Condvar::new(),
     };
-    let threads = match cfg.threads {
-        0 => std::thread::available_parallelism().map_or(1, usize::from),
-        t => t,
-    }
-    .min(crate::scenario::limits::MAX_THREADS)
-    .min(units.max(1) as usize);
+    let threads = super::threads_for(cfg.threads).min(units.max(1) as usize);
     let failed = AtomicBool::new(false);
     let halt = || stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed);
     let mut write_error: Option<anyhow::Error> = None;

@@ -325,16 +325,22 @@ pub fn run(cfg: &StudyConfig, progress: &(dyn Fn() + Sync)) -> anyhow::Result<Ve
     Ok(rows.into_iter().flatten().collect())
 }
 
+/// The worker threads a study asks for as `threads` fly it: 0 is every core, and at most
+/// `scenario::limits::MAX_THREADS`.
+pub fn threads_for(threads: usize) -> usize {
+    match threads {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        t => t,
+    }
+    .min(crate::scenario::limits::MAX_THREADS)
+}
+
 /// How many runs a worker draws and flies at a time ([`rows_for_unit`]): four batches'
 /// worth, which [`batches_of`] regroups by class, when the study gives every one of its
 /// `threads` (0: all cores) four such units or more; else one batch's.
 pub(crate) fn unit_runs(runs: u64, threads: usize) -> u64 {
-    let threads = match threads {
-        0 => std::thread::available_parallelism().map_or(1, usize::from),
-        t => t,
-    } as u64;
     let four_batches = 4 * LANES as u64;
-    if runs >= 4 * four_batches * threads {
+    if runs >= 4 * four_batches * threads_for(threads) as u64 {
         four_batches
     } else {
         LANES as u64
