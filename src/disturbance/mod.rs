@@ -26,7 +26,7 @@ pub use sinusoid::{
     SharedFrequencies, Sinusoid, SinusoidBank, SinusoidalDisturbance, TermView, Wave,
     STACK_FREQUENCIES,
 };
-pub use wind::{AirSample, MeanWind, Shear, ShearOf, Turbulence, Wind, WindOf};
+pub use wind::{AirSample, MeanWind, Shear, ShearOf, Turbulence, Wind, WindOf, WindShape};
 
 use crate::math::Vec3;
 use crate::model::{Attitude, PlantState};

@@ -11,6 +11,10 @@ use crate::num::{Real, V3};
 
 const TWENTY_FT_M: f64 = 6.096;
 
+/// What the runs of a batch on SIMD lanes must share of their wind ([`Wind::shape`]): the
+/// shear's kind and whether a gust blows.
+pub type WindShape = (core::mem::Discriminant<Shear>, bool);
+
 /// Shear profile of the mean wind.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -234,9 +238,8 @@ impl Wind {
         WindOf::of(self).velocity_m_s(position_m, gust.as_ref(), uvw)
     }
 
-    /// What a batch of runs on SIMD lanes must share of their wind: the shear's kind and
-    /// whether a gust blows.
-    pub fn shape(&self) -> (core::mem::Discriminant<Shear>, bool) {
+    /// Its [`WindShape`].
+    pub fn shape(&self) -> WindShape {
         (
             core::mem::discriminant(&self.mean.shear),
             self.gust.is_some(),

@@ -3,7 +3,7 @@
 //! grouping, `experiment::batches_of`, all ask it).
 
 use crate::control::{LawConfiguration, RealLaw};
-use crate::disturbance::{Shear, Wind};
+use crate::disturbance::{Wind, WindShape};
 use crate::model::ForceModel;
 use crate::sim::closed_loop::CLOSED_LOOP_STATES;
 use crate::sim::{ClosedLoop, SimulationSettings};
@@ -38,9 +38,6 @@ pub enum BatchClass {
     /// whose law is not written over `Real`, one whose states do not fit the lanes).
     Alone,
 }
-
-/// What a batch's runs must share of their wind ([`Wind::shape`]).
-pub type WindShape = (core::mem::Discriminant<Shear>, bool);
 
 impl BatchClass {
     /// The class of the closed loop `cl` whose controller's law is `law` (if written over

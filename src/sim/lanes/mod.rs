@@ -24,7 +24,7 @@ mod signals;
 mod sinusoids;
 mod table;
 
-pub use class::{BatchClass, WindShape};
+pub use class::BatchClass;
 pub use held::{held_batchable, simulate_held};
 pub use kernel::{LaneState, LaneTelemetry};
 pub use out::{LanePoint, LaneSink};
