@@ -5,12 +5,11 @@
 
 mod common;
 
-use helictl::control::{Command, ControlError, Controller, Evaluation, Measurement, Timing};
+use helictl::control::{Command, Controller, Measurement};
 use helictl::experiment::{closed_loop, run_controller};
-use helictl::linearization::ExtendedInput;
 use helictl::model::rotor::rotor_inputs_for_torque;
 use helictl::model::{RotorInputs, ThrustServo};
-use helictl::reference::{Reference, ReferenceSample};
+use helictl::reference::Reference;
 use helictl::scenario::Scenario;
 use helictl::sim::closed_loop::unpack;
 use helictl::sim::{simulate, RunStatus};
@@ -22,62 +21,24 @@ const SAMPLED: &str =
 /// A discrete-time controller that counts its updates (state 0), records the time and the
 /// period of the last (states 1, 2), and holds the thrust `thrust_n` with T_T = 10⁻³ × the
 /// count, a = b = 0.
-struct Counting {
-    scenario: Scenario,
-    thrust_n: f64,
-}
-
-impl Controller for Counting {
-    fn name(&self) -> &str {
-        "counting"
-    }
-    fn timing(&self) -> Timing {
-        Timing::Discrete
-    }
-    fn states(&self) -> usize {
-        3
-    }
-    fn initial_state(
-        &self,
-        _: f64,
-        _: &Measurement,
-        _: &ReferenceSample,
-        _: &mut [f64],
-    ) -> Result<(), ControlError> {
-        Ok(())
-    }
-    fn update(
-        &self,
-        t_s: f64,
-        _: &Measurement,
-        _: &ReferenceSample,
-        state: &[f64],
-        period_s: f64,
-        next: &mut [f64],
-    ) -> Result<(), ControlError> {
-        next[0] = state[0] + 1.0;
-        next[1] = t_s;
-        next[2] = period_s;
-        Ok(())
-    }
-    fn held_command(&self, state: &[f64]) -> Option<Command> {
-        Some(Command::Rotor(RotorInputs {
-            main_thrust_n: self.thrust_n,
-            tail_thrust_n: 1e-3 * state[0],
-            flap_a_rad: 0.0,
-            flap_b_rad: 0.0,
-        }))
-    }
-    fn evaluate(
-        &self,
-        _: f64,
-        m: &Measurement,
-        r: &ReferenceSample,
-        _: &[f64],
-        applied: Option<&ExtendedInput>,
-        _: &mut [f64],
-    ) -> Result<Evaluation, ControlError> {
-        common::outputs_evaluation(&self.scenario, m, r, applied)
+fn counting(scenario: &Scenario, thrust_n: f64) -> impl Controller {
+    common::DiscreteTest {
+        name: "counting",
+        scenario: scenario.clone(),
+        states: 3,
+        update: |t_s: f64, _: &Measurement, state: &[f64], period_s: f64, next: &mut [f64]| {
+            next[0] = state[0] + 1.0;
+            next[1] = t_s;
+            next[2] = period_s;
+        },
+        held: move |state: &[f64]| {
+            Command::Rotor(RotorInputs {
+                main_thrust_n: thrust_n,
+                tail_thrust_n: 1e-3 * state[0],
+                flap_a_rad: 0.0,
+                flap_b_rad: 0.0,
+            })
+        },
     }
 }
 
@@ -96,10 +57,7 @@ fn the_rotor_thrust_follows_a_commanded_step_through_the_servo() {
     let mut s = hover("");
     s.simulation.horizon_s = 1.0;
     let t0 = s.initial.thrust.thrust_n;
-    let controller = Counting {
-        scenario: s.clone(),
-        thrust_n: t0 + 10.0,
-    };
+    let controller = counting(&s, t0 + 10.0);
     let run = run_controller(&s, &controller);
     assert_eq!(run.status, RunStatus::Completed);
     let ThrustServo {
@@ -139,10 +97,7 @@ fn a_discrete_controller_updates_at_its_samples_and_its_commands_wait_out_the_de
         let mut s = hover(&format!("delay_samples = {delay}\n"));
         s.simulation.horizon_s = 1.0;
         s.simulation.output_interval_s = 0.001;
-        let controller = Counting {
-            scenario: s.clone(),
-            thrust_n: s.initial.thrust.thrust_n,
-        };
+        let controller = counting(&s, s.initial.thrust.thrust_n);
         let run = run_controller(&s, &controller);
         assert_eq!(run.status, RunStatus::Completed);
         assert_eq!(run.samples.len(), 1001);
@@ -168,10 +123,7 @@ fn a_discrete_controller_without_controller_samples_stops_with_its_reason() {
         controller_period_steps: None,
         delay_samples: 0,
     };
-    let controller = Counting {
-        scenario: s.clone(),
-        thrust_n: 80.0,
-    };
+    let controller = counting(&s, 80.0);
     let run = simulate(&closed_loop(&s, &controller), &s.initial, &s.simulation);
     match &run.status {
         RunStatus::Stopped { t_s, cause } => {

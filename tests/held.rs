@@ -6,10 +6,9 @@
 
 mod common;
 
-use helictl::control::{Command, ControlError, Controller, Evaluation, Measurement, Timing};
+use helictl::control::{Command, Controller, Measurement};
 use helictl::experiment::closed_loop;
 use helictl::linearization::ExtendedInput;
-use helictl::reference::ReferenceSample;
 use helictl::scenario::{BuiltController, ControllerEntry, ControllerKind, Scenario};
 use helictl::sim::lanes::{held_batchable, simulate_held, Shared, TimeTable};
 use helictl::sim::run::Points;
@@ -40,60 +39,23 @@ fn cascade_pid(s: &Scenario) -> helictl::control::CascadePid {
 
 /// A discrete-time attitude hold commanding the extended input [T_M2; τ]: at each sample
 /// τ = −0.5 Θ − 0.1 ω (N·m, per axis) and T_M2 = 0.5 v_z − 2 T_M1, held until the next.
-struct ExtendedHold {
-    scenario: Scenario,
-}
-
-impl Controller for ExtendedHold {
-    fn name(&self) -> &str {
-        "extended-hold"
-    }
-    fn timing(&self) -> Timing {
-        Timing::Discrete
-    }
-    fn states(&self) -> usize {
-        4
-    }
-    fn initial_state(
-        &self,
-        _: f64,
-        _: &Measurement,
-        _: &ReferenceSample,
-        _: &mut [f64],
-    ) -> Result<(), ControlError> {
-        Ok(())
-    }
-    fn update(
-        &self,
-        _: f64,
-        m: &Measurement,
-        _: &ReferenceSample,
-        _: &[f64],
-        _: f64,
-        next: &mut [f64],
-    ) -> Result<(), ControlError> {
-        next[0] = 0.5 * m.plant.velocity_m_s[2] - 2.0 * m.thrust.thrust_rate_n_s;
-        for k in 0..3 {
-            next[1 + k] = -0.5 * m.plant.attitude_rad[k] - 0.1 * m.plant.body_rate_rad_s[k];
-        }
-        Ok(())
-    }
-    fn held_command(&self, s: &[f64]) -> Option<Command> {
-        Some(Command::Extended(ExtendedInput {
-            thrust_accel_n_s2: s[0],
-            torque_n_m: nalgebra::Vector3::new(s[1], s[2], s[3]),
-        }))
-    }
-    fn evaluate(
-        &self,
-        _: f64,
-        m: &Measurement,
-        r: &ReferenceSample,
-        _: &[f64],
-        applied: Option<&ExtendedInput>,
-        _: &mut [f64],
-    ) -> Result<Evaluation, ControlError> {
-        common::outputs_evaluation(&self.scenario, m, r, applied)
+fn extended_hold(scenario: &Scenario) -> impl Controller {
+    common::DiscreteTest {
+        name: "extended-hold",
+        scenario: scenario.clone(),
+        states: 4,
+        update: |_: f64, m: &Measurement, _: &[f64], _: f64, next: &mut [f64]| {
+            next[0] = 0.5 * m.plant.velocity_m_s[2] - 2.0 * m.thrust.thrust_rate_n_s;
+            for k in 0..3 {
+                next[1 + k] = -0.5 * m.plant.attitude_rad[k] - 0.1 * m.plant.body_rate_rad_s[k];
+            }
+        },
+        held: |s: &[f64]| {
+            Command::Extended(ExtendedInput {
+                thrust_accel_n_s2: s[0],
+                torque_n_m: nalgebra::Vector3::new(s[1], s[2], s[3]),
+            })
+        },
     }
 }
 
@@ -247,12 +209,7 @@ fn held_batches_fly_extended_inputs_and_mixed_kinds() {
                   flap_a_rad = [-0.01, 0.01]\n";
     for extra in ["", limits] {
         let s = draws(1.5, 250.0, extra);
-        let holds: Vec<_> = s
-            .iter()
-            .map(|s| ExtendedHold {
-                scenario: s.clone(),
-            })
-            .collect();
+        let holds: Vec<_> = s.iter().map(extended_hold).collect();
         let pids: Vec<_> = s.iter().map(cascade_pid).collect();
         let extended: Vec<&dyn Controller> = holds.iter().map(|c| c as _).collect();
         let statuses = compare_controllers(&s, &extended);

@@ -188,3 +188,70 @@ pub fn outputs_evaluation(
         telemetry: helictl::control::Telemetry::of_outputs(x, &scenario.controller.gains.bounds),
     })
 }
+
+/// A test's discrete-time controller: `states` states starting at zero, `update(t_s, m,
+/// state, period_s, next)` at each controller sample, the command `held(state)` held until
+/// the next, and [`outputs_evaluation`] at a point.
+pub struct DiscreteTest<U, H> {
+    /// Its name.
+    pub name: &'static str,
+    /// The scenario whose bounds its telemetry reads.
+    pub scenario: Scenario,
+    /// How many states it declares.
+    pub states: usize,
+    /// The update at a sample.
+    pub update: U,
+    /// The command its states hold.
+    pub held: H,
+}
+
+impl<U, H> helictl::control::Controller for DiscreteTest<U, H>
+where
+    U: Fn(f64, &Measurement, &[f64], f64, &mut [f64]),
+    H: Fn(&[f64]) -> helictl::control::Command,
+{
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn timing(&self) -> helictl::control::Timing {
+        helictl::control::Timing::Discrete
+    }
+    fn states(&self) -> usize {
+        self.states
+    }
+    fn initial_state(
+        &self,
+        _: f64,
+        _: &Measurement,
+        _: &helictl::reference::ReferenceSample,
+        _: &mut [f64],
+    ) -> Result<(), helictl::control::ControlError> {
+        Ok(())
+    }
+    fn update(
+        &self,
+        t_s: f64,
+        m: &Measurement,
+        _: &helictl::reference::ReferenceSample,
+        state: &[f64],
+        period_s: f64,
+        next: &mut [f64],
+    ) -> Result<(), helictl::control::ControlError> {
+        (self.update)(t_s, m, state, period_s, next);
+        Ok(())
+    }
+    fn held_command(&self, state: &[f64]) -> Option<helictl::control::Command> {
+        Some((self.held)(state))
+    }
+    fn evaluate(
+        &self,
+        _: f64,
+        m: &Measurement,
+        r: &helictl::reference::ReferenceSample,
+        _: &[f64],
+        applied: Option<&helictl::linearization::ExtendedInput>,
+        _: &mut [f64],
+    ) -> Result<helictl::control::Evaluation, helictl::control::ControlError> {
+        outputs_evaluation(&self.scenario, m, r, applied)
+    }
+}
