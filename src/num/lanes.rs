@@ -177,13 +177,26 @@ impl<const N: usize> Lanes<N> {
 fn any_not_finite<const N: usize>(values: &[Lanes<N>]) -> LaneMask<N> {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     const EXPONENT_ONE: u64 = 1 << 52;
-    let mut carried = [0u64; N];
-    for v in values {
+    let carry = |c: &mut [u64; N], v: &Lanes<N>| {
         for i in 0..N {
-            carried[i] |= (v.0[i].to_bits() & EXPONENT) + EXPONENT_ONE;
+            c[i] |= (v.0[i].to_bits() & EXPONENT) + EXPONENT_ONE;
         }
+    };
+    // Two values a turn: one loop over values is vectorized across them (four values'
+    // lanes transposed into registers, 5 % of a batch); a turn of two keeps each value's
+    // lanes in one register.
+    let mut carried = [[0u64; N]; 2];
+    let mut pairs = values.chunks_exact(2);
+    for pair in &mut pairs {
+        carry(&mut carried[0], &pair[0]);
+        carry(&mut carried[1], &pair[1]);
     }
-    LaneMask(carried.map(|c| LaneMask::<N>::word(c >> 63 == 1)))
+    for v in pairs.remainder() {
+        carry(&mut carried[0], v);
+    }
+    LaneMask(core::array::from_fn(|i| {
+        LaneMask::<N>::word((carried[0][i] | carried[1][i]) >> 63 == 1)
+    }))
 }
 
 /// A lane mask as a vector comparison gives it: all ones in a lane where it holds, zero
