@@ -104,12 +104,16 @@ pub fn theorem1_need<T: Real>(bounds: &[T; 14], errors: &[T; 14]) -> [T; 6] {
             4 => &[12][..],
             _ => &[13][..],
         };
-        idx.iter()
-            .map(|&i| {
+        // max_i 1/gap_i is 1/min_i gap_i, bit for bit, when every gap is positive
+        // (division rounds monotonically): one division a step instead of one a component.
+        let (smallest, closed) = idx.iter().fold(
+            (T::splat(f64::INFINITY), T::Mask::splat(false)),
+            |(smallest, closed), &i| {
                 let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
-                T::select(T::zero().lt(gap), T::one() / gap, T::splat(f64::INFINITY))
-            })
-            .fold(T::zero(), T::max)
+                (smallest.min(gap), closed.or(T::zero().lt(gap).not()))
+            },
+        );
+        T::select(closed, T::splat(f64::INFINITY), T::one() / smallest)
     })
 }
 

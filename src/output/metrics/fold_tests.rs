@@ -72,6 +72,41 @@ fn every_lane_of_the_helpers_is_its_scalar_value() {
     }
 }
 
+proptest::proptest! {
+    /// Each step's need is the largest 1/(kb² − e²) of its components (∞ where a gap is not
+    /// positive), bit for bit: as computed from the smallest gap.
+    #[test]
+    fn theorem1_need_is_the_largest_reciprocal_gap(
+        bounds in proptest::collection::vec(
+            proptest::prop_oneof![8 => 0.0..3.0f64, 1 => proptest::strategy::Just(0.5)],
+            14,
+        ),
+        errors in proptest::collection::vec(
+            proptest::prop_oneof![
+                8 => -3.0..3.0f64,
+                1 => proptest::strategy::Just(-0.5),
+                1 => proptest::strategy::Just(f64::NAN),
+            ],
+            14,
+        ),
+    ) {
+        let b: [f64; 14] = core::array::from_fn(|i| bounds[i]);
+        let e: [f64; 14] = core::array::from_fn(|i| errors[i]);
+        let steps: [&[usize]; 6] = [&[0, 1, 2], &[3, 4, 5], &[6, 7, 8], &[9, 10, 11], &[12], &[13]];
+        let need = theorem1_need(&b, &e);
+        for (j, step) in steps.iter().enumerate() {
+            let largest = step
+                .iter()
+                .map(|&i| {
+                    let gap = b[i] * b[i] - e[i] * e[i];
+                    if gap > 0.0 { 1.0 / gap } else { f64::INFINITY }
+                })
+                .fold(0.0, f64::max);
+            proptest::prop_assert_eq!(need[j].to_bits(), largest.to_bits(), "step {}", j + 1);
+        }
+    }
+}
+
 mod lanes_equal_scalar {
     use super::*;
     use crate::num::Lanes;
