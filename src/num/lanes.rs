@@ -110,65 +110,6 @@ impl<const N: usize> Lanes<N> {
         }
         LaneMask(out)
     }
-
-    /// (sin, cos) lane by lane, bit for bit the scalar core's `sin_cos` (`libm::sincos`).
-    /// When every lane lies where libm evaluates its polynomial kernels directly
-    /// (2⁻²⁷·√2 ≤ |x| ≲ π/4, told by the high word as libm tells it — attitude angles), the
-    /// kernels run here on all lanes at once; otherwise libm runs lane by lane.
-    #[inline(always)]
-    pub fn sin_cos(self) -> (Self, Self) {
-        let in_kernel_range = self.0.iter().all(|x| {
-            let high = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
-            (0x3e46_a09e..=0x3fe9_21fb).contains(&high)
-        });
-        if in_kernel_range {
-            return (self.kernel_sin(), self.kernel_cos());
-        }
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for i in 0..N {
-            (s[i], c[i]) = crate::math::sin_cos(self.0[i]);
-        }
-        (Lanes(s), Lanes(c))
-    }
-
-    /// libm's `k_sin(x, 0, 0)` (FreeBSD's `__kernel_sin`), lane by lane; the coefficients
-    /// by their bits, as libm lists them.
-    #[inline(always)]
-    fn kernel_sin(self) -> Self {
-        const S1: f64 = f64::from_bits(0xbfc5_5555_5555_5549);
-        const S2: f64 = f64::from_bits(0x3f81_1111_1110_f8a6);
-        const S3: f64 = f64::from_bits(0xbf2a_01a0_19c1_61d5);
-        const S4: f64 = f64::from_bits(0x3ec7_1de3_57b1_fe7d);
-        const S5: f64 = f64::from_bits(0xbe5a_e5e6_8a2b_9ceb);
-        const S6: f64 = f64::from_bits(0x3de5_d93a_5acf_d57c);
-        self.map(|x| {
-            let z = x * x;
-            let w = z * z;
-            let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-            let v = z * x;
-            x + v * (S1 + z * r)
-        })
-    }
-
-    /// libm's `k_cos(x, 0)` (FreeBSD's `__kernel_cos`), lane by lane.
-    #[inline(always)]
-    fn kernel_cos(self) -> Self {
-        const C1: f64 = f64::from_bits(0x3fa5_5555_5555_554c);
-        const C2: f64 = f64::from_bits(0xbf56_c16c_16c1_5177);
-        const C3: f64 = f64::from_bits(0x3efa_01a0_19cb_1590);
-        const C4: f64 = f64::from_bits(0xbe92_7e4f_809c_52ad);
-        const C5: f64 = f64::from_bits(0x3e21_ee9e_bdb4_b1c4);
-        const C6: f64 = f64::from_bits(0xbda8_fae9_be88_38d4);
-        self.map(|x| {
-            let z = x * x;
-            let w = z * z;
-            let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-            let hz = 0.5 * z;
-            let w = 1.0 - hz;
-            w + (((1.0 - w) - hz) + (z * r - x * 0.0))
-        })
-    }
 }
 
 /// Lanes where any of `values` is infinite or NaN (`!f64::is_finite`), from the exponent
@@ -322,7 +263,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn ln(self) -> Self {
-        self.map(crate::math::ln)
+        Lanes::ln(self)
     }
     #[inline(always)]
     fn select(mask: LaneMask<N>, yes: Self, no: Self) -> Self {
@@ -363,60 +304,6 @@ impl<const N: usize> Real for Lanes<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The lane sine and cosine are libm's, bit for bit, across and beyond the kernel range
-    /// (its edges, tiny, huge and non-finite angles, mixed lanes).
-    #[test]
-    fn sin_cos_is_libm_bit_for_bit() {
-        let edges = [
-            f64::from_bits(0x3e46_a09e_0000_0000),
-            f64::from_bits(0x3e46_a09d_ffff_ffff),
-            f64::from_bits(0x3fe9_21fb_ffff_ffff),
-            f64::from_bits(0x3fe9_21fc_0000_0000),
-            core::f64::consts::FRAC_PI_4,
-            1e-300,
-            0.0,
-            -0.0,
-            3.0,
-            -1e6,
-            f64::NAN,
-            f64::INFINITY,
-        ];
-        let mut values: Vec<f64> = edges.iter().flat_map(|&x| [x, -x]).collect();
-        let mut x = 0.123_456_789_f64;
-        for _ in 0..20_000 {
-            // A deterministic walk over [-0.9, 0.9], most of it inside the kernel range.
-            x = (x * 3.987_654_321 + 0.271_828).rem_euclid(1.8) - 0.9;
-            values.push(x);
-        }
-        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
-        for chunk in values.chunks_exact(4) {
-            let lanes = Lanes::<4>::from_fn(|i| chunk[i]);
-            let (s, c) = lanes.sin_cos();
-            for i in 0..4 {
-                let (s0, c0) = libm::sincos(chunk[i]);
-                assert!(
-                    same(s.0[i], s0),
-                    "sin({:e}): {:e} vs {:e}",
-                    chunk[i],
-                    s.0[i],
-                    s0
-                );
-                assert!(
-                    same(c.0[i], c0),
-                    "cos({:e}): {:e} vs {:e}",
-                    chunk[i],
-                    c.0[i],
-                    c0
-                );
-            }
-        }
-        for &x in &values {
-            let (s, c) = Lanes([x]).sin_cos();
-            let (s0, c0) = libm::sincos(x);
-            assert!(same(s.0[0], s0) && same(c.0[0], c0), "one lane at {x:e}");
-        }
-    }
 
     /// `any_not_finite` is `!is_finite` lane by lane.
     #[test]

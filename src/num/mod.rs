@@ -15,6 +15,7 @@
 //! a [`Real::select`] on a [`Mask`].
 
 mod lanes;
+mod libm_lanes;
 
 pub use lanes::{LaneFlags, LaneMask, Lanes};
 
