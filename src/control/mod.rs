@@ -92,14 +92,14 @@ pub struct TrackingErrors<T: Real = f64> {
 
 impl<T: Real> TrackingErrors<T> {
     /// The 14 components in the order e1x, e1y, e1z, e2x, …, e4z, e5, e6.
+    #[inline(always)]
     pub fn to_array(&self) -> [T; 14] {
-        let mut a = [T::zero(); 14];
-        for (j, v) in [self.e1, self.e2, self.e3, self.e4].iter().enumerate() {
-            a[3 * j..3 * j + 3].copy_from_slice(v.as_slice());
-        }
-        a[12] = self.e5;
-        a[13] = self.e6;
-        a
+        // Element by element: no temporary array (a `memcpy` call per use on the lanes).
+        let [a, b, c, d] = [&self.e1, &self.e2, &self.e3, &self.e4];
+        [
+            a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[0], d[1], d[2], self.e5,
+            self.e6,
+        ]
     }
 
     /// From the 14 components in the order of [`TrackingErrors::to_array`].
