@@ -3,11 +3,18 @@
 //! ranges and builds the typed [`super::Scenario`].
 
 use super::error::ScenarioError;
-use crate::control::{BarrierBounds, BarrierKind, Eq28Form};
-use crate::disturbance::{DiscreteGust, Drag, Severity, Shear, Sinusoid, StepDisturbance};
+use crate::disturbance::{Sinusoid, StepDisturbance};
 use crate::model::HelicopterParams;
 use crate::sim::digital::ActuatorLimits;
 use serde::{Deserialize, Serialize};
+
+mod controllers;
+mod reference;
+mod wind;
+
+pub use controllers::{default_controllers, RawController, RawControllerEntry, RawGains, RawPid};
+pub use reference::RawReference;
+pub use wind::{RawTurbulence, RawWind, TurbulenceModel};
 
 /// The whole file.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
@@ -20,7 +27,7 @@ pub struct RawScenario {
     /// `[initial]`.
     pub initial: RawInitial,
     /// `[reference]` (without `kind`: the default reference's kind, the paper's helix).
-    #[serde(deserialize_with = "reference_of_default_kind")]
+    #[serde(deserialize_with = "reference::reference_of_default_kind")]
     pub reference: RawReference,
     /// `[disturbance]`.
     pub disturbance: RawDisturbance,
@@ -78,154 +85,6 @@ impl Default for RawInitial {
     }
 }
 
-/// `[reference]`, selected by `kind`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum RawReference {
-    /// The paper's helix.
-    Helix {
-        /// (c_x, c_y, z0), m.
-        #[serde(default = "helix_center")]
-        center_m: [f64; 3],
-        /// r, m.
-        #[serde(default = "helix_radius")]
-        radius_m: f64,
-        /// ω, rad/s.
-        #[serde(default = "helix_rate")]
-        angular_rate_rad_s: f64,
-        /// v_z, m/s.
-        #[serde(default = "helix_climb")]
-        climb_rate_m_s: f64,
-        /// ψ_0, rad.
-        #[serde(default)]
-        yaw_offset_rad: f64,
-        /// A, rad.
-        #[serde(default = "helix_yaw_amplitude")]
-        yaw_amplitude_rad: f64,
-        /// ω_ψ, rad/s.
-        #[serde(default = "helix_yaw_rate")]
-        yaw_angular_rate_rad_s: f64,
-    },
-    /// A figure eight (lemniscate of Gerono) at constant yaw.
-    FigureEight {
-        /// (c_x, c_y, z0), m.
-        #[serde(default = "helix_center")]
-        center_m: [f64; 3],
-        /// a, m: the eight spans 2a in x, a in y.
-        #[serde(default = "helix_radius")]
-        amplitude_m: f64,
-        /// ω, rad/s: one eight per 2π/ω.
-        #[serde(default = "eight_rate")]
-        angular_rate_rad_s: f64,
-        /// v_z, m/s.
-        #[serde(default)]
-        climb_rate_m_s: f64,
-        /// ψ_0, rad.
-        #[serde(default)]
-        yaw_rad: f64,
-    },
-    /// Minimum-snap polynomials through timed waypoints.
-    Waypoints {
-        /// t of each waypoint, s (increasing).
-        times_s: Vec<f64>,
-        /// P of each waypoint, m.
-        positions_m: Vec<[f64; 3]>,
-        /// ψ of each waypoint, rad (empty: 0 at every one).
-        #[serde(default)]
-        yaw_rad: Vec<f64>,
-    },
-    /// A CSV file of rows `t_s,x_m,y_m,z_m[,psi_rad]` (`path` relative to the scenario
-    /// file): read when the file is loaded ([`super::read_scenario_file`]) and kept in the
-    /// scenario as the `table` it holds.
-    Csv {
-        /// The file, relative to the scenario's directory (or absolute).
-        path: String,
-    },
-    /// Rows of a tabulated reference, joined by a quintic spline.
-    Table {
-        /// t of each row, s (strictly increasing).
-        t_s: Vec<f64>,
-        /// P of each row, m.
-        position_m: Vec<[f64; 3]>,
-        /// ψ of each row, rad (empty: 0 at every row).
-        #[serde(default)]
-        yaw_rad: Vec<f64>,
-        /// The CSV file the rows were read from, as the scenario named it.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        source: Option<String>,
-        /// SHA-256 of that file's bytes.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        source_sha256: Option<String>,
-        /// Time scale of the smoothing, s: waves faster than 1/τ rad/s are filtered out
-        /// (`reference::spline`); absent or 0: the curve passes through every row.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        smoothing_s: Option<f64>,
-    },
-    /// Hold a point.
-    Setpoint {
-        /// m.
-        position_m: [f64; 3],
-        /// rad.
-        #[serde(default)]
-        yaw_rad: f64,
-    },
-}
-
-fn helix_center() -> [f64; 3] {
-    [0.0, 0.0, 5.0]
-}
-fn helix_radius() -> f64 {
-    10.0
-}
-fn helix_rate() -> f64 {
-    0.2
-}
-fn eight_rate() -> f64 {
-    0.1
-}
-fn helix_climb() -> f64 {
-    0.1
-}
-fn helix_yaw_amplitude() -> f64 {
-    0.1
-}
-fn helix_yaw_rate() -> f64 {
-    0.1
-}
-
-impl Default for RawReference {
-    fn default() -> Self {
-        RawReference::Helix {
-            center_m: helix_center(),
-            radius_m: helix_radius(),
-            angular_rate_rad_s: helix_rate(),
-            climb_rate_m_s: helix_climb(),
-            yaw_offset_rad: 0.0,
-            yaw_amplitude_rad: helix_yaw_amplitude(),
-            yaw_angular_rate_rad_s: helix_yaw_rate(),
-        }
-    }
-}
-
-/// `[reference]`, its `kind` taken from the default reference when the table leaves it out
-/// (a partial table changes only what it names, as every other table does).
-fn reference_of_default_kind<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<RawReference, D::Error> {
-    use serde::de::Error;
-    let mut table = toml::Table::deserialize(d)?;
-    if !table.contains_key("kind") {
-        let default = toml::Table::try_from(RawReference::default()).map_err(D::Error::custom)?;
-        if let Some(kind) = default.get("kind") {
-            table.insert("kind".into(), kind.clone());
-        }
-    }
-    // An internally tagged enum keeps no path inside itself: the error names the table.
-    toml::Value::Table(table)
-        .try_into()
-        .map_err(|e: toml::de::Error| D::Error::custom(e.message()))
-}
-
 /// Sinusoid lists per axis.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -274,84 +133,6 @@ pub struct RawSensors {
     pub body_rate_noise_rad_s: [f64; 3],
 }
 
-/// `[wind]`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RawWind {
-    /// Mean wind speed at 20 ft, m/s.
-    pub speed_20ft_m_s: f64,
-    /// Direction the wind blows toward, rad from +x toward +y.
-    pub direction_rad: f64,
-    /// z of the ground (z down), m.
-    pub ground_z_m: f64,
-    /// Shear profile.
-    pub shear: Shear,
-    /// `[wind.gust]`.
-    pub gust: Option<DiscreteGust>,
-    /// `[wind.turbulence]`.
-    pub turbulence: Option<RawTurbulence>,
-    /// `[wind.drag]`.
-    pub drag: Drag,
-}
-
-impl Default for RawWind {
-    fn default() -> Self {
-        Self {
-            speed_20ft_m_s: 0.0,
-            direction_rad: 0.0,
-            ground_z_m: 20.0,
-            shear: Shear::None {},
-            gust: None,
-            turbulence: None,
-            drag: Drag::default(),
-        }
-    }
-}
-
-/// `[wind.turbulence]`: Dryden, MIL-F-8785C.
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawTurbulence {
-    /// light, moderate, severe or from-mean-wind.
-    pub severity: Severity,
-    /// in-loop (following the flight) or series (drawn once before it).
-    #[serde(default)]
-    pub model: TurbulenceModel,
-    /// Seed of the white noise.
-    #[serde(default)]
-    pub seed: u64,
-    /// series: altitude the scales are taken at, m (default: above ground at the start).
-    pub altitude_m: Option<f64>,
-    /// series: speed the field is swept past at, m/s (default: the mean wind there, at
-    /// least 1).
-    pub transport_speed_m_s: Option<f64>,
-    /// Interval of the noise grid (in-loop) or of the drawn series, s.
-    #[serde(default = "turbulence_interval")]
-    pub sample_interval_s: f64,
-    /// in-loop: floor of the airspeed in the filters' time constants L/V, m/s.
-    #[serde(default = "turbulence_min_airspeed")]
-    pub min_airspeed_m_s: f64,
-}
-
-/// How turbulence meets the flight.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TurbulenceModel {
-    /// Shaping filters advanced with the run at its altitude and airspeed.
-    #[default]
-    InLoop,
-    /// A series drawn once at one altitude and transport speed, read by time.
-    Series,
-}
-
-fn turbulence_interval() -> f64 {
-    0.01
-}
-
-fn turbulence_min_airspeed() -> f64 {
-    1.0
-}
-
 impl Default for RawDisturbance {
     fn default() -> Self {
         let p = crate::disturbance::SinusoidalDisturbance::paper();
@@ -365,163 +146,6 @@ impl Default for RawDisturbance {
             steps: Vec::new(),
         }
     }
-}
-
-/// `[controller]`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RawController {
-    /// k1..k6.
-    pub k: Vec<f64>,
-    /// ε1..ε7.
-    pub epsilon: Vec<f64>,
-    /// λ1..λ4, s.
-    pub lambda_s: Vec<f64>,
-    /// l1, 1/s.
-    pub l1_per_s: f64,
-    /// l2, 1/s.
-    pub l2_per_s: f64,
-    /// Eq. (28) form.
-    pub eq28: Eq28Form,
-    /// Baseline Lyapunov terms.
-    pub baseline: BarrierKind,
-    /// `[controller.bounds]`.
-    pub bounds: BarrierBounds,
-}
-
-impl Default for RawController {
-    fn default() -> Self {
-        let g = crate::control::BacksteppingGains::paper_scenario();
-        Self {
-            k: g.k.to_vec(),
-            epsilon: g.epsilon.to_vec(),
-            lambda_s: g.lambda_s.to_vec(),
-            l1_per_s: g.l1_per_s,
-            l2_per_s: g.l2_per_s,
-            eq28: Eq28Form::Corrected,
-            baseline: BarrierKind::Quadratic,
-            bounds: g.bounds,
-        }
-    }
-}
-
-/// One `[[controllers]]` entry.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawControllerEntry {
-    /// Directory name, legend and column of this controller in every output.
-    pub name: String,
-    /// What it is: `blf`, `backstepping`, `linear`, `cascade-pid` or a registered kind
-    /// ([`super::registry`]).
-    pub kind: String,
-    /// Eq. (28) form (`blf` only; absent: `[controller].eq28`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub eq28: Option<Eq28Form>,
-    /// Lyapunov terms (`backstepping` only: `quadratic` or `unit`; absent:
-    /// `[controller].baseline`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub barrier: Option<BarrierKind>,
-    /// `linear` only: the rates p_i of the position chain's four poles −p_i, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub poles_per_s: Option<Vec<f64>>,
-    /// `linear` only: the rates of the yaw chain's two poles, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yaw_poles_per_s: Option<Vec<f64>>,
-    /// `[controllers.gains]`: gains of `[controller]` this controller sets otherwise.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gains: Option<RawGains>,
-    /// `[controllers.params]`: a registered kind's settings, read by its factory.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub params: Option<toml::Table>,
-    /// `[controllers.pid]`: a `cascade-pid`'s gains and limits (each absent one its default).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pid: Option<RawPid>,
-}
-
-/// `[controllers.pid]` of a `cascade-pid` (`control::CascadeGains`, `CascadeLimits`).
-#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawPid {
-    /// K_p, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub position_per_s: Option<f64>,
-    /// K_v, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_per_s: Option<f64>,
-    /// K_vi, 1/s².
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_integral_per_s2: Option<f64>,
-    /// K_a, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub attitude_per_s: Option<f64>,
-    /// K_ψ, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yaw_per_s: Option<f64>,
-    /// K_ω, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rate_per_s: Option<f64>,
-    /// K_ωi, 1/s².
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rate_integral_per_s2: Option<f64>,
-    /// Largest velocity correction, m/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub speed_limit_m_s: Option<f64>,
-    /// Largest acceleration correction, m/s².
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub accel_limit_m_s2: Option<f64>,
-    /// Largest slew rate of the acceleration command, m/s³.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jerk_limit_m_s3: Option<f64>,
-    /// Largest roll and pitch command, rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tilt_limit_rad: Option<f64>,
-    /// Largest body-rate command, rad/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rate_limit_rad_s: Option<f64>,
-    /// Thrust command range in multiples of m g.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub thrust_per_hover: Option<[f64; 2]>,
-}
-
-/// `[controllers.gains]`: any of `[controller]`'s gains (the barrier bounds are the
-/// scenario's constraints, shared by every controller).
-#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawGains {
-    /// k1..k6.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub k: Option<Vec<f64>>,
-    /// ε1..ε7.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub epsilon: Option<Vec<f64>>,
-    /// λ1..λ4, s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lambda_s: Option<Vec<f64>>,
-    /// l1, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub l1_per_s: Option<f64>,
-    /// l2, 1/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub l2_per_s: Option<f64>,
-}
-
-/// The controllers of a scenario without `[[controllers]]`: the paper's pair, `blf` and
-/// `backstepping`, configured by `[controller]`.
-pub fn default_controllers() -> Vec<RawControllerEntry> {
-    ["blf", "backstepping"]
-        .into_iter()
-        .map(|name| RawControllerEntry {
-            name: name.into(),
-            kind: name.into(),
-            eq28: None,
-            barrier: None,
-            poles_per_s: None,
-            yaw_poles_per_s: None,
-            gains: None,
-            params: None,
-            pid: None,
-        })
-        .collect()
 }
 
 /// Integrator names.
