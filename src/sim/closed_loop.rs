@@ -12,17 +12,19 @@ use super::StopCause;
 use crate::control::{
     Command, Controller, Evaluation, Measurement, Timing, CONTROLLER_STATES, MAX_STATES,
 };
-use crate::disturbance::{
-    DrydenField, DrydenFieldSpec, Environment, TimeDisturbance, Turbulence, Wind,
-};
+use crate::disturbance::{DrydenField, Environment, TimeDisturbance};
 use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant_derivative, plant_derivative_with, thrust_derivative};
-use crate::model::rotor::{body_torque_n_m, rotor_inputs_for_torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs, ThrustServo, ThrustState};
 use crate::reference::{Reference, ReferenceSample};
 use nalgebra::{allocator::Allocator, Const, DefaultAllocator, Dim, OVector};
 use std::cell::{Ref, RefCell};
+
+mod actuation;
+mod turbulence;
+
+use actuation::Actuation;
 
 /// Number of states of the fixed-size closed-loop state.
 pub const CLOSED_LOOP_STATES: usize = PlantState::DIM + 2 + CONTROLLER_STATES;
@@ -165,73 +167,6 @@ impl<'a> ClosedLoop<'a> {
             }),
             turbulence: RefCell::new(None),
         }
-    }
-
-    fn in_loop_turbulence(&self) -> Option<(&'a Wind, DrydenFieldSpec)> {
-        let wind = self.disturbance.wind.as_ref()?;
-        match &wind.turbulence {
-            Some(Turbulence::InLoop(spec)) => Some((wind, *spec)),
-            _ => None,
-        }
-    }
-
-    /// The turbulence (u, v, w) at `t_s`: the in-loop field's, or the drawn series', m/s.
-    pub fn turbulence_uvw(&self, t_s: f64) -> Vec3 {
-        match &*self.turbulence.borrow() {
-            Some(field) => field.at(t_s),
-            None => self.disturbance.series_turbulence(t_s),
-        }
-    }
-
-    /// The in-loop turbulence's current interval, if the run has one (what
-    /// [`ClosedLoop::turbulence_uvw`] reads until [`ClosedLoop::reached`] draws the next).
-    pub fn turbulence_segment(&self) -> Option<crate::disturbance::Segment<f64>> {
-        self.turbulence.borrow().as_ref().map(DrydenField::segment)
-    }
-
-    /// Time of the next grid point of the in-loop turbulence, if there is one, s.
-    pub fn next_turbulence_grid_s(&self) -> Option<f64> {
-        self.turbulence
-            .borrow()
-            .as_ref()
-            .map(DrydenField::next_grid_s)
-    }
-
-    /// The run reached the accepted point (`t_s`, `y`): the in-loop turbulence draws every
-    /// interval whose grid point it passed (within a millionth of an interval).
-    /// (A vector too short to hold the plant's states reaches nothing.) True when it drew a
-    /// grid point.
-    pub fn reached<D: Dim>(&self, t_s: f64, y: &LoopState<D>) -> bool
-    where
-        DefaultAllocator: Allocator<D>,
-    {
-        let Some(plant) = y.as_slice().get(..PlantState::DIM) else {
-            return false;
-        };
-        self.reached_with(t_s, || PlantState::from_slice(plant))
-    }
-
-    /// [`ClosedLoop::reached`] with the plant's state at the point from `plant`, called only
-    /// when a grid point is due (a batch of lanes builds no state off the grid). True when
-    /// it drew one (the turbulence's interval changed).
-    pub fn reached_with(&self, t_s: f64, plant: impl FnOnce() -> PlantState) -> bool {
-        let Some((wind, spec)) = self.in_loop_turbulence() else {
-            return false;
-        };
-        let mut field = self.turbulence.borrow_mut();
-        let Some(f) = field.as_mut() else {
-            return false;
-        };
-        let due = |f: &DrydenField| t_s >= f.next_grid_s() - 1e-6 * spec.interval_s;
-        if !due(f) {
-            return false;
-        }
-        let plant = plant();
-        while due(f) {
-            let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
-            f.reach_grid_point(air.altitude_m, air.airspeed_m_s);
-        }
-        true
     }
 
     /// Reference and time-dependent disturbances at `t_s`, from the cache when the time is
@@ -577,95 +512,6 @@ impl<'a> ClosedLoop<'a> {
         })
     }
 
-    /// The rotor inputs for `commanded` and what the plant receives after the limits.
-    #[inline(always)]
-    fn actuate_extended(
-        &self,
-        point: &Point,
-        commanded: &ExtendedInput,
-    ) -> Result<Actuation, StopCause> {
-        let thrust = &point.truth.thrust;
-        let rotor_cmd =
-            rotor_inputs_for_torque(&self.actuator_model, thrust.thrust_n, &commanded.torque_n_m)
-                .map_err(StopCause::Model)?;
-        Ok(match &self.actuators {
-            None => Actuation {
-                rotor: rotor_cmd,
-                applied: *commanded,
-            },
-            Some(limits) => {
-                let rotor = limits.limit_rotor(&rotor_cmd);
-                Actuation {
-                    rotor,
-                    applied: ExtendedInput {
-                        thrust_accel_n_s2: limits.limit_thrust_accel(
-                            thrust.thrust_rate_n_s,
-                            commanded.thrust_accel_n_s2,
-                        ),
-                        torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
-                    },
-                }
-            }
-        })
-    }
-
-    /// What the plant receives for the actuator command `commanded` (§11): the rotor's
-    /// thrust (the state T_M, within its limits) follows the thrust command through the
-    /// servo, T_T, a and b (within theirs) act at once; `applied` is the extended input
-    /// they amount to.
-    fn actuate_rotor(&self, point: &Point, commanded: &RotorInputs) -> Actuation {
-        let thrust = &point.truth.thrust;
-        let demanded = RotorInputs {
-            main_thrust_n: thrust.thrust_n,
-            ..*commanded
-        };
-        let accel = self
-            .thrust_servo
-            .thrust_accel_n_s2(commanded.main_thrust_n, thrust);
-        let (rotor, accel) = match &self.actuators {
-            None => (demanded, accel),
-            Some(limits) => (
-                limits.limit_rotor(&demanded),
-                limits.limit_thrust_accel(thrust.thrust_rate_n_s, accel),
-            ),
-        };
-        Actuation {
-            rotor,
-            applied: ExtendedInput {
-                thrust_accel_n_s2: accel,
-                torque_n_m: body_torque_n_m(&self.actuator_model, &rotor),
-            },
-        }
-    }
-
-    /// The controller's state derivative again, into `ds`, when told limits changed the
-    /// input: the observers integrate with the input the plant really receives.
-    #[inline(always)]
-    fn observer_correction(
-        &self,
-        point: &Point,
-        commanded: &ExtendedInput,
-        actuation: &Actuation,
-        ds: &mut [f64],
-    ) -> Result<(), StopCause> {
-        let told = self.actuators.is_some_and(|l| l.told);
-        if !told || actuation.applied == *commanded {
-            return Ok(());
-        }
-        ds.fill(0.0);
-        self.controller
-            .stage(
-                point.t_s,
-                &point.measured,
-                &point.time.reference,
-                point.controller,
-                Some(&actuation.applied),
-                ds,
-            )
-            .map(|_| ())
-            .map_err(StopCause::Controller)
-    }
-
     /// The plant's and the thrust's derivatives into the start of `dy`; the true (d1, d2).
     #[inline(always)]
     fn plant_side(
@@ -718,10 +564,4 @@ struct Point<'a, 'y> {
     measured: Measurement,
     controller: &'y [f64],
     time: Ref<'a, TimeSample>,
-}
-
-/// The rotor inputs the plant receives and the extended input they amount to.
-struct Actuation {
-    rotor: RotorInputs,
-    applied: ExtendedInput,
 }
