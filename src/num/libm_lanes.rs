@@ -92,7 +92,7 @@ impl<const N: usize> Lanes<N> {
         const LG7: f64 = f64::from_bits(0x3fc2_f112_df3e_5244);
         // k as f64 through the bits of 2⁵² + (k + 2048): exact, and vectorizes (AVX2 has no
         // conversion of 64-bit integers).
-        const MAGIC: u64 = 0x4330_0000_0000_0000 + 2048;
+        const TWO_52: u64 = 0x4330_0000_0000_0000;
         let mut out = [0.0; N];
         for i in 0..N {
             let bits = self.0[i].to_bits();
@@ -100,7 +100,7 @@ impl<const N: usize> Lanes<N> {
             let k_plus_2048 = (high >> 20) + (2048 - 0x3ff);
             let high = (high & 0x000f_ffff) + 0x3fe6_a09e;
             let x = f64::from_bits((high << 32) | (bits & 0xffff_ffff));
-            let dk = f64::from_bits(MAGIC - 2048 + k_plus_2048) - f64::from_bits(MAGIC);
+            let dk = f64::from_bits(TWO_52 + k_plus_2048) - f64::from_bits(TWO_52 + 2048);
             let f = x - 1.0;
             let hfsq = 0.5 * f * f;
             let s = f / (2.0 + f);
