@@ -60,37 +60,48 @@ impl MetricsAccumulator {
         self.fold.push(s.t_s, &MetricPoint::of(s));
     }
 
-    /// A run stopped at a barrier reports the error it stopped at (usage ≥ 1).
-    fn stopped_at(&mut self, t_s: f64, cause: &StopCause) {
-        if let StopCause::Controller(ControlError::BarrierReached {
-            error,
-            axis,
-            value,
-            bound,
-        }) = cause
-        {
-            if let Some(i) = crate::control::layout::barrier_index(error, *axis) {
-                let f = &mut self.fold;
-                f.max_usage[i] = f.max_usage[i].max(value.abs() / bound);
-                f.min_margin[i] = f.min_margin[i].min(bound - value.abs());
-                if f.first_crossing_s[i].is_nan() {
-                    f.first_crossing_s[i] = t_s;
+    /// Every barrier's record over the points, and for a run stopped at a barrier the
+    /// error it stopped at (usage ≥ 1).
+    fn barriers(&self, status: &RunStatus) -> Vec<BarrierRecord> {
+        let f = &self.fold;
+        let stop = match status {
+            RunStatus::Stopped {
+                t_s,
+                cause:
+                    StopCause::Controller(ControlError::BarrierReached {
+                        error,
+                        axis,
+                        value,
+                        bound,
+                    }),
+            } => crate::control::layout::barrier_index(error, *axis)
+                .map(|i| (i, *t_s, value.abs(), *bound)),
+            _ => None,
+        };
+        (0..14)
+            .map(|i| {
+                let mut record = BarrierRecord {
+                    error: crate::control::layout::error_label(i).0,
+                    bound: f.bounds[i],
+                    max_usage: f.usage(i),
+                    min_margin: f.margin(i),
+                    first_crossing_s: (!f.first_crossing_s[i].is_nan())
+                        .then_some(f.first_crossing_s[i]),
+                };
+                if let Some((_, t_s, abs, bound)) = stop.filter(|s| s.0 == i) {
+                    record.max_usage = record.max_usage.max(abs / bound);
+                    record.min_margin = record.min_margin.min(bound - abs);
+                    record.first_crossing_s.get_or_insert(t_s);
                 }
-            }
-        }
+                record
+            })
+            .collect()
     }
 
     /// The metrics of the points pushed, for a run that ended with `status`.
-    pub fn finish(
-        mut self,
-        controller: &str,
-        status: &RunStatus,
-        rhs_evaluations: u64,
-    ) -> RunMetrics {
-        if let RunStatus::Stopped { t_s, cause } = status {
-            self.stopped_at(*t_s, cause);
-        }
+    pub fn finish(self, controller: &str, status: &RunStatus, rhs_evaluations: u64) -> RunMetrics {
         let f = &self.fold;
+        let barriers = self.barriers(status);
         let crossed = |t: f64| (!t.is_nan()).then_some(t);
         let (stop_time_s, stop_kind, stop_reason) = match status {
             RunStatus::Completed => (None, None, None),
@@ -111,7 +122,7 @@ impl MetricsAccumulator {
             stop_reason,
             simulated_until_s: f.simulated_until_s,
             time_to_tolerance_s: None,
-            max_abs_e1_m: f.max_abs_e1_m,
+            max_abs_e1_m: core::array::from_fn(|i| f64::max(0.0, f.max_abs_error[i])),
             max_abs_e1_after_settling_m: f.max_abs_e1_after_settling_m,
             rmse_e1_m: [0.0; 3],
             rmse_e1_after_settling_m: [0.0; 3],
@@ -120,16 +131,8 @@ impl MetricsAccumulator {
             velocity_overshoot_m_s: f.velocity_overshoot_m_s,
             peak_velocity_error_m_s: f.peak_velocity_error_m_s,
             peak_attitude_rad: f.peak_attitude_rad,
-            barriers: (0..14)
-                .map(|i| BarrierRecord {
-                    error: crate::control::layout::error_label(i).0,
-                    bound: f.bounds[i],
-                    max_usage: f.max_usage[i],
-                    min_margin: f.min_margin[i],
-                    first_crossing_s: crossed(f.first_crossing_s[i]),
-                })
-                .collect(),
-            max_usage: f.max_usage.iter().copied().fold(0.0, f64::max),
+            max_usage: barriers.iter().map(|b| b.max_usage).fold(0.0, f64::max),
+            barriers,
             thrust_range_n: f.thrust_range_n,
             peak_tail_thrust_n: f.peak_tail_thrust_n,
             peak_flapping_rad: f.peak_flapping_rad,

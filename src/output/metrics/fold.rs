@@ -122,7 +122,7 @@ pub fn theorem1_need<T: Real>(bounds: &[T; 14], errors: &[T; 14]) -> [T; 6] {
 struct Previous<T: Real> {
     t_s: f64,
     e1_inf_m: T,
-    usage: [T; 14],
+    abs_errors: [T; 14],
 }
 
 /// Everything the points of a run fold into (one run per lane at `Lanes<N>`; all lanes take
@@ -138,7 +138,11 @@ pub struct Fold<T: Real> {
     e1_sign0: V3<T>,
     x2_sign0: V3<T>,
     pub(super) lyapunov_initial_and_max: [T; 2],
-    pub(super) max_abs_e1_m: [T; 3],
+    /// max |e| of each constrained error (e1..e6 in the order of `TrackingErrors::to_array`;
+    /// −∞ before a point with a number): its usage |e|/kb and margin kb − |e| at the end
+    /// (`usage`, `margin`), since both round monotonically in |e|: their extremes over the
+    /// points are those of max |e|, bit for bit.
+    pub(super) max_abs_error: [T; 14],
     pub(super) max_abs_e1_after_settling_m: [T; 3],
     pub(super) overshoot_m: [T; 3],
     pub(super) overshoot_after_settling_m: [T; 3],
@@ -150,8 +154,6 @@ pub struct Fold<T: Real> {
     pub(super) peak_flapping_rad: [T; 2],
     pub(super) peak_thrust_accel_n_s2: T,
     pub(super) peak_torque_n_m: T,
-    pub(super) max_usage: [T; 14],
-    pub(super) min_margin: [T; 14],
     /// The first (interpolated) crossing of each barrier; NaN before.
     pub(super) first_crossing_s: [T; 14],
     /// e1² per axis.
@@ -180,7 +182,7 @@ impl<T: Real> Fold<T> {
             e1_sign0: V3::zeros(),
             x2_sign0: V3::zeros(),
             lyapunov_initial_and_max: [T::zero(); 2],
-            max_abs_e1_m: zero3,
+            max_abs_error: [T::splat(f64::NEG_INFINITY); 14],
             max_abs_e1_after_settling_m: zero3,
             overshoot_m: zero3,
             overshoot_after_settling_m: zero3,
@@ -192,8 +194,6 @@ impl<T: Real> Fold<T> {
             peak_flapping_rad: [T::zero(); 2],
             peak_thrust_accel_n_s2: T::zero(),
             peak_torque_n_m: T::zero(),
-            max_usage: [T::zero(); 14],
-            min_margin: [T::splat(f64::INFINITY); 14],
             first_crossing_s: [T::splat(f64::NAN); 14],
             e1_sq: TimeMean::new(),
             after: TimeMean::new(),
@@ -206,22 +206,23 @@ impl<T: Real> Fold<T> {
 
     /// Folds in the point `p` at `t_s` (points in time order).
     pub fn push(&mut self, t_s: f64, p: &MetricPoint<T>) {
-        let e1_inf_m = amax3(&p.e1_m);
+        let e1_inf_m = amax3(&p.e1());
+        let abs_errors = p.errors.map(|e| e.abs());
         if self.previous.is_none() {
-            self.e1_sign0 = p.e1_m.map(side);
+            self.e1_sign0 = p.e1().map(side);
             self.x2_sign0 = p.x2_m_s.map(side);
             self.lyapunov_initial_and_max[0] = p.lyapunov;
         }
         self.simulated_until_s = t_s;
         self.tolerance(t_s, e1_inf_m);
         self.position(t_s, p);
-        self.barriers(t_s, p);
+        self.barriers(t_s, &abs_errors);
         self.theorem1(t_s, &p.errors);
         self.actuation(p);
         self.previous = Some(Previous {
             t_s,
             e1_inf_m,
-            usage: p.usage,
+            abs_errors,
         });
     }
 
@@ -248,14 +249,13 @@ impl<T: Real> Fold<T> {
     /// Position and velocity errors, overshoot, attitude, observer errors, V.
     fn position(&mut self, t_s: f64, p: &MetricPoint<T>) {
         let settling_s = self.settings.settling_time_s;
-        let e1 = &p.e1_m;
+        let e1 = &p.e1();
         let overshoot = if t_s <= settling_s {
             &mut self.overshoot_m
         } else {
             &mut self.overshoot_after_settling_m
         };
         for i in 0..3 {
-            self.max_abs_e1_m[i] = self.max_abs_e1_m[i].max(e1[i].abs());
             overshoot[i] = overshoot[i].max(past(self.e1_sign0[i], e1[i]));
             self.velocity_overshoot_m_s[i] =
                 self.velocity_overshoot_m_s[i].max(past(self.x2_sign0[i], p.x2_m_s[i]));
@@ -278,26 +278,48 @@ impl<T: Real> Fold<T> {
         self.lyapunov_initial_and_max[1] = self.lyapunov_initial_and_max[1].max(p.lyapunov);
     }
 
-    /// Usage, margin and the first (interpolated) crossing of every barrier.
-    fn barriers(&mut self, t_s: f64, p: &MetricPoint<T>) {
-        let one = T::one();
-        for i in 0..14 {
-            let usage = p.usage[i];
-            self.max_usage[i] = self.max_usage[i].max(usage);
-            self.min_margin[i] = self.min_margin[i].min(self.bounds[i] - p.errors[i].abs());
-            let first = usage.ge(one).and(self.first_crossing_s[i].is_nan());
-            if first.any() {
-                let at = match self.previous {
-                    Some(q) => T::select(
-                        q.usage[i].lt(one),
-                        crossing_time(q.t_s, q.usage[i], t_s, usage, one),
-                        T::splat(t_s),
-                    ),
-                    None => T::splat(t_s),
-                };
-                self.first_crossing_s[i] = T::select(first, at, self.first_crossing_s[i]);
+    /// max |e| and the first (interpolated) crossing of every barrier. The usage |e|/kb
+    /// reaches 1 where |e| ≥ kb and nowhere else (kb > 0): division rounds monotonically,
+    /// and the largest double below kb over kb is at most 1 − 2⁻⁵³ (the fold's tests), so
+    /// only there is it computed.
+    fn barriers(&mut self, t_s: f64, abs_errors: &[T; 14]) {
+        for (i, &abs) in abs_errors.iter().enumerate() {
+            self.max_abs_error[i] = self.max_abs_error[i].max(abs);
+            let reached = abs.ge(self.bounds[i]);
+            if reached.and(self.first_crossing_s[i].is_nan()).any() {
+                self.first_crossing(i, t_s, abs);
             }
         }
+    }
+
+    /// Where error `i`'s usage first reaches 1 at this point, its crossing time
+    /// (interpolated from the last point's usage).
+    fn first_crossing(&mut self, i: usize, t_s: f64, abs: T) {
+        let (one, kb) = (T::one(), self.bounds[i]);
+        let usage = abs / kb;
+        let first = usage.ge(one).and(self.first_crossing_s[i].is_nan());
+        let at = match self.previous {
+            Some(q) => {
+                let before = q.abs_errors[i] / kb;
+                T::select(
+                    before.lt(one),
+                    crossing_time(q.t_s, before, t_s, usage, one),
+                    T::splat(t_s),
+                )
+            }
+            None => T::splat(t_s),
+        };
+        self.first_crossing_s[i] = T::select(first, at, self.first_crossing_s[i]);
+    }
+
+    /// max |e|/kb of error `i` over the points (0 before any).
+    pub(super) fn usage(&self, i: usize) -> T {
+        T::zero().max(self.max_abs_error[i] / self.bounds[i])
+    }
+
+    /// min kb − |e| of error `i` over the points (∞ before any).
+    pub(super) fn margin(&self, i: usize) -> T {
+        self.bounds[i] - self.max_abs_error[i]
     }
 
     /// Theorem 1: k_j ≥ 1/(kb_ji² − e_ji²) for every i of step j.
@@ -341,13 +363,13 @@ impl<T: Real> Fold<T> {
             previous: self.previous.map(|p| Previous {
                 t_s: p.t_s,
                 e1_inf_m: p.e1_inf_m.lane(i),
-                usage: l14(&p.usage),
+                abs_errors: l14(&p.abs_errors),
             }),
             simulated_until_s: self.simulated_until_s,
             e1_sign0: self.e1_sign0.map(|x| x.lane(i)),
             x2_sign0: self.x2_sign0.map(|x| x.lane(i)),
             lyapunov_initial_and_max: self.lyapunov_initial_and_max.map(|x| x.lane(i)),
-            max_abs_e1_m: l3(&self.max_abs_e1_m),
+            max_abs_error: l14(&self.max_abs_error),
             max_abs_e1_after_settling_m: l3(&self.max_abs_e1_after_settling_m),
             overshoot_m: l3(&self.overshoot_m),
             overshoot_after_settling_m: l3(&self.overshoot_after_settling_m),
@@ -359,8 +381,6 @@ impl<T: Real> Fold<T> {
             peak_flapping_rad: self.peak_flapping_rad.map(|x| x.lane(i)),
             peak_thrust_accel_n_s2: self.peak_thrust_accel_n_s2.lane(i),
             peak_torque_n_m: self.peak_torque_n_m.lane(i),
-            max_usage: l14(&self.max_usage),
-            min_margin: l14(&self.min_margin),
             first_crossing_s: l14(&self.first_crossing_s),
             e1_sq: self.e1_sq.lane(i),
             after: self.after.lane(i),

@@ -112,26 +112,24 @@ mod lanes_equal_scalar {
     use crate::num::Lanes;
     use proptest::prelude::*;
 
-    const VALUES: usize = 48;
+    const VALUES: usize = 31;
 
-    /// A point whose numbers are `v` in field order (e1, x2, attitude, errors, usage, the
-    /// observer errors, V, thrust, tail thrust, flapping, T_M2, τ).
+    /// A point whose numbers are `v` in field order (x2, attitude, errors, the observer
+    /// errors, V, thrust, tail thrust, flapping, T_M2, τ).
     fn point<T: Real>(v: &[T]) -> MetricPoint<T> {
         let v3 = |k: usize| V3::new(v[k], v[k + 1], v[k + 2]);
         MetricPoint {
-            e1_m: v3(0),
-            x2_m_s: v3(3),
-            attitude_rad: [v[6], v[7], v[8]],
-            errors: core::array::from_fn(|k| v[9 + k]),
-            usage: core::array::from_fn(|k| v[23 + k]),
-            force_error_sq: v[37],
-            moment_error_sq: v[38],
-            lyapunov: v[39],
-            main_thrust_n: v[40],
-            tail_thrust_n: v[41],
-            flap_rad: [v[42], v[43]],
-            thrust_accel_n_s2: v[44],
-            torque_n_m: v3(45),
+            x2_m_s: v3(0),
+            attitude_rad: [v[3], v[4], v[5]],
+            errors: core::array::from_fn(|k| v[6 + k]),
+            force_error_sq: v[20],
+            moment_error_sq: v[21],
+            lyapunov: v[22],
+            main_thrust_n: v[23],
+            tail_thrust_n: v[24],
+            flap_rad: [v[25], v[26]],
+            thrust_accel_n_s2: v[27],
+            torque_n_m: v3(28),
         }
     }
 
@@ -186,6 +184,110 @@ mod lanes_equal_scalar {
             }
             for (i, fold) in alone.iter().enumerate() {
                 prop_assert_eq!(format!("{:?}", lanes.lane(i)), format!("{fold:?}"), "lane {}", i);
+            }
+        }
+    }
+}
+
+mod usage_of_every_point {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A barrier's bound: ordinary, a power of two (whose largest double below is nearest),
+    /// or an edge of the doubles (subnormal, the smallest normal, huge).
+    fn bound() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            6 => 0.1..3.0f64,
+            1 => Just(0.5),
+            1 => Just(2.0),
+            1 => Just(f64::from_bits(1)),
+            1 => Just(1e-310),
+            1 => Just(f64::MIN_POSITIVE),
+            1 => Just(1e300),
+        ]
+    }
+
+    /// An error against its bound `kb`: a few ulps either side of ±kb, a fraction of kb, or
+    /// an edge (NaN, ±∞, ±0).
+    fn error_of(kb: f64, (kind, fraction, ulps): (u8, f64, i8)) -> f64 {
+        let near = f64::from_bits(kb.to_bits().saturating_add_signed(i64::from(ulps)));
+        match kind % 6 {
+            0 => near,
+            1 => -near,
+            2 | 3 => kb * fraction,
+            4 => kb * (1.0 - f64::EPSILON / 2.0) * fraction.signum(),
+            _ => {
+                [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0][ulps.rem_euclid(5) as usize]
+            }
+        }
+    }
+
+    /// The usage, margin and first crossing of each barrier as defined, point by point:
+    /// max |e|/kb (from 0), min kb − |e| (from ∞), and the first point whose usage is 1 or
+    /// more, interpolated from the last point's usage below 1.
+    fn per_point(bounds: &[f64; 14], points: &[(f64, [f64; 14])]) -> [[f64; 3]; 14] {
+        let mut out = [[0.0, f64::INFINITY, f64::NAN]; 14];
+        let mut last: Option<(f64, [f64; 14])> = None;
+        for (t_s, errors) in points {
+            let usage: [f64; 14] = core::array::from_fn(|i| errors[i].abs() / bounds[i]);
+            for (i, [max_usage, min_margin, first]) in out.iter_mut().enumerate() {
+                *max_usage = max_usage.max(usage[i]);
+                *min_margin = min_margin.min(bounds[i] - errors[i].abs());
+                if usage[i] >= 1.0 && first.is_nan() {
+                    *first = match last {
+                        Some((t0, u0)) if u0[i] < 1.0 => {
+                            crossing_time(t0, u0[i], *t_s, usage[i], 1.0)
+                        }
+                        _ => *t_s,
+                    };
+                }
+            }
+            last = Some((*t_s, usage));
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        /// The fold's usage and margin (from max |e|) and its first crossings (looked at
+        /// near the barrier only) are those of every point, bit for bit.
+        #[test]
+        fn usage_margin_and_crossings_are_those_of_every_point(
+            bounds in prop::collection::vec(bound(), 14),
+            points in prop::collection::vec(
+                prop::collection::vec((any::<u8>(), -1.5..1.5f64, -3i8..=3), 14),
+                0..12,
+            ),
+        ) {
+            let bounds: [f64; 14] = core::array::from_fn(|i| bounds[i]);
+            let points: Vec<(f64, [f64; 14])> = points
+                .iter()
+                .enumerate()
+                .map(|(n, p)| (0.5 * n as f64, core::array::from_fn(|i| error_of(bounds[i], p[i]))))
+                .collect();
+            let settings = MetricsSettings { settling_time_s: 1.0, tolerance_m: 0.5 };
+            let mut fold = Fold::new(bounds, None, &settings);
+            for (t_s, errors) in &points {
+                let zero3 = V3::zeros();
+                fold.push(*t_s, &MetricPoint {
+                    x2_m_s: zero3,
+                    attitude_rad: [0.0; 3],
+                    errors: *errors,
+                    force_error_sq: 0.0,
+                    moment_error_sq: 0.0,
+                    lyapunov: 0.0,
+                    main_thrust_n: 0.0,
+                    tail_thrust_n: 0.0,
+                    flap_rad: [0.0; 2],
+                    thrust_accel_n_s2: 0.0,
+                    torque_n_m: zero3,
+                });
+            }
+            let bits = |v: [f64; 3]| v.map(f64::to_bits);
+            for (i, expected) in per_point(&bounds, &points).iter().enumerate() {
+                let got = [fold.usage(i), fold.margin(i), fold.first_crossing_s[i]];
+                prop_assert_eq!(bits(got), bits(*expected), "barrier {}: {:?} against {:?}", i, got, expected);
             }
         }
     }

@@ -74,7 +74,6 @@ fn point_of<const N: usize>(p: &LanePoint<N>) -> MetricPoint<Lanes<N>> {
     MetricPoint::new(&PointSource {
         errors: &tel.errors,
         outputs: &tel.outputs,
-        usage: p.usage,
         state: p.y,
         observer_errors: (truth.0 - estimate.0, truth.1 - estimate.1),
         lyapunov: p.lyapunov,

@@ -13,16 +13,13 @@ const ATTITUDE: usize = PlantState::ATTITUDE;
 /// What the metrics read at one point of a run (one per lane at `Lanes<N>`).
 #[derive(Debug, Clone, Copy)]
 pub struct MetricPoint<T: Real> {
-    /// e1, m.
-    pub e1_m: V3<T>,
     /// x2, m/s.
     pub x2_m_s: V3<T>,
     /// φ, θ (the plant's) and x5 = ψ − ψ_d, rad.
     pub attitude_rad: [T; 3],
-    /// e1..e6 in the order of `TrackingErrors::to_array`.
+    /// e1..e6 in the order of `TrackingErrors::to_array` (e1 in m first; their usage is
+    /// measured against the bounds of the metrics, `Fold::usage`).
     pub errors: [T; 14],
-    /// |e|/kb of each, against the controller's bounds.
-    pub usage: [T; 14],
     /// ‖d1 − d̂1‖², (m/s²)².
     pub force_error_sq: T,
     /// ‖d2 − d̂2‖², (N·m)².
@@ -42,16 +39,20 @@ pub struct MetricPoint<T: Real> {
 }
 
 impl<T: Real> MetricPoint<T> {
+    /// e1, m.
+    #[inline(always)]
+    pub fn e1(&self) -> V3<T> {
+        V3::new(self.errors[0], self.errors[1], self.errors[2])
+    }
+
     /// The point with lane `i` taken from `p` (its scalar path's).
     pub fn with_lane(&self, i: usize, p: &MetricPoint<f64>) -> Self {
         let put = |lanes: T, v: f64| put_lane(lanes, i, v);
         let put3 = |lanes: &V3<T>, v: &V3<f64>| V3::from_fn(|k, _| put(lanes[k], v[k]));
         Self {
-            e1_m: put3(&self.e1_m, &p.e1_m),
             x2_m_s: put3(&self.x2_m_s, &p.x2_m_s),
             attitude_rad: put_lanes(&self.attitude_rad, i, &p.attitude_rad),
             errors: put_lanes(&self.errors, i, &p.errors),
-            usage: put_lanes(&self.usage, i, &p.usage),
             force_error_sq: put(self.force_error_sq, p.force_error_sq),
             moment_error_sq: put(self.moment_error_sq, p.moment_error_sq),
             lyapunov: put(self.lyapunov, p.lyapunov),
@@ -85,8 +86,6 @@ pub struct PointSource<'a, T: Real> {
     pub errors: &'a TrackingErrors<T>,
     /// x1..x6 of Eq. (5).
     pub outputs: &'a LinearizedOutputs<T>,
-    /// |e|/kb of each error (in the order of `TrackingErrors::to_array`).
-    pub usage: [T; 14],
     /// The closed-loop state (the plant and T_M, T_M1 first).
     pub state: &'a [T],
     /// d1 − d̂1, m/s², and d2 − d̂2, N·m.
@@ -103,11 +102,9 @@ impl<T: Real> MetricPoint<T> {
     /// What the metrics read of `s`.
     pub fn new(s: &PointSource<T>) -> Self {
         Self {
-            e1_m: s.errors.e1,
             x2_m_s: s.outputs.x2,
             attitude_rad: [s.state[ATTITUDE], s.state[ATTITUDE + 1], s.outputs.x5],
             errors: s.errors.to_array(),
-            usage: s.usage,
             force_error_sq: norm_squared(&s.observer_errors.0),
             moment_error_sq: norm_squared(&s.observer_errors.1),
             lyapunov: s.lyapunov,
@@ -128,7 +125,6 @@ impl MetricPoint<f64> {
         Self::new(&PointSource {
             errors: &tel.errors,
             outputs: &tel.outputs,
-            usage: tel.usage.to_array(),
             state: s.state.as_slice(),
             observer_errors: (
                 e.d1_m_s2 - tel.force_estimate_m_s2,

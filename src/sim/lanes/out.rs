@@ -15,9 +15,6 @@ pub struct LanePoint<'a, const N: usize> {
     pub y: &'a LaneState<N>,
     /// The evaluation there, as the plant flies it.
     pub telemetry: &'a LaneTelemetry<N>,
-    /// |e|/kb of e1..e6 (in the order of `TrackingErrors::to_array`) against each lane's
-    /// controller bounds (`Telemetry::usage`).
-    pub usage: [Lanes<N>; 14],
     /// V of Eq. (37) (`LogSample::lyapunov`).
     pub lyapunov: Lanes<N>,
     /// The lanes still flying; a stopped lane's values mean nothing.

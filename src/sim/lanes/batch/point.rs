@@ -109,7 +109,6 @@ impl<const N: usize> Flight<N> {
                 t_s,
                 y: &self.y,
                 telemetry: &self.telemetry,
-                usage: self.telemetry.errors.usage_of(&fixed.bounds),
                 lyapunov: fixed.lyapunov(&self.telemetry),
                 alive: self.alive,
                 scalar: &self.samples,
