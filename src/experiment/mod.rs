@@ -13,13 +13,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 mod compare;
 mod files;
 mod table;
+mod warnings;
 
 pub use compare::{
-    reference_index, run_comparison, run_comparison_into, run_comparison_until, run_warnings,
-    Comparison, PairDifference, PositionDifference, SampledComparison,
+    reference_index, run_comparison, run_comparison_into, run_comparison_until, Comparison,
+    PairDifference, PositionDifference, SampledComparison,
 };
 pub use files::{run_to, sampled_directory, write_outputs, write_outputs_into};
 pub use table::summary_table;
+pub use warnings::run_warnings;
 
 /// One controller's run and its metrics.
 #[derive(Debug, Clone)]
