@@ -14,6 +14,7 @@ use crate::reference::ReferenceKind;
 mod checker;
 mod controllers;
 mod devices;
+mod kinds;
 mod reference;
 mod simulation;
 mod wind;
