@@ -85,8 +85,7 @@ impl MetricsAccumulator {
                     bound: f.bounds[i],
                     max_usage: f.usage(i),
                     min_margin: f.margin(i),
-                    first_crossing_s: (!f.first_crossing_s[i].is_nan())
-                        .then_some(f.first_crossing_s[i]),
+                    first_crossing_s: crossed(f.first_crossing_s[i]),
                 };
                 if let Some((_, t_s, abs, bound)) = stop.filter(|s| s.0 == i) {
                     record.max_usage = record.max_usage.max(abs / bound);
@@ -102,7 +101,6 @@ impl MetricsAccumulator {
     pub fn finish(self, controller: &str, status: &RunStatus, rhs_evaluations: u64) -> RunMetrics {
         let f = &self.fold;
         let barriers = self.barriers(status);
-        let crossed = |t: f64| (!t.is_nan()).then_some(t);
         let (stop_time_s, stop_kind, stop_reason) = match status {
             RunStatus::Completed => (None, None, None),
             RunStatus::Stopped { t_s, cause } => (
@@ -179,4 +177,9 @@ impl MetricsAccumulator {
         }
         m
     }
+}
+
+/// A time the fold keeps as NaN until it happens: `None` until then.
+fn crossed(t_s: f64) -> Option<f64> {
+    (!t_s.is_nan()).then_some(t_s)
 }
