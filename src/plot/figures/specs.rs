@@ -7,6 +7,7 @@ use crate::plot::{controller_color, RunDirectory, RunTable, DESIRED, ESTIMATE, L
 use anyhow::Result;
 use plotters::style::RGBColor;
 
+/// " — STOPPED at t = …" for run `i` if it stopped (a figure's title says so).
 fn stop_note(run: &RunDirectory, i: usize) -> String {
     match run.stop(i) {
         Some((t, _)) => format!(" — STOPPED at t = {t:.3} s"),
@@ -14,6 +15,7 @@ fn stop_note(run: &RunDirectory, i: usize) -> String {
     }
 }
 
+/// A marker at each stop of the runs `which`: its time and "<controller> stopped".
 fn markers(run: &RunDirectory, which: &[usize]) -> Vec<(f64, String)> {
     which
         .iter()
@@ -43,10 +45,12 @@ fn versus(run: &RunDirectory) -> String {
     names.join(" vs ")
 }
 
+/// Column `name` of `t`, owned (a panel keeps its curves).
 fn col(t: &RunTable, name: &str) -> Result<Vec<f64>> {
     Ok(t.col(name)?.to_vec())
 }
 
+/// a − b, element by element (over the shorter).
 fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
@@ -62,6 +66,7 @@ fn shade(c: RGBColor, k: usize) -> RGBColor {
     }
 }
 
+/// The axes' names, in the order of the columns' suffixes.
 const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// What a label of an earth-axis component adds: which way z points.
