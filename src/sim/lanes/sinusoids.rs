@@ -62,8 +62,8 @@ impl<const N: usize> LaneSinusoids<N> {
     /// axis summed as `Iterator::sum` does, in the terms' order. Every lane takes
     /// a·(sin ωt cos φ + cos ωt sin φ); in a lane without a phase (cos φ, sin φ = 1, −0) that
     /// is a·sin ωt bit for bit: sin ωt · 1 is exact and adding cos ωt · (−0) changes no
-    /// finite value, ±0 included (sin ωt is ±0 only at ωt = ±0, where cos ωt = 1 makes the
-    /// product −0).
+    /// finite value, ±0 included (sin ωt is ±0 only at ωt = ±0, where cos ωt is 1 — or 0
+    /// when no bank needs its cosine — and either way the product is −0).
     #[inline(always)]
     pub(super) fn sum(&self, waves: &[Wave]) -> [Lanes<N>; 6] {
         let start = Lanes::splat(core::iter::empty::<f64>().sum::<f64>());
