@@ -6,9 +6,13 @@
 // Indexed loops over the lanes are the form the compiler vectorizes.
 #![allow(clippy::needless_range_loop)]
 
+use super::lanes::{LaneCount, SupportedLaneCount};
 use super::Lanes;
 
-impl<const N: usize> Lanes<N> {
+impl<const N: usize> Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// (sin, cos) lane by lane, bit for bit the scalar core's `sin_cos` (`libm::sincos`).
     /// When every lane lies where libm evaluates its polynomial kernels directly
     /// (2⁻²⁷·√2 ≤ |x| ≲ π/4, told by the high word as libm tells it — attitude angles), the
@@ -27,7 +31,7 @@ impl<const N: usize> Lanes<N> {
         for i in 0..N {
             (s[i], c[i]) = crate::math::sin_cos(self.0[i]);
         }
-        (Lanes(s), Lanes(c))
+        (Lanes::new(s), Lanes::new(c))
     }
 
     /// libm's `k_sin(x, 0, 0)` (FreeBSD's `__kernel_sin`), lane by lane; the coefficients
@@ -111,7 +115,7 @@ impl<const N: usize> Lanes<N> {
             let r = t2 + t1;
             out[i] = s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI;
         }
-        Lanes(out)
+        Lanes::new(out)
     }
 }
 
@@ -168,7 +172,7 @@ mod tests {
             }
         }
         for &x in &values {
-            let (s, c) = Lanes([x]).sin_cos();
+            let (s, c) = Lanes::new([x]).sin_cos();
             let (s0, c0) = libm::sincos(x);
             assert!(same(s.0[0], s0) && same(c.0[0], c0), "one lane at {x:e}");
         }
@@ -221,7 +225,7 @@ mod tests {
         }
         for &x in &values {
             assert!(
-                same(Lanes([x]).ln().0[0], libm::log(x)),
+                same(Lanes::new([x]).ln().0[0], libm::log(x)),
                 "one lane at {x:e}"
             );
         }

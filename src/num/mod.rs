@@ -17,7 +17,7 @@
 mod lanes;
 mod libm_lanes;
 
-pub use lanes::{LaneFlags, LaneMask, Lanes};
+pub use lanes::{LaneCount, LaneFlags, LaneMask, Lanes, SupportedLaneCount};
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};

@@ -12,6 +12,7 @@
 
 use crate::math::Vec3;
 use crate::model::{PlantState, RotorInputs};
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{LaneMask, Lanes, Mask, Real};
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
@@ -65,7 +66,10 @@ fn clamp_to(v: f64, lo: f64, hi: f64) -> f64 {
 /// The magnitude limits of `N` runs, lane by lane: [`ActuatorLimits::limit_rotor`] of each
 /// run on its lane (the same clamps, the same bits), gathered once for a batch.
 #[derive(Debug, Clone, Copy)]
-pub struct LaneLimits<const N: usize> {
+pub struct LaneLimits<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Lower bounds of T_M, T_T, a, b, per lane.
     lo: [Lanes<N>; 4],
     /// Upper bounds of T_M, T_T, a, b, per lane.
@@ -78,7 +82,10 @@ pub struct LaneLimits<const N: usize> {
     pub told: LaneMask<N>,
 }
 
-impl<const N: usize> LaneLimits<N> {
+impl<const N: usize> LaneLimits<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The limits of each run.
     pub fn new(runs: [ActuatorLimits; N]) -> Self {
         let ranges: [[[f64; 2]; N]; 4] = [
@@ -88,8 +95,8 @@ impl<const N: usize> LaneLimits<N> {
             core::array::from_fn(|i| bounds(runs[i].flap_b_rad)),
         ];
         Self {
-            lo: ranges.map(|r| Lanes(r.map(|[lo, _]| lo))),
-            hi: ranges.map(|r| Lanes(r.map(|[_, hi]| hi))),
+            lo: ranges.map(|r| Lanes::new(r.map(|[lo, _]| lo))),
+            hi: ranges.map(|r| Lanes::new(r.map(|[_, hi]| hi))),
             thrust_rate_n_s: Lanes::from_fn(|i| runs[i].thrust_rate_n_s.unwrap_or(f64::INFINITY)),
             has_thrust_rate: LaneMask::from_fn(|i| runs[i].thrust_rate_n_s.is_some()),
             told: LaneMask::from_fn(|i| runs[i].told),
@@ -116,7 +123,7 @@ impl<const N: usize> LaneLimits<N> {
     pub fn limit_rotor(&self, r: &RotorInputs<Lanes<N>>) -> RotorInputs<Lanes<N>> {
         let clamp = |v: Lanes<N>, j: usize| {
             let (lo, hi) = (&self.lo[j], &self.hi[j]);
-            Lanes(core::array::from_fn(|i| clamp_to(v.0[i], lo.0[i], hi.0[i])))
+            Lanes::new(core::array::from_fn(|i| clamp_to(v.0[i], lo.0[i], hi.0[i])))
         };
         RotorInputs {
             main_thrust_n: clamp(r.main_thrust_n, 0),
@@ -289,7 +296,7 @@ mod tests {
         assert!(one.flap_a_rad.is_nan());
         assert_eq!(one.flap_b_rad, 0.2);
         let lanes = LaneLimits::<2>::new([limits, ActuatorLimits::default()]);
-        let wide = |x: f64| Lanes([x, x]);
+        let wide = |x: f64| Lanes::new([x, x]);
         let both = lanes.limit_rotor(&RotorInputs {
             main_thrust_n: wide(50.0),
             tail_thrust_n: wide(3.0),

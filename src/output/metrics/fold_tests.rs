@@ -48,8 +48,8 @@ fn crossings_are_interpolated_within_their_interval() {
 /// a flat interval).
 #[test]
 fn every_lane_of_the_helpers_is_its_scalar_value() {
-    let v = Lanes([-8.0, 2e-9, -0.0, f64::NAN]);
-    let w = Lanes([0.5, -0.5, 3.0, 1.0]);
+    let v = Lanes::new([-8.0, 2e-9, -0.0, f64::NAN]);
+    let w = Lanes::new([0.5, -0.5, 3.0, 1.0]);
     let bits = |x: f64| x.to_bits();
     for i in 0..4 {
         assert_eq!(bits(side(v).0[i]), bits(side(v.0[i])));
@@ -57,14 +57,14 @@ fn every_lane_of_the_helpers_is_its_scalar_value() {
             bits(past(side(v), w).0[i]),
             bits(past(side(v.0[i]), w.0[i]))
         );
-        let c = crossing_time(1.0, v, 2.0, w, Lanes([1.0; 4]));
+        let c = crossing_time(1.0, v, 2.0, w, Lanes::new([1.0; 4]));
         assert_eq!(
             bits(c.0[i]),
             bits(crossing_time(1.0, v.0[i], 2.0, w.0[i], 1.0))
         );
     }
-    let e: [Lanes<4>; 14] = core::array::from_fn(|k| Lanes([0.1 * k as f64, 2.0, -0.0, 0.3]));
-    let b: [Lanes<4>; 14] = [Lanes([1.0, 2.0, 0.5, 0.2]); 14];
+    let e: [Lanes<4>; 14] = core::array::from_fn(|k| Lanes::new([0.1 * k as f64, 2.0, -0.0, 0.3]));
+    let b: [Lanes<4>; 14] = [Lanes::new([1.0, 2.0, 0.5, 0.2]); 14];
     let need = theorem1_need(&b, &e);
     for i in 0..4 {
         let scalar = theorem1_need(&b.map(|x| x.0[i]), &e.map(|x| x.0[i]));

@@ -4,11 +4,15 @@
 use super::fold::Fold;
 use super::point::{MetricPoint, PointSource};
 use super::MetricsAccumulator;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{Lanes, Real};
 use crate::sim::lanes::{LanePoint, LaneSink};
 
 /// `N` runs' [`MetricsAccumulator`]s on the lanes.
-pub struct LaneAccumulator<const N: usize> {
+pub struct LaneAccumulator<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Each lane's accumulator as it started (its bounds and Theorem 1 gains).
     lanes: [MetricsAccumulator; N],
     fold: Fold<Lanes<N>>,
@@ -16,7 +20,10 @@ pub struct LaneAccumulator<const N: usize> {
     stopped: [Option<Fold<f64>>; N],
 }
 
-impl<const N: usize> LaneAccumulator<N> {
+impl<const N: usize> LaneAccumulator<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The `N` runs' empty accumulators on the lanes, if they share their settings (the
     /// settling time and tolerance: times every lane folds at once) and all check Theorem 1
     /// or none does; else `lanes` back.
@@ -50,7 +57,10 @@ impl<const N: usize> LaneAccumulator<N> {
     }
 }
 
-impl<const N: usize> LaneSink<N> for LaneAccumulator<N> {
+impl<const N: usize> LaneSink<N> for LaneAccumulator<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fn push(&mut self, p: &LanePoint<N>) {
         for i in 0..N {
             if !p.alive[i] && self.stopped[i].is_none() {
@@ -68,7 +78,10 @@ impl<const N: usize> LaneSink<N> for LaneAccumulator<N> {
 }
 
 /// The metric point of every lane, as [`MetricPoint::of`] reads each lane's sample.
-fn point_of<const N: usize>(p: &LanePoint<N>) -> MetricPoint<Lanes<N>> {
+fn point_of<const N: usize>(p: &LanePoint<N>) -> MetricPoint<Lanes<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let tel = p.telemetry;
     let (truth, estimate) = (&tel.disturbance, &tel.estimates);
     MetricPoint::new(&PointSource {

@@ -19,6 +19,7 @@ use crate::linearization::ExtendedInput;
 use crate::model::dynamics::{plant, servo_thrust_accel, thrust_derivative};
 use crate::model::rotor::inputs_for_torque;
 use crate::model::{Attitude, Prepared, RotorInputs};
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{LaneFlags, Lanes, Real};
 use crate::sim::closed_loop::{CONTROLLER, THRUST};
 use crate::sim::digital::LaneLimits;
@@ -51,7 +52,10 @@ pub fn simulate_held<const N: usize>(
     shared: Shared,
     points: Points,
     sinks: &mut [&mut Sink; N],
-) -> Option<[RunResult; N]> {
+) -> Option<[RunResult; N]>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let Integrator::Rk4 {
         step_s,
         controller_period_steps: Some(period),
@@ -113,7 +117,10 @@ pub fn simulate_held<const N: usize>(
 }
 
 /// What the plants of a batch hold over the flight, per lane.
-struct HeldModel<'r, 'a, const N: usize> {
+struct HeldModel<'r, 'a, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     loops: [&'a ClosedLoop<'a>; N],
     plant: Prepared<Lanes<N>>,
     /// The rotor model an extended input is turned into rotor inputs through.
@@ -126,7 +133,10 @@ struct HeldModel<'r, 'a, const N: usize> {
     sources: TimeSources<'r, N>,
 }
 
-impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N> {
+impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fn new(loops: [&'a ClosedLoop<'a>; N], shared: Shared<'r>) -> Self {
         Self {
             plant: Prepared::gather(|i| &loops[i].plant),
@@ -150,7 +160,10 @@ impl<'r, 'a, const N: usize> HeldModel<'r, 'a, N> {
 
 /// The commands a step's lanes hold: one kind for all.
 #[derive(Clone, Copy)]
-enum HeldLanes<const N: usize> {
+enum HeldLanes<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// [T_M, T_T, a, b].
     Rotor(RotorInputs<Lanes<N>>),
     /// [T_M2; τ].
@@ -171,7 +184,9 @@ fn held_derivative<const N: usize>(
     held: &HeldLanes<N>,
     failed: &mut LaneFlags<N>,
     dy: &mut LaneState<N>,
-) {
+) where
+    LaneCount<N>: SupportedLaneCount,
+{
     let (truth, thrust) = kernel::checked_state(y, failed);
     let (rotor, accel) = match held {
         HeldLanes::Rotor(held) => {
@@ -218,7 +233,10 @@ fn held_derivative<const N: usize>(
 
 /// The runs of a batch flying the grid: each its own [`ScalarRun`] (`None`: stopped before
 /// its first point), their held stages on the lanes.
-struct Held<'m, 'r, 'a, 's, 'k, const N: usize> {
+struct Held<'m, 'r, 'a, 's, 'k, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     model: &'m HeldModel<'r, 'a, N>,
     grid: Grid,
     runs: [Option<Run<'a, 's, 'k>>; N],
@@ -232,7 +250,10 @@ struct Held<'m, 'r, 'a, 's, 'k, const N: usize> {
 }
 
 /// Lane `i` of `lanes` set to `r`.
-fn put_rotor<const N: usize>(lanes: &mut RotorInputs<Lanes<N>>, i: usize, r: &RotorInputs) {
+fn put_rotor<const N: usize>(lanes: &mut RotorInputs<Lanes<N>>, i: usize, r: &RotorInputs)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     lanes.main_thrust_n.0[i] = r.main_thrust_n;
     lanes.tail_thrust_n.0[i] = r.tail_thrust_n;
     lanes.flap_a_rad.0[i] = r.flap_a_rad;
@@ -250,7 +271,10 @@ fn flying<'r, 'a: 'r, 's: 'r, 'k: 'r, const N: usize>(
     runs.filter_map(|(i, r)| r.as_mut().filter(|r| r.flying()).map(|r| (i, r)))
 }
 
-impl<'a, 's, 'k, const N: usize> Held<'_, '_, 'a, 's, 'k, N> {
+impl<'a, 's, 'k, const N: usize> Held<'_, '_, 'a, 's, 'k, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The runs still flying, with their lanes.
     fn flying_runs(&mut self) -> impl Iterator<Item = (usize, &mut Run<'a, 's, 'k>)> {
         flying(&mut self.runs)
@@ -294,7 +318,10 @@ impl<'a, 's, 'k, const N: usize> Held<'_, '_, 'a, 's, 'k, N> {
     }
 }
 
-impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N> {
+impl<const N: usize> Lockstep for Held<'_, '_, '_, '_, '_, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fn flying(&self) -> bool {
         self.runs.iter().flatten().any(|r| r.flying())
     }

@@ -18,6 +18,7 @@ use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
 use crate::model::{Attitude, HelicopterParams, PlantState, Prepared, RotorInputs, ThrustState};
 use crate::num::{Checks, LaneFlags, LaneMask, Lanes, Mask, Real, M3, V3};
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
 use crate::sim::digital::LaneLimits;
@@ -28,7 +29,10 @@ pub type LaneState<const N: usize> = [Lanes<N>; CLOSED_LOOP_STATES];
 
 /// Everything of one run that is fixed over the run, per lane.
 #[derive(Clone, Copy)]
-pub struct LaneModel<const N: usize> {
+pub struct LaneModel<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The true helicopter.
     pub plant: Prepared<Lanes<N>>,
     /// The rotor model the controller inverts (`ClosedLoop::actuator_model`).
@@ -37,7 +41,10 @@ pub struct LaneModel<const N: usize> {
     pub controller: Law<Lanes<N>>,
 }
 
-impl<const N: usize> LaneModel<N> {
+impl<const N: usize> LaneModel<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Lane i from `plant(i)`, `actuator(i)` and `controller(i)`.
     pub fn gather<'a>(
         plant: impl Fn(usize) -> &'a HelicopterParams,
@@ -56,7 +63,10 @@ impl<const N: usize> LaneModel<N> {
 
 /// The reference sample and the time-dependent (d1, d2) at one time, per lane.
 #[derive(Clone, Copy, Default)]
-pub struct LaneTimeSignals<const N: usize> {
+pub struct LaneTimeSignals<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The time, s.
     pub t_s: f64,
     /// P_d, ψ_d and their derivatives.
@@ -70,7 +80,10 @@ pub struct LaneTimeSignals<const N: usize> {
 /// What a logged sample reads of an evaluation, per lane (`control::Telemetry` and the
 /// rotor inputs the plant receives): no more, since it is copied at every sample.
 #[derive(Clone, Copy)]
-pub struct LaneTelemetry<const N: usize> {
+pub struct LaneTelemetry<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// x1..x6 of Eq. (5).
     pub outputs: LinearizedOutputs<Lanes<N>>,
     /// e1..e6.
@@ -90,7 +103,10 @@ pub struct LaneTelemetry<const N: usize> {
 /// Where [`derivative`] puts its telemetry: a [`LaneTelemetry`], nowhere ([`NoTelemetry`]:
 /// that kernel is compiled apart and keeps nothing alive for it), or one chosen at run time
 /// (`Option`: one kernel for both).
-pub trait TelemetryOut<const N: usize> {
+pub trait TelemetryOut<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Stores the telemetry `make` gives (or drops it unevaluated).
     fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>);
 }
@@ -98,19 +114,28 @@ pub trait TelemetryOut<const N: usize> {
 /// No telemetry wanted.
 pub struct NoTelemetry;
 
-impl<const N: usize> TelemetryOut<N> for NoTelemetry {
+impl<const N: usize> TelemetryOut<N> for NoTelemetry
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     #[inline(always)]
     fn put(&mut self, _: impl FnOnce() -> LaneTelemetry<N>) {}
 }
 
-impl<const N: usize> TelemetryOut<N> for LaneTelemetry<N> {
+impl<const N: usize> TelemetryOut<N> for LaneTelemetry<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     #[inline(always)]
     fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
         *self = make();
     }
 }
 
-impl<const N: usize> TelemetryOut<N> for Option<&mut LaneTelemetry<N>> {
+impl<const N: usize> TelemetryOut<N> for Option<&mut LaneTelemetry<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     #[inline(always)]
     fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
         if let Some(out) = self {
@@ -119,7 +144,10 @@ impl<const N: usize> TelemetryOut<N> for Option<&mut LaneTelemetry<N>> {
     }
 }
 
-impl<const N: usize> Default for LaneTelemetry<N> {
+impl<const N: usize> Default for LaneTelemetry<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fn default() -> Self {
         let zero = V3::zeros();
         Self {
@@ -136,7 +164,10 @@ impl<const N: usize> Default for LaneTelemetry<N> {
 
 /// What departs from the ideal loop, per lane.
 #[derive(Clone, Copy, Default)]
-pub struct Imperfect<'a, const N: usize> {
+pub struct Imperfect<'a, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The runs and their winds, when they fly through wind (its drag depends on each
     /// lane's state: `Environment::add_state_dependent` of each run).
     pub wind: Option<(&'a [&'a ClosedLoop<'a>; N], &'a LaneWind<N>)>,
@@ -165,7 +196,10 @@ pub fn derivative<const N: usize>(
     dy: &mut LaneState<N>,
     telemetry: &mut impl TelemetryOut<N>,
     imperfect: Imperfect<N>,
-) -> ExtendedInput<Lanes<N>> {
+) -> ExtendedInput<Lanes<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let (plant_state, thrust) = checked_state(y, failed);
     // With ideal sensors the measurement is the true state itself (no copy of it).
     let (measurement, offset_truth) = match imperfect.sensor_offset {
@@ -243,7 +277,10 @@ pub fn derivative<const N: usize>(
 pub(super) fn checked_state<const N: usize>(
     y: &LaneState<N>,
     failed: &mut LaneFlags<N>,
-) -> (PlantState<Lanes<N>>, ThrustState<Lanes<N>>) {
+) -> (PlantState<Lanes<N>>, ThrustState<Lanes<N>>)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     Checks::<_, ()>::flag(failed, Lanes::any_not_finite(y), || ());
     let thrust = ThrustState {
         thrust_n: y[THRUST],
@@ -268,7 +305,10 @@ fn limited<const N: usize>(
     RotorInputs<Lanes<N>>,
     ExtendedInput<Lanes<N>>,
     ExtendedInput<Lanes<N>>,
-) {
+)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let rotor = limits.limit_rotor(rotor_command);
     let applied = ExtendedInput {
         thrust_accel_n_s2: limits
@@ -303,7 +343,10 @@ pub(super) fn with_wind<const N: usize>(
     time: &LaneTimeSignals<N>,
     plant: &PlantState<Lanes<N>>,
     rotation: &M3<Lanes<N>>,
-) -> (V3<Lanes<N>>, V3<Lanes<N>>) {
+) -> (V3<Lanes<N>>, V3<Lanes<N>>)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let lanes = |v: &[Vec3; N]| V3::from_fn(|k, _| Lanes::from_fn(|i| v[i][k]));
     let uvw = match turbulence {
         Some(segment) => segment.at(Lanes::splat(time.t_s)),
@@ -327,7 +370,10 @@ pub(super) fn with_wind<const N: usize>(
 
 /// Every run's in-loop turbulence interval on the lanes, if each run of the batch has one
 /// (read again whenever a run reaches a turbulence grid point).
-pub fn turbulence_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> Option<Segment<Lanes<N>>> {
+pub fn turbulence_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> Option<Segment<Lanes<N>>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let zero = Lanes::splat(0.0);
     let mut lanes = Segment {
         start_s: zero,
@@ -349,7 +395,10 @@ pub fn turbulence_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> Option<Segm
 
 /// The wind of a batch's runs on the lanes: its mean and drag models.
 #[derive(Clone, Copy)]
-pub struct LaneWind<const N: usize> {
+pub struct LaneWind<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The mean winds (direction, ground, W20, shear).
     pub mean: WindOf<Lanes<N>>,
     /// The drag models.
@@ -360,7 +409,10 @@ pub struct LaneWind<const N: usize> {
 
 /// The winds of `loops`, lane by lane ([`with_wind`]); a lane without wind gets none
 /// (no batch mixes them: `batchable`).
-pub fn wind_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> LaneWind<N> {
+pub fn wind_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> LaneWind<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let winds: [Option<&Wind>; N] = core::array::from_fn(|i| loops[i].disturbance().wind.as_ref());
     let mean = winds.map(|w| w.map(WindOf::of));
     let drag = winds.map(|w| w.map(|w| DragOf::of(&w.drag)));
@@ -404,12 +456,18 @@ pub fn wind_lanes<const N: usize>(loops: &[&ClosedLoop; N]) -> LaneWind<N> {
 
 /// Lane `i` of a vector of lanes.
 #[inline(always)]
-pub fn lane3<const N: usize>(v: &V3<Lanes<N>>, i: usize) -> crate::math::Vec3 {
+pub fn lane3<const N: usize>(v: &V3<Lanes<N>>, i: usize) -> crate::math::Vec3
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     crate::math::Vec3::new(v[0].0[i], v[1].0[i], v[2].0[i])
 }
 
 /// Each lane's `[T_M2; τ]`, for building a hold.
-pub fn input_of<const N: usize>(inputs: &[ExtendedInput; N]) -> ExtendedInput<Lanes<N>> {
+pub fn input_of<const N: usize>(inputs: &[ExtendedInput; N]) -> ExtendedInput<Lanes<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     ExtendedInput {
         thrust_accel_n_s2: Lanes::from_fn(|i| inputs[i].thrust_accel_n_s2),
         torque_n_m: V3::from_fn(|k, _| Lanes::from_fn(|i| inputs[i].torque_n_m[k])),

@@ -31,6 +31,7 @@ pub use out::{LanePoint, LaneSink};
 pub use signals::Shared;
 pub use table::TimeTable;
 
+use crate::num::{LaneCount, SupportedLaneCount};
 use signals::{reference_of_lane, time_signals, TimeSources};
 
 /// Runs per Monte Carlo batch.
@@ -118,8 +119,8 @@ impl<'a> OneLane<'a> {
     /// error (or the value).
     pub fn derivative(&self, t_s: f64, y: &ClosedLoopState) -> Result<ClosedLoopState, StopCause> {
         let signals = self.signals(t_s);
-        let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes([y[j]]));
-        let mut dy: LaneState<1> = [Lanes([0.0]); super::CLOSED_LOOP_STATES];
+        let lane_y: LaneState<1> = core::array::from_fn(|j| Lanes::new([y[j]]));
+        let mut dy: LaneState<1> = [Lanes::new([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
         let loops = [self.run.closed_loop];
         let imperfect = kernel::Imperfect {
@@ -166,7 +167,10 @@ fn evaluate<const N: usize>(
     dy: &mut LaneState<N>,
     telemetry: Option<&mut LaneTelemetry<N>>,
     imperfect: kernel::Imperfect<N>,
-) -> ExtendedInput<Lanes<N>> {
+) -> ExtendedInput<Lanes<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let i = imperfect;
     if N == 1 {
         match telemetry {
@@ -185,7 +189,10 @@ fn has_wind(loops: &[&ClosedLoop]) -> bool {
 }
 
 /// The fixed data of the runs, per lane.
-fn lane_model<const N: usize>(runs: &[LaneRun; N]) -> LaneModel<N> {
+fn lane_model<const N: usize>(runs: &[LaneRun; N]) -> LaneModel<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     LaneModel::gather(
         |i| &runs[i].closed_loop.plant,
         |i| &runs[i].closed_loop.actuator_model,
@@ -194,7 +201,10 @@ fn lane_model<const N: usize>(runs: &[LaneRun; N]) -> LaneModel<N> {
 }
 
 /// The scalar state of lane `i`.
-fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState {
+fn lane_of<const N: usize>(y: &LaneState<N>, i: usize) -> ClosedLoopState
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     ClosedLoopState::from_fn(|j, _| y[j].0[i])
 }
 
@@ -208,7 +218,10 @@ fn evaluated_of_lane<const N: usize>(
     command: &ExtendedInput,
     signals: &LaneTimeSignals<N>,
     i: usize,
-) -> super::closed_loop::Evaluated {
+) -> super::closed_loop::Evaluated
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     use crate::control::{Evaluation, Telemetry, TrackingErrors};
     use crate::linearization::LinearizedOutputs;
     let v = |x: &V3<Lanes<N>>| kernel::lane3(x, i);
@@ -258,7 +271,10 @@ fn evaluated_of_lane<const N: usize>(
     }
 }
 
-fn command_of<const N: usize>(input: &ExtendedInput<Lanes<N>>, i: usize) -> ExtendedInput {
+fn command_of<const N: usize>(input: &ExtendedInput<Lanes<N>>, i: usize) -> ExtendedInput
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     ExtendedInput {
         thrust_accel_n_s2: input.thrust_accel_n_s2.0[i],
         torque_n_m: kernel::lane3(&input.torque_n_m, i),
@@ -273,7 +289,10 @@ pub fn simulate_lanes<const N: usize>(
     settings: &SimulationSettings,
     shared: Shared,
     sinks: &mut [&mut Sink; N],
-) -> [RunResult; N] {
+) -> [RunResult; N]
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     simulate_lanes_counted(runs, settings, shared, Points::Every, sinks).0
 }
 
@@ -286,7 +305,10 @@ pub fn simulate_lanes_counted<const N: usize>(
     shared: Shared,
     points: Points,
     sinks: &mut [&mut Sink; N],
-) -> ([RunResult; N], [u64; N]) {
+) -> ([RunResult; N], [u64; N])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fly_batch(runs, settings, shared, &mut Out::Sinks(sinks, points))
 }
 
@@ -298,7 +320,10 @@ pub fn simulate_lanes_into<const N: usize>(
     settings: &SimulationSettings,
     shared: Shared,
     sink: &mut dyn LaneSink<N>,
-) -> [RunResult; N] {
+) -> [RunResult; N]
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fly_batch(runs, settings, shared, &mut Out::Lanes(sink)).0
 }
 
@@ -307,7 +332,10 @@ fn fly_batch<const N: usize>(
     settings: &SimulationSettings,
     shared: Shared,
     out: &mut Out<N>,
-) -> ([RunResult; N], [u64; N]) {
+) -> ([RunResult; N], [u64; N])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     if let Some(cause) = settings.refusal() {
         let loops = runs.each_ref().map(|r| r.closed_loop);
         return (batch::refused(&loops, cause), [0; N]);
@@ -324,7 +352,10 @@ fn fly_batch<const N: usize>(
     flight.finish()
 }
 
-fn set_lane<const N: usize>(y: &mut LaneState<N>, i: usize, v: &ClosedLoopState) {
+fn set_lane<const N: usize>(y: &mut LaneState<N>, i: usize, v: &ClosedLoopState)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     for j in 0..y.len() {
         y[j].0[i] = v[j];
     }

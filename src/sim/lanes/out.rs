@@ -4,11 +4,15 @@
 
 use super::kernel::{LaneState, LaneTelemetry};
 use crate::num::Lanes;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::run::Points;
 use crate::sim::{LogSample, Sink};
 
 /// One point of a batch, every lane at once: what each lane's sample holds, on the lanes.
-pub struct LanePoint<'a, const N: usize> {
+pub struct LanePoint<'a, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Time, s.
     pub t_s: f64,
     /// Each lane's closed-loop state (`LogSample::state`).
@@ -25,7 +29,10 @@ pub struct LanePoint<'a, const N: usize> {
 }
 
 /// Takes a batch's points on the lanes, in time order.
-pub trait LaneSink<const N: usize> {
+pub trait LaneSink<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The batch at one point.
     fn push(&mut self, point: &LanePoint<N>);
 }

@@ -5,6 +5,7 @@ use super::kernel::{self, LaneTimeSignals};
 use super::{sinusoids, TimeTable};
 use crate::disturbance::{SharedFrequencies, STACK_FREQUENCIES};
 use crate::math::Vec3;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{Lanes, Real, V3};
 use crate::reference::{Reference, ReferenceKind};
 use crate::sim::ClosedLoop;
@@ -25,7 +26,10 @@ pub struct Shared<'a> {
 /// union of the lanes' disturbance frequencies (their sines and cosines computed once per
 /// time for all lanes; one lane evaluates its own, the same computation), or read from a
 /// [`TimeTable`].
-pub(super) struct TimeSources<'r, const N: usize> {
+pub(super) struct TimeSources<'r, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     shared_reference: Option<&'r ReferenceKind>,
     frequencies: Option<SharedFrequencies>,
     /// The lanes' sinusoids summed on the lanes, when their banks have one shape.
@@ -42,7 +46,10 @@ struct TableUse<'r> {
     helix: Option<[usize; 2]>,
 }
 
-impl<'r, const N: usize> TimeSources<'r, N> {
+impl<'r, const N: usize> TimeSources<'r, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// `shared.table` must be on the runs' grid ([`TimeTable::fits`]).
     pub(super) fn new(loops: &[&ClosedLoop; N], shared: Shared<'r>) -> Self {
         let banks = loops.map(|cl| cl.time_disturbance().sinusoids());
@@ -89,13 +96,19 @@ pub(super) fn time_signals<const N: usize>(
     sources: &TimeSources<N>,
     t_s: f64,
     row: Option<usize>,
-) -> LaneTimeSignals<N> {
+) -> LaneTimeSignals<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let mut out = zero_signals();
     time_signals_into(loops, sources, t_s, row, &mut out);
     out
 }
 
-pub(super) fn zero_signals<const N: usize>() -> LaneTimeSignals<N> {
+pub(super) fn zero_signals<const N: usize>() -> LaneTimeSignals<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     LaneTimeSignals::default()
 }
 
@@ -106,7 +119,9 @@ pub(super) fn time_signals_into<const N: usize>(
     t_s: f64,
     row: Option<usize>,
     out: &mut LaneTimeSignals<N>,
-) {
+) where
+    LaneCount<N>: SupportedLaneCount,
+{
     let table = sources.table.as_ref().zip(row);
     out.t_s = t_s;
     references_into(loops, sources, t_s, table, out);
@@ -121,7 +136,9 @@ fn references_into<const N: usize>(
     t_s: f64,
     table: Option<(&TableUse, usize)>,
     out: &mut LaneTimeSignals<N>,
-) {
+) where
+    LaneCount<N>: SupportedLaneCount,
+{
     let mut put = |lanes: core::ops::Range<usize>, r: &crate::reference::ReferenceSample| {
         if lanes.len() == N {
             out.reference = crate::reference::ReferenceSample {
@@ -165,7 +182,9 @@ fn disturbances_into<const N: usize>(
     t_s: f64,
     table: Option<(&TableUse, usize)>,
     out: &mut LaneTimeSignals<N>,
-) {
+) where
+    LaneCount<N>: SupportedLaneCount,
+{
     let shared = sources
         .frequencies
         .as_ref()
@@ -218,7 +237,10 @@ fn disturbances_into<const N: usize>(
 pub(super) fn reference_of_lane<const N: usize>(
     signals: &LaneTimeSignals<N>,
     i: usize,
-) -> crate::reference::ReferenceSample {
+) -> crate::reference::ReferenceSample
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let r = &signals.reference;
     crate::reference::ReferenceSample {
         position: r.position.each_ref().map(|x| kernel::lane3(x, i)),

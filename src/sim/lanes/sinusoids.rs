@@ -4,10 +4,14 @@
 //! not frequencies or term counts, so their banks have.
 
 use crate::disturbance::{SharedFrequencies, SinusoidBank, Wave};
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{Lanes, Real};
 
 /// One term, across the lanes.
-struct LaneTerm<const N: usize> {
+struct LaneTerm<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// 0..6: d1 x, y, z, d2 x, y, z.
     axis: usize,
     /// Index into the shared frequencies.
@@ -19,12 +23,18 @@ struct LaneTerm<const N: usize> {
 }
 
 /// The terms of `N` banks of the same shape, lane by lane.
-pub(super) struct LaneSinusoids<const N: usize> {
+pub(super) struct LaneSinusoids<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// In summation order: axis by axis, each axis's terms in order.
     terms: Vec<LaneTerm<N>>,
 }
 
-impl<const N: usize> LaneSinusoids<N> {
+impl<const N: usize> LaneSinusoids<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The lanes' banks, with frequencies indexed into `shared` (built from these banks in
     /// this order); `None` when the banks differ in shape.
     pub(super) fn new(banks: &[&SinusoidBank; N], shared: &SharedFrequencies) -> Option<Self> {

@@ -23,6 +23,7 @@ use super::{lane_model, LaneRun};
 use crate::disturbance::Segment;
 use crate::linearization::ExtendedInput;
 use crate::model::{PlantState, RotorInputs};
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{Lanes, Real};
 use crate::sim::digital::{LaneLimits, SensorNoise};
 use crate::sim::run::{fly_grid, with_observer_terms, DelayLine, Grid, Lockstep};
@@ -45,7 +46,10 @@ pub(super) fn sampled_rk4(settings: &SimulationSettings) -> Option<(f64, u32, u3
 }
 
 /// What the runs hold over the whole flight.
-pub(super) struct Fixed<'r, 'a, const N: usize> {
+pub(super) struct Fixed<'r, 'a, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     runs: &'r [LaneRun<'a>; N],
     /// The runs' closed loops.
     loops: [&'a ClosedLoop<'a>; N],
@@ -62,7 +66,10 @@ pub(super) struct Fixed<'r, 'a, const N: usize> {
     bounds: [Lanes<N>; 14],
 }
 
-impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
+impl<'r, 'a, const N: usize> Fixed<'r, 'a, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     pub(super) fn new(
         runs: &'r [LaneRun<'a>; N],
         settings: &SimulationSettings,
@@ -136,7 +143,10 @@ impl<'r, 'a, const N: usize> Fixed<'r, 'a, N> {
 }
 
 /// What changes over the flight.
-pub(super) struct Flight<const N: usize> {
+pub(super) struct Flight<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     results: [RunResult; N],
     /// Steps the scalar path redid per lane.
     redone: [u64; N],
@@ -170,7 +180,10 @@ pub(super) struct Flight<const N: usize> {
     samples: [Option<LogSample>; N],
 }
 
-impl<const N: usize> Flight<N> {
+impl<const N: usize> Flight<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Every lane at t = 0 (a run whose initial state fails stops there).
     pub(super) fn start(runs: &[LaneRun; N], delay_samples: u32) -> Self {
         let mut results = runs
@@ -241,7 +254,10 @@ pub(in crate::sim::lanes) fn refused<const N: usize>(
 }
 
 /// The loop: [`fly_grid`] over the batch.
-pub(super) fn fly<const N: usize>(fixed: &Fixed<N>, flight: &mut Flight<N>, out: &mut Out<N>) {
+pub(super) fn fly<const N: usize>(fixed: &Fixed<N>, flight: &mut Flight<N>, out: &mut Out<N>)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     let mut batch = Batch {
         fixed,
         flight,
@@ -257,7 +273,10 @@ pub(super) fn fly<const N: usize>(fixed: &Fixed<N>, flight: &mut Flight<N>, out:
 /// A batch flying the grid: the runs, their flight and sinks, and the time signals at the
 /// point (`ends[now]`), at the step's middle and at its end (filled in place, the two ends
 /// taking turns).
-struct Batch<'b, 'r, 'a, 's, 'o, 'k, const N: usize> {
+struct Batch<'b, 'r, 'a, 's, 'o, 'k, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fixed: &'b Fixed<'r, 'a, N>,
     flight: &'b mut Flight<N>,
     out: &'b mut Out<'s, 'o, 'k, N>,
@@ -266,7 +285,10 @@ struct Batch<'b, 'r, 'a, 's, 'o, 'k, const N: usize> {
     mid: LaneTimeSignals<N>,
 }
 
-impl<const N: usize> Lockstep for Batch<'_, '_, '_, '_, '_, '_, N> {
+impl<const N: usize> Lockstep for Batch<'_, '_, '_, '_, '_, '_, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     fn flying(&self) -> bool {
         self.flight.any_alive()
     }

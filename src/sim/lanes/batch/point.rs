@@ -5,6 +5,7 @@ use super::sample::SampleLook;
 use super::{Fixed, Flight};
 use crate::control::Command;
 use crate::num::LaneFlags;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::{self, LaneTimeSignals};
 use crate::sim::lanes::out::{LanePoint, Out};
@@ -12,7 +13,10 @@ use crate::sim::lanes::{command_of, evaluate, evaluated_of_lane, lane_of, set_la
 use crate::sim::run::logged as logged_sample;
 use crate::sim::{ClosedLoopState, StopCause};
 
-impl<const N: usize> Flight<N> {
+impl<const N: usize> Flight<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The closed loop at (`t_s`, y) as the plant flies it: the command at a sample
     /// (`sampled`), each lane's sample for its sink (a log row if `row`), and the first RK4
     /// stage (`k[0]`) of the step from here. A sink that asks to stop stops its lane.

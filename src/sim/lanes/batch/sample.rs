@@ -5,6 +5,7 @@ use super::{Fixed, Flight};
 use crate::control::Command;
 use crate::linearization::ExtendedInput;
 use crate::model::PlantState;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{LaneFlags, Lanes, Real};
 use crate::sim::closed_loop::Evaluated;
 use crate::sim::lanes::kernel::LaneTimeSignals;
@@ -13,7 +14,10 @@ use crate::sim::run::slew;
 use crate::sim::ClosedLoopState;
 
 /// A sample's own evaluation, when a delay or a slew makes the held command another one.
-pub(super) struct SampleLook<const N: usize> {
+pub(super) struct SampleLook<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Lanes whose sample's own command flies at once (neither delayed nor slewed): the
     /// point's evaluation is the sample's.
     pub(super) first_look: [bool; N],
@@ -23,7 +27,10 @@ pub(super) struct SampleLook<const N: usize> {
     pub(super) computed: ExtendedInput<Lanes<N>>,
 }
 
-impl<const N: usize> SampleLook<N> {
+impl<const N: usize> SampleLook<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     pub(super) fn none() -> Self {
         Self {
             first_look: [false; N],
@@ -33,7 +40,10 @@ impl<const N: usize> SampleLook<N> {
     }
 }
 
-impl<const N: usize> Flight<N> {
+impl<const N: usize> Flight<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// Each lane's sensor noise of a new sample.
     pub(super) fn draw_offsets(&mut self) {
         if self.noise.iter().all(Option::is_none) {
@@ -119,7 +129,10 @@ impl<const N: usize> Flight<N> {
 /// every lane or in none).
 pub(super) fn offset_lanes_of<const N: usize>(
     offsets: &[Option<PlantState>; N],
-) -> Option<PlantState<Lanes<N>>> {
+) -> Option<PlantState<Lanes<N>>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     offsets[0]?;
     let mut values = [[0.0; 12]; N];
     for (v, o) in values.iter_mut().zip(offsets) {

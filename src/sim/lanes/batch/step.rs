@@ -6,11 +6,15 @@ use super::{Fixed, Flight};
 use crate::control::Command;
 use crate::model::PlantState;
 use crate::num::LaneFlags;
+use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
 use crate::sim::lanes::{evaluate, lane_of, set_lane};
 use crate::sim::rk4::{rk4_in_place, rk4_step_between};
 
-impl<const N: usize> Flight<N> {
+impl<const N: usize> Flight<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
     /// The RK4 step from step `k`'s time to the next with every lane's held command, its
     /// three held stages on the lanes; a lane flagged in them is redone by the scalar path.
     pub(super) fn step(
