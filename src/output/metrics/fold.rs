@@ -117,12 +117,11 @@ pub fn theorem1_need<T: Real>(bounds: &[T; 14], errors: &[T; 14]) -> [T; 6] {
     })
 }
 
-/// The last point pushed: what interpolated crossings need.
+/// The last point pushed: what interpolated crossings need (with `Fold::last_abs_errors`).
 #[derive(Debug, Clone, Copy)]
 struct Previous<T: Real> {
     t_s: f64,
     e1_inf_m: T,
-    abs_errors: [T; 14],
 }
 
 /// Everything the points of a run fold into (one run per lane at `Lanes<N>`; all lanes take
@@ -134,6 +133,9 @@ pub struct Fold<T: Real> {
     /// k1..k6 of the BLF controller whose Theorem 1 state condition is checked, if any.
     pub(super) theorem1_k: Option<[T; 6]>,
     previous: Option<Previous<T>>,
+    /// |e| of each constrained error at the last point, overwritten in place as each error
+    /// of the next is folded (read only where a barrier is first reached).
+    last_abs_errors: [T; 14],
     pub(super) simulated_until_s: f64,
     e1_sign0: V3<T>,
     x2_sign0: V3<T>,
@@ -178,6 +180,7 @@ impl<T: Real> Fold<T> {
             bounds,
             theorem1_k,
             previous: None,
+            last_abs_errors: [T::zero(); 14],
             simulated_until_s: 0.0,
             e1_sign0: V3::zeros(),
             x2_sign0: V3::zeros(),
@@ -204,10 +207,12 @@ impl<T: Real> Fold<T> {
         }
     }
 
-    /// Folds in the point `p` at `t_s` (points in time order).
+    /// Folds in the point `p` at `t_s` (points in time order). `#[inline]` (with
+    /// `MetricPoint::new` and V's sums): a copy in the codegen unit of the lanes' point
+    /// loop, which inlines it; else rustc may place it in another unit, out of reach.
+    #[inline]
     pub fn push(&mut self, t_s: f64, p: &MetricPoint<T>) {
         let e1_inf_m = amax3(&p.e1());
-        let abs_errors = p.errors.map(|e| e.abs());
         if self.previous.is_none() {
             self.e1_sign0 = p.e1().map(side);
             self.x2_sign0 = p.x2_m_s.map(side);
@@ -216,14 +221,10 @@ impl<T: Real> Fold<T> {
         self.simulated_until_s = t_s;
         self.tolerance(t_s, e1_inf_m);
         self.position(t_s, p);
-        self.barriers(t_s, &abs_errors);
+        self.barriers(t_s, &p.errors);
         self.theorem1(t_s, &p.errors);
         self.actuation(p);
-        self.previous = Some(Previous {
-            t_s,
-            e1_inf_m,
-            abs_errors,
-        });
+        self.previous = Some(Previous { t_s, e1_inf_m });
     }
 
     /// Time to tolerance: the last crossing into ‖e1‖∞ < tolerance.
@@ -281,14 +282,16 @@ impl<T: Real> Fold<T> {
     /// max |e| and the first (interpolated) crossing of every barrier. The usage |e|/kb
     /// reaches 1 where |e| ≥ kb and nowhere else (kb > 0): division rounds monotonically,
     /// and the largest double below kb over kb is at most 1 − 2⁻⁵³ (the fold's tests), so
-    /// only there is it computed.
-    fn barriers(&mut self, t_s: f64, abs_errors: &[T; 14]) {
-        for (i, &abs) in abs_errors.iter().enumerate() {
+    /// only there is it computed. Each |e| then replaces the last point's.
+    fn barriers(&mut self, t_s: f64, errors: &[T; 14]) {
+        for (i, e) in errors.iter().enumerate() {
+            let abs = e.abs();
             self.max_abs_error[i] = self.max_abs_error[i].max(abs);
             let reached = abs.ge(self.bounds[i]);
             if reached.and(self.first_crossing_s[i].is_nan()).any() {
                 self.first_crossing(i, t_s, abs);
             }
+            self.last_abs_errors[i] = abs;
         }
     }
 
@@ -300,7 +303,7 @@ impl<T: Real> Fold<T> {
         let first = usage.ge(one).and(self.first_crossing_s[i].is_nan());
         let at = match self.previous {
             Some(q) => {
-                let before = q.abs_errors[i] / kb;
+                let before = self.last_abs_errors[i] / kb;
                 T::select(
                     before.lt(one),
                     crossing_time(q.t_s, before, t_s, usage, one),
@@ -363,8 +366,8 @@ impl<T: Real> Fold<T> {
             previous: self.previous.map(|p| Previous {
                 t_s: p.t_s,
                 e1_inf_m: p.e1_inf_m.lane(i),
-                abs_errors: l14(&p.abs_errors),
             }),
+            last_abs_errors: l14(&self.last_abs_errors),
             simulated_until_s: self.simulated_until_s,
             e1_sign0: self.e1_sign0.map(|x| x.lane(i)),
             x2_sign0: self.x2_sign0.map(|x| x.lane(i)),
