@@ -14,6 +14,7 @@ use crate::reference::ReferenceSample;
 /// V1 + … + V6 + ½(|γ2|² + |γ3|² + |γ4|² + γ6²) of Eq. (37): the `barrier` terms of the
 /// errors e1..e6 against `bounds` (in the order of [`TrackingErrors::to_array`]) and the
 /// filter errors γ2, γ3, γ4, γ6; over [`Real`], so lanes of runs get each run's bits.
+#[inline]
 pub fn lyapunov_of<T: Real>(
     barrier: BarrierKind,
     errors: &TrackingErrors<T>,

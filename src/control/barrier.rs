@@ -95,6 +95,7 @@ impl BarrierKind {
     /// Σ V(e_i) over `errors` and their `bounds`: for the BLF one logarithm of the product
     /// Π kb²/(kb² − e²) (each factor ≥ 1 and below kb²/ulp, so 14 of them stay finite)
     /// instead of one per term; infinite where an error is at or past its bound.
+    #[inline]
     pub fn lyapunov_sum<T: Real>(self, errors: &[T], bounds: &[T]) -> T {
         match self {
             BarrierKind::Logarithmic => {

@@ -100,6 +100,7 @@ pub struct PointSource<'a, T: Real> {
 
 impl<T: Real> MetricPoint<T> {
     /// What the metrics read of `s`.
+    #[inline]
     pub fn new(s: &PointSource<T>) -> Self {
         Self {
             x2_m_s: s.outputs.x2,
