@@ -16,8 +16,10 @@
 
 mod lanes;
 mod libm_lanes;
+mod mask;
 
-pub use lanes::{LaneCount, LaneFlags, LaneMask, Lanes, SupportedLaneCount};
+pub use lanes::{LaneCount, Lanes, SupportedLaneCount};
+pub use mask::{LaneFlags, LaneMask};
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
