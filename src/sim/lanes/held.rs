@@ -10,8 +10,9 @@
 //! [`Timing::Discrete`]: crate::control::Timing::Discrete
 
 use super::kernel::lane3;
-use super::kernel::{self, LaneState, LaneTimeSignals, LaneWind};
+use super::kernel::{self, LaneState, LaneTimeSignals};
 use super::signals::{reference_of_lane, time_signals_into, zero_signals, Shared, TimeSources};
+use super::wind::{self, LaneWind};
 use super::{has_wind, lane_of, set_lane, BatchClass};
 use crate::control::{Command, Measurement};
 use crate::disturbance::Segment;
@@ -100,7 +101,7 @@ where
             }
         });
         let mut batch = Held {
-            turbulence: kernel::turbulence_lanes(loops),
+            turbulence: wind::turbulence_lanes(loops),
             model: &model,
             grid,
             runs,
@@ -150,7 +151,7 @@ where
                     loops[i].actuators.unwrap_or_default()
                 }))
             }),
-            wind: kernel::wind_lanes(&loops),
+            wind: wind::wind_lanes(&loops),
             any_wind: has_wind(&loops),
             sources: TimeSources::new(&loops, shared),
             loops,
@@ -372,7 +373,7 @@ where
             }
         }
         if drew && self.turbulence.is_some() {
-            self.turbulence = kernel::turbulence_lanes(&self.model.loops);
+            self.turbulence = wind::turbulence_lanes(&self.model.loops);
         }
     }
 }

@@ -23,6 +23,7 @@ mod out;
 mod signals;
 mod sinusoids;
 mod table;
+mod wind;
 
 pub use class::BatchClass;
 pub use held::{held_batchable, simulate_held};
@@ -83,7 +84,7 @@ pub struct OneLane<'a> {
     run: LaneRun<'a>,
     model: LaneModel<1>,
     sources: TimeSources<'a, 1>,
-    wind: kernel::LaneWind<1>,
+    wind: wind::LaneWind<1>,
     /// The time signals last computed: Dop853 evaluates its last two stages at one time.
     last: core::cell::Cell<Option<LaneTimeSignals<1>>>,
 }
@@ -97,7 +98,7 @@ impl<'a> OneLane<'a> {
         ideal.then(|| Self {
             model: lane_model(core::array::from_ref(&run)),
             sources: TimeSources::new(&[cl], Shared::default()),
-            wind: kernel::wind_lanes(&[cl]),
+            wind: wind::wind_lanes(&[cl]),
             last: core::cell::Cell::new(None),
             run,
         })

@@ -19,6 +19,7 @@ mod step;
 use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
 use super::out::Out;
 use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
+use super::wind;
 use super::{lane_model, LaneRun};
 use crate::disturbance::Segment;
 use crate::linearization::ExtendedInput;
@@ -55,7 +56,7 @@ where
     loops: [&'a ClosedLoop<'a>; N],
     model: LaneModel<N>,
     sources: TimeSources<'r, N>,
-    wind: kernel::LaneWind<N>,
+    wind: wind::LaneWind<N>,
     limits: Option<LaneLimits<N>>,
     /// Any lane with per-sample rate limits on (T_T, a, b).
     rate_limited: bool,
@@ -90,7 +91,7 @@ where
             runs,
             model: lane_model(runs),
             sources: TimeSources::new(&loops, shared),
-            wind: kernel::wind_lanes(&loops),
+            wind: wind::wind_lanes(&loops),
             loops,
             limits,
             rate_limited: runs.iter().any(|r| {
@@ -163,7 +164,7 @@ where
     /// Each lane's offset at this sample, and the same on the lanes.
     offsets: [Option<PlantState>; N],
     offset_lanes: Option<PlantState<Lanes<N>>>,
-    /// Every run's in-loop turbulence interval on the lanes (`kernel::turbulence_lanes`),
+    /// Every run's in-loop turbulence interval on the lanes (`wind::turbulence_lanes`),
     /// read again after each step whose end reached a grid point.
     turbulence: Option<Segment<Lanes<N>>>,
     /// RK4's first stage k1 at a grid point, and a sample's own derivative when its command
@@ -215,7 +216,7 @@ where
             }),
             offset_lanes: offset_lanes_of(&offsets),
             offsets,
-            turbulence: kernel::turbulence_lanes(&runs.each_ref().map(|r| r.closed_loop)),
+            turbulence: wind::turbulence_lanes(&runs.each_ref().map(|r| r.closed_loop)),
             k: [zero; 2],
             stage: zero,
             work: [zero; 4],

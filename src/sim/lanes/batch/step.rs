@@ -8,6 +8,7 @@ use crate::model::PlantState;
 use crate::num::LaneFlags;
 use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
+use crate::sim::lanes::wind;
 use crate::sim::lanes::{evaluate, lane_of, set_lane};
 use crate::sim::rk4::{rk4_in_place, rk4_step_between};
 
@@ -104,7 +105,7 @@ where
             drew |= fixed.runs[i].closed_loop.reached_with(t_s, plant);
         }
         if drew && self.turbulence.is_some() {
-            self.turbulence = kernel::turbulence_lanes(&fixed.loops);
+            self.turbulence = wind::turbulence_lanes(&fixed.loops);
         }
     }
 }
