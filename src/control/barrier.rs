@@ -119,6 +119,7 @@ impl BarrierKind {
     }
 
     /// The Lyapunov term V(e) whose derivative is e C(e) ė.
+    #[inline]
     pub fn lyapunov<T: Real>(self, error: T, bound: T) -> T {
         let (e2, kb2) = (error * error, bound * bound);
         let half = T::splat(0.5);
