@@ -230,25 +230,33 @@ where
         failed,
     );
     // ClosedLoop::actuate and its observer correction: with limits, the plant receives the
-    // limited inputs, and observers that are told integrate with them.
+    // limited inputs, and observers that are told integrate with them. Borrowed, not
+    // copied (a copy of each cost a single run 7 % of its time): a batch without limits
+    // flies the command itself.
+    let limited_inputs;
     let (rotor, applied, observed) = match imperfect.actuators {
-        None => (rotor_command, command, command),
-        Some(limits) => limited(limits, &model.actuator, &thrust, &command, &rotor_command),
+        None => (&rotor_command, &command, &command),
+        Some(limits) => {
+            limited_inputs = limited(limits, &model.actuator, &thrust, &command, &rotor_command);
+            (&limited_inputs.0, &limited_inputs.1, &limited_inputs.2)
+        }
     };
     // The true attitude's trigonometry: the measured one's with ideal sensors.
     let true_attitude = match imperfect.sensor_offset {
         Some(_) => Attitude::new(&truth.attitude_rad),
         None => point.attitude,
     };
+    let with_drag;
     let (d1, d2) = match imperfect.wind {
-        None => (time.d1_m_s2, time.d2_n_m),
+        None => (&time.d1_m_s2, &time.d2_n_m),
         Some((loops, wind)) => {
             let rotation = true_attitude.rotation();
             let turbulence = imperfect.turbulence;
-            with_wind(loops, wind, turbulence, time, truth, &rotation)
+            with_drag = with_wind(loops, wind, turbulence, time, truth, &rotation);
+            (&with_drag.0, &with_drag.1)
         }
     };
-    let plant_rate = plant(&model.plant, truth, &true_attitude, &rotor, &d1, &d2);
+    let plant_rate = plant(&model.plant, truth, &true_attitude, rotor, d1, d2);
     let thrust_rate = thrust_derivative(&thrust, applied.thrust_accel_n_s2);
     plant_rate.write_to(&mut dy[..THRUST]);
     dy[THRUST] = thrust_rate.thrust_n;
@@ -256,7 +264,7 @@ where
     law.state_derivative_into(
         &point,
         &measurement,
-        &observed,
+        observed,
         &mut dy[CONTROLLER..CONTROLLER + CONTROLLER_STATES],
     );
     let cascade = &point.cascade;
@@ -265,9 +273,9 @@ where
         errors: cascade.errors,
         gamma: (cascade.gamma, cascade.gamma6),
         estimates: (cascade.d1_hat, cascade.d2_hat),
-        rotor,
-        applied,
-        disturbance: (d1, d2),
+        rotor: *rotor,
+        applied: *applied,
+        disturbance: (*d1, *d2),
     });
     command
 }
