@@ -10,9 +10,9 @@
 //! [`ClosedLoop::derivative`]: crate::sim::ClosedLoop::derivative
 
 use crate::control::CONTROLLER_STATES;
-use crate::control::{Law, Measurement, RealLaw, TrackingErrors};
+use crate::control::{Law, Measurement, RealLaw};
 use crate::disturbance::Segment;
-use crate::linearization::{ExtendedInput, LinearizedOutputs};
+use crate::linearization::ExtendedInput;
 use crate::math::Vec3;
 use crate::model::dynamics::{plant, thrust_derivative};
 use crate::model::rotor::{inputs_for_torque, torque};
@@ -22,6 +22,7 @@ use crate::num::{LaneCount, SupportedLaneCount};
 use crate::reference::ReferenceSample;
 use crate::sim::closed_loop::{CLOSED_LOOP_STATES, CONTROLLER, THRUST};
 use crate::sim::digital::LaneLimits;
+use crate::sim::lanes::telemetry::{LaneTelemetry, TelemetryOut};
 use crate::sim::lanes::wind::LaneWind;
 use crate::sim::ClosedLoop;
 
@@ -76,91 +77,6 @@ where
     pub d1_m_s2: V3<Lanes<N>>,
     /// d2, N·m.
     pub d2_n_m: V3<Lanes<N>>,
-}
-
-/// What a logged sample reads of an evaluation, per lane (`control::Telemetry` and the
-/// rotor inputs the plant receives): no more, since it is copied at every sample.
-#[derive(Clone, Copy)]
-pub struct LaneTelemetry<const N: usize>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    /// x1..x6 of Eq. (5).
-    pub outputs: LinearizedOutputs<Lanes<N>>,
-    /// e1..e6.
-    pub errors: TrackingErrors<Lanes<N>>,
-    /// γ2, γ3, γ4 and γ6.
-    pub gamma: ([V3<Lanes<N>>; 3], Lanes<N>),
-    /// d̂1 (m/s²) and d̂2 (N·m).
-    pub estimates: (V3<Lanes<N>>, V3<Lanes<N>>),
-    /// [T_M, T_T, a, b] the plant receives.
-    pub rotor: RotorInputs<Lanes<N>>,
-    /// The extended input they amount to.
-    pub applied: ExtendedInput<Lanes<N>>,
-    /// The true d1 (m/s²) and d2 (N·m) the plant flies through.
-    pub disturbance: (V3<Lanes<N>>, V3<Lanes<N>>),
-}
-
-/// Where [`derivative`] puts its telemetry: a [`LaneTelemetry`], nowhere ([`NoTelemetry`]:
-/// that kernel is compiled apart and keeps nothing alive for it), or one chosen at run time
-/// (`Option`: one kernel for both).
-pub trait TelemetryOut<const N: usize>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    /// Stores the telemetry `make` gives (or drops it unevaluated).
-    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>);
-}
-
-/// No telemetry wanted.
-pub struct NoTelemetry;
-
-impl<const N: usize> TelemetryOut<N> for NoTelemetry
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    #[inline(always)]
-    fn put(&mut self, _: impl FnOnce() -> LaneTelemetry<N>) {}
-}
-
-impl<const N: usize> TelemetryOut<N> for LaneTelemetry<N>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    #[inline(always)]
-    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
-        *self = make();
-    }
-}
-
-impl<const N: usize> TelemetryOut<N> for Option<&mut LaneTelemetry<N>>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    #[inline(always)]
-    fn put(&mut self, make: impl FnOnce() -> LaneTelemetry<N>) {
-        if let Some(out) = self {
-            **out = make();
-        }
-    }
-}
-
-impl<const N: usize> Default for LaneTelemetry<N>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    fn default() -> Self {
-        let zero = V3::zeros();
-        Self {
-            outputs: LinearizedOutputs::default(),
-            errors: Default::default(),
-            gamma: ([zero; 3], Lanes::default()),
-            estimates: (zero, zero),
-            rotor: RotorInputs::default(),
-            applied: ExtendedInput::default(),
-            disturbance: (V3::zeros(), V3::zeros()),
-        }
-    }
 }
 
 /// What departs from the ideal loop, per lane.

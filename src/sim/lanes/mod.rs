@@ -23,14 +23,16 @@ mod out;
 mod signals;
 mod sinusoids;
 mod table;
+mod telemetry;
 mod wind;
 
 pub use class::BatchClass;
 pub use held::{held_batchable, simulate_held};
-pub use kernel::{LaneState, LaneTelemetry};
+pub use kernel::LaneState;
 pub use out::{LanePoint, LaneSink};
 pub use signals::Shared;
 pub use table::TimeTable;
+pub use telemetry::LaneTelemetry;
 
 use crate::num::{LaneCount, SupportedLaneCount};
 use signals::{reference_of_lane, time_signals, TimeSources};
@@ -44,8 +46,9 @@ use super::{SimulationSettings, Sink, StopCause};
 use crate::control::{Measurement, RealLaw};
 use crate::linearization::ExtendedInput;
 use crate::num::{LaneFlags, Lanes, V3};
-use kernel::{LaneModel, LaneTimeSignals, NoTelemetry};
+use kernel::{LaneModel, LaneTimeSignals};
 use out::Out;
+use telemetry::NoTelemetry;
 
 /// One run of a batch: its closed loop (whose controller is `controller`) and initial state.
 pub struct LaneRun<'a> {

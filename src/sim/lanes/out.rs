@@ -2,7 +2,8 @@
 //! run hands them ([`LogSample`]), or one [`LaneSink`] for the batch, handed every point on
 //! the lanes ([`LanePoint`]) so that what it computes of them is computed on the lanes too.
 
-use super::kernel::{LaneState, LaneTelemetry};
+use super::kernel::LaneState;
+use super::telemetry::LaneTelemetry;
 use crate::num::Lanes;
 use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::run::Points;

@@ -16,9 +16,10 @@ mod point;
 mod sample;
 mod step;
 
-use super::kernel::{self, LaneModel, LaneState, LaneTelemetry, LaneTimeSignals};
+use super::kernel::{self, LaneModel, LaneState, LaneTimeSignals};
 use super::out::Out;
 use super::signals::{time_signals_into, zero_signals, Shared, TimeSources};
+use super::telemetry::LaneTelemetry;
 use super::wind;
 use super::{lane_model, LaneRun};
 use crate::disturbance::Segment;
