@@ -11,13 +11,8 @@ use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector};
 pub trait RkState: Clone {
     /// The number type of a component (`f64`, or one value per lane).
     type Scalar: Real;
-    /// `self_j = f(y_j, k_j)` for every component j.
-    fn set_zip(
-        &mut self,
-        y: &Self,
-        k: &Self,
-        f: impl Fn(Self::Scalar, Self::Scalar) -> Self::Scalar,
-    );
+    /// `self_j = y_j + k_j h` for every component j: a stage's state.
+    fn set_stage(&mut self, y: &Self, k: &Self, h: Self::Scalar);
     /// `self_j = f(self_j, [k1_j, k2_j, k3_j, k4_j])` for every component j.
     fn update_with_stages(
         &mut self,
@@ -32,10 +27,10 @@ where
 {
     type Scalar = f64;
     #[inline(always)]
-    fn set_zip(&mut self, y: &Self, k: &Self, f: impl Fn(f64, f64) -> f64) {
+    fn set_stage(&mut self, y: &Self, k: &Self, h: f64) {
         let pairs = y.as_slice().iter().zip(k.as_slice());
         for (o, (y, k)) in self.as_mut_slice().iter_mut().zip(pairs) {
-            *o = f(*y, *k);
+            *o = y + k * h;
         }
     }
     #[inline(always)]
@@ -48,13 +43,16 @@ where
     }
 }
 
-/// The lanes' closed-loop state (`sim::lanes`: one array of lanes per component).
+/// The lanes' closed-loop state (`sim::lanes`: one array of lanes per component). The
+/// three stages' states share one copy of their code (`set_stage` is not inlined): a batch's
+/// step runs the kernel between them, and the whole step's code must fit the instruction
+/// cache.
 impl<T: Real, const M: usize> RkState for [T; M] {
     type Scalar = T;
-    #[inline(always)]
-    fn set_zip(&mut self, y: &Self, k: &Self, f: impl Fn(T, T) -> T) {
+    #[inline(never)]
+    fn set_stage(&mut self, y: &Self, k: &Self, h: T) {
         for j in 0..M {
-            self[j] = f(y[j], k[j]);
+            self[j] = y[j] + k[j] * h;
         }
     }
     #[inline(always)]
@@ -119,11 +117,11 @@ pub fn rk4_in_place<S: RkState, E>(
     let mid = t0_s + 0.5 * h;
     let (half, whole) = (S::Scalar::splat(0.5 * h), S::Scalar::splat(h));
     let [stage, k2, k3, k4] = work;
-    stage.set_zip(y, k1, |y, k| y + k * half);
+    stage.set_stage(y, k1, half);
     f(mid, stage, k2)?;
-    stage.set_zip(y, k2, |y, k| y + k * half);
+    stage.set_stage(y, k2, half);
     f(mid, stage, k3)?;
-    stage.set_zip(y, k3, |y, k| y + k * whole);
+    stage.set_stage(y, k3, whole);
     f(t1_s, stage, k4)?;
     let (two, sixth) = (S::Scalar::splat(2.0), S::Scalar::splat(h / 6.0));
     y.update_with_stages([k1, k2, k3, k4], |y, [k1, k2, k3, k4]| {
