@@ -112,41 +112,44 @@ where
     }
 }
 
+/// A kernel: [`derivative`] with its arguments.
+pub(super) type Kernel<const N: usize, O> = fn(
+    &LaneModel<N>,
+    &LaneTimeSignals<N>,
+    &LaneState<N>,
+    Option<&ExtendedInput<Lanes<N>>>,
+    &mut LaneFlags<N>,
+    &mut LaneState<N>,
+    &mut O,
+    Imperfect<N>,
+) -> ExtendedInput<Lanes<N>>;
+
+/// The ideal loop's kernel ([`derivative`] where nothing departs from the ideal loop).
+pub(super) fn ideal<const N: usize, O: TelemetryOut<N>>() -> Kernel<N, O>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    derivative::<N, true, O>
+}
+
+/// The kernel of any loop.
+pub(super) fn general<const N: usize, O: TelemetryOut<N>>() -> Kernel<N, O>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    derivative::<N, false, O>
+}
+
 /// d(state)/dt of every lane into `dy`, and the command (`hold`, or computed now when
 /// `None`): `ClosedLoop::derivative` with the departures from the ideal loop in `imperfect`.
 /// Lanes flagged in `failed` failed a check of the scalar path (their values are
 /// meaningless). Also what a sample of the run reads into `telemetry` (held or not).
-/// Where nothing departs from the ideal loop, its own kernel: compiled without the branches
-/// for what departs from it, it keeps values in registers the other spills (a batch of four
-/// paper runs 13 % faster; a batch uses one of the two, never both).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub fn derivative<const N: usize, O: TelemetryOut<N>>(
-    model: &LaneModel<N>,
-    time: &LaneTimeSignals<N>,
-    y: &LaneState<N>,
-    hold: Option<&ExtendedInput<Lanes<N>>>,
-    failed: &mut LaneFlags<N>,
-    dy: &mut LaneState<N>,
-    telemetry: &mut O,
-    imperfect: Imperfect<N>,
-) -> ExtendedInput<Lanes<N>>
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    // One call site for either kernel (two made the callers' loops too large to inline).
-    let kernel = if imperfect.is_ideal() {
-        derivative_of::<N, true, O>
-    } else {
-        derivative_of::<N, false, O>
-    };
-    kernel(model, time, y, hold, failed, dy, telemetry, imperfect)
-}
-
-/// [`derivative`]: the ideal loop's kernel with `IDEAL` (`imperfect` is then ideal).
+/// `IDEAL` (`imperfect` must then be ideal: no sensors, limits or wind) compiles the ideal
+/// loop's kernel: without the branches for what departs from it, it spills less ([`ideal`],
+/// [`general`]; `lanes::evaluate` says which exist).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn derivative_of<const N: usize, const IDEAL: bool, O: TelemetryOut<N>>(
+fn derivative<const N: usize, const IDEAL: bool, O: TelemetryOut<N>>(
     model: &LaneModel<N>,
     time: &LaneTimeSignals<N>,
     y: &LaneState<N>,

@@ -131,16 +131,23 @@ impl<'a> OneLane<'a> {
             wind: has_wind(&loops).then_some((&loops, &self.wind)),
             ..Default::default()
         };
-        kernel::derivative(
-            &self.model,
-            &signals,
-            &lane_y,
-            None,
-            &mut failed,
-            &mut dy,
-            &mut NoTelemetry,
-            imperfect,
-        );
+        let (model, y_lanes, fail, out) = (&self.model, &lane_y, &mut failed, &mut dy);
+        if imperfect.is_ideal() {
+            kernel::ideal()(
+                model,
+                &signals,
+                y_lanes,
+                None,
+                fail,
+                out,
+                &mut NoTelemetry,
+                imperfect,
+            );
+        } else {
+            kernel::general()(
+                model, &signals, y_lanes, None, fail, out, &mut None, imperfect,
+            );
+        }
         if failed.failed(0) {
             return self.scalar(t_s, y);
         }
@@ -155,11 +162,13 @@ impl<'a> OneLane<'a> {
     }
 }
 
-/// One kernel evaluation, with `telemetry` when given. One lane uses a kernel compiled
-/// without telemetry when none is wanted (nothing kept alive for it: single runs are about
-/// 4 % faster); more lanes use one kernel for both (two copies of the wider kernel cost more
-/// than they save: a Monte Carlo batch is about 10 % slower with them). Measured with
-/// `examples/profile_run`.
+/// One kernel evaluation, with `telemetry` when given. Four kernels per lane count at most,
+/// each a few seconds of a cold build: for one lane, the ideal loop's without telemetry
+/// (the held stages of a paper run, nothing kept alive for telemetry: single runs about 4 %
+/// faster) and the general one with telemetry chosen at run time; for more lanes, the ideal
+/// loop's and the general one, each with telemetry chosen at run time (two copies of the
+/// wider kernel by telemetry cost more than they save: a Monte Carlo batch about 10 %
+/// slower with them). Measured with `examples/profile_run`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn evaluate<const N: usize>(
@@ -176,15 +185,16 @@ where
     LaneCount<N>: SupportedLaneCount,
 {
     let i = imperfect;
-    if N == 1 {
-        match telemetry {
-            Some(out) => kernel::derivative(model, time, y, hold, failed, dy, out, i),
-            None => kernel::derivative(model, time, y, hold, failed, dy, &mut NoTelemetry, i),
-        }
-    } else {
-        let mut out = telemetry;
-        kernel::derivative(model, time, y, hold, failed, dy, &mut out, i)
+    if N == 1 && telemetry.is_none() && i.is_ideal() {
+        return kernel::ideal()(model, time, y, hold, failed, dy, &mut NoTelemetry, i);
     }
+    // One call site for either (two made the callers' loops too large to inline).
+    let kernel = if N > 1 && i.is_ideal() {
+        kernel::ideal()
+    } else {
+        kernel::general()
+    };
+    kernel(model, time, y, hold, failed, dy, &mut { telemetry }, i)
 }
 
 /// Whether the runs fly through wind (then every lane's drag is its own, at its state).

@@ -29,11 +29,9 @@ where
     pub disturbance: (V3<Lanes<N>>, V3<Lanes<N>>),
 }
 
-/// Where the kernel ([`derivative`]) puts its telemetry: a [`LaneTelemetry`], nowhere
+/// Where the kernel (`kernel::derivative`) puts its telemetry: a [`LaneTelemetry`], nowhere
 /// ([`NoTelemetry`]: that kernel is compiled apart and keeps nothing alive for it), or one
 /// chosen at run time (`Option`: one kernel for both).
-///
-/// [`derivative`]: super::kernel::derivative
 pub trait TelemetryOut<const N: usize>
 where
     LaneCount<N>: SupportedLaneCount,
