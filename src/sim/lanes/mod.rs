@@ -131,23 +131,17 @@ impl<'a> OneLane<'a> {
             wind: has_wind(&loops).then_some((&loops, &self.wind)),
             ..Default::default()
         };
-        let (model, y_lanes, fail, out) = (&self.model, &lane_y, &mut failed, &mut dy);
-        if imperfect.is_ideal() {
-            kernel::ideal()(
-                model,
-                &signals,
-                y_lanes,
-                None,
-                fail,
-                out,
-                &mut NoTelemetry,
-                imperfect,
-            );
-        } else {
-            kernel::general()(
-                model, &signals, y_lanes, None, fail, out, &mut None, imperfect,
-            );
-        }
+        let model = &self.model;
+        evaluate(
+            model,
+            &signals,
+            &lane_y,
+            None,
+            &mut failed,
+            &mut dy,
+            None,
+            imperfect,
+        );
         if failed.failed(0) {
             return self.scalar(t_s, y);
         }
