@@ -156,8 +156,8 @@ impl<'a> OneLane<'a> {
     }
 }
 
-/// One kernel evaluation, with `telemetry` when given. Four kernels per lane count at most,
-/// each a few seconds of a cold build: for one lane, the ideal loop's without telemetry
+/// One kernel evaluation, with `telemetry` when given. Two kernels per lane count (four in
+/// all, each a few seconds of a cold build): for one lane, the ideal loop's without telemetry
 /// (the held stages of a paper run, nothing kept alive for telemetry: single runs about 4 %
 /// faster) and the general one with telemetry chosen at run time; for more lanes, the ideal
 /// loop's and the general one, each with telemetry chosen at run time (two copies of the
