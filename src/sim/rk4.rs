@@ -103,12 +103,29 @@ pub fn rk4_step_between<S: RkState, E>(
 /// The RK4 step from (`t0_s`, `y`) to exactly `t1_s`, into `y`, with its first stage `k1`
 /// known; `work` holds a stage's state and k2..k4, evaluated in that order (k2, k3 at the
 /// step's middle, k4 at its end) by `f(t, state, derivative out)`. On an error `y` is left
-/// as it was.
+/// as it was. [`rk4_stages`] then [`rk4_finish`].
 #[inline(always)]
 pub fn rk4_in_place<S: RkState, E>(
     t0_s: f64,
     t1_s: f64,
     y: &mut S,
+    k1: &S,
+    work: &mut [S; 4],
+    f: impl FnMut(f64, &S, &mut S) -> Result<(), E>,
+) -> Result<(), E> {
+    rk4_stages(t0_s, t1_s, y, k1, work, f)?;
+    rk4_finish(t0_s, t1_s, y, k1, work);
+    Ok(())
+}
+
+/// The stages of [`rk4_in_place`]: k2..k4 into `work[1..]` (`work[0]` a stage's state),
+/// `y` untouched, so a caller can keep what it needs of the start state before
+/// [`rk4_finish`] (a batch keeps only the lanes a stage flagged).
+#[inline(always)]
+pub fn rk4_stages<S: RkState, E>(
+    t0_s: f64,
+    t1_s: f64,
+    y: &S,
     k1: &S,
     work: &mut [S; 4],
     mut f: impl FnMut(f64, &S, &mut S) -> Result<(), E>,
@@ -122,12 +139,19 @@ pub fn rk4_in_place<S: RkState, E>(
     stage.set_stage(y, k2, half);
     f(mid, stage, k3)?;
     stage.set_stage(y, k3, whole);
-    f(t1_s, stage, k4)?;
+    f(t1_s, stage, k4)
+}
+
+/// The end of [`rk4_in_place`]: `y` stepped to `t1_s` with `k1` and the stages
+/// [`rk4_stages`] left in `work`, y + h/6 (k1 + 2 (k2 + k3) + k4).
+#[inline(always)]
+pub fn rk4_finish<S: RkState>(t0_s: f64, t1_s: f64, y: &mut S, k1: &S, work: &[S; 4]) {
+    let h = t1_s - t0_s;
+    let [_, k2, k3, k4] = work;
     let (two, sixth) = (S::Scalar::splat(2.0), S::Scalar::splat(h / 6.0));
     y.update_with_stages([k1, k2, k3, k4], |y, [k1, k2, k3, k4]| {
         y + (k1 + (k2 + k3) * two + k4) * sixth
     });
-    Ok(())
 }
 
 #[cfg(test)]

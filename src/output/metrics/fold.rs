@@ -98,23 +98,30 @@ pub(super) fn past<T: Real>(side: T, v: T) -> T {
 /// for every component i of step j, given the 14 `bounds` and `errors` (infinite at or
 /// beyond a barrier).
 pub fn theorem1_need<T: Real>(bounds: &[T; 14], errors: &[T; 14]) -> [T; 6] {
-    core::array::from_fn(|j| {
-        let idx: &[usize] = match j {
-            0..=3 => &[3 * j, 3 * j + 1, 3 * j + 2][..],
-            4 => &[12][..],
-            _ => &[13][..],
-        };
-        // max_i 1/gap_i is 1/min_i gap_i, bit for bit, when every gap is positive
-        // (division rounds monotonically): one division a step instead of one a component.
-        let (smallest, closed) = idx.iter().fold(
-            (T::splat(f64::INFINITY), T::Mask::splat(false)),
-            |(smallest, closed), &i| {
-                let gap = bounds[i] * bounds[i] - errors[i] * errors[i];
-                (smallest.min(gap), closed.or(T::zero().lt(gap).not()))
-            },
-        );
-        T::select(closed, T::splat(f64::INFINITY), T::one() / smallest)
-    })
+    let gap = |i: usize| bounds[i] * bounds[i] - errors[i] * errors[i];
+    let step = |j: usize| need_of([gap(3 * j), gap(3 * j + 1), gap(3 * j + 2)]);
+    // Written out, not `array::from_fn` over index slices: that form was left a loop of
+    // calls in some builds of the Monte Carlo batch (+60 % for this fold).
+    [
+        step(0),
+        step(1),
+        step(2),
+        step(3),
+        need_of([gap(12)]),
+        need_of([gap(13)]),
+    ]
+}
+
+/// The smallest k with k ≥ 1/gap_i for every `gaps` (infinite where a gap is not positive).
+/// max_i 1/gap_i is 1/min_i gap_i, bit for bit, when every gap is positive (division rounds
+/// monotonically): one division a step instead of one a component.
+#[inline(always)]
+fn need_of<T: Real, const K: usize>(gaps: [T; K]) -> T {
+    let (smallest, closed) = gaps.iter().fold(
+        (T::splat(f64::INFINITY), T::Mask::splat(false)),
+        |(smallest, closed), &gap| (smallest.min(gap), closed.or(T::zero().lt(gap).not())),
+    );
+    T::select(closed, T::splat(f64::INFINITY), T::one() / smallest)
 }
 
 /// The last point pushed: what interpolated crossings need (with `Fold::last_abs_errors`).

@@ -171,8 +171,6 @@ where
     /// RK4's first stage k1 at a grid point, and a sample's own derivative when its command
     /// does not fly at once (a delayed or slewed sample's).
     k: [LaneState<N>; 2],
-    /// The state at the start of the last step.
-    stage: LaneState<N>,
     /// RK4's stage state and k2..k4 ([`crate::sim::rk4::rk4_in_place`]).
     work: [LaneState<N>; 4],
     telemetry: LaneTelemetry<N>,
@@ -219,7 +217,6 @@ where
             offsets,
             turbulence: wind::turbulence_lanes(&runs.each_ref().map(|r| r.closed_loop)),
             k: [zero; 2],
-            stage: zero,
             work: [zero; 4],
             telemetry: LaneTelemetry::default(),
             telemetry_first: LaneTelemetry::default(),

@@ -10,7 +10,8 @@ use crate::num::{LaneCount, SupportedLaneCount};
 use crate::sim::lanes::kernel::{self, LaneState, LaneTimeSignals};
 use crate::sim::lanes::wind;
 use crate::sim::lanes::{evaluate, lane_of, set_lane};
-use crate::sim::rk4::{rk4_in_place, rk4_step_between};
+use crate::sim::rk4::{rk4_finish, rk4_stages, rk4_step_between};
+use crate::sim::ClosedLoopState;
 
 impl<const N: usize> Flight<N>
 where
@@ -49,32 +50,46 @@ where
             evaluate(model, signals, at, held, &mut failed, out, None, imperfect);
             Ok::<_, core::convert::Infallible>(())
         };
-        // `stage` keeps the state at the start of the step.
-        self.stage = self.y;
-        let (y, k1) = (&mut self.y, &self.k[0]);
-        let Ok(()) = rk4_in_place(t, t_next, y, k1, &mut self.work, held_stage);
+        let (y, k1) = (&self.y, &self.k[0]);
+        let Ok(()) = rk4_stages(t, t_next, y, k1, &mut self.work, held_stage);
+        // Only a stopped or flagged lane needs its start state: the state is copied only
+        // then (a copy each step cost a batch 1 % of its time).
+        let start = if (0..N).any(|i| !self.alive[i] || failed.failed(i)) {
+            Some(self.y)
+        } else {
+            None
+        };
+        rk4_finish(t, t_next, &mut self.y, &self.k[0], &self.work);
         for i in 0..N {
-            if !self.alive[i] {
-                set_lane(&mut self.y, i, &lane_of(&self.stage, i));
-            } else if failed.failed(i) {
-                self.redo_step(fixed, i, t, t_next);
-            } else {
-                self.results[i].rhs_evaluations += 3;
-                self.results[i].steps += 1;
+            match &start {
+                Some(start) if !self.alive[i] => set_lane(&mut self.y, i, &lane_of(start, i)),
+                Some(start) if failed.failed(i) => {
+                    self.redo_step(fixed, i, &lane_of(start, i), t, t_next)
+                }
+                _ => {
+                    self.results[i].rhs_evaluations += 3;
+                    self.results[i].steps += 1;
+                }
             }
         }
     }
 
-    /// Lane `i`'s step from `t_s` to `t_next_s` by the scalar path, with the scalar counts.
-    pub(super) fn redo_step(&mut self, fixed: &Fixed<N>, i: usize, t_s: f64, t_next_s: f64) {
+    /// Lane `i`'s step from `y_i` at `t_s` to `t_next_s` by the scalar path, with the scalar counts.
+    pub(super) fn redo_step(
+        &mut self,
+        fixed: &Fixed<N>,
+        i: usize,
+        y_i: &ClosedLoopState,
+        t_s: f64,
+        t_next_s: f64,
+    ) {
         self.redone[i] += 1;
         let cl = fixed.runs[i].closed_loop;
-        let y_i = lane_of(&self.stage, i);
         let k1_i = Some(lane_of(&self.k[0], i));
         let hold_i = Some(Command::Extended(self.hold[i]));
         let offset_i = self.offsets[i];
         let mut evaluations = 0u64;
-        let step = rk4_step_between(t_s, t_next_s, &y_i, k1_i.as_ref(), |t, y| {
+        let step = rk4_step_between(t_s, t_next_s, y_i, k1_i.as_ref(), |t, y| {
             evaluations += 1;
             cl.derivative(t, y, hold_i.as_ref(), offset_i.as_ref())
                 .map(|(d, _)| d)
@@ -86,7 +101,7 @@ where
                 self.results[i].steps += 1;
             }
             Err(cause) => {
-                set_lane(&mut self.y, i, &y_i);
+                set_lane(&mut self.y, i, y_i);
                 self.stop(i, t_s, cause);
             }
         }
