@@ -210,10 +210,18 @@ pub struct SensorModel {
     pub seed: u64,
 }
 
-/// Draws the sensor noise sample by sample, from the model's seed.
+/// Offsets a [`SensorNoise`] draws at a time.
+const DRAWN_AHEAD: usize = 32;
+
+/// Draws the sensor noise sample by sample, from the model's seed: [`DRAWN_AHEAD`] samples
+/// at a time, in order (the same draws as one at a time; the generator's and the normal
+/// distribution's code then runs in one go instead of between every step's).
 pub struct SensorNoise {
     rng: ChaCha8Rng,
     model: SensorModel,
+    ahead: [PlantState; DRAWN_AHEAD],
+    /// How many of `ahead` were handed out.
+    used: usize,
 }
 
 impl SensorNoise {
@@ -222,11 +230,31 @@ impl SensorNoise {
         Self {
             rng: crate::streams::stream(model.seed, crate::streams::Source::SensorNoise),
             model: *model,
+            ahead: [PlantState::default(); DRAWN_AHEAD],
+            used: DRAWN_AHEAD,
         }
     }
 
     /// The next offset (bias + noise) to add to the true state.
+    #[inline]
     pub fn next_offset(&mut self) -> PlantState {
+        if self.used == DRAWN_AHEAD {
+            self.draw_ahead();
+        }
+        self.used += 1;
+        self.ahead[self.used - 1]
+    }
+
+    #[inline(never)]
+    fn draw_ahead(&mut self) {
+        for i in 0..DRAWN_AHEAD {
+            self.ahead[i] = self.draw();
+        }
+        self.used = 0;
+    }
+
+    /// One sample's offset, drawn now.
+    fn draw(&mut self) -> PlantState {
         let mut draw = |sd: &Vec3| -> Vec3 {
             Vec3::from_fn(|i, _| {
                 let n: f64 = self.rng.sample(StandardNormal);
