@@ -79,36 +79,68 @@ where
     pub d2_n_m: V3<Lanes<N>>,
 }
 
-/// What departs from the ideal loop, per lane.
-#[derive(Clone, Copy, Default)]
+/// What departs from the ideal loop, per lane ([`Imperfect::new`]).
+#[derive(Clone, Copy)]
 pub struct Imperfect<'a, const N: usize>
 where
     LaneCount<N>: SupportedLaneCount,
 {
     /// The runs and their winds, when they fly through wind (its drag depends on each
     /// lane's state: `Environment::add_state_dependent` of each run).
-    pub wind: Option<(&'a [&'a ClosedLoop<'a>; N], &'a LaneWind<N>)>,
+    wind: Option<(&'a [&'a ClosedLoop<'a>; N], &'a LaneWind<N>)>,
     /// Every lane's in-loop turbulence interval, when each run has one (else each lane's
     /// turbulence is read from its run).
-    pub turbulence: Option<&'a Segment<Lanes<N>>>,
+    turbulence: Option<&'a Segment<Lanes<N>>>,
     /// What the sensors add to the true state (bias, and noise drawn at the last sample).
-    pub sensor_offset: Option<&'a PlantState<Lanes<N>>>,
+    sensor_offset: Option<&'a PlantState<Lanes<N>>>,
     /// Each run's limits on what the plant receives (magnitudes and the T_M rate; a batch
     /// has them in every lane or in none).
-    pub actuators: Option<&'a LaneLimits<N>>,
+    actuators: Option<&'a LaneLimits<N>>,
+    /// None of the above: decided once here, not at each of a step's kernel calls (there
+    /// the four tests, vectorized over a copy of this struct, stalled on its stores: 5 % of
+    /// a single run).
+    ideal: bool,
 }
 
-impl<const N: usize> Imperfect<'_, N>
+impl<'a, const N: usize> Imperfect<'a, N>
 where
     LaneCount<N>: SupportedLaneCount,
 {
+    /// The departures from the ideal loop: the wind (the runs and their winds), the
+    /// turbulence intervals on the lanes, the sensors' offsets and the actuator limits.
+    pub fn new(
+        wind: Option<(&'a [&'a ClosedLoop<'a>; N], &'a LaneWind<N>)>,
+        turbulence: Option<&'a Segment<Lanes<N>>>,
+        sensor_offset: Option<&'a PlantState<Lanes<N>>>,
+        actuators: Option<&'a LaneLimits<N>>,
+    ) -> Self {
+        let ideal = wind.is_none()
+            && turbulence.is_none()
+            && sensor_offset.is_none()
+            && actuators.is_none();
+        Self {
+            wind,
+            turbulence,
+            sensor_offset,
+            actuators,
+            ideal,
+        }
+    }
+
     /// Nothing departs from the ideal loop.
     #[inline(always)]
     pub fn is_ideal(&self) -> bool {
-        self.wind.is_none()
-            && self.turbulence.is_none()
-            && self.sensor_offset.is_none()
-            && self.actuators.is_none()
+        self.ideal
+    }
+}
+
+impl<const N: usize> Default for Imperfect<'_, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// The ideal loop.
+    fn default() -> Self {
+        Self::new(None, None, None, None)
     }
 }
 

@@ -127,10 +127,8 @@ impl<'a> OneLane<'a> {
         let mut dy: LaneState<1> = [Lanes::new([0.0]); super::CLOSED_LOOP_STATES];
         let mut failed = LaneFlags::default();
         let loops = [self.run.closed_loop];
-        let imperfect = kernel::Imperfect {
-            wind: has_wind(&loops).then_some((&loops, &self.wind)),
-            ..Default::default()
-        };
+        let wind = has_wind(&loops).then_some((&loops, &self.wind));
+        let imperfect = kernel::Imperfect::new(wind, None, None, None);
         let model = &self.model;
         evaluate(
             model,

@@ -135,12 +135,8 @@ where
         sensor_offset: Option<&'s PlantState<Lanes<N>>>,
         turbulence: Option<&'s Segment<Lanes<N>>>,
     ) -> kernel::Imperfect<'s, N> {
-        kernel::Imperfect {
-            wind: self.any_wind.then_some((&self.loops, &self.wind)),
-            turbulence,
-            sensor_offset,
-            actuators: self.limits.as_ref(),
-        }
+        let wind = self.any_wind.then_some((&self.loops, &self.wind));
+        kernel::Imperfect::new(wind, turbulence, sensor_offset, self.limits.as_ref())
     }
 }
 
