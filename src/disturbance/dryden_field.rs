@@ -125,6 +125,12 @@ impl DrydenField {
         (self.k + 1) as f64 * self.spec.interval_s
     }
 
+    /// Whether `t_s` reached the next grid point (within a millionth of an interval).
+    #[inline]
+    pub fn due(&self, t_s: f64) -> bool {
+        t_s >= self.next_grid_s() - 1e-6 * self.spec.interval_s
+    }
+
     /// The vehicle reached the next grid point at `altitude_m` and `airspeed_m_s`: the
     /// interval after it is drawn.
     pub fn reach_grid_point(&mut self, altitude_m: f64, airspeed_m_s: f64) {

@@ -57,19 +57,19 @@ impl<'a> ClosedLoop<'a> {
     /// when a grid point is due (a batch of lanes builds no state off the grid). True when
     /// it drew one (the turbulence's interval changed).
     pub fn reached_with(&self, t_s: f64, plant: impl FnOnce() -> PlantState) -> bool {
-        let Some((wind, spec)) = self.in_loop_turbulence() else {
-            return false;
-        };
         let mut field = self.turbulence.borrow_mut();
         let Some(f) = field.as_mut() else {
             return false;
         };
-        let due = |f: &DrydenField| t_s >= f.next_grid_s() - 1e-6 * spec.interval_s;
-        if !due(f) {
+        // Most steps pass no grid point: they test that alone.
+        if !f.due(t_s) {
             return false;
         }
+        let Some((wind, _)) = self.in_loop_turbulence() else {
+            return false;
+        };
         let plant = plant();
-        while due(f) {
+        while f.due(t_s) {
             let air = wind.air_at(t_s, &plant.position_m, &plant.velocity_m_s, &f.at(t_s));
             f.reach_grid_point(air.altitude_m, air.airspeed_m_s);
         }
