@@ -1,6 +1,6 @@
-//! A step: RK4 ([`rk4_in_place`], the scalar runs' too) with its three held stages on the
-//! lanes, a flagged lane's step redone by the scalar path, and the turbulence grid points the
-//! step passed.
+//! A step: RK4 ([`rk4_stages`] then [`rk4_finish`], the scalar runs' `rk4_in_place`) with
+//! its three held stages on the lanes, a flagged lane's step redone by the scalar path, and
+//! the turbulence grid points the step passed.
 
 use super::{Fixed, Flight};
 use crate::control::Command;
