@@ -213,7 +213,7 @@ pub struct SensorModel {
 /// Offsets a [`SensorNoise`] draws at a time.
 const DRAWN_AHEAD: usize = 32;
 
-/// Draws the sensor noise sample by sample, from the model's seed: [`DRAWN_AHEAD`] samples
+/// Draws the sensor noise sample by sample, from the model's seed: `DRAWN_AHEAD` samples
 /// at a time, in order (the same draws as one at a time; the generator's and the normal
 /// distribution's code then runs in one go instead of between every step's).
 pub struct SensorNoise {
