@@ -245,6 +245,7 @@ impl SensorNoise {
         self.ahead[self.used - 1]
     }
 
+    /// Fills `ahead` with the next `DRAWN_AHEAD` samples' offsets, in order.
     #[inline(never)]
     fn draw_ahead(&mut self) {
         for i in 0..DRAWN_AHEAD {

@@ -74,7 +74,8 @@ where
         }
     }
 
-    /// Lane `i`'s step from `y_i` at `t_s` to `t_next_s` by the scalar path, with the scalar counts.
+    /// Lane `i`'s step from `y_i` at `t_s` to `t_next_s` by the scalar path, with the scalar
+    /// counts.
     pub(super) fn redo_step(
         &mut self,
         fixed: &Fixed<N>,
