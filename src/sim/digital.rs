@@ -281,6 +281,47 @@ pub fn offset_state(state: &PlantState, offset: &PlantState) -> PlantState {
 mod tests {
     use super::*;
 
+    /// Drawn ahead, the offsets are the stream's normals one sample at a time, in order
+    /// (position, velocity, attitude, body rate; x, y, z), times each sd, plus the bias —
+    /// across several refills.
+    #[test]
+    fn noise_drawn_ahead_is_the_stream_in_order() {
+        let v = |a: f64, b: f64, c: f64| Vec3::new(a, b, c);
+        let model = SensorModel {
+            bias: PlantState {
+                position_m: v(0.1, -0.2, 0.3),
+                velocity_m_s: v(0.0, 0.01, 0.0),
+                attitude_rad: v(0.001, 0.0, -0.002),
+                body_rate_rad_s: v(0.0, 0.0, 0.5),
+            },
+            noise_sd: PlantState {
+                position_m: v(0.002, 0.003, 0.004),
+                velocity_m_s: v(0.1, 0.2, 0.3),
+                attitude_rad: v(1e-4, 2e-4, 3e-4),
+                body_rate_rad_s: v(5.0, 6.0, 7.0),
+            },
+            seed: 11,
+        };
+        let mut noise = SensorNoise::new(&model);
+        let mut rng = crate::streams::stream(11, crate::streams::Source::SensorNoise);
+        let (mut bias, mut sd) = ([0.0; 12], [0.0; 12]);
+        model.bias.write_to(&mut bias);
+        model.noise_sd.write_to(&mut sd);
+        for sample in 0..3 * DRAWN_AHEAD + 5 {
+            let mut got = [0.0; 12];
+            noise.next_offset().write_to(&mut got);
+            for j in 0..12 {
+                let n: f64 = rng.sample(StandardNormal);
+                let want = bias[j] + sd[j] * n;
+                assert_eq!(
+                    got[j].to_bits(),
+                    want.to_bits(),
+                    "sample {sample}, state {j}"
+                );
+            }
+        }
+    }
+
     /// The clamp gives `f64::clamp`'s bits wherever that is defined (NaN, ±0, ±∞ included),
     /// on one run and on lanes, and does not panic where it is not (lo > hi, NaN bounds).
     #[test]
