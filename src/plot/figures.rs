@@ -1,5 +1,6 @@
 //! The figures: the paper's Figs. 2–10 and barrier usage and V(t), from a run directory.
 
+use super::canvas::Canvas;
 use super::panels::{draw_grid, drawing_error, Panel};
 use super::{controller_color, render_png_svg, Drawable, RunDirectory, DESIRED};
 use anyhow::{Context, Result};
@@ -178,7 +179,7 @@ pub fn render_figures(run: &RunDirectory, dir: &Path) -> Result<Vec<Figure>> {
 }
 
 impl Drawable for (&Spec, &RunDirectory) {
-    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+    fn draw_on(&self, root: &DrawingArea<Canvas, Shift>) -> Result<usize> {
         draw(root, self.0, self.1)
     }
 }

@@ -1,5 +1,6 @@
 //! Distribution figures of a Monte Carlo: histograms per controller.
 
+use super::canvas::Canvas;
 use super::panels::drawing_error;
 use super::{controller_color, render_png_svg, Drawable, LIMIT};
 use crate::output::metrics::distribution::*;
@@ -113,7 +114,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &Hist) -> Result<(
 }
 
 impl Drawable for Hist<'_> {
-    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+    fn draw_on(&self, root: &DrawingArea<Canvas, Shift>) -> Result<usize> {
         draw(root, self)?;
         Ok(self.series.len())
     }
@@ -199,7 +200,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 impl Drawable for Boxes {
-    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<usize> {
+    fn draw_on(&self, root: &DrawingArea<Canvas, Shift>) -> Result<usize> {
         root.fill(&WHITE).map_err(drawing_error)?;
         let body = root
             .titled(

@@ -5,6 +5,7 @@
 //! figures from a saved run. Text uses the bundled DejaVu Sans (`assets/fonts`), so no
 //! system font library is needed.
 
+mod canvas;
 mod figures;
 mod histogram;
 mod panels;
@@ -54,12 +55,12 @@ static FONT: Once = Once::new();
 /// Largest metrics.json read back, bytes.
 const MAX_JSON_BYTES: u64 = 64 << 20;
 
-/// Something drawable on any plotters backend.
+/// Something drawable on a figure's [`Canvas`](canvas::Canvas).
 pub(crate) trait Drawable {
     /// Draws into `root`; returns the number of curves drawn.
-    fn draw_on<DB: plotters::prelude::DrawingBackend>(
+    fn draw_on(
         &self,
-        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+        root: &plotters::prelude::DrawingArea<canvas::Canvas, plotters::coord::Shift>,
     ) -> anyhow::Result<usize>;
 }
 
@@ -72,6 +73,7 @@ pub(crate) fn render_png_svg(
     svg: &std::path::Path,
 ) -> anyhow::Result<(String, usize)> {
     use anyhow::Context;
+    use canvas::Canvas;
     use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
     register_font();
     crate::files::check_not_abandoned(png)?;
@@ -80,7 +82,8 @@ pub(crate) fn render_png_svg(
     }
     let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     let curves = {
-        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        let root =
+            Canvas::Bitmap(BitMapBackend::with_buffer(&mut pixels, size)).into_drawing_area();
         let n = figure.draw_on(&root)?;
         root.present().map_err(panels::drawing_error)?;
         n
@@ -90,7 +93,7 @@ pub(crate) fn render_png_svg(
     crate::files::write_new(png, &encoded)?;
     let mut text = String::new();
     {
-        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        let root = Canvas::Svg(SVGBackend::with_string(&mut text, size)).into_drawing_area();
         figure.draw_on(&root)?;
         root.present().map_err(panels::drawing_error)?;
     }
