@@ -152,3 +152,51 @@ impl DrawingBackend for Canvas<'_> {
         forward!(self, b => b.blit_bitmap(pos, size, src))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Canvas;
+    use plotters::backend::{BitMapBackend, SVGBackend};
+    use plotters::coord::Shift;
+    use plotters::prelude::*;
+
+    /// Text, a thick path, filled and open shapes: calls that each backend draws its own
+    /// way (plotters' defaults rasterize them through `draw_pixel`).
+    fn scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>) {
+        super::super::register_font();
+        root.fill(&WHITE).unwrap();
+        let mut chart = ChartBuilder::on(root)
+            .caption("Canvas", ("sans-serif", 14))
+            .margin(6)
+            .x_label_area_size(24)
+            .y_label_area_size(30)
+            .build_cartesian_2d(0.0..1.0, -1.0..1.0)
+            .unwrap();
+        chart.configure_mesh().draw().unwrap();
+        let wave = (0..40).map(|i| (i as f64 / 40.0, (i as f64 / 4.0).sin()));
+        chart
+            .draw_series(LineSeries::new(wave, BLUE.stroke_width(3)))
+            .unwrap();
+        root.draw(&Circle::new((40, 40), 9, RED.filled())).unwrap();
+        root.draw(&Rectangle::new([(60, 30), (90, 50)], GREEN))
+            .unwrap();
+        let triangle = vec![(100, 60), (130, 20), (150, 70)];
+        root.draw(&Polygon::new(triangle, BLACK.mix(0.4))).unwrap();
+        root.present().unwrap();
+    }
+
+    #[test]
+    fn each_file_is_what_its_own_backend_draws() {
+        let size = (160, 120);
+        let (mut own, mut canvas) = (vec![0u8; 160 * 120 * 3], vec![0u8; 160 * 120 * 3]);
+        scene(&BitMapBackend::with_buffer(&mut own, size).into_drawing_area());
+        scene(&Canvas::Bitmap(BitMapBackend::with_buffer(&mut canvas, size)).into_drawing_area());
+        assert!(own.iter().any(|&p| p != 255), "the scene draws something");
+        assert!(own == canvas, "the PNG's pixels");
+        let (mut own, mut canvas) = (String::new(), String::new());
+        scene(&SVGBackend::with_string(&mut own, size).into_drawing_area());
+        scene(&Canvas::Svg(SVGBackend::with_string(&mut canvas, size)).into_drawing_area());
+        assert!(own.contains("<text") && own.contains("<polygon"));
+        assert_eq!(own, canvas, "the SVG's text");
+    }
+}
