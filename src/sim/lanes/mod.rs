@@ -177,11 +177,13 @@ where
     LaneCount<N>: SupportedLaneCount,
 {
     let i = imperfect;
-    if N == 1 && telemetry.is_none() && i.is_ideal() {
+    // `const` blocks: the lane count's branch is chosen when the lane count is, so the
+    // other's kernel is not compiled at all.
+    if const { N == 1 } && telemetry.is_none() && i.is_ideal() {
         return kernel::ideal()(model, time, y, hold, failed, dy, &mut NoTelemetry, i);
     }
     // One call site for either (two made the callers' loops too large to inline).
-    let kernel = if N > 1 && i.is_ideal() {
+    let kernel = if const { N > 1 } && i.is_ideal() {
         kernel::ideal()
     } else {
         kernel::general()
