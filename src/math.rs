@@ -67,6 +67,23 @@ pub fn ln(x: f64) -> f64 {
     libm::log(x)
 }
 
+/// A number as a message prints it: plain decimals for ordinary magnitudes, else the
+/// shortest scientific form (`1e308`, not 309 digits; `1e-300`, not 300 zeros). Every
+/// error and warning that quotes a value prints it through this (`format!("{}", Short(v))`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl core::fmt::Display for Short {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let v = self.0;
+        if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 /// The cross-product matrix `w×` of the paper, Eq. (1): `skew(w) * v == w.cross(&v)`.
 #[inline(always)]
 pub fn skew<T: crate::num::Real>(w: &crate::num::V3<T>) -> crate::num::M3<T> {
@@ -77,6 +94,28 @@ pub fn skew<T: crate::num::Real>(w: &crate::num::V3<T>) -> crate::num::M3<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Messages quote ordinary numbers as decimals, extreme ones in the shortest scientific
+    /// form.
+    #[test]
+    fn short_numbers() {
+        let cases = [
+            (60.0, "60"),
+            (0.001, "0.001"),
+            (-2.5, "-2.5"),
+            (0.0, "0"),
+            (999_999.5, "999999.5"),
+            (1e6, "1e6"),
+            (1e-300, "1e-300"),
+            (-1e308, "-1e308"),
+            (0.000_25, "2.5e-4"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ];
+        for (v, shown) in cases {
+            assert_eq!(Short(v).to_string(), shown, "{v:e}");
+        }
+    }
 
     /// `sin_cos` replaces a `sin` and a `cos` of the same angle (one argument reduction):
     /// it must give their bits, from the tiny-angle branches through the reduced ranges.

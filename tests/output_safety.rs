@@ -550,6 +550,31 @@ fn hostile_sizes_are_refused_before_any_work() {
         "{}",
         text(&o.stderr)
     );
+    // `check` refuses what `run` would refuse before simulating; --allow-large lifts both.
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml");
+    let rows = ["--set", "simulation.output_rate_hz=1e9"];
+    let refusal = |o: &std::process::Output| {
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+        let err = text(&o.stderr);
+        assert!(err.contains("would log 6.000e10 rows"), "{err}");
+        err
+    };
+    let checked = refusal(&run(&[&["check", paper][..], &rows].concat(), &dir));
+    let ran = refusal(&run(
+        &[&["run", paper, "--out", "o"][..], &rows].concat(),
+        &dir,
+    ));
+    assert_eq!(checked, ran);
+    let o = run(
+        &[&["check", paper, "--allow-large"][..], &rows].concat(),
+        &dir,
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("logs 6.0000000001e10 rows"),
+        "{}",
+        text(&o.stdout)
+    );
     // --allow-large lets a large (but sane) run through.
     let o = run(
         &[

@@ -228,12 +228,17 @@ fn arrays_have_exact_lengths_and_both_models_one_rule_set() {
         assert!(e.to_string().contains(needle), "{text}: {e}");
         assert!(e.line.is_some() || path.ends_with(']'), "{text}: {e}");
     }
-    // Numbers in messages are short.
-    let e = Scenario::from_toml("[plant]\nmass_kg = 1e308\n").unwrap_err();
-    assert!(
-        e.to_string().contains("1e308") && e.to_string().len() < 200,
-        "{e}"
-    );
+    // Numbers in messages are short, whichever rule quotes them.
+    for (text, number) in [
+        ("[plant]\nmass_kg = 1e308\n", "1e308"),
+        ("[simulation]\nhorizon_s = -1e300\n", "-1e300"),
+        ("[simulation]\nrtol = 1e-300\n", "1e-300"),
+        ("[plant]\nmass_kg = -1e-300\n", "-1e-300"),
+        ("[metrics]\nsettling_time_s = -1e250\n", "-1e250"),
+    ] {
+        let e = Scenario::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains(number) && e.len() < 200, "{text}: {e}");
+    }
     // A duplicate key names itself.
     let e = Scenario::from_toml("[plant]\nmass_kg = 8.0\nmass_kg = 9.0\n").unwrap_err();
     assert!(e.to_string().contains("duplicate key `mass_kg`"), "{e}");

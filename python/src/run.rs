@@ -92,8 +92,7 @@ pub fn run_scenario<'py>(
     let out = PyDict::new(py);
     let runs = PyList::empty(py);
     let Some(controllers) = controllers else {
-        let count = s.controllers.len() + usize::from(s.sampled_comparison.is_some());
-        limits::check_run(s, count, allow_large).map_err(|e| to_py(py, e))?;
+        limits::check_run(s, s.run_count(), allow_large).map_err(|e| to_py(py, e))?;
         let c = detached(py, |stop| run_comparison_until(s, stop))?.map_err(|e| to_py(py, e))?;
         for run in &c.runs {
             runs.append(run_dict(py, &run.metrics.controller, run, None)?)?;

@@ -91,7 +91,8 @@ enum Command {
     },
     /// Validate a scenario (its [montecarlo] table too) and check that every barrier is
     /// feasible at t = 0 as the run's first controller evaluation sees it (sensor bias and
-    /// all), without simulating. An infeasible start names every infeasible barrier.
+    /// all), without simulating. An infeasible start names every infeasible barrier; a run
+    /// past the limits on steps, rows and output size is refused as `run` refuses it.
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -107,6 +108,10 @@ enum Command {
         /// value (numbers, arrays, quoted strings) or else a bare string.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Accept a scenario past the limits on steps, rows and output size, as `run
+        /// --allow-large` does (without it, `check` refuses what `run` would refuse).
+        #[arg(long)]
+        allow_large: bool,
     },
     /// Many runs of a scenario with the parameters its [montecarlo] table varies, in
     /// parallel; writes runs.csv, summary.json and distribution figures.
@@ -221,11 +226,12 @@ pub fn main_with(registry: Registry) -> ExitCode {
             set,
             suggest_bounds,
             margin,
+            allow_large,
         } => {
             if suggest_bounds {
                 suggest(scenario, &set, margin)
             } else {
-                check(scenario, &set)
+                check(scenario, &set, allow_large)
             }
         }
         Command::Scenario {

@@ -1,6 +1,7 @@
 //! `helictl replay`: the open-loop plant driven by logged inputs.
 
 use crate::files::{read_bounded, replace_file, MAX_TABLE_BYTES};
+use crate::math::Short;
 use crate::model::{HelicopterParams, PlantState};
 use crate::scenario::limits;
 use crate::sim::replay::{parse_inputs, replay, states_to_csv, Hold, ReplayIntegrator};
@@ -75,7 +76,7 @@ fn parse_x0(text: &str) -> Result<PlantState> {
         );
     }
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        bail!("--x0 value {} ({}) is not finite", i + 1, values[i]);
+        bail!("--x0 value {} ({}) is not finite", i + 1, Short(values[i]));
     }
     Ok(PlantState::from_slice(&values))
 }

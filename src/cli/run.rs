@@ -2,6 +2,7 @@
 
 use super::load_scenario;
 use crate::experiment::{run_to, summary_table};
+use crate::math::Short;
 use crate::montecarlo::MonteCarloSpec;
 use crate::scenario::check_feasibility;
 use crate::scenario::limits;
@@ -18,8 +19,7 @@ pub(super) fn run(
     allow_large: bool,
 ) -> Result<ExitCode> {
     let scenario = load_scenario(scenario.as_deref(), set)?;
-    let runs = scenario.controllers.len() + usize::from(scenario.sampled_comparison.is_some());
-    limits::check_run(&scenario, runs, allow_large)?;
+    limits::check_run(&scenario, scenario.run_count(), allow_large)?;
     let comparison = run_to(&scenario, &out, !no_plots)
         .with_context(|| format!("run refused or outputs not written to {}", out.display()))?;
     let _ = write!(std::io::stdout().lock(), "{}", summary_table(&comparison));
@@ -42,8 +42,10 @@ pub(super) fn run(
     })
 }
 
-pub(super) fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
+pub(super) fn check(path: PathBuf, set: &[String], allow_large: bool) -> Result<ExitCode> {
     let scenario = load_scenario(Some(&path), set)?;
+    // What `run` refuses before it simulates, `check` refuses too.
+    let work = limits::check_run(&scenario, scenario.run_count(), allow_large)?;
     let feasibility = check_feasibility(&scenario).context("scenario refused")?;
     // What `montecarlo` will read: its table, every variation against the scenario.
     let spec = MonteCarloSpec::from_toml(&scenario.source)
@@ -58,6 +60,12 @@ pub(super) fn check(path: PathBuf, set: &[String]) -> Result<ExitCode> {
         "scenario `{}` is valid; it flies {}",
         scenario.name,
         flown.join(", ")
+    );
+    say!(
+        "each of its {} runs takes up to {} integration steps and logs {} rows",
+        scenario.run_count(),
+        Short(work.steps),
+        Short(work.rows)
     );
     for note in &scenario.notes {
         say!("  WARNING: {note}");

@@ -1,6 +1,7 @@
 //! `[montecarlo]`: what varies and how, and the per-run draw.
 
 use super::template::TemplateCache;
+use crate::math::Short;
 use crate::scenario::keys::{get, materialize, paper_document, parse_path, set};
 use crate::scenario::{Scenario, ScenarioError};
 use rand::rngs::ChaCha8Rng;
@@ -189,12 +190,12 @@ impl MonteCarloSpec {
                 "uniform" | "log-uniform" => {
                     let (low, high) = (need(v.low, "low")?, need(v.high, "high")?);
                     if low >= high {
-                        return Err(fail(at("low"), format!("low = {low} must be below high = {high}")));
+                        return Err(fail(at("low"), format!("low = {} must be below high = {}", Short(low), Short(high))));
                     }
                     if v.distribution == "uniform" {
                         Distribution::Uniform { low, high }
                     } else if low <= 0.0 {
-                        return Err(fail(at("low"), format!("log-uniform needs low > 0, got {low}")));
+                        return Err(fail(at("low"), format!("log-uniform needs low > 0, got {}", Short(low))));
                     } else {
                         Distribution::LogUniform { low, high }
                     }
@@ -202,7 +203,7 @@ impl MonteCarloSpec {
                 "normal" => {
                     let sd = need(v.sd, "sd")?;
                     if sd <= 0.0 {
-                        return Err(fail(at("sd"), format!("must be > 0, got {sd}")));
+                        return Err(fail(at("sd"), format!("must be > 0, got {}", Short(sd))));
                     }
                     Distribution::Normal { mean: need(v.mean, "mean")?, sd }
                 }

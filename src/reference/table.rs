@@ -11,6 +11,7 @@
 
 use super::spline::{Spline, SplineError};
 use super::{Reference, ReferenceSample};
+use crate::math::Short;
 use crate::math::Vec3;
 use core::f64::consts::{PI, TAU};
 
@@ -203,7 +204,11 @@ pub fn parse_csv(text: &str) -> Result<Rows, CsvError> {
             if v[0] <= previous {
                 return Err(fail(
                     line,
-                    format!("t_s = {} is not after the row before ({previous})", v[0]),
+                    format!(
+                        "t_s = {} is not after the row before ({})",
+                        Short(v[0]),
+                        Short(previous)
+                    ),
                 ));
             }
         }

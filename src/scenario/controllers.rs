@@ -211,6 +211,12 @@ impl Scenario {
         self.controllers.iter().position(ControllerEntry::is_blf)
     }
 
+    /// The runs `helictl run` flies: one per controller, and the sampled-data comparison
+    /// (`simulation.compare_sampled_hz`) when asked.
+    pub fn run_count(&self) -> usize {
+        self.controllers.len() + usize::from(self.sampled_comparison.is_some())
+    }
+
     /// The controller named `name`.
     pub fn controller_named(&self, name: &str) -> Option<&ControllerEntry> {
         self.controllers.iter().find(|c| c.name == name)

@@ -26,16 +26,6 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-/// `v` as a message prints it: plain decimals for ordinary magnitudes, else the shortest
-/// scientific form (`1e308`, not 309 digits).
-pub fn short(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
 /// The 1-based line of a dotted `path` (e.g. `controller.bounds.kb2_m_s[1]`, or
 /// `controllers[1].gains.k[0]` in the second `[[controllers]]` block) in `text`: the line of
 /// its key inside its `[table]` section, best effort.

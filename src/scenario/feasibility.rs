@@ -3,6 +3,7 @@
 use super::{Scenario, ScenarioError};
 use crate::control::layout::{barrier_index, error_label};
 use crate::control::{BarrierBounds, ControlError};
+use crate::math::Short;
 use crate::sim::digital::SensorNoise;
 use crate::sim::StopCause;
 
@@ -86,7 +87,10 @@ pub fn start(scenario: &Scenario, margin: f64) -> Result<Start, ScenarioError> {
         message,
     };
     if !(margin > 1.0 && margin.is_finite()) {
-        return Err(fail(format!("the margin must be > 1, got {margin}")));
+        return Err(fail(format!(
+            "the margin must be > 1, got {}",
+            Short(margin)
+        )));
     }
     let original = scenario.controller.gains.bounds.to_array();
     let mut bounds = original;

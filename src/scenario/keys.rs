@@ -125,7 +125,7 @@ pub(crate) fn blame(
             error.line = None;
             // As TOML spells it, with a float in short form.
             let value = match &o.value {
-                toml::Value::Float(f) if f.is_finite() => super::error::short(*f),
+                toml::Value::Float(f) if f.is_finite() => crate::math::Short(*f).to_string(),
                 other => other.to_string(),
             };
             error.message = format!("{} (set by --set {}={value})", error.message, o.key);

@@ -21,7 +21,7 @@ pub use controllers::{
     BuiltController, ControllerEntry, ControllerKind, GainOverrides, LINEAR_POLES_PER_S,
     LINEAR_YAW_POLES_PER_S, MAX_CONTROLLERS,
 };
-pub use error::{short, ScenarioError};
+pub use error::ScenarioError;
 pub use feasibility::{
     check_feasibility, start, Feasibility, FeasibilityEntry, Start, SUGGESTED_MARGIN,
 };

@@ -1,10 +1,11 @@
 //! Range checks: raw scenario → [`Scenario`]. Every error names the path, value and rule.
 
-use super::error::{short, ScenarioError};
+use super::error::ScenarioError;
 use super::raw::{RawController, RawDisturbance, RawInitial, RawScenario};
 use super::{ControllerSpec, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{Environment, SinusoidalDisturbance};
+use crate::math::Short;
 use crate::math::Vec3;
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
@@ -28,9 +29,9 @@ pub fn table_covers(reference: &ReferenceKind, horizon_s: f64) -> Result<(), Str
         if first > 0.0 || last < horizon_s {
             return Err(format!(
                 "the rows cover t = {} … {} s, but the flight runs from 0 to {} s",
-                short(first),
-                short(last),
-                short(horizon_s)
+                Short(first),
+                Short(last),
+                Short(horizon_s)
             ));
         }
     }
@@ -252,8 +253,8 @@ fn helicopter_params(c: &Checker, table: &str, p: &HelicopterParams) -> Result<(
             &key("mass_kg"),
             format!(
                 "m·g = {} × {} overflows double precision",
-                short(p.mass_kg),
-                short(p.gravity_m_s2)
+                Short(p.mass_kg),
+                Short(p.gravity_m_s2)
             ),
         ));
     }

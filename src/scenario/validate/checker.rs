@@ -2,7 +2,8 @@
 //! its line in the scenario's text, the value and the rule.
 
 use crate::disturbance::Sinusoid;
-use crate::scenario::error::{locate, short, ScenarioError};
+use crate::math::Short;
+use crate::scenario::error::{locate, ScenarioError};
 
 /// What every check reports against: the scenario's text, to locate a failing key.
 pub(super) struct Checker<'a> {
@@ -22,7 +23,7 @@ impl Checker<'_> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.fail(path, format!("must be a finite number, got {v}")))
+            Err(self.fail(path, format!("must be a finite number, got {}", Short(v))))
         }
     }
 
@@ -30,7 +31,7 @@ impl Checker<'_> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(self.fail(path, format!("must be > 0, got {v}")))
+            Err(self.fail(path, format!("must be > 0, got {}", Short(v))))
         }
     }
 
@@ -49,9 +50,9 @@ impl Checker<'_> {
                 path,
                 format!(
                     "must be within [{}, {}] {unit}, got {}",
-                    short(lo),
-                    short(hi),
-                    short(v)
+                    Short(lo),
+                    Short(hi),
+                    Short(v)
                 ),
             ))
         }
@@ -61,7 +62,7 @@ impl Checker<'_> {
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.fail(path, format!("must be ≥ 0, got {v}")))
+            Err(self.fail(path, format!("must be ≥ 0, got {}", Short(v))))
         }
     }
 

@@ -2,6 +2,7 @@
 //! imperfections of what the controller measures.
 
 use super::Checker;
+use crate::math::Short;
 use crate::math::Vec3;
 use crate::model::PlantState;
 use crate::scenario::raw::RawSensors;
@@ -16,7 +17,11 @@ fn range(c: &Checker, path: &str, r: Option<[f64; 2]>) -> Result<(), ScenarioErr
         if lo >= hi {
             return Err(c.fail(
                 path,
-                format!("[min, max] must be ordered, got [{lo}, {hi}]"),
+                format!(
+                    "[min, max] must be ordered, got [{}, {}]",
+                    Short(lo),
+                    Short(hi)
+                ),
             ));
         }
     }

@@ -4,6 +4,7 @@
 use super::controllers::foreign_keys;
 use super::Checker;
 use crate::control::{CascadeGains, CascadeLimits};
+use crate::math::Short;
 use crate::scenario::controllers::{ControllerKind, LINEAR_POLES_PER_S, LINEAR_YAW_POLES_PER_S};
 use crate::scenario::raw::{RawControllerEntry, RawPid};
 use crate::scenario::ScenarioError;
@@ -145,7 +146,11 @@ fn cascade_limits(
     if thrust[0] >= thrust[1] {
         return Err(c.fail(
             &key("thrust_per_hover"),
-            format!("[{}, {}] is not a range (min < max)", thrust[0], thrust[1]),
+            format!(
+                "[{}, {}] is not a range (min < max)",
+                Short(thrust[0]),
+                Short(thrust[1])
+            ),
         ));
     }
     Ok(CascadeLimits {

@@ -2,6 +2,7 @@
 //! table's spline built. Errors name the key (and a table's CSV line).
 
 use super::Checker;
+use crate::math::Short;
 use crate::reference::spline::SplineError;
 use crate::reference::{FigureEight, Helix, ReferenceKind, Rows, Setpoint, Table, TableError};
 use crate::reference::{WaypointError, Waypoints};
@@ -127,7 +128,9 @@ impl Checker<'_> {
             return Err(self.fail(
                 "reference.smoothing_s",
                 format!(
-                    "must be ≥ 0 s and shorter than the rows' span ({span} s), got {smoothing_s}"
+                    "must be ≥ 0 s and shorter than the rows' span ({} s), got {}",
+                    Short(span),
+                    Short(smoothing_s)
                 ),
             ));
         }

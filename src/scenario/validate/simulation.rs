@@ -3,6 +3,7 @@
 //! sampled-data run a continuous one is compared with.
 
 use super::Checker;
+use crate::math::Short;
 use crate::scenario::raw::{RawIntegrator, RawSimulation};
 use crate::scenario::ScenarioError;
 use crate::sim::{Integrator, SimulationSettings};
@@ -35,7 +36,10 @@ pub(super) fn simulation(c: &Checker, s: &RawSimulation) -> Result<Simulation, S
             if rtol < 1e-14 {
                 return Err(c.fail(
                     "simulation.rtol",
-                    format!("{rtol} is below what double precision can deliver (≥ 1e-14)"),
+                    format!(
+                        "{} is below what double precision can deliver (≥ 1e-14)",
+                        Short(rtol)
+                    ),
                 ));
             }
             Integrator::Dop853 {

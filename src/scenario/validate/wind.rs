@@ -6,7 +6,8 @@ use super::Checker;
 use crate::disturbance::{
     Drag, DrydenFieldSpec, DrydenTurbulence, MeanWind, Severity, Shear, Turbulence, Wind,
 };
-use crate::scenario::error::{short, ScenarioError};
+use crate::math::Short;
+use crate::scenario::error::ScenarioError;
 use crate::scenario::raw::{RawTurbulence, RawWind, TurbulenceModel};
 
 /// `[wind]` → [`Wind`], drawing the turbulence over the horizon.
@@ -94,7 +95,7 @@ fn turbulence(
     if !crate::disturbance::dryden::within_model(start_altitude_m) && t.altitude_m.is_none() {
         notes.push(format!(
             "wind.turbulence: the flight starts {} m above ground (wind.ground_z_m − initial z), outside the low-altitude model's 10–1000 ft (3.05–305 m); σ and L are taken at the nearest end of that range",
-            short(start_altitude_m)
+            Short(start_altitude_m)
         ));
     }
     if t.model == TurbulenceModel::InLoop {
@@ -116,8 +117,8 @@ fn turbulence(
                     "wind.turbulence.sample_interval_s",
                     format!(
                         "{} s must be a whole number of RK4 steps (simulation.step_s = {} s): the steps land on the noise grid",
-                        short(interval),
-                        short(step_s)
+                        Short(interval),
+                        Short(step_s)
                     ),
                 ));
             }
@@ -170,8 +171,8 @@ fn turbulence(
             "wind.turbulence.sample_interval_s",
             format!(
                 "the turbulence series over simulation.horizon_s = {} s at {} s needs {samples:.3e} samples, more than the {:e} allowed: sample less often or fly a shorter horizon",
-                short(horizon_s),
-                short(interval),
+                Short(horizon_s),
+                Short(interval),
                 dl::MAX_SAMPLES
             ),
         ));
@@ -192,7 +193,7 @@ fn intensity_note(severity: Severity, w20_m_s: f64, mean_w20_m_s: f64, notes: &m
     let against = if ratio.is_finite() {
         format!(
             "{ratio:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
-            short(mean_w20_m_s)
+            Short(mean_w20_m_s)
         )
     } else {
         "while the mean wind at 20 ft (wind.speed_20ft_m_s) is 0".into()

@@ -23,6 +23,7 @@ use super::closed_loop::Evaluated;
 use super::closed_loop::{fixed_part, LoopState};
 use super::{ClosedLoop, ClosedLoopState, RunStatus, StopCause, CLOSED_LOOP_STATES};
 use crate::control::{Command, Measurement};
+use crate::math::Short;
 use crate::num::{norm_squared, Real, V3};
 use dop853_loop::run_dop853;
 pub use grid::MAX_DELAY_SAMPLES;
@@ -83,7 +84,7 @@ impl Integrator {
         match *self {
             Integrator::Rk4 { step_s, .. } if !(step_s.is_finite() && step_s > 0.0) => Some((
                 "step_s",
-                format!("step_s = {step_s}: an RK4 step is a positive, finite time"),
+                format!("step_s = {}: an RK4 step is a positive, finite time", Short(step_s)),
             )),
             Integrator::Rk4 {
                 controller_period_steps: Some(0),
@@ -109,7 +110,7 @@ impl Integrator {
             {
                 Some((
                     "rtol",
-                    format!("rtol = {rtol}, atol = {atol}: Dop853's tolerances are positive and finite"),
+                    format!("rtol = {}, atol = {}: Dop853's tolerances are positive and finite", Short(rtol), Short(atol)),
                 ))
             }
             _ => None,
@@ -136,12 +137,16 @@ impl SimulationSettings {
     pub fn refusal(&self) -> Option<StopCause> {
         let (horizon, interval) = (self.horizon_s, self.output_interval_s);
         if !(horizon.is_finite() && horizon >= 0.0) {
-            let why = format!("horizon_s = {horizon}: a horizon is a finite time ≥ 0 s");
+            let why = format!(
+                "horizon_s = {}: a horizon is a finite time ≥ 0 s",
+                Short(horizon)
+            );
             return Some(StopCause::Integrator(why));
         }
         if !(interval.is_finite() && interval > 0.0) {
             let why = format!(
-                "output_interval_s = {interval}: a log interval is a positive, finite time"
+                "output_interval_s = {}: a log interval is a positive, finite time",
+                Short(interval)
             );
             return Some(StopCause::Integrator(why));
         }
