@@ -132,9 +132,14 @@ impl PyScenario {
     /// The barriers at t = 0, as `helictl check` prints them: for each constrained error
     /// (`"e1[x]"` … `"e6"`) its value, bound, usage |e|/kb and the key of its bound. A
     /// scenario whose errors start at or beyond their barriers, or whose `[montecarlo]`
-    /// table is invalid, raises `ScenarioError`.
-    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// table is invalid, raises `ScenarioError`; one `run` would refuse as too large
+    /// (steps, rows, output size) raises `RuntimeError` as `run` does, unless
+    /// `allow_large`.
+    #[pyo3(signature = (allow_large = false))]
+    fn check<'py>(&self, py: Python<'py>, allow_large: bool) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.scenario;
+        helictl::scenario::limits::check_run(s, s.run_count(), allow_large)
+            .map_err(|e| crate::errors::to_py(py, e))?;
         let feasibility = check_feasibility(s).map_err(|e| scenario_error(py, &e))?;
         helictl::montecarlo::MonteCarloSpec::from_toml(&s.source)
             .and_then(|spec| spec.check(s, &s.source))

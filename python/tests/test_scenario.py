@@ -18,6 +18,16 @@ def test_paper_scenario_checks_feasible():
     assert all(b["usage"] < 1.0 for b in barriers.values())
 
 
+def test_check_refuses_what_run_would_refuse_as_too_large():
+    s = helictl.Scenario.paper().set("simulation.output_rate_hz", 1e9)
+    with pytest.raises(RuntimeError, match="rows, more than") as checked:
+        s.check()
+    with pytest.raises(RuntimeError, match="rows, more than") as ran:
+        helictl.run(s)
+    assert str(checked.value) == str(ran.value)
+    assert len(s.check(allow_large=True)) == 14
+
+
 def test_every_scenario_of_the_repository_is_bundled():
     shipped = sorted(p.stem for p in (REPO / "scenarios").glob("*.toml"))
     assert helictl.bundled_scenarios() == shipped
