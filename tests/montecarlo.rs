@@ -202,6 +202,11 @@ fn bad_specs_name_the_entry() {
             "key = \"plant.mass_kg\"\ndistribution = \"choice\"\nvalues = []\n",
             "montecarlo.vary[0].values",
         ),
+        // A run's work is bounded only by a bounded range of the keys that set it.
+        (
+            "key = \"simulation.horizon_s\"\ndistribution = \"normal\"\nmean = 1.0\nsd = 0.1\n",
+            "montecarlo.vary[0].distribution",
+        ),
     ] {
         let text = format!("[[montecarlo.vary]]\n{bad}");
         let err = MonteCarloSpec::from_toml(&text).unwrap_err();
@@ -366,4 +371,69 @@ values = ["simplified", "flapping"]
         .flat_map(|index| study(1, Shard { index, count: runs }))
         .collect();
     assert_eq!(grouped, montecarlo::to_csv(&alone).unwrap());
+}
+
+/// A study is refused before any work when a draw it can make asks for more than a run may
+/// take: a variation's own range, or several together (a long horizon and a fine step);
+/// `--allow-large` lets it through.
+#[test]
+fn every_draw_of_a_study_is_within_the_run_limits() {
+    let rk4 = "[simulation]\nintegrator = \"rk4\"\nstep_s = 0.001\nhorizon_s = 1.0\noutput_rate_hz = 1.0\n";
+    let vary = |key: &str, range: &str| {
+        format!("[[montecarlo.vary]]\nkey = \"{key}\"\ndistribution = \"uniform\"\n{range}\n")
+    };
+    let horizon = vary("simulation.horizon_s", "low = 0.5\nhigh = 5e4");
+    let step = "[[montecarlo.vary]]\nkey = \"simulation.step_s\"\ndistribution = \"choice\"\nvalues = [0.001, 0.0001]\n";
+    let cases = [
+        (
+            vary("simulation.horizon_s", "low = 0.5\nhigh = 1e9"),
+            Some("montecarlo.vary[0]"),
+        ),
+        (horizon.clone(), None),
+        (step.to_string(), None),
+        (
+            format!("{horizon}{step}"),
+            Some("every variation at its value of most work"),
+        ),
+    ];
+    let dir = common::scratch_dir("mc-work-bounds");
+    for (table, blamed) in cases {
+        let file = dir.join("study.toml");
+        std::fs::write(&file, format!("{rk4}{table}")).unwrap();
+        let text = std::fs::read_to_string(&file).unwrap();
+        let base = Scenario::from_toml(&text).unwrap();
+        let spec = MonteCarloSpec::from_toml(&text).unwrap();
+        let bounds = spec.work_bounds(&base);
+        let named = bounds.iter().map(|(n, s)| (n.as_str(), s.as_ref()));
+        let checked = helictl::scenario::limits::check_montecarlo(named, 10, 10, 2, 0, 1, false);
+        match blamed {
+            None => assert!(checked.is_ok(), "{table}: {checked:?}"),
+            Some(name) => {
+                let e = format!("{:#}", checked.unwrap_err());
+                assert!(e.contains(name) && e.contains("allowed"), "{table}: {e}");
+                // The command line refuses it the same way, before any work; --allow-large
+                // lifts the limits.
+                let o = std::process::Command::new(env!("CARGO_BIN_EXE_helictl"))
+                    .args([
+                        "montecarlo",
+                        file.to_str().unwrap(),
+                        "--runs",
+                        "10",
+                        "--out",
+                    ])
+                    .arg(dir.join("out"))
+                    .output()
+                    .unwrap();
+                assert_eq!(o.status.code(), Some(1));
+                assert!(String::from_utf8_lossy(&o.stderr).contains(name));
+                assert!(!dir.join("out").exists());
+                let bounds = spec.work_bounds(&base);
+                let named = bounds.iter().map(|(n, s)| (n.as_str(), s.as_ref()));
+                let large =
+                    helictl::scenario::limits::check_montecarlo(named, 10, 10, 2, 0, 1, true);
+                assert!(large.is_ok());
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -48,7 +48,9 @@ fn checked(
         let r = shard.range(runs.min(limits::MAX_RUNS));
         r.end - r.start
     };
-    limits::check_montecarlo(base, runs, flown, per_run, keep, threads, allow_large)
+    let bounds = spec.work_bounds(base);
+    let bounds = bounds.iter().map(|(name, s)| (name.as_str(), s.as_ref()));
+    limits::check_montecarlo(bounds, runs, flown, per_run, keep, threads, allow_large)
         .map_err(|e| to_py(py, e))?;
     Ok(Checked {
         scenario,

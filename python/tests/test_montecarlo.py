@@ -179,3 +179,14 @@ def test_a_study_flies_every_controller_of_the_scenario(scenario):
     pd.testing.assert_frame_equal(
         alone, rows[rows["controller"] == "unit"].reset_index(drop=True)
     )
+
+
+def test_a_study_whose_draws_exceed_the_run_limits_is_refused_before_any_work():
+    text = helictl.Scenario.paper().to_toml() + (
+        '\n[[montecarlo.vary]]\nkey = "simulation.horizon_s"\ndistribution = "uniform"\n'
+        "low = 1.0\nhigh = 1e9\n"
+    )
+    started = time.monotonic()
+    with pytest.raises(RuntimeError, match=r"montecarlo\.vary\[0\].*more than"):
+        helictl.montecarlo(helictl.Scenario.from_toml(text), 4)
+    assert time.monotonic() - started < 30

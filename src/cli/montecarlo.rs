@@ -103,8 +103,9 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(crate::montecarlo::Outcome, PathB
         r.end - r.start
     };
     let per_run = controllers.select(&base)?.len();
+    let bounds = spec.work_bounds(&base);
     limits::check_montecarlo(
-        &base,
+        bounds.iter().map(|(name, s)| (name.as_str(), s.as_ref())),
         runs,
         flown,
         per_run,

@@ -8,6 +8,7 @@ use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use serde::Deserialize;
+use std::borrow::Cow;
 
 /// A distribution of one varied key.
 #[derive(Debug, Clone, PartialEq)]
@@ -200,6 +201,12 @@ impl MonteCarloSpec {
                         Distribution::LogUniform { low, high }
                     }
                 }
+                "normal" if v.key.starts_with("simulation.") => {
+                    return Err(fail(
+                        at("distribution"),
+                        format!("`{}` sets how long and finely a run flies (its work): vary it over a bounded range (uniform, log-uniform or choice), not a normal", v.key),
+                    ))
+                }
                 "normal" => {
                     let sd = need(v.sd, "sd")?;
                     if sd <= 0.0 {
@@ -246,45 +253,111 @@ impl MonteCarloSpec {
         self.scenario_with(base, s, &values)
     }
 
-    /// Checks every variation against `base` before anything flies: its key resolves to a
-    /// key of the scenario and every value it can take (a choice's values, a range's ends,
-    /// a normal's mean) makes a valid scenario. `text` is the scenario file, for the line of
-    /// the `[[montecarlo.vary]]` block an error names.
-    pub fn check(&self, base: &Scenario, text: &str) -> Result<(), ScenarioError> {
+    /// The draws that stand for the study: each variation at each of its representative
+    /// values (a range's ends, a normal's mean, every choice), the ones before it at their
+    /// first. Each as (the variation, its value, the values of variations 0..=i).
+    fn representative_draws(&self) -> Vec<(usize, toml::Value, Vec<toml::Value>)> {
         let nominal: Vec<toml::Value> = self
             .vary
             .iter()
             .map(|v| v.distribution.representatives()[0].clone())
             .collect();
+        let mut draws = Vec::new();
         for (i, v) in self.vary.iter().enumerate() {
-            // The variations before this one at their first value, this one at each of its
-            // values: an error is blamed on the first variation that makes it.
-            let first = MonteCarloSpec {
-                vary: self.vary[..=i].to_vec(),
-                template: self.template.clone(),
-            };
             for value in v.distribution.representatives() {
                 let mut values = nominal[..=i].to_vec();
                 values[i] = value.clone();
-                if let Err((_, e)) = first.scenario_with(base, 0, &values) {
-                    let inner = if e.path.is_empty() {
-                        e.message
-                    } else {
-                        format!("`{}`: {}", e.path, e.message)
-                    };
-                    return Err(ScenarioError {
-                        path: format!("montecarlo.vary[{i}]"),
-                        line: vary_line(text, i),
-                        message: format!(
-                            "key `{}` with the value {value}{}: {inner}",
-                            v.key,
-                            if v.relative { " (relative)" } else { "" }
-                        ),
-                    });
-                }
+                draws.push((i, value, values));
+            }
+        }
+        draws
+    }
+
+    /// The scenario of a representative draw (variations 0..=i at `values`).
+    fn representative(
+        &self,
+        base: &Scenario,
+        i: usize,
+        values: &[toml::Value],
+    ) -> Result<Scenario, ScenarioError> {
+        let first = MonteCarloSpec {
+            vary: self.vary[..=i].to_vec(),
+            template: self.template.clone(),
+        };
+        first
+            .scenario_with(base, 0, values)
+            .map(|(scenario, _)| scenario)
+            .map_err(|(_, e)| e)
+    }
+
+    /// Checks every variation against `base` before anything flies: its key resolves to a
+    /// key of the scenario and every value it can take (a choice's values, a range's ends,
+    /// a normal's mean) makes a valid scenario. `text` is the scenario file, for the line of
+    /// the `[[montecarlo.vary]]` block an error names.
+    pub fn check(&self, base: &Scenario, text: &str) -> Result<(), ScenarioError> {
+        for (i, value, values) in self.representative_draws() {
+            // An error is blamed on the first variation that makes it.
+            if let Err(e) = self.representative(base, i, &values) {
+                let inner = if e.path.is_empty() {
+                    e.message
+                } else {
+                    format!("`{}`: {}", e.path, e.message)
+                };
+                return Err(ScenarioError {
+                    path: format!("montecarlo.vary[{i}]"),
+                    line: vary_line(text, i),
+                    message: format!("{}: {inner}", self.describe(i, &value)),
+                });
             }
         }
         Ok(())
+    }
+
+    /// The scenarios whose work bounds every run's, each named for a message (`base` with
+    /// no name): `base`, each representative draw, and the draw with every variation at its
+    /// representative of most work. A run's steps and rows are monotone in each key that
+    /// sets them (`simulation.*`, which varies only over bounded ranges), so no draw asks
+    /// for more than the last. Draws the check refuses are left out.
+    pub fn work_bounds<'s>(&self, base: &'s Scenario) -> Vec<(String, Cow<'s, Scenario>)> {
+        let work = |s: &Scenario| {
+            let e = crate::scenario::limits::estimate(s);
+            e.steps + e.rows
+        };
+        let mut out = vec![(String::new(), Cow::Borrowed(base))];
+        let mut most: Vec<(f64, toml::Value)> = self
+            .vary
+            .iter()
+            .map(|v| {
+                (
+                    f64::NEG_INFINITY,
+                    v.distribution.representatives()[0].clone(),
+                )
+            })
+            .collect();
+        for (i, value, values) in self.representative_draws() {
+            if let Ok(s) = self.representative(base, i, &values) {
+                if work(&s) > most[i].0 {
+                    most[i] = (work(&s), value.clone());
+                }
+                let name = format!("montecarlo.vary[{i}], {}", self.describe(i, &value));
+                out.push((name, Cow::Owned(s)));
+            }
+        }
+        let values: Vec<toml::Value> = most.into_iter().map(|(_, v)| v).collect();
+        if let Some(last) = values.len().checked_sub(1).filter(|&n| n > 0) {
+            if let Ok(s) = self.representative(base, last, &values) {
+                let name = "every variation at its value of most work".to_string();
+                out.push((name, Cow::Owned(s)));
+            }
+        }
+        out
+    }
+
+    /// "key `k` with the value v (relative)", of variation `i`.
+    fn describe(&self, i: usize, value: &toml::Value) -> String {
+        let v = &self.vary[i];
+        let relative = if v.relative { " (relative)" } else { "" };
+        format!("key `{}` with the value {value}{relative}", v.key)
     }
 
     /// The scenario with the variations set to `values` (in order), and the run seed `s`

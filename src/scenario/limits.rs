@@ -101,9 +101,11 @@ pub fn check_run(scenario: &Scenario, runs: usize, allow_large: bool) -> Result<
 }
 
 /// Checks a Monte Carlo job: `runs` of the study (`flown` of them by this job), each with
-/// `controllers` controller runs, keeping `keep` worst runs, on `threads` threads.
-pub fn check_montecarlo(
-    scenario: &Scenario,
+/// `controllers` controller runs, keeping `keep` worst runs, on `threads` threads. Its runs'
+/// work is bounded by that of the scenarios of `bounds` (the base scenario unnamed, then
+/// the draws that bound the others', each named: `MonteCarloSpec::work_bounds`).
+pub fn check_montecarlo<'a>(
+    bounds: impl IntoIterator<Item = (&'a str, &'a Scenario)>,
     runs: u64,
     flown: u64,
     controllers: usize,
@@ -126,8 +128,15 @@ pub fn check_montecarlo(
     if allow_large {
         return Ok(());
     }
-    let e = check_one(scenario)?;
-    let total = e.steps * flown as f64 * controllers as f64;
+    let mut steps: f64 = 0.0;
+    for (name, scenario) in bounds {
+        let e = check_one(scenario).map_err(|e| match name {
+            "" => e,
+            name => e.context(name.to_string()),
+        })?;
+        steps = steps.max(e.steps);
+    }
+    let total = steps * flown as f64 * controllers as f64;
     if total > MAX_STUDY_STEPS {
         return Err(refuse(
             format!(
