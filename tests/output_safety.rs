@@ -364,8 +364,9 @@ fn a_failed_write_stops_early_and_keeps_the_previous_result() {
             err.contains("File too large") && err.contains("cannot write"),
             "{err}"
         );
+        // The file the user will look for, not the staging copy that is removed.
         assert!(
-            err.contains(".helictl-staging-"),
+            err.contains("/out/") && !err.contains(".helictl-staging-"),
             "the error names the file: {err}"
         );
         if args.len() == 5 {
@@ -390,8 +391,24 @@ fn a_failed_write_stops_early_and_keeps_the_previous_result() {
         &dir,
         100_000,
     );
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("/out/") && !err.contains(".helictl-staging-"),
+        "{err}"
+    );
     assert_eq!(snapshot(&dir.join("out")), before);
+    assert!(leftovers(&dir).is_empty());
+    // A damaged input of `plot` is named where it is, not in the staging copy it is read
+    // from.
+    std::fs::write(dir.join("out").join("metrics.json"), [0xff, 0xfe]).unwrap();
+    let o = run(&["plot", "out"], &dir);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("out/metrics.json") && !err.contains(".helictl-staging-"),
+        "{err}"
+    );
     assert!(leftovers(&dir).is_empty());
     // Without the permission to write beside the output (not as root, who has it anyway).
     // SAFETY: geteuid has no preconditions.

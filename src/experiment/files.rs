@@ -49,10 +49,13 @@ pub fn run_to(
     plots: bool,
 ) -> anyhow::Result<Comparison> {
     let tx = OutputDir::begin(dir)?;
-    let comparison = super::run_comparison_into(scenario, tx.path())?;
-    if plots {
-        crate::plot::plot_into(tx.path())?;
-    }
+    let comparison = tx.within(|dir| {
+        let comparison = super::run_comparison_into(scenario, dir)?;
+        if plots {
+            crate::plot::plot_into(dir)?;
+        }
+        Ok(comparison)
+    })?;
     tx.commit()?;
     Ok(comparison)
 }
@@ -61,7 +64,7 @@ pub fn run_to(
 /// as one transaction.
 pub fn write_outputs(dir: &Path, comparison: &Comparison) -> anyhow::Result<()> {
     let tx = OutputDir::begin(dir)?;
-    write_outputs_into(tx.path(), comparison)?;
+    tx.within(|dir| write_outputs_into(dir, comparison))?;
     tx.commit()
 }
 

@@ -81,7 +81,7 @@ pub fn fly_to(
     stop: &AtomicBool,
 ) -> Result<Outcome> {
     let tx = OutputDir::begin(target)?;
-    let outcome = fly_into(tx.path(), cfg, None, progress, stop)?;
+    let outcome = tx.within(|dir| fly_into(dir, cfg, None, progress, stop))?;
     tx.commit()?;
     Ok(outcome)
 }
@@ -139,7 +139,7 @@ pub fn resume_to(
     // Resuming in place: the staging directory reads the previous rows from the result
     // `tx` found, which stays in place until the commit.
     let source = if same_dir { tx.target() } else { previous };
-    let outcome = fly_into(tx.path(), &cfg, Some((source, &study)), progress, stop)?;
+    let outcome = tx.within(|dir| fly_into(dir, &cfg, Some((source, &study)), progress, stop))?;
     tx.commit()?;
     Ok(outcome)
 }
@@ -206,10 +206,11 @@ pub fn fly_into(
     let range = cfg.shard.range(cfg.runs);
     let mut done_runs = 0u64;
     if let Some((previous, study)) = resume {
+        let writing = || format!("cannot write {}", csv_path.display());
         previous_rows(previous, study, cfg, &mut |row| {
-            take(row, &mut writer, &mut summary, &mut worst)
+            take(row, &mut writer, &mut summary, &mut worst).with_context(writing)
         })?;
-        if writer.digest_so_far()? != study.runs_csv_sha256 {
+        if writer.digest_so_far().with_context(writing)? != study.runs_csv_sha256 {
             bail!(
                 "{}: runs.csv does not match the checksum its summary records",
                 previous.display()
@@ -299,7 +300,7 @@ pub fn fly_into(
         }
     });
     if let Some(e) = write_error {
-        return Err(e);
+        return Err(e.context(format!("cannot write {}", csv_path.display())));
     }
     let completed_runs = (done_runs + written_units * unit).min(range.end - range.start);
     let complete = completed_runs == range.end - range.start;

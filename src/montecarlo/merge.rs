@@ -139,7 +139,8 @@ pub fn merge_to(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Merged> {
     let mut completed_runs = 0;
     let mut sampled_header: Option<Vec<String>> = None;
     for s in &shards {
-        let header = copy_rows(s, &mut writer, tx.path(), &mut summary, &mut worst)?;
+        let header = copy_rows(s, &mut writer, tx.path(), &mut summary, &mut worst)
+            .map_err(|e| tx.named(e))?;
         match &sampled_header {
             Some(h) if *h != header => bail!(
                 "{}: runs.csv has other columns than {}",
@@ -153,7 +154,9 @@ pub fn merge_to(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Merged> {
     let Some(writer) = writer else {
         bail!("nothing to merge");
     };
-    let (rows, digest) = writer.finish_file(&tx.path().join("runs.csv"))?;
+    let (rows, digest) = writer
+        .finish_file(&tx.path().join("runs.csv"))
+        .map_err(|e| tx.named(e))?;
     let complete = missing_shards.is_empty() && shards.iter().all(|s| s.study.complete);
     let study = Study {
         shard: Shard::WHOLE.to_string(),
@@ -164,9 +167,10 @@ pub fn merge_to(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Merged> {
         ..first.study.clone()
     };
     if complete {
-        carry_worst(&shards, &worst.runs(), tx.path())?;
+        carry_worst(&shards, &worst.runs(), tx.path()).map_err(|e| tx.named(e))?;
     }
-    let summary = write_study_files(tx.path(), &study, &summary, &scenario_toml)?;
+    let summary =
+        write_study_files(tx.path(), &study, &summary, &scenario_toml).map_err(|e| tx.named(e))?;
     tx.commit()?;
     Ok(Merged {
         study,

@@ -412,19 +412,22 @@ pub fn run_with_until(
 /// summary.
 pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summary> {
     let tx = crate::output::transaction::OutputDir::begin(dir)?;
-    crate::files::write_new(&tx.path().join("runs.csv"), &to_csv(rows)?)?;
-    let mut sorted: Vec<&RunRow> = rows.iter().collect();
-    sorted.sort_by_key(|r| r.run);
-    let mut builder = SummaryBuilder::default();
-    for r in sorted {
-        builder.push(r);
-    }
-    let summary = builder.finish();
-    crate::files::write_new(
-        &tx.path().join("summary.json"),
-        &serde_json::to_vec_pretty(&summary)?,
-    )?;
-    crate::plot::montecarlo_figures(&builder.values(), &tx.path().join("figures"))?;
+    let summary = tx.within(|dir| {
+        crate::files::write_new(&dir.join("runs.csv"), &to_csv(rows)?)?;
+        let mut sorted: Vec<&RunRow> = rows.iter().collect();
+        sorted.sort_by_key(|r| r.run);
+        let mut builder = SummaryBuilder::default();
+        for r in sorted {
+            builder.push(r);
+        }
+        let summary = builder.finish();
+        crate::files::write_new(
+            &dir.join("summary.json"),
+            &serde_json::to_vec_pretty(&summary)?,
+        )?;
+        crate::plot::montecarlo_figures(&builder.values(), &dir.join("figures"))?;
+        Ok(summary)
+    })?;
     tx.commit()?;
     Ok(summary)
 }

@@ -107,6 +107,34 @@ impl OutputDir {
         &self.staging
     }
 
+    /// `work` on the staging directory, its error [`OutputDir::named`].
+    pub fn within<T>(&self, work: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+        work(&self.staging).map_err(|e| self.named(e))
+    }
+
+    /// `e` naming the target where it names the staging directory (an error quotes the file
+    /// a user will look for, not the copy that is removed). Its causes keep their types
+    /// unless one quotes the staging directory.
+    pub fn named(&self, e: anyhow::Error) -> anyhow::Error {
+        let (Some(staging), Some(target)) = (self.staging.file_name(), self.target.file_name())
+        else {
+            return e;
+        };
+        let (staging, target) = (staging.to_string_lossy(), target.to_string_lossy());
+        if !e.chain().any(|c| c.to_string().contains(&*staging)) {
+            return e;
+        }
+        let mut causes: Vec<String> = e
+            .chain()
+            .map(|c| c.to_string().replace(&*staging, &target))
+            .collect();
+        let mut named = anyhow::anyhow!(causes.pop().unwrap_or_default());
+        while let Some(cause) = causes.pop() {
+            named = named.context(cause);
+        }
+        named
+    }
+
     /// The directory the result goes to.
     pub fn target(&self) -> &Path {
         &self.target

@@ -239,7 +239,7 @@ pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::Pa
         .filter(|f| !f.starts_with("figures") && f != std::path::Path::new("report.html"))
         .collect();
     tx.carry(&inputs)?;
-    let pngs = plot_into(tx.path())?;
+    let pngs = tx.within(plot_into)?;
     let pngs = pngs
         .iter()
         .filter_map(|p| p.strip_prefix(tx.path()).ok().map(|r| dir.join(r)))
