@@ -32,10 +32,10 @@ pub(super) struct ReplayArgs {
     #[arg(long, default_value_t = 10)]
     substeps: u32,
     /// Dop853 relative tolerance.
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value = "1e-12")]
     rtol: f64,
     /// Dop853 absolute tolerance.
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value = "1e-12")]
     atol: f64,
     /// Plant force model.
     #[arg(long, value_enum, default_value_t = ForceArg::Simplified)]
