@@ -489,3 +489,19 @@ fn a_delay_the_loop_cannot_fly_is_refused_naming_simulation_delay_samples() {
         "[simulation]\nintegrator = \"rk4\"\ncontroller_rate_hz = 100.0\ndelay_samples = 16\n";
     assert!(Scenario::from_toml(fine).is_ok());
 }
+
+/// A start whose errors stay past their barriers however far the bounds are raised (huge
+/// sensor noise: kb² − e² overflows) is refused with the magnitudes, not a bare "stays
+/// infeasible".
+#[test]
+fn an_overflowing_start_is_refused_with_its_magnitudes() {
+    let text = "[simulation]\nintegrator = \"rk4\"\nstep_s = 0.001\ncontroller_rate_hz = 1000.0\n\
+                [sensors]\nseed = 1\nvelocity_noise_m_s = [1e150, 1e150, 1e150]\n";
+    let s = Scenario::from_toml(text).unwrap();
+    let e = check_feasibility(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("even with its bound raised to") && e.contains("check the magnitudes"),
+        "{e}"
+    );
+    assert!(e.len() < 300, "{e}");
+}

@@ -121,8 +121,10 @@ pub fn start(scenario: &Scenario, margin: f64) -> Result<Start, ScenarioError> {
                 }
                 if bounds[i] != original[i] {
                     return Err(fail(format!(
-                        "{} stays infeasible at t = 0 after its bound was raised",
-                        error_label(i).0
+                        "{}(0) = {} is past its barrier at t = 0 even with its bound raised to {}: check the magnitudes in [initial], [sensors] and [reference]",
+                        error_label(i).0,
+                        Short(value),
+                        Short(bounds[i])
                     )));
                 }
                 infeasible.push(entry(i, value, original[i]));
