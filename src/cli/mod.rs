@@ -165,12 +165,12 @@ fn load_scenario(path: Option<&Path>, set: &[String]) -> Result<Scenario> {
     }
 }
 
-/// Ctrl-C / SIGTERM: a listening Monte Carlo finishes its runs in flight and keeps the
+/// Ctrl-C / SIGTERM: a listening Monte Carlo finishes its batches in flight and keeps the
 /// complete rows (the first signal); otherwise, or at a second signal, every output being
 /// written is abandoned (its directory keeps its previous result) and helictl exits.
 fn on_interrupt() {
     if LISTENING.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
-        tell!("\ninterrupted: finishing the runs in flight to keep a partial study (Ctrl-C again to abandon it)");
+        tell!("\ninterrupted: finishing the batches in flight to keep a partial study (Ctrl-C again to abandon it)");
         return;
     }
     transaction::abandon_all();

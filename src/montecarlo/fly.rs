@@ -271,7 +271,11 @@ pub fn fly_into(
                 let lo = start + b * unit;
                 let hi = (lo + unit).min(range.end);
                 let runs: Vec<u64> = (lo..hi).collect();
-                let rows = rows_for_unit(cfg.base, cfg.spec, cfg.seed, &runs, flown, table);
+                let Some(rows) =
+                    rows_for_unit(cfg.base, cfg.spec, cfg.seed, &runs, flown, table, halt)
+                else {
+                    break;
+                };
                 if send.send((b, rows)).is_err() {
                     break;
                 }

@@ -170,7 +170,8 @@ fn draw(base: &Scenario, spec: &MonteCarloSpec, seed: u64, run: u64, flown: &[us
 /// The feasible runs fly in batches of one class ([`batches_of`]: a Monte Carlo that draws a
 /// configuration, a barrier kind or a force model, say, still fills its batches) on the SIMD
 /// lanes, a batch of more than half the lanes with the lanes left over padded
-/// ([`run_metrics_padded`]); the rest one by one. Either way the rows are the same.
+/// ([`run_metrics_padded`]); the rest one by one. Either way the rows are the same. `None`
+/// once `halt()` is true before a batch (an interrupt waits for one batch, not a unit).
 pub(crate) fn rows_for_unit(
     base: &Scenario,
     spec: &MonteCarloSpec,
@@ -178,7 +179,8 @@ pub(crate) fn rows_for_unit(
     runs: &[u64],
     flown: &[usize],
     table: Option<&TimeTable>,
-) -> Vec<RunRow> {
+    halt: &dyn Fn() -> bool,
+) -> Option<Vec<RunRow>> {
     let draws: Vec<Draw> = runs
         .iter()
         .map(|&run| draw(base, spec, seed, run, flown))
@@ -193,34 +195,37 @@ pub(crate) fn rows_for_unit(
         })
         .collect();
     // metrics[controller][feasible index]
-    let metrics: Vec<Vec<RunMetrics>> = flown
-        .iter()
-        .enumerate()
-        .map(|(k, &c)| {
-            let runs: Vec<(&Scenario, &dyn Controller)> = feasible
-                .iter()
-                .map(|(s, built)| (*s, built[k].controller() as &dyn Controller))
-                .collect();
-            let mut out: Vec<(usize, RunMetrics)> = Vec::with_capacity(runs.len());
-            for batch in batches_of(&runs) {
-                let together: Vec<_> = batch.iter().map(|&i| runs[i]).collect();
-                match run_metrics_padded(&together, table) {
-                    Some(m) => out.extend(batch.into_iter().zip(m)),
-                    None => out.extend(batch.into_iter().map(|i| {
-                        let (s, built) = feasible[i];
-                        (i, metrics_of(s, &built[k]))
-                    })),
-                }
+    let mut metrics: Vec<Vec<RunMetrics>> = Vec::with_capacity(flown.len());
+    for (k, &c) in flown.iter().enumerate() {
+        let runs: Vec<(&Scenario, &dyn Controller)> = feasible
+            .iter()
+            .map(|(s, built)| (*s, built[k].controller() as &dyn Controller))
+            .collect();
+        let mut out: Vec<(usize, RunMetrics)> = Vec::with_capacity(runs.len());
+        for batch in batches_of(&runs) {
+            if halt() {
+                return None;
             }
-            out.sort_by_key(|(i, _)| *i);
+            let together: Vec<_> = batch.iter().map(|&i| runs[i]).collect();
+            match run_metrics_padded(&together, table) {
+                Some(m) => out.extend(batch.into_iter().zip(m)),
+                None => out.extend(batch.into_iter().map(|i| {
+                    let (s, built) = feasible[i];
+                    (i, metrics_of(s, &built[k]))
+                })),
+            }
+        }
+        out.sort_by_key(|(i, _)| *i);
+        let name = &base.controllers[c].name;
+        metrics.push(
             out.into_iter()
                 .map(|(_, mut m)| {
-                    m.controller = base.controllers[c].name.clone();
+                    m.controller = name.clone();
                     m
                 })
-                .collect()
-        })
-        .collect();
+                .collect(),
+        );
+    }
     let mut rows = Vec::new();
     let mut next_feasible = 0;
     for d in draws {
@@ -241,7 +246,7 @@ pub(crate) fn rows_for_unit(
             }
         }
     }
-    rows
+    Some(rows)
 }
 
 /// The metrics of one run of a built-in controller (a backstepping one with Theorem 1's
@@ -316,11 +321,11 @@ pub fn run(cfg: &StudyConfig, progress: &(dyn Fn() + Sync)) -> anyhow::Result<Ve
         })
         .flatten();
     let rows = in_parallel(&units, cfg.threads, |runs| {
-        let rows = rows_for_unit(base, spec, seed, runs, &flown, table.as_ref());
+        let rows = rows_for_unit(base, spec, seed, runs, &flown, table.as_ref(), &|| false);
         for _ in runs.iter() {
             progress();
         }
-        rows
+        rows.unwrap_or_default()
     })?;
     Ok(rows.into_iter().flatten().collect())
 }
@@ -430,4 +435,34 @@ pub fn write_rows(dir: &std::path::Path, rows: &[RunRow]) -> anyhow::Result<Summ
     })?;
     tx.commit()?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit stops before its next batch once halted (its rows are dropped whole), and
+    /// gives every row otherwise.
+    #[test]
+    fn a_halted_unit_stops_before_its_next_batch() {
+        let text = include_str!("../../scenarios/montecarlo-paper.toml");
+        let base = Scenario::from_toml_with(
+            text,
+            &[crate::scenario::Override::parse("simulation.horizon_s=0.05").unwrap()],
+        )
+        .unwrap();
+        let spec = MonteCarloSpec::from_toml(text).unwrap();
+        let flown = [0, 1];
+        let runs: Vec<u64> = (0..9).collect();
+        let unit =
+            |halt: &dyn Fn() -> bool| rows_for_unit(&base, &spec, 3, &runs, &flown, None, halt);
+        let rows = unit(&|| false).expect("not halted");
+        assert_eq!(rows.len(), runs.len() * flown.len());
+        assert!(unit(&|| true).is_none());
+        // Halted after the first batch: the batches asked before the halt, then none.
+        let asked = std::sync::atomic::AtomicUsize::new(0);
+        let halted = unit(&|| asked.fetch_add(1, Ordering::Relaxed) >= 1);
+        assert!(halted.is_none());
+        assert_eq!(asked.load(Ordering::Relaxed), 2);
+    }
 }
