@@ -33,6 +33,7 @@ pub use linear::{gains_of_poles, LinearFeedback, LinearLaw};
 pub use real_law::{Law, LawConfiguration, RealLaw};
 
 use crate::linearization::{ExtendedInput, LinearizedOutputs};
+use crate::math::Short;
 use crate::math::Vec3;
 use crate::model::{Attitude, ModelError, PlantState, RotorInputs, ThrustState};
 use crate::num::{Real, V3};
@@ -223,8 +224,9 @@ impl core::fmt::Display for ControlError {
                 };
                 write!(
                     f,
-                    "barrier reached: |{error}{axis_name}| = {:.6} ≥ kb = {bound} (the BLF law is undefined there)",
-                    value.abs()
+                    "barrier reached: |{error}{axis_name}| = {:.6} ≥ kb = {} (the BLF law is undefined there)",
+                    value.abs(),
+                    Short(*bound)
                 )
             }
             ControlError::External { what } => write!(f, "the controller failed: {what}"),

@@ -18,6 +18,7 @@ mod prepared;
 pub mod rotor;
 mod state;
 
+use crate::math::Short;
 pub use dynamics::ThrustServo;
 pub use kinematics::{Attitude, SINGULAR_COS};
 pub use params::{ForceModel, HelicopterParams};
@@ -70,12 +71,13 @@ impl core::fmt::Display for ModelError {
                 phi_rad.to_degrees()
             ),
             ModelError::NonPositiveThrust { thrust_n } => {
-                write!(f, "main-rotor thrust T_M = {thrust_n} N is not positive")
+                write!(f, "main-rotor thrust T_M = {} N is not positive", Short(*thrust_n))
             }
             ModelError::FlappingDenominator { term, value } => {
                 write!(
                     f,
-                    "flapping inverse of Eq. (3) is singular: {term} = {value}"
+                    "flapping inverse of Eq. (3) is singular: {term} = {}",
+                    Short(*value)
                 )
             }
             ModelError::NotFinite { what } => write!(f, "{what} is NaN or infinite"),

@@ -1,6 +1,7 @@
 //! Why a run stopped.
 
 use crate::control::ControlError;
+use crate::math::Short;
 use crate::model::ModelError;
 use std::fmt;
 
@@ -33,7 +34,11 @@ impl fmt::Display for StopCause {
             StopCause::Controller(e) => write!(f, "{e}"),
             StopCause::Model(e) => write!(f, "{e}"),
             StopCause::NonPositiveThrust { thrust_n } => {
-                write!(f, "main-rotor thrust T_M = {thrust_n} N is not positive")
+                write!(
+                    f,
+                    "main-rotor thrust T_M = {} N is not positive",
+                    Short(*thrust_n)
+                )
             }
             StopCause::NotFinite { what } => write!(f, "{what} became NaN or infinite"),
             StopCause::Integrator(msg) => write!(f, "integrator failure: {msg}"),
