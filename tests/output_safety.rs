@@ -399,17 +399,6 @@ fn a_failed_write_stops_early_and_keeps_the_previous_result() {
     );
     assert_eq!(snapshot(&dir.join("out")), before);
     assert!(leftovers(&dir).is_empty());
-    // A damaged input of `plot` is named where it is, not in the staging copy it is read
-    // from.
-    std::fs::write(dir.join("out").join("metrics.json"), [0xff, 0xfe]).unwrap();
-    let o = run(&["plot", "out"], &dir);
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("out/metrics.json") && !err.contains(".helictl-staging-"),
-        "{err}"
-    );
-    assert!(leftovers(&dir).is_empty());
     // Without the permission to write beside the output (not as root, who has it anyway).
     // SAFETY: geteuid has no preconditions.
     if unsafe { libc::geteuid() } != 0 {
@@ -421,6 +410,26 @@ fn a_failed_write_stops_early_and_keeps_the_previous_result() {
         assert!(text(&o.stderr).contains("ermission denied"));
         assert_eq!(snapshot(&dir.join("out")), before);
     }
+    // A damaged input of `plot` is named where it is, not in the staging copy it is read
+    // from.
+    let series = dir.join("out").join("blf").join("timeseries.csv");
+    std::fs::write(&series, "x_m\n1.0\n").unwrap();
+    let o = run(&["plot", "out"], &dir);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("figures of out: blf/timeseries.csv has no column `t_s`"),
+        "{err}"
+    );
+    std::fs::write(dir.join("out").join("metrics.json"), [0xff, 0xfe]).unwrap();
+    let o = run(&["plot", "out"], &dir);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("out/metrics.json") && !err.contains(".helictl-staging-"),
+        "{err}"
+    );
+    assert!(leftovers(&dir).is_empty());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

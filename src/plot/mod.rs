@@ -230,6 +230,7 @@ pub fn plot_into(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf
 /// paths.
 pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::PathBuf>> {
     use crate::output::transaction::{OutputDir, Previous};
+    use anyhow::Context;
     let tx = OutputDir::begin(dir)?;
     let Previous::Result(files) = tx.previous().clone() else {
         anyhow::bail!("{} holds no run written by helictl run", dir.display());
@@ -239,7 +240,9 @@ pub fn plot_directory(dir: &std::path::Path) -> anyhow::Result<Vec<std::path::Pa
         .filter(|f| !f.starts_with("figures") && f != std::path::Path::new("report.html"))
         .collect();
     tx.carry(&inputs)?;
-    let pngs = tx.within(plot_into)?;
+    let pngs = tx
+        .within(plot_into)
+        .with_context(|| format!("cannot redraw the figures of {}", dir.display()))?;
     let pngs = pngs
         .iter()
         .filter_map(|p| p.strip_prefix(tx.path()).ok().map(|r| dir.join(r)))

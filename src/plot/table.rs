@@ -52,7 +52,7 @@ impl RunTable {
             .iter()
             .position(|n| n == name)
             .map(|i| self.columns[i].as_slice())
-            .ok_or_else(|| anyhow!("{}: no column `{name}`", self.controller))
+            .ok_or_else(|| anyhow!("{}/timeseries.csv has no column `{name}`", self.controller))
     }
 
     /// Column names.
