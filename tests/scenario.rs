@@ -218,6 +218,20 @@ fn arrays_have_exact_lengths_and_both_models_one_rule_set() {
         ),
         ("[plant]\nmass_kg = 1e308\n", "plant.mass_kg", "overflows"),
         (
+            // Every evaluation sums every term: their count bounds a step's cost.
+            &format!(
+                "[disturbance.force_m_s2]\nx = [{}]\n",
+                vec!["{ amplitude = 0.1, angular_rate_rad_s = 1.0 }"; 257].join(", ")
+            ),
+            "disturbance.force_m_s2.x",
+            "has 257 terms: at most 256",
+        ),
+        (
+            &"[[disturbance.steps]]\ntime_s = 1.0\n".repeat(257),
+            "disturbance.steps",
+            "has 257 terms",
+        ),
+        (
             "[simulation]\ncontroller_rate_hz = 100.0\n",
             "simulation.controller_rate_hz",
             "no effect",

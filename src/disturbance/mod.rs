@@ -43,6 +43,11 @@ pub struct StepDisturbance {
     pub moment_n_m: [f64; 3],
 }
 
+/// The most sinusoid terms one axis of d1 or d2 may sum, and the most steps a scenario may
+/// add: every evaluation of the closed loop sums them all, so this bounds a run's cost per
+/// step (a 4 MiB scenario could otherwise list ~10⁵ terms and fly for hours).
+pub const MAX_TERMS: usize = 256;
+
 /// Everything that disturbs the plant.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Environment {

@@ -178,6 +178,7 @@ fn disturbance_terms(
             c.sinusoids("disturbance.moment_n_m.z", &d.moment_n_m.z)?,
         ],
     };
+    c.at_most_terms("disturbance.steps", d.steps.len())?;
     for (k, step) in d.steps.iter().enumerate() {
         let path = format!("disturbance.steps[{k}]");
         c.non_negative(&format!("{path}.time_s"), step.time_s)?;

@@ -1,7 +1,7 @@
 //! The range rules every key of a scenario is checked by, each error naming the key's path,
 //! its line in the scenario's text, the value and the rule.
 
-use crate::disturbance::Sinusoid;
+use crate::disturbance::{Sinusoid, MAX_TERMS};
 use crate::math::Short;
 use crate::scenario::error::{locate, ScenarioError};
 
@@ -93,11 +93,23 @@ impl Checker<'_> {
         self.each(path, &arr, Self::positive)
     }
 
+    /// A list of disturbance terms no longer than [`MAX_TERMS`].
+    pub(super) fn at_most_terms(&self, path: &str, count: usize) -> Result<(), ScenarioError> {
+        if count > MAX_TERMS {
+            return Err(self.fail(
+                path,
+                format!("has {count} terms: at most {MAX_TERMS} (every evaluation sums them all)"),
+            ));
+        }
+        Ok(())
+    }
+
     pub(super) fn sinusoids(
         &self,
         path: &str,
         terms: &[Sinusoid],
     ) -> Result<Vec<Sinusoid>, ScenarioError> {
+        self.at_most_terms(path, terms.len())?;
         for (i, s) in terms.iter().enumerate() {
             let p = format!("{path}[{i}]");
             self.finite(&format!("{p}.amplitude"), s.amplitude)?;
