@@ -198,6 +198,7 @@ pub fn fly_into(
     cfg.spec.check(cfg.base, &cfg.base.source)?;
     let sampled: Vec<String> = cfg.spec.vary.iter().map(|v| v.key.clone()).collect();
     let csv_path = dir.join("runs.csv");
+    let writing = || format!("cannot write {}", csv_path.display());
     let file = std::io::BufWriter::new(create_new(&csv_path)?);
     let mut writer = RowWriter::new(file, &sampled)?;
     let mut summary = SummaryBuilder::default();
@@ -206,7 +207,6 @@ pub fn fly_into(
     let range = cfg.shard.range(cfg.runs);
     let mut done_runs = 0u64;
     if let Some((previous, study)) = resume {
-        let writing = || format!("cannot write {}", csv_path.display());
         previous_rows(previous, study, cfg, &mut |row| {
             take(row, &mut writer, &mut summary, &mut worst).with_context(writing)
         })?;
@@ -304,7 +304,7 @@ pub fn fly_into(
         }
     });
     if let Some(e) = write_error {
-        return Err(e.context(format!("cannot write {}", csv_path.display())));
+        return Err(e.context(writing()));
     }
     let completed_runs = (done_runs + written_units * unit).min(range.end - range.start);
     let complete = completed_runs == range.end - range.start;

@@ -336,8 +336,9 @@ impl MonteCarloSpec {
             .collect();
         for (i, value, values) in self.representative_draws() {
             if let Ok(s) = self.representative(base, i, &values) {
-                if work(&s) > most[i].0 {
-                    most[i] = (work(&s), value.clone());
+                let w = work(&s);
+                if w > most[i].0 {
+                    most[i] = (w, value.clone());
                 }
                 let name = format!("montecarlo.vary[{i}], {}", self.describe(i, &value));
                 out.push((name, Cow::Owned(s)));
@@ -357,6 +358,10 @@ impl MonteCarloSpec {
     fn describe(&self, i: usize, value: &toml::Value) -> String {
         let v = &self.vary[i];
         let relative = if v.relative { " (relative)" } else { "" };
+        let value = match value {
+            toml::Value::Float(x) => Short(*x).to_string(),
+            other => other.to_string(),
+        };
         format!("key `{}` with the value {value}{relative}", v.key)
     }
 
