@@ -70,17 +70,79 @@ pub fn ln(x: f64) -> f64 {
 /// A number as a message prints it: plain decimals for ordinary magnitudes, else the
 /// shortest scientific form (`1e308`, not 309 digits; `1e-300`, not 300 zeros). Every
 /// error and warning that quotes a value prints it through this (`format!("{}", Short(v))`).
+/// With a precision (`{:.4}`, for times and measured values) it prints that many decimals
+/// below 1e6 in magnitude, as `{:.4}` of the number does, and scientific form with that
+/// many above (`1.0000e300`, not 300 digits and four zeros).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Short(pub f64);
 
-impl core::fmt::Display for Short {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+/// Where a message's numbers leave plain decimals for scientific form (in magnitude).
+const SHORT_LARGE: f64 = 1e6;
+
+impl Short {
+    /// The number in its short form, at `precision` decimals when given.
+    fn write_to(
+        self,
+        out: &mut impl core::fmt::Write,
+        precision: Option<usize>,
+    ) -> core::fmt::Result {
         let v = self.0;
-        if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
-            write!(f, "{v}")
-        } else {
-            write!(f, "{v:e}")
+        let large = v.is_finite() && v.abs() >= SHORT_LARGE;
+        match precision {
+            Some(p) if large => write!(out, "{v:.p$e}"),
+            Some(p) => write!(out, "{v:.p$}"),
+            None if v == 0.0 || !v.is_finite() || (1e-3..SHORT_LARGE).contains(&v.abs()) => {
+                write!(out, "{v}")
+            }
+            None => write!(out, "{v:e}"),
         }
+    }
+}
+
+/// A short number's text, on the stack (no_std: no `String`), for padding to a width.
+struct ShortText {
+    bytes: [u8; 64],
+    len: usize,
+}
+
+impl core::fmt::Write for ShortText {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let end = self.len + s.len();
+        let room = self.bytes.get_mut(self.len..end).ok_or(core::fmt::Error)?;
+        room.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+impl core::fmt::Display for Short {
+    /// Honours a width, fill and alignment (`{:<6}`, `{:>11.5}`; right-aligned as numbers
+    /// are by default) and a precision (above).
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let mut text = ShortText {
+            bytes: [0; 64],
+            len: 0,
+        };
+        let (Some(width), Ok(())) = (f.width(), self.write_to(&mut text, f.precision())) else {
+            return self.write_to(f, f.precision());
+        };
+        // Written from `&str`s only, so valid UTF-8 (a failed write was refused above).
+        let shown = core::str::from_utf8(&text.bytes[..text.len]).map_err(|_| core::fmt::Error)?;
+        let pad = width.saturating_sub(shown.chars().count());
+        let (before, after) = match f.align() {
+            Some(core::fmt::Alignment::Left) => (0, pad),
+            Some(core::fmt::Alignment::Center) => (pad / 2, pad - pad / 2),
+            Some(core::fmt::Alignment::Right) | None => (pad, 0),
+        };
+        let fill = f.fill();
+        for _ in 0..before {
+            core::fmt::Write::write_char(f, fill)?;
+        }
+        f.write_str(shown)?;
+        for _ in 0..after {
+            core::fmt::Write::write_char(f, fill)?;
+        }
+        Ok(())
     }
 }
 
@@ -115,6 +177,37 @@ mod tests {
         for (v, shown) in cases {
             assert_eq!(Short(v).to_string(), shown, "{v:e}");
         }
+    }
+
+    /// With a precision, numbers below 1e6 in magnitude print as the number's own `{:.p}`
+    /// (times and measured values in messages and files keep their form), larger ones in
+    /// scientific form with that many decimals.
+    #[test]
+    fn short_numbers_with_a_precision() {
+        let cases = [
+            (12.34567, "12.3457"),
+            (0.0005, "0.0005"),
+            (0.0, "0.0000"),
+            (-999_999.0, "-999999.0000"),
+            (1e6, "1.0000e6"),
+            (-1e300, "-1.0000e300"),
+            (f64::INFINITY, "inf"),
+            (f64::NAN, "NaN"),
+        ];
+        for (v, shown) in cases {
+            assert_eq!(format!("{:.4}", Short(v)), shown, "{v:e}");
+            if v.abs() < 1e6 {
+                assert_eq!(format!("{:.4}", Short(v)), format!("{v:.4}"));
+                assert_eq!(format!("{:>11.5}", Short(v)), format!("{v:>11.5}"));
+                assert_eq!(
+                    format!("{:<8}", Short(v)),
+                    format!("{:<8}", Short(v).to_string())
+                );
+            }
+        }
+        assert_eq!(format!("[{:<8}]", Short(1e300)), "[1e300   ]");
+        assert_eq!(format!("[{:>9.1}]", Short(-1e300)), "[ -1.0e300]");
+        assert_eq!(format!("[{:^7}]", Short(2.5)), "[  2.5  ]");
     }
 
     /// `sin_cos` replaces a `sin` and a `cos` of the same angle (one argument reduction):

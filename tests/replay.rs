@@ -156,3 +156,30 @@ fn input_errors_give_true_lines_and_refuse_non_positive_thrust() {
     assert_eq!(e.line, 3);
     assert!(e.message.contains("must be > 0"), "{}", e.message);
 }
+
+/// A replay whose input rows lie at astronomic times names them short: the stop reason
+/// quotes times in scientific form, not hundreds of digits.
+#[test]
+fn a_replay_at_astronomic_times_names_them_short() {
+    let text = "t_s,T_M_N,T_T_N,a_rad,b_rad\n1e300,80,4.03,0,0\n2e300,80,4.03,0,0\n";
+    let rows = parse_inputs(text).unwrap();
+    for integrator in [
+        ReplayIntegrator::Rk4 { substeps: 10 },
+        ReplayIntegrator::Dop853 {
+            rtol: 1e-10,
+            atol: 1e-12,
+        },
+    ] {
+        let r = replay(
+            &HelicopterParams::default(),
+            &PlantState::at_rest([0.0; 3], 0.0),
+            &rows,
+            Hold::Zoh,
+            integrator,
+        );
+        let (_, reason) = r.stopped.clone().expect("an astronomic step must stop");
+        assert!(reason.contains("e300"), "{reason}");
+        assert!(reason.len() < 300, "{reason}");
+        assert!(!reason.contains("00000000"), "{reason}");
+    }
+}

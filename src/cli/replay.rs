@@ -103,10 +103,10 @@ pub(super) fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
     } = args;
     let x0 = parse_x0(&x0)?;
     if !(1e-15..=0.1).contains(&rtol) {
-        bail!("--rtol {rtol:e} must be within [1e-15, 0.1]");
+        bail!("--rtol {} must be within [1e-15, 0.1]", Short(rtol));
     }
     if !(1e-300..=1e3).contains(&atol) {
-        bail!("--atol {atol:e} must be within [1e-300, 1e3]");
+        bail!("--atol {} must be within [1e-300, 1e3]", Short(atol));
     }
     if substeps == 0 {
         bail!("--substeps must be ≥ 1");
@@ -155,7 +155,8 @@ pub(super) fn run_replay(args: ReplayArgs) -> Result<ExitCode> {
         }
         Some((t, reason)) => {
             tell!(
-                "error: replay stopped at t = {t} s: {reason}; the {} states before it are in {}",
+                "error: replay stopped at t = {} s: {reason}; the {} states before it are in {}",
+                Short(t),
                 result.states.len(),
                 out.display()
             );

@@ -78,9 +78,9 @@ pub(super) fn check(path: PathBuf, set: &[String], allow_large: bool) -> Result<
         say!(
             "  {:<6} e(0) = {:>11.5}   kb = {:<8} usage = {:.3}",
             e.name,
-            e.value,
-            e.bound,
-            e.usage()
+            Short(e.value),
+            Short(e.bound),
+            Short(e.usage())
         );
     }
     if !spec.vary.is_empty() {
@@ -106,8 +106,8 @@ pub(super) fn suggest(path: PathBuf, set: &[String], margin: f64) -> Result<Exit
             say!(
                 "  {:<6} |e(0)| = {:.6}  kb = {}  ({})",
                 e.name,
-                e.value.abs(),
-                e.bound,
+                Short(e.value.abs()),
+                Short(e.bound),
                 e.bound_path
             );
         }

@@ -225,7 +225,7 @@ impl core::fmt::Display for ControlError {
                 write!(
                     f,
                     "barrier reached: |{error}{axis_name}| = {:.6} ≥ kb = {} (the BLF law is undefined there)",
-                    value.abs(),
+                    Short(value.abs()),
                     Short(*bound)
                 )
             }

@@ -1,6 +1,7 @@
 //! The metrics table and verdicts printed by `helictl run`: a column per controller.
 
 use super::Comparison;
+use crate::math::Short;
 use crate::output::metrics::descriptors::{Parts, AXES, METRICS};
 use crate::output::metrics::RunMetrics;
 use std::fmt::Write;
@@ -59,7 +60,7 @@ fn barrier_rows(s: &mut String, runs: &[&RunMetrics]) {
         return;
     };
     for (i, b) in first.barriers.iter().enumerate() {
-        let _ = write!(s, "  {:<6} kb = {:<6}", b.error, b.bound);
+        let _ = write!(s, "  {:<6} kb = {:<6}", b.error, Short(b.bound));
         let mut crossing = Vec::new();
         for m in runs {
             let usage = m.barriers.get(i).map_or(f64::NAN, |r| r.max_usage);
@@ -104,7 +105,14 @@ pub fn summary_table(c: &Comparison) -> String {
         let _ = writeln!(
             s,
             "\nposition difference {} − {}: max |ΔP| x/y/z = {:.3}/{:.3}/{:.3} m at t = {:.2}/{:.2}/{:.2} s",
-            p.of, p.minus, d.max_m[0], d.max_m[1], d.max_m[2], d.at_s[0], d.at_s[1], d.at_s[2]
+            p.of,
+            p.minus,
+            Short(d.max_m[0]),
+            Short(d.max_m[1]),
+            Short(d.max_m[2]),
+            Short(d.at_s[0]),
+            Short(d.at_s[1]),
+            Short(d.at_s[2])
         );
     }
     s.push_str("\nverdicts on the paper's claims:\n");

@@ -3,6 +3,7 @@
 
 use super::compare::SampledComparison;
 use super::ControllerRun;
+use crate::math::Short;
 use crate::output::metrics::TheoremConditions;
 use crate::scenario::Scenario;
 
@@ -13,9 +14,10 @@ pub(super) fn sampled_warning(sc: &SampledComparison) -> Option<String> {
         sc.run.metrics.stop_reason.as_ref()?,
     );
     Some(format!(
-        "the sampled-data {} run at {} Hz STOPPED at t = {t:.4} s: {reason}; its difference from the continuous run is measured up to the stop only{}",
+        "the sampled-data {} run at {} Hz STOPPED at t = {:.4} s: {reason}; its difference from the continuous run is measured up to the stop only{}",
         sc.run.metrics.controller,
-        sc.controller_rate_hz,
+        Short(sc.controller_rate_hz),
+        Short(t),
         if sc.max_position_difference_after_settling_m.is_none() {
             ", and not after the settling time"
         } else {
@@ -30,12 +32,15 @@ pub fn run_warnings(name: &str, run: &ControllerRun) -> Vec<String> {
     let mut w = Vec::new();
     if let Some((t, altitude)) = run.left_turbulence_model {
         w.push(format!(
-            "the {name} run flew {altitude:.3} m above ground at t = {t:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end"
+            "the {name} run flew {:.3} m above ground at t = {:.3} s, outside the Dryden low-altitude model's 10–1000 ft (3.05–305 m): from there its turbulence takes σ and L of the nearer end",
+            Short(altitude),
+            Short(t)
         ));
     }
     if let (Some(t), Some(reason)) = (run.metrics.stop_time_s, &run.metrics.stop_reason) {
         w.push(format!(
-            "the {name} run STOPPED at t = {t:.4} s: {reason} (data up to the stop is kept)"
+            "the {name} run STOPPED at t = {:.4} s: {reason} (data up to the stop is kept)",
+            Short(t)
         ));
     }
     w
@@ -54,8 +59,11 @@ pub(super) fn warnings_of(scenario: &Scenario, runs: &[ControllerRun]) -> Vec<St
             for b in &m.barriers {
                 if let Some(t) = b.first_crossing_s {
                     w.push(format!(
-                        "the {} controller's {} reached its barrier kb = {} at t = {t:.3} s",
-                        m.controller, b.error, b.bound
+                        "the {} controller's {} reached its barrier kb = {} at t = {:.3} s",
+                        m.controller,
+                        b.error,
+                        Short(b.bound),
+                        Short(t)
                     ));
                 }
             }

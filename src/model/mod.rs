@@ -62,13 +62,15 @@ impl core::fmt::Display for ModelError {
         match self {
             ModelError::SingularPitch { theta_rad } => write!(
                 f,
-                "singular attitude: pitch θ = {theta_rad:.6} rad ({:.3}°) is at ±90° (cos θ ≈ 0) or has stepped past it",
-                theta_rad.to_degrees()
+                "singular attitude: pitch θ = {:.6} rad ({:.3}°) is at ±90° (cos θ ≈ 0) or has stepped past it",
+                Short(*theta_rad),
+                Short(theta_rad.to_degrees())
             ),
             ModelError::SingularRoll { phi_rad } => write!(
                 f,
-                "singular attitude: |cos φ| ≈ 0 at φ = {phi_rad:.6} rad ({:.3}°)",
-                phi_rad.to_degrees()
+                "singular attitude: |cos φ| ≈ 0 at φ = {:.6} rad ({:.3}°)",
+                Short(*phi_rad),
+                Short(phi_rad.to_degrees())
             ),
             ModelError::NonPositiveThrust { thrust_n } => {
                 write!(f, "main-rotor thrust T_M = {} N is not positive", Short(*thrust_n))

@@ -2,6 +2,7 @@
 //! judged (the data it needs do not exist), and names the data it used.
 
 use super::metrics::RunMetrics;
+use crate::math::Short;
 use crate::output::metrics::MetricsSettings;
 use serde::Serialize;
 
@@ -64,11 +65,16 @@ impl Verdict {
 fn ended(m: &RunMetrics) -> String {
     match (&m.stop_time_s, &m.stop_reason) {
         (Some(t), Some(reason)) => {
-            format!("the {} run stopped at t = {t:.4} s: {reason}", m.controller)
+            format!(
+                "the {} run stopped at t = {:.4} s: {reason}",
+                m.controller,
+                Short(*t)
+            )
         }
         _ => format!(
             "the {} run ends at t = {} s (simulation.horizon_s)",
-            m.controller, m.simulated_until_s
+            m.controller,
+            Short(m.simulated_until_s)
         ),
     }
 }
@@ -134,12 +140,14 @@ fn constraints(p: &RunMetrics, others: &[&RunMetrics]) -> Verdict {
         .max_by(|x, y| x.max_usage.total_cmp(&y.max_usage));
     let beside: String = others
         .iter()
-        .map(|b| format!("; {} reaches {:.3}", b.controller, b.max_usage))
+        .map(|b| format!("; {} reaches {:.3}", b.controller, Short(b.max_usage)))
         .collect();
     let usage = match top {
         Some(t) => format!(
             "largest usage |e|/kb = {:.3} ({}, kb = {}){beside}",
-            t.max_usage, t.error, t.bound
+            Short(t.max_usage),
+            t.error,
+            Short(t.bound)
         ),
         None => "no samples".into(),
     };
@@ -211,13 +219,13 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
         evidence: format!(
             "overshoot x/y/z: {} {:.4}/{:.4}/{:.4} m, {} {:.4}/{:.4}/{:.4} m{}",
             p.controller,
-            po[0],
-            po[1],
-            po[2],
+            Short(po[0]),
+            Short(po[1]),
+            Short(po[2]),
             b.controller,
-            bo[0],
-            bo[1],
-            bo[2],
+            Short(bo[0]),
+            Short(bo[1]),
+            Short(bo[2]),
             if all_tied {
                 format!(" — no measurable difference (all within {} m)", resolution)
             } else {

@@ -9,7 +9,7 @@
 
 use super::dop853::{Dop853, Dop853Error, Dop853Settings};
 use super::rk4::rk4_step;
-use crate::math::Vec3;
+use crate::math::{Short, Vec3};
 use crate::model::dynamics::plant_derivative;
 use crate::model::{Attitude, HelicopterParams, PlantState, RotorInputs};
 
@@ -126,7 +126,7 @@ fn rk4_interval(
             Err(never) => match never {},
         };
         check(&PlantState::from_slice(y.as_slice()))
-            .map_err(|reason| format!("at t ≈ {} s: {reason}", t + h))?;
+            .map_err(|reason| format!("at t ≈ {} s: {reason}", Short(t + h)))?;
     }
     Ok(PlantState::from_slice(y.as_slice()))
 }
@@ -184,10 +184,14 @@ pub fn replay(
                         .map_err(|e| match e {
                             Dop853Error::Rhs { error, .. } => match error {},
                             Dop853Error::StepSizeUnderflow { t_s } => {
-                                format!("integrator failure: step size underflow at t = {t_s} s")
+                                format!(
+                                    "integrator failure: step size underflow at t = {} s",
+                                    Short(t_s)
+                                )
                             }
                             Dop853Error::MaxSteps { t_s, max_steps } => format!(
-                                "integrator failure: more than {max_steps} steps by t = {t_s} s"
+                                "integrator failure: more than {max_steps} steps by t = {} s",
+                                Short(t_s)
                             ),
                         })
                 }
@@ -202,7 +206,11 @@ pub fn replay(
             Err(reason) => {
                 out.stopped = Some((
                     b.t_s,
-                    format!("between t = {} s and {} s: {reason}", a.t_s, b.t_s),
+                    format!(
+                        "between t = {} s and {} s: {reason}",
+                        Short(a.t_s),
+                        Short(b.t_s)
+                    ),
                 ));
                 break;
             }

@@ -88,7 +88,9 @@ impl fmt::Display for RunStatus {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RunStatus::Completed => write!(f, "completed"),
-            RunStatus::Stopped { t_s, cause } => write!(f, "stopped at t = {t_s:.4} s: {cause}"),
+            RunStatus::Stopped { t_s, cause } => {
+                write!(f, "stopped at t = {:.4} s: {cause}", Short(*t_s))
+            }
         }
     }
 }

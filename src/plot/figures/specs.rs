@@ -2,6 +2,7 @@
 //! run directory.
 
 use super::{Content, Spec};
+use crate::math::Short;
 use crate::plot::panels::Panel;
 use crate::plot::{controller_color, RunDirectory, RunTable, DESIRED, ESTIMATE, LIMIT};
 use anyhow::Result;
@@ -10,7 +11,7 @@ use plotters::style::RGBColor;
 /// " — STOPPED at t = …" for run `i` if it stopped (a figure's title says so).
 fn stop_note(run: &RunDirectory, i: usize) -> String {
     match run.stop(i) {
-        Some((t, _)) => format!(" — STOPPED at t = {t:.3} s"),
+        Some((t, _)) => format!(" — STOPPED at t = {:.3} s", Short(t)),
         None => String::new(),
     }
 }

@@ -2,6 +2,7 @@
 //! every log time (and every grid point of in-loop turbulence).
 
 use super::{log_sample, Points, Rhs, RunResult, SimulationSettings, Sink};
+use crate::math::Short;
 use crate::sim::closed_loop::LoopState;
 use crate::sim::dop853::{Dop853, Dop853Error, Dop853Settings};
 use crate::sim::{ClosedLoop, Flow, RunStatus, StopCause};
@@ -18,7 +19,7 @@ where
     let usage = e.evaluation.telemetry.usage.to_array();
     let (i, u) = usage.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
     let (name, _) = crate::control::layout::error_label(i);
-    Some(format!("{name} at {:.4} % of kb", u * 100.0))
+    Some(format!("{name} at {:.4} % of kb", Short(u * 100.0)))
 }
 
 /// Dop853 with tolerances `rtol`, `atol` and at most `max_steps` steps, landing on every
@@ -150,7 +151,8 @@ where
         Err(Dop853Error::StepSizeUnderflow { t_s }) => Err((
             t_s,
             StopCause::Integrator(format!(
-                "step size underflow at t = {t_s} s (a singularity or extreme stiffness ahead{})",
+                "step size underflow at t = {} s (a singularity or extreme stiffness ahead{})",
+                Short(t_s),
                 closest_barrier(cl, t_s, solver.state())
                     .map(|b| format!("; closest barrier: {b}"))
                     .unwrap_or_default()
@@ -159,7 +161,8 @@ where
         Err(Dop853Error::MaxSteps { t_s, max_steps }) => Err((
             t_s,
             StopCause::Integrator(format!(
-                "Stopped at t = {t_s}. Need more than {max_steps} steps (simulation.max_steps)."
+                "Stopped at t = {}. Need more than {max_steps} steps (simulation.max_steps).",
+                Short(t_s)
             )),
         )),
     }
