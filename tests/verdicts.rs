@@ -99,3 +99,23 @@ fn a_sampled_run_that_stops_early_reports_no_difference_after_settling() {
     let table = helictl::experiment::summary_table(&c);
     assert!(table.contains("after settling not judged"), "{table}");
 }
+
+/// A claim quotes the scenario's numbers as written: a 3 mm tolerance is "0.3 cm" (not the
+/// product's 0.30000000000000004), and an astronomic settling time is short.
+#[test]
+fn claims_quote_the_settings_as_written() {
+    let mut s = common::paper_with("horizon_s = 1.0\nintegrator = \"rk4\"");
+    s.metrics.tolerance_m = 0.003;
+    s.metrics.settling_time_s = 1e300;
+    let c = run_comparison(&s).unwrap();
+    let accuracy = &c.verdicts[0];
+    assert_eq!(
+        accuracy.claim,
+        "position error below 0.3 cm after the transient (t ≥ 1e300 s)"
+    );
+    for v in &c.verdicts {
+        for text in [&v.claim, &v.evidence, &v.data] {
+            assert!(text.len() < 400 && !text.contains("0000000"), "{text}");
+        }
+    }
+}

@@ -64,7 +64,7 @@ fn barrier_rows(s: &mut String, runs: &[&RunMetrics]) {
         let mut crossing = Vec::new();
         for m in runs {
             let usage = m.barriers.get(i).map_or(f64::NAN, |r| r.max_usage);
-            let _ = write!(s, " {usage:>7.3}");
+            let _ = write!(s, " {:>7.3}", Short(usage));
             if usage >= 1.0 {
                 crossing.push(m.controller.as_str());
             }
@@ -93,7 +93,7 @@ pub fn summary_table(c: &Comparison) -> String {
             s,
             "\nsampled-data {} at {} Hz vs continuous: max position difference {:.3e} m, after settling {} ({})",
             sc.run.metrics.controller,
-            sc.controller_rate_hz,
+            Short(sc.controller_rate_hz),
             sc.max_position_difference_m,
             sc.max_position_difference_after_settling_m
                 .map_or("not judged (no common sample after the settling time)".into(), |d| format!("{d:.3e} m")),

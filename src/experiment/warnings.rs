@@ -72,7 +72,7 @@ pub(super) fn warnings_of(scenario: &Scenario, runs: &[ControllerRun]) -> Vec<St
                 .barriers
                 .iter()
                 .filter(|b| b.max_usage >= 1.0)
-                .map(|b| format!("{} ({:.2}×kb)", b.error, b.max_usage))
+                .map(|b| format!("{} ({:.2}×kb)", b.error, Short(b.max_usage)))
                 .collect();
             if !crossed.is_empty() {
                 let kind = entry.kind.label();

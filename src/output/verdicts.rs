@@ -3,7 +3,7 @@
 
 use super::metrics::RunMetrics;
 use crate::math::Short;
-use crate::output::metrics::MetricsSettings;
+use crate::output::metrics::{quoted_cm, MetricsSettings};
 use serde::Serialize;
 
 /// The outcome of a claim.
@@ -92,12 +92,13 @@ fn worst3(a: [f64; 3]) -> f64 {
 fn accuracy(p: &RunMetrics, settings: &MetricsSettings) -> Verdict {
     let claim = format!(
         "position error below {} cm after the transient (t ≥ {} s)",
-        settings.tolerance_m * 100.0,
-        settings.settling_time_s
+        Short(quoted_cm(settings.tolerance_m)),
+        Short(settings.settling_time_s)
     );
     let data = format!(
         "every integrator point of the {} run at t ≥ {} s",
-        p.controller, settings.settling_time_s
+        p.controller,
+        Short(settings.settling_time_s)
     );
     let e = p.max_abs_e1_after_settling_m;
     let (verdict, evidence) = if !reaches(p, settings.settling_time_s) {
@@ -105,14 +106,14 @@ fn accuracy(p: &RunMetrics, settings: &MetricsSettings) -> Verdict {
             Judgement::NotJudged,
             format!(
                 "no sample at t ≥ {} s: {}",
-                settings.settling_time_s,
+                Short(settings.settling_time_s),
                 ended(p)
             ),
         )
     } else {
         let numbers = format!(
             "max |e1| after {} s = {:.3e} m (x {:.3e}, y {:.3e}, z {:.3e})",
-            settings.settling_time_s,
+            Short(settings.settling_time_s),
             worst3(e),
             e[0],
             e[1],
@@ -184,7 +185,7 @@ fn constraints(p: &RunMetrics, others: &[&RunMetrics]) -> Verdict {
 fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verdict {
     let data = format!(
         "transient overshoot (largest excursion past the reference opposite to e1(0), t ≤ {} s) of both runs",
-        settings.settling_time_s
+        Short(settings.settling_time_s)
     );
     let claim = format!(
         "smaller transient position overshoot than {} (Fig. 8)",
@@ -199,7 +200,7 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
             verdict: Judgement::NotJudged,
             evidence: format!(
                 "the transient needs t up to {} s: {}",
-                settings.settling_time_s,
+                Short(settings.settling_time_s),
                 ended(m)
             ),
             data,
@@ -227,7 +228,10 @@ fn overshoot(p: &RunMetrics, b: &RunMetrics, settings: &MetricsSettings) -> Verd
             Short(bo[1]),
             Short(bo[2]),
             if all_tied {
-                format!(" — no measurable difference (all within {} m)", resolution)
+                format!(
+                    " — no measurable difference (all within {} m)",
+                    Short(resolution)
+                )
             } else {
                 String::new()
             }
@@ -245,7 +249,7 @@ fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
     );
     let data = format!(
         "peak |x2| and peak |φ|, |θ| of both runs over [0, {} s]",
-        p.simulated_until_s.min(b.simulated_until_s)
+        Short(p.simulated_until_s.min(b.simulated_until_s))
     );
     // Peaks compare only over the same span.
     if p.stop_time_s.is_some() && p.simulated_until_s < b.simulated_until_s {
@@ -256,7 +260,7 @@ fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
                 "not the same span: {}, {} flew to {} s",
                 ended(p),
                 b.controller,
-                b.simulated_until_s
+                Short(b.simulated_until_s)
             ),
             data,
             against: Some(b.controller.clone()),
@@ -285,9 +289,11 @@ fn excursions(p: &RunMetrics, b: &RunMetrics) -> Verdict {
         claim,
         verdict: Judgement::of(v_smaller && a_smaller),
         evidence: format!(
-            "peak velocity error {pv:.3} vs {bv:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°{}",
-            pa.to_degrees(),
-            ba.to_degrees(),
+            "peak velocity error {:.3} vs {:.3} m/s; peak |φ|,|θ| {:.1}° vs {:.1}°{}",
+            Short(pv),
+            Short(bv),
+            Short(pa.to_degrees()),
+            Short(ba.to_degrees()),
             if tied.is_empty() {
                 String::new()
             } else {

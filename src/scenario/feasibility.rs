@@ -195,7 +195,7 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
                 "|{}(0)| = {} ≥ kb = {} (needs {} > {})",
                 e.name,
                 short6(e.value.abs()),
-                e.bound,
+                Short(e.bound),
                 e.bound_path,
                 short6(e.value.abs())
             )
@@ -222,7 +222,8 @@ pub fn check_feasibility(scenario: &Scenario) -> Result<Feasibility, ScenarioErr
 /// which a refusal evaluates the barriers after an infeasible one.
 pub const SUGGESTED_MARGIN: f64 = 1.3;
 
-/// Six decimals, as the feasibility messages have always printed e(0).
+/// Six decimals, as the feasibility messages have always printed e(0) (scientific form
+/// from 1e6 on: `math::Short`).
 fn short6(v: f64) -> String {
-    format!("{v:.6}")
+    format!("{:.6}", crate::math::Short(v))
 }

@@ -6,6 +6,7 @@
 //!
 //! [`RunMetrics`]: super::RunMetrics
 
+use crate::math::Short;
 use serde_json::Value;
 
 mod distributions;
@@ -33,15 +34,16 @@ pub enum Parts {
 pub enum Format {
     /// A word (status, reason); null is "—".
     Text,
-    /// Fixed point, this many decimals.
+    /// Fixed point, this many decimals (scientific from 1e6 in magnitude, as
+    /// [`Short`] writes it: an astronomic value is not hundreds of digits).
     Fixed(usize),
     /// Scientific, this many decimals.
     Sci(usize),
-    /// A value in rad written in degrees, fixed point.
+    /// A value in rad written in degrees, fixed point (as `Fixed`).
     Degrees(usize),
     /// A count.
     Count,
-    /// A time, fixed point; null (it never happened) is "never".
+    /// A time, fixed point (as `Fixed`); null (it never happened) is "never".
     TimeOrNever(usize),
 }
 
@@ -333,9 +335,9 @@ impl Metric {
                 other => other.to_string(),
             },
             (Format::Text, Some(_)) => v.to_string(),
-            (Format::Fixed(p) | Format::TimeOrNever(p), Some(x)) => format!("{x:.p$}"),
+            (Format::Fixed(p) | Format::TimeOrNever(p), Some(x)) => format!("{:.p$}", Short(x)),
             (Format::Sci(p), Some(x)) => format!("{x:.p$e}"),
-            (Format::Degrees(p), Some(x)) => format!("{:.p$}", x.to_degrees()),
+            (Format::Degrees(p), Some(x)) => format!("{:.p$}", Short(x.to_degrees())),
             (Format::Count, Some(x)) => format!("{x:.0}"),
         }
     }

@@ -177,6 +177,13 @@ pub use fold::{theorem1_need, Fold};
 pub use lanes::LaneAccumulator;
 pub use point::MetricPoint;
 
+/// A length in m as centimetres for a message: rounded to 12 significant digits, so a
+/// tolerance of 0.003 m is quoted as 0.3 cm, not the product's 0.30000000000000004.
+pub fn quoted_cm(length_m: f64) -> f64 {
+    let cm = length_m * 100.0;
+    format!("{cm:.11e}").parse().unwrap_or(cm)
+}
+
 /// Settings of the run metrics.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MetricsSettings {

@@ -180,16 +180,17 @@ fn position_errors(c: &Context) -> Result<Spec> {
         ));
         let mut zoom = Panel::over_time(
             format!(
-                "{a} after t = {settling} s (±{} cm band)",
-                tolerance * 100.0
+                "{a} after t = {} s (±{} cm band)",
+                Short(settling),
+                Short(crate::output::metrics::quoted_cm(tolerance))
             ),
             format!("e1{a} [m]"),
         );
         zoom.x_range = Some((settling, c.t_last.max(settling + 1e-3)));
         let zoom = zoom
             .line(pn, tp, e, own)
-            .level(format!("+{tolerance} m"), tolerance, LIMIT)
-            .level(format!("−{tolerance} m"), -tolerance, LIMIT);
+            .level(format!("+{} m", Short(tolerance)), tolerance, LIMIT)
+            .level(format!("−{} m", Short(tolerance)), -tolerance, LIMIT);
         panels.push(with(zoom, &c.mp));
     }
     Ok(Spec {
@@ -389,7 +390,10 @@ fn barrier_usage(c: &Context) -> Result<Spec> {
         panels.push(with(panel.level("barrier", 1.0, LIMIT), &c.mpb));
     }
     let rest = if t_zoom < t_end {
-        format!(" (t ≤ {t_zoom:.1} s; afterwards every usage < 0.5)")
+        format!(
+            " (t ≤ {:.1} s; afterwards every usage < 0.5)",
+            Short(t_zoom)
+        )
     } else {
         String::new()
     };
@@ -446,7 +450,8 @@ fn sampled(c: &Context) -> Result<Option<Spec>> {
         .unwrap_or(f64::NAN);
     Ok(Some(Spec {
         title: format!(
-            "Sampled-data ({rate} Hz, zero-order hold) vs continuous-time {}: position difference",
+            "Sampled-data ({} Hz, zero-order hold) vs continuous-time {}: position difference",
+            Short(rate),
             c.pn
         ),
         content: Content::Grid { panels, cols: 1 },

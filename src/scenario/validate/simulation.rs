@@ -128,8 +128,9 @@ fn rk4(
         return Err(c.fail(
             "simulation.output_rate_hz",
             format!(
-                "{output_rate_hz} Hz must divide the RK4 rate 1/step_s = {} Hz",
-                1.0 / step_s
+                "{} Hz must divide the RK4 rate 1/step_s = {} Hz",
+                Short(output_rate_hz),
+                Short(1.0 / step_s)
             ),
         ));
     }
@@ -142,8 +143,9 @@ fn rk4(
                 return Err(c.fail(
                     rate_path,
                     format!(
-                        "{rate} Hz must divide the RK4 rate 1/step_s = {} Hz (a whole number of steps per sample)",
-                        1.0 / step_s
+                        "{} Hz must divide the RK4 rate 1/step_s = {} Hz (a whole number of steps per sample)",
+                        Short(rate),
+                        Short(1.0 / step_s)
                     ),
                 ));
             }

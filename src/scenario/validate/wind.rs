@@ -192,7 +192,8 @@ fn intensity_note(severity: Severity, w20_m_s: f64, mean_w20_m_s: f64, notes: &m
         .unwrap_or_default();
     let against = if ratio.is_finite() {
         format!(
-            "{ratio:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
+            "{:.2}× the mean wind at 20 ft (wind.speed_20ft_m_s = {} m/s)",
+            Short(ratio),
             Short(mean_w20_m_s)
         )
     } else {

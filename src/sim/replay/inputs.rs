@@ -1,7 +1,7 @@
 //! The input file of `helictl replay` (its format: [`super`]'s doc), parsed and checked
 //! row by row; an error names its line.
 
-use crate::math::Vec3;
+use crate::math::{Short, Vec3};
 use crate::model::RotorInputs;
 use std::fmt;
 
@@ -157,7 +157,8 @@ pub fn parse_inputs(text: &str) -> Result<Vec<InputRow>, InputError> {
                     line,
                     message: format!(
                         "time t_s = {} does not increase (previous row: {})",
-                        values[0], prev.t_s
+                        Short(values[0]),
+                        Short(prev.t_s)
                     ),
                 });
             }
