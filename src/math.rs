@@ -146,6 +146,46 @@ impl core::fmt::Display for Short {
     }
 }
 
+/// A text as a message quotes it: whole, except that a run of more than [`BRIEF_RUN`]
+/// characters without whitespace (a megabyte-long key, name or cell echoed back) keeps its
+/// first [`BRIEF_KEPT`] and says how many it leaves out. The binary prints every error
+/// through this, and the Python package raises it, so no input makes a message huge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Brief<'a>(pub &'a str);
+
+/// The longest run without whitespace a message shows whole (a long path fits).
+pub const BRIEF_RUN: usize = 512;
+/// How many characters of a longer run it shows.
+pub const BRIEF_KEPT: usize = 160;
+
+impl core::fmt::Display for Brief<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        for piece in self.0.split_inclusive(char::is_whitespace) {
+            let (word, space) = match piece.char_indices().last() {
+                Some((i, c)) if c.is_whitespace() => (&piece[..i], &piece[i..]),
+                _ => (piece, ""),
+            };
+            let count = word.chars().count();
+            if count > BRIEF_RUN {
+                let cut = word
+                    .char_indices()
+                    .nth(BRIEF_KEPT)
+                    .map_or(word.len(), |(i, _)| i);
+                write!(
+                    f,
+                    "{}…[{} more characters]",
+                    &word[..cut],
+                    count - BRIEF_KEPT
+                )?;
+            } else {
+                f.write_str(word)?;
+            }
+            f.write_str(space)?;
+        }
+        Ok(())
+    }
+}
+
 /// The cross-product matrix `w×` of the paper, Eq. (1): `skew(w) * v == w.cross(&v)`.
 #[inline(always)]
 pub fn skew<T: crate::num::Real>(w: &crate::num::V3<T>) -> crate::num::M3<T> {
@@ -177,6 +217,26 @@ mod tests {
         for (v, shown) in cases {
             assert_eq!(Short(v).to_string(), shown, "{v:e}");
         }
+    }
+
+    /// A message keeps its words and whitespace; only a run past `BRIEF_RUN` characters
+    /// is cut, to its first `BRIEF_KEPT` (counted in characters, not bytes).
+    #[test]
+    fn brief_texts_cut_only_huge_runs() {
+        let plain = "unknown field `mass`, expected\tone of `mass_kg`\n  line 2 ";
+        assert_eq!(Brief(plain).to_string(), plain);
+        let fits = "p".repeat(BRIEF_RUN);
+        assert_eq!(Brief(&fits).to_string(), fits);
+        let key = "é".repeat(1_000_000);
+        let text = format!("unknown field `{key}`, expected one of `mass_kg`");
+        let shown = Brief(&text).to_string();
+        let kept = format!("`{}", "é".repeat(BRIEF_KEPT - 1));
+        let left = 1_000_003 - BRIEF_KEPT; // the run is `…`, with its backticks and comma
+        assert_eq!(
+            shown,
+            format!("unknown field {kept}…[{left} more characters] expected one of `mass_kg`")
+        );
+        assert!(shown.len() < 1000);
     }
 
     /// With a precision, numbers below 1e6 in magnitude print as the number's own `{:.p}`

@@ -519,3 +519,30 @@ fn an_overflowing_start_is_refused_with_its_magnitudes() {
     );
     assert!(e.len() < 300, "{e}");
 }
+
+/// A scenario's name titles every output: 1 to 128 characters and no control characters;
+/// a megabyte-long one is refused with a message that quotes only its start.
+#[test]
+fn a_name_that_cannot_title_an_output_is_refused() {
+    let long = "n".repeat(1_000_000);
+    for (name, ok) in [
+        ("hover \u{e9}t\u{e9} 2026", true),
+        (&"n".repeat(128), true),
+        (&"n".repeat(129), false),
+        ("", false),
+        ("two\nlines", false),
+        ("tab\there", false),
+        (&long, false),
+    ] {
+        let text = format!("name = {}\n", toml::Value::String(name.to_string()));
+        match Scenario::from_toml(&text) {
+            Ok(s) => assert!(ok && s.name == name, "{name:?} accepted"),
+            Err(e) => {
+                assert!(!ok, "{name:?}: {e}");
+                assert_eq!(e.path, "name");
+                assert_eq!(e.line, Some(1));
+                assert!(e.to_string().len() < 600, "{}", e.to_string().len());
+            }
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 use crate::errors::scenario_error;
 use helictl::files::{read_bounded, MAX_SCENARIO_BYTES};
+use helictl::math::Brief;
 use helictl::scenario::{check_feasibility, inline_csv, Override, Scenario, PAPER_SCENARIO_TOML};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -84,11 +85,13 @@ impl PyScenario {
     /// reference it names (relative to its directory) is read in as a table.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let text = read_bounded(&path, MAX_SCENARIO_BYTES)
-            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{e:#}")))?;
+        let text = read_bounded(&path, MAX_SCENARIO_BYTES).map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err(Brief(&format!("{e:#}")).to_string())
+        })?;
         let dir = path.parent().unwrap_or_else(|| std::path::Path::new("."));
         let text = inline_csv(&text, dir).map_err(|e| {
-            PyValueError::new_err(format!("invalid scenario {}: {e:#}", path.display()))
+            let message = format!("invalid scenario {}: {e:#}", path.display());
+            PyValueError::new_err(Brief(&message).to_string())
         })?;
         Self::new(py, text, Vec::new())
     }

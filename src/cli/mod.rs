@@ -3,6 +3,7 @@
 //! one's own registered ([`Registry`]): a crate's binary that calls it flies them in `run`,
 //! `montecarlo`, `plot` and `check` like the built-in ones (`examples/own_controller.rs`).
 
+use crate::math::Brief;
 use crate::output::transaction;
 use crate::plot::plot_directory;
 use crate::scenario::{read_scenario_file, Override, Registry, Scenario, PAPER_SCENARIO_TOML};
@@ -269,15 +270,16 @@ pub fn main_with(registry: Registry) -> ExitCode {
     }
     match result {
         Ok(code) => code,
+        // Brief: a megabyte-long key or cell echoed back is cut, not printed whole.
         Err(e) if verbose => {
-            tell!("error: {e}");
+            tell!("error: {}", Brief(&e.to_string()));
             for cause in e.chain().skip(1) {
-                tell!("  caused by: {cause}");
+                tell!("  caused by: {}", Brief(&cause.to_string()));
             }
             ExitCode::FAILURE
         }
         Err(e) => {
-            tell!("error: {e:#}");
+            tell!("error: {}", Brief(&format!("{e:#}")));
             ExitCode::FAILURE
         }
     }

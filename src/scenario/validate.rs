@@ -5,8 +5,7 @@ use super::raw::{RawController, RawDisturbance, RawInitial, RawScenario};
 use super::{ControllerSpec, Scenario};
 use crate::control::{BacksteppingGains, Measurement};
 use crate::disturbance::{Environment, SinusoidalDisturbance};
-use crate::math::Short;
-use crate::math::Vec3;
+use crate::math::{Brief, Short, Vec3};
 use crate::model::HelicopterParams;
 use crate::model::{PlantState, ThrustState};
 use crate::output::metrics::MetricsSettings;
@@ -21,6 +20,28 @@ mod simulation;
 mod wind;
 
 use checker::Checker;
+
+/// The longest scenario name: it titles every output, figure and report.
+pub const MAX_SCENARIO_NAME: usize = 128;
+
+/// `name`, 1 to [`MAX_SCENARIO_NAME`] characters without control characters (a newline
+/// would break a title or a table row); absent, "unnamed".
+fn scenario_name(c: &Checker, name: Option<String>) -> Result<String, ScenarioError> {
+    let Some(name) = name else {
+        return Ok("unnamed".to_string());
+    };
+    let count = name.chars().count();
+    if count == 0 || count > MAX_SCENARIO_NAME || name.chars().any(char::is_control) {
+        return Err(c.fail(
+            "name",
+            format!(
+                "`{}` cannot name a scenario: 1 to {MAX_SCENARIO_NAME} characters, no control characters (it titles every output); this has {count}",
+                Brief(&name)
+            ),
+        ));
+    }
+    Ok(name)
+}
 
 /// A table reference must cover the flight, t = 0 … `horizon_s`; any other reference does.
 pub fn table_covers(reference: &ReferenceKind, horizon_s: f64) -> Result<(), String> {
@@ -81,7 +102,7 @@ pub(super) fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Scenari
     let scenario = Scenario {
         notes,
         overrides: Vec::new(),
-        name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
+        name: scenario_name(&c, raw.name)?,
         plant: p,
         initial,
         reference,
@@ -138,7 +159,10 @@ fn initial(
         if a.abs() >= half_pi - 1e-3 {
             return Err(c.fail(
                 &format!("initial.attitude_rad[{axis}]"),
-                format!("{name} = {a} rad is at or beyond ±90°, where the Euler-angle model is singular"),
+                format!(
+                    "{name} = {} rad is at or beyond ±90°, where the Euler-angle model is singular",
+                    Short(a)
+                ),
             ));
         }
     }
