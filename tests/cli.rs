@@ -302,3 +302,36 @@ fn the_command_line_flies_a_scenarios_controllers() {
     );
     assert!(!dir.join("mc2").exists(), "nothing written");
 }
+
+/// An error quotes a megabyte-long key or cell by its start (`math::Brief`), in the
+/// one-line and the `--verbose` form: the terminal gets a message, not the input back.
+#[test]
+fn a_huge_key_or_cell_is_quoted_by_its_start() {
+    let dir = scratch("huge-text");
+    let scenario = dir.join("huge.toml");
+    std::fs::write(&scenario, format!("[plant]\n{} = 1.0\n", "k".repeat(1 << 20))).unwrap();
+    let csv = dir.join("in.csv");
+    let cell = "x".repeat(1 << 20);
+    std::fs::write(&csv, format!("t_s,T_M_N,T_T_N,a_rad,b_rad\n0,{cell},4,0,0\n")).unwrap();
+    let states = dir.join("states.csv");
+    let replay = [
+        "replay",
+        csv.to_str().unwrap(),
+        "--x0",
+        "0,0,0,0,0,0,0,0,0,0,0,0",
+        "--out",
+        states.to_str().unwrap(),
+    ];
+    for args in [
+        vec!["check", scenario.to_str().unwrap()],
+        vec!["--verbose", "check", scenario.to_str().unwrap()],
+        replay.to_vec(),
+    ] {
+        let out = helictl(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(err.len() < 2000, "{args:?}: {} bytes", err.len());
+        assert!(err.contains("more characters]"), "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
