@@ -81,6 +81,15 @@ def test_unknown_keys_and_infeasible_barriers_are_refused():
         helictl.run(s)
 
 
+def test_a_huge_key_is_quoted_by_its_start():
+    key = "k" * 1_000_000
+    with pytest.raises(helictl.ScenarioError) as info:
+        helictl.Scenario.from_toml(f"[plant]\n{key} = 1.0\n")
+    assert info.value.key == "plant." + key  # the key itself, whole, as data
+    assert len(str(info.value)) < 2000 and "more characters]" in str(info.value)
+    assert len(info.value.rule) < 2000
+
+
 def test_values_of_every_toml_type_convert():
     s = helictl.Scenario.paper()
     s.set("simulation.integrator", "rk4")
