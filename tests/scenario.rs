@@ -473,6 +473,13 @@ fn bad_waypoints_name_their_key() {
     ))
     .unwrap_err();
     assert_eq!(e.path, "reference.yaw_rad", "{e}");
+    // Intervals double precision cannot hold: the message gives the shortest and longest.
+    let e = Scenario::from_toml(&format!(
+        "{base}times_s = [0.0, 1e-300, 10.0]\npositions_m = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]\n"
+    ))
+    .unwrap_err();
+    assert_eq!(e.path, "reference.times_s", "{e}");
+    assert!(e.message.contains("from 1e-300 s to 10 s"), "{e}");
 }
 
 /// A scenario's computation delay is refused by the integrator's own rule, under the

@@ -101,8 +101,15 @@ pub enum WaypointError {
     Lengths,
     /// Time `index` does not follow the one before it (or is not finite).
     Times(usize),
-    /// The solve failed (a singular system: not expected for increasing times).
-    Singular,
+    /// The solve failed: a singular system in double precision, for intervals so short, so
+    /// long or so unequal (the shortest and longest, s) that the powers the system holds
+    /// (T^−4, (T_min/T)^7) vanish or overflow.
+    Singular {
+        /// The shortest interval between waypoints, s.
+        shortest_s: f64,
+        /// The longest, s.
+        longest_s: f64,
+    },
 }
 
 #[cfg(feature = "std")]
@@ -120,7 +127,15 @@ impl core::fmt::Display for WaypointError {
                 "time [{i}] does not follow time [{}]: times must increase strictly",
                 i.saturating_sub(1)
             ),
-            WaypointError::Singular => write!(f, "the minimum-snap system is singular"),
+            WaypointError::Singular {
+                shortest_s,
+                longest_s,
+            } => write!(
+                f,
+                "the minimum-snap system is singular in double precision: its intervals run from {} s to {} s, far too short, too long or too unequal for the powers the system holds (T^−4, (T_min/T)^7)",
+                crate::math::Short(*shortest_s),
+                crate::math::Short(*longest_s)
+            ),
         }
     }
 }
@@ -151,7 +166,10 @@ impl Waypoints {
             .map(|(p, y)| [p[0], p[1], p[2], *y])
             .collect();
         let durations: Vec<f64> = times_s.windows(2).map(|w| w[1] - w[0]).collect();
-        let solution = solve(&durations, &values).ok_or(WaypointError::Singular)?;
+        let solution = solve(&durations, &values).ok_or_else(|| WaypointError::Singular {
+            shortest_s: durations.iter().copied().fold(f64::INFINITY, f64::min),
+            longest_s: durations.iter().copied().fold(0.0, f64::max),
+        })?;
         let mut w = Self {
             segments: n - 1,
             times_s: [0.0; MAX_SEGMENTS + 1],

@@ -109,7 +109,7 @@ impl Checker<'_> {
                     "reference.positions_m".to_string()
                 }
                 WaypointError::Lengths => "reference.yaw_rad".to_string(),
-                WaypointError::Count(_) | WaypointError::Singular => {
+                WaypointError::Count(_) | WaypointError::Singular { .. } => {
                     "reference.times_s".to_string()
                 }
             };
