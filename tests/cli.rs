@@ -309,10 +309,18 @@ fn the_command_line_flies_a_scenarios_controllers() {
 fn a_huge_key_or_cell_is_quoted_by_its_start() {
     let dir = scratch("huge-text");
     let scenario = dir.join("huge.toml");
-    std::fs::write(&scenario, format!("[plant]\n{} = 1.0\n", "k".repeat(1 << 20))).unwrap();
+    std::fs::write(
+        &scenario,
+        format!("[plant]\n{} = 1.0\n", "k".repeat(1 << 20)),
+    )
+    .unwrap();
     let csv = dir.join("in.csv");
     let cell = "x".repeat(1 << 20);
-    std::fs::write(&csv, format!("t_s,T_M_N,T_T_N,a_rad,b_rad\n0,{cell},4,0,0\n")).unwrap();
+    std::fs::write(
+        &csv,
+        format!("t_s,T_M_N,T_T_N,a_rad,b_rad\n0,{cell},4,0,0\n"),
+    )
+    .unwrap();
     let states = dir.join("states.csv");
     let replay = [
         "replay",
