@@ -106,3 +106,22 @@ fn every_distribution_is_a_value_of_its_metric() {
         "max |e1| after settling (worst axis) [m]"
     );
 }
+
+/// Every metric's number is short whatever the value (a metrics.json edited by hand, or an
+/// astronomic run): at most 16 characters, and a count keeps every digit a run can reach.
+#[test]
+fn every_number_is_short_and_counts_keep_their_digits() {
+    use helictl::output::metrics::descriptors::Format;
+    for m in &METRICS {
+        for v in [0.0, 1.5, -1234.5678, 1e300, -1e308, 1e-300, 123_456_789.0] {
+            let shown = m.number(&serde_json::json!(v));
+            assert!(shown.chars().count() <= 16, "{}: {v:e} as {shown}", m.key);
+        }
+        if m.format == Format::Count {
+            assert_eq!(
+                m.number(&serde_json::json!(123_456_789_012.0)),
+                "123456789012"
+            );
+        }
+    }
+}

@@ -338,7 +338,10 @@ impl Metric {
             (Format::Fixed(p) | Format::TimeOrNever(p), Some(x)) => format!("{:.p$}", Short(x)),
             (Format::Sci(p), Some(x)) => format!("{x:.p$e}"),
             (Format::Degrees(p), Some(x)) => format!("{:.p$}", Short(x.to_degrees())),
-            (Format::Count, Some(x)) => format!("{x:.0}"),
+            // Every digit of a count a run can reach; an astronomic one (a file written
+            // by hand) short.
+            (Format::Count, Some(x)) if x.abs() < 1e15 => format!("{x:.0}"),
+            (Format::Count, Some(x)) => Short(x).to_string(),
         }
     }
 
