@@ -35,8 +35,8 @@ fn scenario_name(c: &Checker, name: Option<String>) -> Result<String, ScenarioEr
         return Err(c.fail(
             "name",
             format!(
-                "`{}` cannot name a scenario: 1 to {MAX_SCENARIO_NAME} characters, no control characters (it titles every output); this has {count}",
-                Brief(&name)
+                "\"{}\" cannot name a scenario: 1 to {MAX_SCENARIO_NAME} characters, no control characters (it titles every output); this one has {count} characters",
+                Brief(&name.escape_debug().to_string())
             ),
         ));
     }
