@@ -17,8 +17,7 @@
 //! and linearly interpolated in time.
 
 use crate::math::Vec3;
-use rand::RngExt;
-use rand_distr::StandardNormal;
+use crate::streams::standard_normal;
 
 const FT: f64 = 0.3048;
 const KNOT: f64 = 0.514_444;
@@ -165,7 +164,7 @@ impl DrydenTurbulence {
         let sigma = self.intensities_m_s();
         let scale = self.scales_m();
         let mut rng = crate::streams::stream(self.seed, crate::streams::Source::Turbulence);
-        let mut normal = move || -> f64 { rng.sample(StandardNormal) };
+        let mut normal = move || -> f64 { standard_normal(&mut rng) };
 
         // u: exact first-order Gauss–Markov, correlation time L_u / V.
         let a = libm::exp(-dt * v / scale[0]);

@@ -23,9 +23,8 @@
 use super::dryden::{filter_step, intensities_m_s, scales_m};
 use crate::math::Vec3;
 use crate::num::{clamp01, Real, V3};
+use crate::streams::standard_normal;
 use rand::rngs::ChaCha8Rng;
-use rand::RngExt;
-use rand_distr::StandardNormal;
 
 /// What the in-loop turbulence is made of.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,7 +65,7 @@ impl DrydenField {
     pub fn start(spec: DrydenFieldSpec, altitude_m: f64, airspeed_m_s: f64) -> Self {
         let mut rng = crate::streams::stream(spec.seed, crate::streams::Source::Turbulence);
         let b = Self::time_constants(&spec, altitude_m, airspeed_m_s);
-        let mut normal = || -> f64 { rng.sample(StandardNormal) };
+        let mut normal = || -> f64 { standard_normal(&mut rng) };
         let pi = core::f64::consts::PI;
         let u_hat = normal();
         let x = [1, 2].map(|i| {
@@ -111,10 +110,10 @@ impl DrydenField {
         let sigma = intensities_m_s(self.spec.w20_m_s, altitude_m);
         let noise_sd = (core::f64::consts::PI / dt).sqrt();
         let a = libm::exp(-dt / b[0]);
-        let n_u: f64 = self.rng.sample(StandardNormal);
+        let n_u = standard_normal(&mut self.rng);
         self.u_hat = a * self.u_hat + (1.0 - a * a).sqrt() * n_u;
         for j in 0..2 {
-            let n: f64 = self.rng.sample(StandardNormal);
+            let n = standard_normal(&mut self.rng);
             self.x[j] = filter_step(self.x[j], b[j + 1], noise_sd * n, dt);
         }
         self.at_next = self.outputs(&sigma, &b);

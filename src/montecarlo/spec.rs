@@ -6,7 +6,6 @@ use crate::scenario::keys::{get, materialize, paper_document, parse_path, set};
 use crate::scenario::{Scenario, ScenarioError};
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
-use rand_distr::StandardNormal;
 use serde::Deserialize;
 use std::borrow::Cow;
 
@@ -52,7 +51,7 @@ impl Distribution {
                 libm::log(*low) + (libm::log(*high) - libm::log(*low)) * u,
             )),
             Distribution::Normal { mean, sd } => {
-                let n: f64 = rng.sample(StandardNormal);
+                let n = crate::streams::standard_normal(rng);
                 toml::Value::Float(mean + sd * n)
             }
             Distribution::Choice { values } => {

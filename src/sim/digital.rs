@@ -10,13 +10,11 @@
 //! * [`SensorModel`] adds a constant bias and, under sampled-data control, seeded Gaussian
 //!   white noise drawn at each sample and held until the next, to what the controller reads.
 
-use crate::math::Vec3;
 use crate::model::{PlantState, RotorInputs};
 use crate::num::{LaneCount, SupportedLaneCount};
 use crate::num::{LaneMask, Lanes, Mask, Real};
+use crate::streams::standard_normal;
 use rand::rngs::ChaCha8Rng;
-use rand::RngExt;
-use rand_distr::StandardNormal;
 
 /// Limits on the inputs the plant receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -215,10 +213,12 @@ const DRAWN_AHEAD: usize = 32;
 
 /// Draws the sensor noise sample by sample, from the model's seed: `DRAWN_AHEAD` samples
 /// at a time, in order (the same draws as one at a time; the generator's and the normal
-/// distribution's code then runs in one go instead of between every step's).
+/// draws' code then runs in one go instead of between every step's).
 pub struct SensorNoise {
     rng: ChaCha8Rng,
-    model: SensorModel,
+    /// Bias and standard deviation per state, in `PlantState::write_to`'s order.
+    bias: [f64; PlantState::DIM],
+    sd: [f64; PlantState::DIM],
     ahead: [PlantState; DRAWN_AHEAD],
     /// How many of `ahead` were handed out.
     used: usize,
@@ -227,9 +227,13 @@ pub struct SensorNoise {
 impl SensorNoise {
     /// A fresh generator.
     pub fn new(model: &SensorModel) -> Self {
+        let (mut bias, mut sd) = ([0.0; PlantState::DIM], [0.0; PlantState::DIM]);
+        model.bias.write_to(&mut bias);
+        model.noise_sd.write_to(&mut sd);
         Self {
             rng: crate::streams::stream(model.seed, crate::streams::Source::SensorNoise),
-            model: *model,
+            bias,
+            sd,
             ahead: [PlantState::default(); DRAWN_AHEAD],
             used: DRAWN_AHEAD,
         }
@@ -245,30 +249,19 @@ impl SensorNoise {
         self.ahead[self.used - 1]
     }
 
-    /// Fills `ahead` with the next `DRAWN_AHEAD` samples' offsets, in order.
+    /// Fills `ahead` with the next `DRAWN_AHEAD` samples' offsets, in order: per sample a
+    /// normal draw per state (position, velocity, attitude, body rate; x, y, z), times the
+    /// state's sd, plus its bias.
     #[inline(never)]
     fn draw_ahead(&mut self) {
-        for i in 0..DRAWN_AHEAD {
-            self.ahead[i] = self.draw();
+        for sample in &mut self.ahead {
+            let mut offset = [0.0; PlantState::DIM];
+            for (j, o) in offset.iter_mut().enumerate() {
+                *o = self.bias[j] + self.sd[j] * standard_normal(&mut self.rng);
+            }
+            *sample = PlantState::from_slice(&offset);
         }
         self.used = 0;
-    }
-
-    /// One sample's offset, drawn now.
-    fn draw(&mut self) -> PlantState {
-        let mut draw = |sd: &Vec3| -> Vec3 {
-            Vec3::from_fn(|i, _| {
-                let n: f64 = self.rng.sample(StandardNormal);
-                sd[i] * n
-            })
-        };
-        let (b, s) = (self.model.bias, self.model.noise_sd);
-        PlantState {
-            position_m: b.position_m + draw(&s.position_m),
-            velocity_m_s: b.velocity_m_s + draw(&s.velocity_m_s),
-            attitude_rad: b.attitude_rad + draw(&s.attitude_rad),
-            body_rate_rad_s: b.body_rate_rad_s + draw(&s.body_rate_rad_s),
-        }
     }
 }
 
@@ -280,6 +273,7 @@ pub fn offset_state(state: &PlantState, offset: &PlantState) -> PlantState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
 
     /// Drawn ahead, the offsets are the stream's normals one sample at a time, in order
     /// (position, velocity, attitude, body rate; x, y, z), times each sd, plus the bias —
@@ -311,7 +305,7 @@ mod tests {
             let mut got = [0.0; 12];
             noise.next_offset().write_to(&mut got);
             for j in 0..12 {
-                let n: f64 = rng.sample(StandardNormal);
+                let n = standard_normal(&mut rng);
                 let want = bias[j] + sd[j] * n;
                 assert_eq!(
                     got[j].to_bits(),

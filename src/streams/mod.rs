@@ -2,6 +2,10 @@
 //! the seed it is given, so that no two sources are correlated (even when a scenario gives
 //! them the same seed, as a Monte Carlo run does) and adding a source changes no other.
 
+mod normal;
+mod ziggurat_tables;
+
+pub use normal::standard_normal;
 use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
 
@@ -27,7 +31,6 @@ pub fn stream(seed: u64, source: Source) -> ChaCha8Rng {
 mod tests {
     use super::*;
     use rand::RngExt;
-    use rand_distr::StandardNormal;
 
     /// Two sources with the same seed draw uncorrelated normals (|r| below 4/√n, four
     /// standard errors), and the variations' stream is the plain generator of the seed.
@@ -36,7 +39,7 @@ mod tests {
         let n = 100_000;
         let draws = |source| -> Vec<f64> {
             let mut rng = stream(7, source);
-            (0..n).map(|_| rng.sample(StandardNormal)).collect()
+            (0..n).map(|_| standard_normal(&mut rng)).collect()
         };
         let (a, b) = (draws(Source::Turbulence), draws(Source::SensorNoise));
         let r: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>() / n as f64;
