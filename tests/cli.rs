@@ -301,6 +301,7 @@ fn the_command_line_flies_a_scenarios_controllers() {
         "{e}"
     );
     assert!(!dir.join("mc2").exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// An error quotes a megabyte-long key or cell by its start (`math::Brief`), in the

@@ -225,6 +225,7 @@ fn one_to_eight_controllers_write_and_redraw() {
             "plot redraws the same figure"
         );
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The Monte Carlo of a scenario with five controllers (two not backstepping ones, flown

@@ -54,7 +54,7 @@ fn reference_run(baseline: bool) -> Vec<HashMap<String, f64>> {
         .iter()
         .map(String::from)
         .collect();
-    reader
+    let rows = reader
         .records()
         .map(|r| {
             let r = r.expect("row");
@@ -64,7 +64,9 @@ fn reference_run(baseline: bool) -> Vec<HashMap<String, f64>> {
                 .zip(r.iter().map(|v| v.parse::<f64>().expect("number")))
                 .collect()
         })
-        .collect()
+        .collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    rows
 }
 
 fn sampled_paper_scenario() -> Scenario {
