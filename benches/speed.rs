@@ -429,32 +429,7 @@ fn montecarlo_discrete(c: &mut Criterion) {
 }
 
 /// What `montecarlo_realistic` adds to the paper Monte Carlo.
-const REALISTIC: &str = r#"
-[wind]
-speed_20ft_m_s = 5.0
-direction_rad = 0.8
-ground_z_m = 20.0
-
-[wind.turbulence]
-severity = "from-mean-wind"
-seed = 1
-
-[wind.drag]
-area_m2 = [0.2, 0.5, 0.7]
-
-[sensors]
-seed = 3
-position_noise_m = [0.002, 0.002, 0.002]
-velocity_noise_m_s = [0.002, 0.002, 0.002]
-attitude_noise_rad = [0.0002, 0.0002, 0.0002]
-body_rate_noise_rad_s = [0.0005, 0.0005, 0.0005]
-
-[actuators]
-thrust_n = [20.0, 160.0]
-tail_thrust_n = [-20.0, 20.0]
-flap_a_rad = [-0.3, 0.3]
-flap_b_rad = [-0.3, 0.3]
-"#;
+const REALISTIC: &str = include_str!("realistic.toml");
 
 criterion_group!(
     benches,

@@ -9,6 +9,10 @@
 //! the scenario's log interval; `HELICTL_PROFILE_NO_TABLE=1` leaves out the time grid's
 //! trigonometry table a Monte Carlo shares between its batches).
 //! `HELICTL_PROFILE_LOG_S=0.01` logs every 10 ms (default: only at the end).
+//! `-- ratio 10`: the realistic Monte Carlo's rate as a fraction of the paper's (#16): eight
+//! baseline runs of each (`benches/realistic.toml` appended to the paper Monte Carlo, as
+//! `cargo bench` flies them), alternated ten times in one process on one thread, so that a
+//! shared machine's drift slows both alike; prints each one's best and their ratio.
 
 use helictl::experiment::{proposed_controller, run_controller};
 use helictl::scenario::Scenario;
@@ -21,6 +25,9 @@ fn main() {
         .unwrap_or(10);
     if which == "mc" {
         return monte_carlo_batch(n);
+    }
+    if which == "ratio" {
+        return realistic_ratio(n);
     }
     let mut s = Scenario::paper();
     s.simulation = SimulationSettings {
@@ -125,4 +132,40 @@ fn monte_carlo_batch(n: usize) {
         assert!(metrics.is_some(), "the draws run in lanes");
     }
     println!("best {best:?} per batch of {} runs", draws.len());
+}
+
+fn realistic_ratio(n: usize) {
+    use helictl::montecarlo::{run, Controllers, MonteCarloSpec, StudyConfig};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let paper = std::fs::read_to_string(format!("{root}/scenarios/montecarlo-paper.toml"))
+        .expect("the paper Monte Carlo");
+    let realistic = format!("{paper}{}", include_str!("../benches/realistic.toml"));
+    let study = |text: &str| {
+        let base = Scenario::from_toml(text).expect("a valid scenario");
+        let spec = MonteCarloSpec::from_toml(text).expect("a valid Monte Carlo spec");
+        (base, spec)
+    };
+    let studies = [study(&paper), study(&realistic)];
+    let eight_runs_ms = |(base, spec): &(Scenario, MonteCarloSpec)| {
+        let cfg = StudyConfig {
+            threads: 1,
+            controllers: Controllers::Named(vec!["backstepping".into()]),
+            ..StudyConfig::new(base, spec, 8, 1)
+        };
+        let t = std::time::Instant::now();
+        std::hint::black_box(run(&cfg, &|| {}).expect("the study flies"));
+        t.elapsed().as_secs_f64() * 1e3
+    };
+    let mut best = [f64::INFINITY; 2];
+    for _ in 0..n {
+        for (b, s) in best.iter_mut().zip(&studies) {
+            *b = b.min(eight_runs_ms(s));
+        }
+    }
+    println!(
+        "8 runs, best of {n} alternated: paper {:.1} ms, realistic {:.1} ms; the realistic rate {:.3}x the paper's",
+        best[0],
+        best[1],
+        best[0] / best[1]
+    );
 }
