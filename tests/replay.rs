@@ -131,16 +131,41 @@ fn a_replay_that_tumbles_stops_and_keeps_its_states() {
         text.push_str(&format!("{},78.48,4.03,0.05,0.0019\n", k as f64 * 0.05));
     }
     let rows = parse_inputs(&text).unwrap();
-    let r = replay(
-        &HelicopterParams::default(),
-        &PlantState::at_rest([0.0; 3], 0.0),
-        &rows,
-        Hold::Zoh,
+    // Dop853's adaptive steps cross θ = 90° between two rows (0.40 s: 84.7°; 0.45 s: 72.9°
+    // with φ near 180°, the other side of the singularity): each accepted step is checked.
+    for integrator in [
         ReplayIntegrator::Rk4 { substeps: 10 },
-    );
-    let (t, reason) = r.stopped.clone().expect("must stop");
-    assert!(reason.contains("singular attitude"), "{reason}");
-    assert!(t < 5.0 && r.states.len() > 2 && r.states.len() < 101);
+        ReplayIntegrator::Dop853 {
+            rtol: 1e-10,
+            atol: 1e-12,
+        },
+    ] {
+        let r = replay(
+            &HelicopterParams::default(),
+            &PlantState::at_rest([0.0; 3], 0.0),
+            &rows,
+            Hold::Zoh,
+            integrator,
+        );
+        let (t, reason) = r.stopped.clone().expect("must stop");
+        assert!(
+            reason.contains("singular attitude"),
+            "{integrator:?}: {reason}"
+        );
+        assert!(t < 5.0 && r.states.len() > 2 && r.states.len() < 101);
+        // The stop is where θ passed 90° (a substep or a step), after the last kept row and
+        // within the interval to the next.
+        let last_kept = r.states.last().unwrap().0;
+        assert!(
+            t > last_kept && t <= last_kept + 0.05 + 1e-12,
+            "{t} after {last_kept}"
+        );
+        assert!(
+            (last_kept - 0.4).abs() < 1e-9,
+            "{integrator:?} kept rows to {last_kept}"
+        );
+        assert!(reason.contains(&format!("at t = {} s", helictl::math::Short(last_kept))));
+    }
 }
 
 /// Errors give the true line, blank lines and comments counted; a non-positive main-rotor
@@ -177,8 +202,10 @@ fn a_replay_at_astronomic_times_names_them_short() {
             Hold::Zoh,
             integrator,
         );
-        let (_, reason) = r.stopped.clone().expect("an astronomic step must stop");
+        let (t, reason) = r.stopped.clone().expect("an astronomic step must stop");
         assert!(reason.contains("e300"), "{reason}");
+        // Where it stopped: inside the interval, not its end row.
+        assert!((1e300..2e300).contains(&t), "{t}: {reason}");
         assert!(reason.len() < 300, "{reason}");
         assert!(!reason.contains("00000000"), "{reason}");
     }

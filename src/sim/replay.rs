@@ -47,7 +47,8 @@ pub enum ReplayIntegrator {
 pub struct Replay {
     /// (t, state), the first being x0.
     pub states: Vec<(f64, PlantState)>,
-    /// `Some((t, reason))` if the replay stopped early.
+    /// `Some((t, reason))` if the replay stopped early: t where it failed (the substep, the
+    /// integrator's time or the row), the reason naming the rows around it.
     pub stopped: Option<(f64, String)>,
 }
 
@@ -106,12 +107,13 @@ fn check(state: &PlantState) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
-/// RK4 over one input interval, checking the attitude after every substep.
+/// RK4 over one input interval, checking the attitude after every substep; a failure
+/// gives the substep's time and why.
 fn rk4_interval(
     interval: &Interval,
     start: &PlantState,
     substeps: u32,
-) -> Result<PlantState, String> {
+) -> Result<PlantState, (f64, String)> {
     let n = substeps.max(1);
     let h = (interval.b.t_s - interval.a.t_s) / f64::from(n);
     let mut y = State::zeros();
@@ -125,8 +127,7 @@ fn rk4_interval(
             Ok(v) => v,
             Err(never) => match never {},
         };
-        check(&PlantState::from_slice(y.as_slice()))
-            .map_err(|reason| format!("at t ≈ {} s: {reason}", Short(t + h)))?;
+        check(&PlantState::from_slice(y.as_slice())).map_err(|reason| (t + h, reason))?;
     }
     Ok(PlantState::from_slice(y.as_slice()))
 }
@@ -176,38 +177,39 @@ pub fn replay(
                 Some(solver) => {
                     // The input changes at every row: the stored derivative is stale.
                     solver.right_hand_side_changed();
+                    // Each accepted step's state is checked, as RK4's substeps are: an
+                    // adaptive step can otherwise cross θ = 90° between two rows.
                     solver
-                        .advance_to(b.t_s, |t, y| {
-                            Ok::<_, std::convert::Infallible>(interval.state_derivative(t, y))
-                        })
+                        .advance_observing(
+                            b.t_s,
+                            |t, y| Ok(interval.state_derivative(t, y)),
+                            |_, y| check(&PlantState::from_slice(y.as_slice())),
+                        )
                         .map(|_| PlantState::from_slice(solver.state().as_slice()))
                         .map_err(|e| match e {
-                            Dop853Error::Rhs { error, .. } => match error {},
+                            Dop853Error::Rhs { t_s, error } => (t_s, error),
                             Dop853Error::StepSizeUnderflow { t_s } => {
-                                format!(
-                                    "integrator failure: step size underflow at t = {} s",
-                                    Short(t_s)
-                                )
+                                (t_s, "integrator failure: step size underflow".to_string())
                             }
-                            Dop853Error::MaxSteps { t_s, max_steps } => format!(
-                                "integrator failure: more than {max_steps} steps by t = {} s",
-                                Short(t_s)
+                            Dop853Error::MaxSteps { t_s, max_steps } => (
+                                t_s,
+                                format!("integrator failure: more than {max_steps} steps"),
                             ),
                         })
                 }
-                None => Err("no integrator".to_string()),
+                None => Err((a.t_s, "no integrator".to_string())),
             },
         };
-        match next.and_then(|s| check(&s).map(|_| s)) {
+        match next.and_then(|s| check(&s).map(|_| s).map_err(|reason| (b.t_s, reason))) {
             Ok(s) => {
                 state = s;
                 out.states.push((b.t_s, s));
             }
-            Err(reason) => {
+            Err((t_s, reason)) => {
                 out.stopped = Some((
-                    b.t_s,
+                    t_s,
                     format!(
-                        "between t = {} s and {} s: {reason}",
+                        "between the rows at t = {} s and {} s: {reason}",
                         Short(a.t_s),
                         Short(b.t_s)
                     ),
