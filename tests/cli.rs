@@ -344,3 +344,45 @@ fn a_huge_key_or_cell_is_quoted_by_its_start() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A normal variation whose draws the scenario can refuse: `check` and `montecarlo` say
+/// where and for what share of the runs, and those runs are recorded as infeasible.
+#[test]
+fn a_normal_that_can_draw_an_invalid_scenario_is_named() {
+    let dir = scratch("refused-tail");
+    let scenario = dir.join("mass.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"mass\"\n[simulation]\nhorizon_s = 0.5\n\
+         [[montecarlo.vary]]\nkey = \"plant.mass_kg\"\ndistribution = \"normal\"\nmean = 8.0\nsd = 8.0\n",
+    )
+    .unwrap();
+    let path = scenario.to_str().unwrap();
+    let warning = "montecarlo.vary[0] (`plant.mass_kg`, normal): draws below 0.0000 make an \
+                   invalid scenario; 16 % of the runs";
+    let check = helictl(&["check", path]);
+    assert!(check.status.success(), "{}", text(&check.stderr));
+    assert!(
+        text(&check.stdout).contains(warning),
+        "{}",
+        text(&check.stdout)
+    );
+    let out = dir.join("mc");
+    let mc = helictl(&[
+        "montecarlo",
+        path,
+        "--runs",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(mc.status.success(), "{}", text(&mc.stderr));
+    assert!(
+        text(&mc.stderr).contains(&format!("WARNING: {warning}")),
+        "{}",
+        text(&mc.stderr)
+    );
+    let rows = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(rows.lines().any(|l| l.contains(",infeasible,")), "{rows}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -43,6 +43,13 @@ fn checked(
     let spec = MonteCarloSpec::from_toml(&base.source)
         .and_then(|spec| spec.check(base, &base.source).map(|()| spec))
         .map_err(|e| crate::errors::scenario_error(py, &e))?;
+    // Draws the scenario refuses (a normal's tails): a warning each, as the command line's.
+    for tail in spec.refused_tails(base) {
+        let message =
+            std::ffi::CString::new(tail.to_string().replace('\0', "")).unwrap_or_default();
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(py, &category, &message, 2)?;
+    }
     let shard = Shard::parse(&format!("{}/{}", shard.0, shard.1)).map_err(|e| to_py(py, e))?;
     let flown = {
         let r = shard.range(runs.min(limits::MAX_RUNS));

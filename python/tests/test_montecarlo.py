@@ -190,3 +190,14 @@ def test_a_study_whose_draws_exceed_the_run_limits_is_refused_before_any_work():
     with pytest.raises(RuntimeError, match=r"montecarlo\.vary\[0\].*more than"):
         helictl.montecarlo(helictl.Scenario.from_toml(text), 4)
     assert time.monotonic() - started < 30
+
+
+def test_a_normal_that_can_draw_an_invalid_scenario_warns():
+    s = helictl.Scenario.from_toml(
+        'name = "mass"\n[simulation]\nhorizon_s = 0.5\n'
+        '[[montecarlo.vary]]\nkey = "plant.mass_kg"\ndistribution = "normal"\n'
+        "mean = 8.0\nsd = 8.0\n"
+    )
+    with pytest.warns(UserWarning, match=r"draws below 0\.0000 make an invalid scenario; 16 %"):
+        rows = helictl.montecarlo(s, runs=20, seed=1)
+    assert (rows["status"] == "infeasible").any()

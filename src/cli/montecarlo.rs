@@ -96,6 +96,9 @@ fn fly_study(args: &MonteCarloArgs) -> Result<(crate::montecarlo::Outcome, PathB
     }
     let spec = MonteCarloSpec::from_toml(&base.source)
         .with_context(|| format!("invalid scenario {}", path.display()))?;
+    for tail in spec.refused_tails(&base) {
+        tell!("WARNING: {tail}");
+    }
     let shard = Shard::parse(&args.shard).context("--shard")?;
     let controllers = args.controllers.clone();
     let flown = {

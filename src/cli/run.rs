@@ -85,9 +85,13 @@ pub(super) fn check(path: PathBuf, set: &[String], allow_large: bool) -> Result<
     }
     if !spec.vary.is_empty() {
         say!(
-            "[montecarlo]: {} variations, each valid at every value it can take",
+            "[montecarlo]: {} variations, valid at a range's ends, a normal's mean and every \
+             choice (a normal's draws searched to 6 sd either side for invalid scenarios)",
             spec.vary.len()
         );
+    }
+    for tail in spec.refused_tails(&scenario) {
+        say!("  WARNING: {tail}");
     }
     Ok(ExitCode::SUCCESS)
 }

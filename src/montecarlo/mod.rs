@@ -16,6 +16,7 @@ mod rows;
 mod spec;
 mod study;
 mod summary;
+mod tails;
 mod template;
 mod worst;
 
@@ -31,6 +32,7 @@ pub use summary::{
     summarize, summary_value, ControllerTally, ExclusiveSuccesses, Summary, SummaryBuilder,
     DISTRIBUTIONS,
 };
+pub use tails::RefusedTail;
 pub use worst::{worst_directory, WorstRuns};
 
 use crate::control::Controller;

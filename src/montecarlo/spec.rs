@@ -256,11 +256,7 @@ impl MonteCarloSpec {
     /// values (a range's ends, a normal's mean, every choice), the ones before it at their
     /// first. Each as (the variation, its value, the values of variations 0..=i).
     fn representative_draws(&self) -> Vec<(usize, toml::Value, Vec<toml::Value>)> {
-        let nominal: Vec<toml::Value> = self
-            .vary
-            .iter()
-            .map(|v| v.distribution.representatives()[0].clone())
-            .collect();
+        let nominal = self.nominal_values();
         let mut draws = Vec::new();
         for (i, v) in self.vary.iter().enumerate() {
             for value in v.distribution.representatives() {
@@ -272,8 +268,17 @@ impl MonteCarloSpec {
         draws
     }
 
+    /// Each variation's nominal value: its first representative (a range's low end, a
+    /// normal's mean, the first choice).
+    pub(super) fn nominal_values(&self) -> Vec<toml::Value> {
+        self.vary
+            .iter()
+            .map(|v| v.distribution.representatives()[0].clone())
+            .collect()
+    }
+
     /// The scenario of a representative draw (variations 0..=i at `values`).
-    fn representative(
+    pub(super) fn representative(
         &self,
         base: &Scenario,
         i: usize,
