@@ -2,7 +2,7 @@
 
 use helictl::math::Vec3;
 use helictl::model::{rotor, HelicopterParams, PlantState};
-use helictl::sim::replay::{parse_inputs, replay, Hold, ReplayIntegrator};
+use helictl::sim::replay::{parse_inputs, replay, Hold, InputRow, Replay, ReplayIntegrator};
 
 fn trim_rows(n: usize, dt: f64) -> String {
     let p = HelicopterParams::default();
@@ -123,6 +123,26 @@ fn dop853_and_rk4_agree_on_a_manoeuvre_and_hold_modes_differ() {
     assert!((last(&a).position_m - last(&c).position_m).norm() > 1e-6);
 }
 
+/// RK4 (10 substeps a row) and Dop853 (rtol 1e-10, atol 1e-12).
+const BOTH: [ReplayIntegrator; 2] = [
+    ReplayIntegrator::Rk4 { substeps: 10 },
+    ReplayIntegrator::Dop853 {
+        rtol: 1e-10,
+        atol: 1e-12,
+    },
+];
+
+/// The replay of `rows` from rest at the origin, zero-order hold.
+fn from_rest(rows: &[InputRow], integrator: ReplayIntegrator) -> Replay {
+    replay(
+        &HelicopterParams::default(),
+        &PlantState::at_rest([0.0; 3], 0.0),
+        rows,
+        Hold::Zoh,
+        integrator,
+    )
+}
+
 #[test]
 fn a_replay_that_tumbles_stops_and_keeps_its_states() {
     // Full pitch flapping: θ passes 90° within a few seconds.
@@ -133,20 +153,8 @@ fn a_replay_that_tumbles_stops_and_keeps_its_states() {
     let rows = parse_inputs(&text).unwrap();
     // Dop853's adaptive steps cross θ = 90° between two rows (0.40 s: 84.7°; 0.45 s: 72.9°
     // with φ near 180°, the other side of the singularity): each accepted step is checked.
-    for integrator in [
-        ReplayIntegrator::Rk4 { substeps: 10 },
-        ReplayIntegrator::Dop853 {
-            rtol: 1e-10,
-            atol: 1e-12,
-        },
-    ] {
-        let r = replay(
-            &HelicopterParams::default(),
-            &PlantState::at_rest([0.0; 3], 0.0),
-            &rows,
-            Hold::Zoh,
-            integrator,
-        );
+    for integrator in BOTH {
+        let r = from_rest(&rows, integrator);
         let (t, reason) = r.stopped.clone().expect("must stop");
         assert!(
             reason.contains("singular attitude"),
@@ -188,20 +196,8 @@ fn input_errors_give_true_lines_and_refuse_non_positive_thrust() {
 fn a_replay_at_astronomic_times_names_them_short() {
     let text = "t_s,T_M_N,T_T_N,a_rad,b_rad\n1e300,80,4.03,0,0\n2e300,80,4.03,0,0\n";
     let rows = parse_inputs(text).unwrap();
-    for integrator in [
-        ReplayIntegrator::Rk4 { substeps: 10 },
-        ReplayIntegrator::Dop853 {
-            rtol: 1e-10,
-            atol: 1e-12,
-        },
-    ] {
-        let r = replay(
-            &HelicopterParams::default(),
-            &PlantState::at_rest([0.0; 3], 0.0),
-            &rows,
-            Hold::Zoh,
-            integrator,
-        );
+    for integrator in BOTH {
+        let r = from_rest(&rows, integrator);
         let (t, reason) = r.stopped.clone().expect("an astronomic step must stop");
         assert!(reason.contains("e300"), "{reason}");
         // Where it stopped: inside the interval, not its end row.
