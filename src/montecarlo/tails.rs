@@ -11,9 +11,6 @@ use crate::scenario::Scenario;
 /// the draws on each side).
 const SEARCHED_SD: f64 = 6.0;
 
-/// Halvings of the interval between the mean and the first refused value (2⁻⁴⁰ of 6 sd).
-const BISECTIONS: u32 = 40;
-
 /// A side of a normal variation where draws make an invalid scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefusedTail {
@@ -25,7 +22,8 @@ pub struct RefusedTail {
     pub relative: bool,
     /// Draws below (`false`) or above (`true`) `boundary` are refused.
     pub above: bool,
-    /// The draw where validity ends (within 2⁻⁴⁰ of 6 sd).
+    /// The last valid draw before the refused ones (to the bit: the bisection is over the
+    /// doubles between the mean and 6 sd).
     pub boundary: f64,
     /// The share of draws beyond it, under the normal distribution.
     pub fraction: f64,
@@ -45,6 +43,27 @@ impl core::fmt::Display for RefusedTail {
             percent(self.fraction)
         )
     }
+}
+
+/// The double nearest `bad` that `valid` accepts, between `good` (accepted) and `bad`
+/// (refused), by bisection over the doubles in their order (at most 64 halvings).
+fn last_valid(good: f64, bad: f64, valid: &impl Fn(f64) -> bool) -> f64 {
+    // The doubles' bits as integers in the doubles' order (negatives mirrored).
+    let key = |x: f64| {
+        let i = x.to_bits() as i64;
+        i ^ ((((i >> 63) as u64) >> 1) as i64)
+    };
+    let value = |k: i64| f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64);
+    let (mut good, mut bad) = (i128::from(key(good)), i128::from(key(bad)));
+    while (bad - good).abs() > 1 {
+        let mid = good + (bad - good) / 2;
+        if valid(value(mid as i64)) {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    value(good as i64)
 }
 
 /// `p` as a percentage with two significant digits ("16 %", "0.0013 %").
@@ -75,24 +94,12 @@ impl MonteCarloSpec {
                 continue;
             }
             for above in [false, true] {
-                let far = if above {
-                    mean + SEARCHED_SD * sd
-                } else {
-                    mean - SEARCHED_SD * sd
-                };
+                let reach = if above { SEARCHED_SD } else { -SEARCHED_SD };
+                let far = (mean + reach * sd).clamp(-f64::MAX, f64::MAX);
                 if valid(far) {
                     continue;
                 }
-                let (mut good, mut bad) = (mean, far);
-                for _ in 0..BISECTIONS {
-                    let mid = 0.5 * (good + bad);
-                    if valid(mid) {
-                        good = mid;
-                    } else {
-                        bad = mid;
-                    }
-                }
-                let boundary = 0.5 * (good + bad);
+                let boundary = last_valid(mean, far, &valid);
                 let z = (boundary - mean).abs() / sd;
                 tails.push(RefusedTail {
                     index: i,
@@ -131,7 +138,11 @@ mod tests {
         let tails = spec.refused_tails(&base);
         assert_eq!(tails.len(), 1, "{tails:?}");
         let t = &tails[0];
-        assert!(!t.above && t.index == 0 && t.boundary.abs() < 1e-9, "{t:?}");
+        // The smallest positive double: the mass must be > 0.
+        assert!(
+            !t.above && t.index == 0 && t.boundary == f64::from_bits(1),
+            "{t:?}"
+        );
         assert!(
             (t.fraction - 0.158_655_253_9).abs() < 1e-6,
             "{}",
@@ -154,7 +165,7 @@ mod tests {
         );
         let tails = spec.refused_tails(&base);
         assert_eq!(tails.len(), 1, "{tails:?}");
-        assert!(tails[0].boundary.abs() < 1e-9 && tails[0].index == 0 && tails[0].relative);
+        assert!(tails[0].boundary == f64::from_bits(1) && tails[0].index == 0 && tails[0].relative);
         assert!(tails[0]
             .to_string()
             .contains("(`plant.mass_kg`, normal, relative)"));
@@ -164,5 +175,27 @@ mod tests {
             tails[0].fraction
         );
         assert_eq!(percent(tails[0].fraction), "0.0032 %");
+    }
+
+    /// The bisection finds the last accepted double to the bit, across signs and magnitudes,
+    /// from either side.
+    #[test]
+    fn to_the_bit() {
+        for (good, bad, edge) in [
+            (8.0, -4.8e301, 0.0),
+            (8.0, 1e300, 1e20),
+            (-3.0, -1e10, -7.25),
+            (1e-300, -1.0, -1e-310),
+        ] {
+            let valid = |x: f64| if bad < good { x > edge } else { x <= edge };
+            let last = last_valid(good, bad, &valid);
+            assert!(valid(last), "{last} of {edge}");
+            let next = if bad < good {
+                last.next_down()
+            } else {
+                last.next_up()
+            };
+            assert!(!valid(next), "{next} after {last} of {edge}");
+        }
     }
 }
