@@ -26,9 +26,16 @@ fn a_run_records_its_resolved_scenario_and_what_made_it() {
     let p = &json["provenance"];
     assert_eq!(p["helictl_version"], env!("CARGO_PKG_VERSION"));
     let commit = p["git_commit"].as_str().unwrap();
+    assert_eq!(commit, helictl::output::provenance::GIT_COMMIT);
+    let hex = |s: &str, n: usize| s.len() == n && s.chars().all(|c| c.is_ascii_hexdigit());
+    let (head, modified) = commit.split_at(commit.len().min(40));
     assert!(
         commit == "unknown"
-            || (commit.len() == 40 && commit.chars().all(|c| c.is_ascii_hexdigit())),
+            || (hex(head, 40)
+                && (modified.is_empty()
+                    || modified
+                        .strip_prefix("-modified-")
+                        .is_some_and(|h| hex(h, 16)))),
         "{commit}"
     );
     let argv: Vec<&str> = p["command_line"]
@@ -65,6 +72,39 @@ fn a_run_records_its_resolved_scenario_and_what_made_it() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The commit an output names is HEAD's, marked `-modified-…` when the tree the build read
+/// had changes: a clean checkout's build names HEAD alone, and a build with a change to
+/// `src/` never does.
+#[test]
+fn the_commit_says_whether_the_build_was_modified() {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let commit = helictl::output::provenance::GIT_COMMIT;
+    let Some(head) = git(&["rev-parse", "HEAD"]) else {
+        assert_eq!(commit, "unknown");
+        return;
+    };
+    assert!(commit.starts_with(&head), "{commit} is not of HEAD {head}");
+    let status = |paths: &[&str]| {
+        let mut args = vec!["status", "--porcelain", "--"];
+        args.extend(paths);
+        git(&args).unwrap_or_default()
+    };
+    if status(&["."]).is_empty() {
+        assert_eq!(commit, head, "a clean tree");
+    }
+    if !status(&["src"]).is_empty() {
+        assert!(commit.contains("-modified-"), "{commit}: src/ has changes");
+    }
 }
 
 #[test]
