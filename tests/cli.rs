@@ -367,6 +367,7 @@ fn a_normal_that_can_draw_an_invalid_scenario_is_named() {
         "{}",
         text(&check.stdout)
     );
+    assert!(text(&check.stdout).contains("[montecarlo]: 1 variation, valid"));
     let out = dir.join("mc");
     let mc = helictl(&[
         "montecarlo",

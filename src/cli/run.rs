@@ -84,10 +84,11 @@ pub(super) fn check(path: PathBuf, set: &[String], allow_large: bool) -> Result<
         );
     }
     if !spec.vary.is_empty() {
+        let n = spec.vary.len();
         say!(
-            "[montecarlo]: {} variations, valid at a range's ends, a normal's mean and every \
+            "[montecarlo]: {n} variation{}, valid at a range's ends, a normal's mean and every \
              choice (a normal's draws searched to 6 sd either side for invalid scenarios)",
-            spec.vary.len()
+            if n == 1 { "" } else { "s" }
         );
     }
     for tail in spec.refused_tails(&scenario) {
