@@ -13,7 +13,7 @@
 use super::ziggurat_tables::{F, R, X};
 use rand::Rng;
 
-/// A standard normal draw from `rng`. 98.8 % of draws take one `u64` and return from the
+/// A standard normal draw from `rng`. 98.5 % of draws take one `u64` and return from the
 /// first box test; the rest go on to the wedge test, the tail or a new draw.
 #[inline(always)]
 pub fn standard_normal<G: Rng + ?Sized>(rng: &mut G) -> f64 {
@@ -103,7 +103,7 @@ mod tests {
     /// Draw by draw, the same numbers as `rand_distr`'s `StandardNormal` from the same
     /// generator, consuming the same outputs — except tail draws (|x| ≥ R, which no other
     /// draw reaches), where only the logarithm may differ (then both go on from this
-    /// sampler's generator). Two million draws of two streams: ~24,000 wedge draws, ~520
+    /// sampler's generator). Two million draws of two streams: ~29,500 wedge draws, ~530
     /// tail draws.
     #[test]
     fn the_draws_of_rand_distr_with_libm() {
